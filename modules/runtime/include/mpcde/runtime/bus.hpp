@@ -1,0 +1,56 @@
+// Per-drone LCM buses. Drone i's bus is its own multicast port on the host (ttl=0); the world
+// bus (simulator truth) has port base+0. A module learns its bus only from here.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace mpcde {
+
+class BusError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct BusLayout {
+  std::string group = "239.255.76.67";  // multicast group shared by every bus
+  int base_port = 7670;                 // world bus port; drone i uses base_port + i
+
+  std::string drone_url(int drone_id) const;
+  std::string world_url() const;
+};
+
+// The bus a module process uses: --lcm-url if given, else $LCM_DEFAULT_URL (set by procman).
+// Throws BusError if neither is set: no module falls back to a built-in address.
+std::string resolve_bus_url(const std::optional<std::string>& cli_url);
+
+// For udpm URLs: throws BusError, with the commands that fix it, unless multicast to the URL's
+// group leaves through the loopback interface. Other providers (memq, file) pass.
+void check_multicast_route(const std::string& url);
+
+// One LCM instance with a drain for deterministic stepping.
+class Bus {
+ public:
+  explicit Bus(const std::string& url);
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  lcm::LCM& lcm() { return *lcm_; }
+  const std::string& url() const { return url_; }
+
+  // Handles every message already queued (memq, or received sockets) without waiting; returns
+  // how many were handled. Messages published by handlers are handled in the same call.
+  int drain();
+  // Waits up to TIMEOUT_MS for one message and handles it; returns false on timeout.
+  bool handle_one(int timeout_ms);
+
+ private:
+  std::string url_;
+  std::unique_ptr<lcm::LCM> lcm_;
+};
+
+}  // namespace mpcde

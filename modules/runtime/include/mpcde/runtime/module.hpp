@@ -1,0 +1,104 @@
+// The module runtime. A module is a class whose handlers take decoded messages and publish
+// messages; its only clock is the utime of the messages it has accepted. The same class runs as
+// its own process (module_main.hpp) or hosted beside its drone's other modules on a memq bus.
+#pragma once
+
+#include "mpcde/module_status_t.hpp"
+#include "mpcde/runtime/bus.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mpcde {
+
+// Thrown by a handler for input it cannot use (a NaN, a wrong size, time going backwards): the
+// runtime counts it, reports it in the module status and drops the message.
+class BadInput : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ModuleContext {
+  Bus& bus;
+  int drone_id;
+};
+
+class Module {
+ public:
+  Module(std::string name, ModuleContext context);
+  virtual ~Module();
+  Module(const Module&) = delete;
+  Module& operator=(const Module&) = delete;
+
+  const std::string& name() const { return name_; }
+  int drone_id() const { return drone_id_; }
+  // Module time: the newest utime among accepted inputs (0 before the first).
+  int64_t now_utime() const { return now_utime_; }
+  const module_status_t& status() const { return status_; }
+  std::string status_channel() const;
+  // Publishes the status now (the runtime also does so every second of module time).
+  void publish_status();
+
+ protected:
+  // Decodes every message on CHANNEL as Msg and calls (this->*handler)(msg).
+  template <class Msg, class Self>
+  void subscribe(const std::string& channel, void (Self::*handler)(const Msg&));
+  template <class Msg>
+  void publish(const std::string& channel, const Msg& msg);
+  // Input accepted after a repair: counted and reported, not dropped.
+  void warn(const std::string& what);
+  Bus& bus() { return bus_; }
+
+ private:
+  struct Route {
+    Module* module;
+    std::string channel;
+    std::function<void(const void* data, int size)> dispatch;
+  };
+  static void on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel, Route* route);
+  void reject(const std::string& channel, const std::string& why);
+  void accept(int64_t utime);
+  void log_problem(const std::string& what, int64_t count);
+
+  std::string name_;
+  int drone_id_;
+  Bus& bus_;
+  int64_t now_utime_ = 0;
+  int64_t last_status_utime_ = -1;
+  int64_t rejected_at_last_status_ = 0;
+  module_status_t status_;
+  std::vector<std::unique_ptr<Route>> routes_;
+  std::vector<lcm::Subscription*> subscriptions_;
+};
+
+template <class Msg, class Self>
+void Module::subscribe(const std::string& channel, void (Self::*handler)(const Msg&)) {
+  Self* self = static_cast<Self*>(this);
+  auto route = std::make_unique<Route>();
+  route->module = this;
+  route->channel = channel;
+  route->dispatch = [this, self, handler, channel](const void* data, int size) {
+    Msg msg;
+    if (msg.decode(data, 0, size) < 0) {
+      reject(channel, "undecodable " + std::string(Msg::getTypeName()) + " (" +
+                          std::to_string(size) + " bytes)");
+      return;
+    }
+    (self->*handler)(msg);
+    accept(msg.utime);
+  };
+  subscriptions_.push_back(bus_.lcm().subscribeFunction(channel, &Module::on_message, route.get()));
+  routes_.push_back(std::move(route));
+}
+
+template <class Msg>
+void Module::publish(const std::string& channel, const Msg& msg) {
+  bus_.lcm().publish(channel, &msg);
+  ++status_.messages_published;
+}
+
+}  // namespace mpcde

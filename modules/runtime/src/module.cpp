@@ -1,0 +1,91 @@
+#include "mpcde/runtime/module.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cctype>
+
+namespace mpcde {
+namespace {
+
+constexpr int64_t kStatusPeriodUs = 1000000;
+
+}  // namespace
+
+Module::Module(std::string name, ModuleContext context)
+    : name_(std::move(name)), drone_id_(context.drone_id), bus_(context.bus) {
+  status_.utime = 0;
+  status_.drone_id = drone_id_;
+  status_.module = name_;
+  status_.health = module_status_t::HEALTH_OK;
+  status_.messages_received = 0;
+  status_.messages_rejected = 0;
+  status_.messages_published = 0;
+  status_.warnings = 0;
+}
+
+Module::~Module() {
+  for (lcm::Subscription* s : subscriptions_) bus_.lcm().unsubscribe(s);
+}
+
+std::string Module::status_channel() const {
+  std::string upper = name_;
+  std::transform(upper.begin(), upper.end(), upper.begin(),
+                 [](unsigned char c) { return char(std::toupper(c)); });
+  return "STATUS_" + upper;
+}
+
+void Module::on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel,
+                        Route* route) {
+  Module* self = route->module;
+  try {
+    route->dispatch(buffer->data, int(buffer->data_size));
+  } catch (const BadInput& e) {
+    self->reject(channel, e.what());
+  } catch (const std::exception& e) {
+    // Decoding allocates and handlers may throw: whatever it is, the message is dropped and the
+    // module lives on.
+    self->reject(channel, std::string("error while handling: ") + e.what());
+  }
+}
+
+void Module::log_problem(const std::string& what, int64_t count) {
+  // The first few in full, then every hundredth, so a flood of bad input cannot flood the log.
+  if (count <= 10 || count % 100 == 0) {
+    spdlog::warn("[drone {} {}] {} (#{})", drone_id_, name_, what, count);
+  }
+}
+
+void Module::reject(const std::string& channel, const std::string& why) {
+  ++status_.messages_rejected;
+  status_.last_error = channel + ": " + why;
+  status_.health = module_status_t::HEALTH_DEGRADED;
+  log_problem("rejected " + status_.last_error, status_.messages_rejected);
+}
+
+void Module::warn(const std::string& what) {
+  ++status_.warnings;
+  status_.last_error = what;
+  log_problem("warning: " + what, status_.warnings);
+}
+
+void Module::accept(int64_t utime) {
+  ++status_.messages_received;
+  now_utime_ = std::max(now_utime_, utime);
+  if (last_status_utime_ < 0 || now_utime_ - last_status_utime_ >= kStatusPeriodUs) {
+    publish_status();
+  }
+}
+
+void Module::publish_status() {
+  if (status_.messages_rejected == rejected_at_last_status_) {
+    status_.health = module_status_t::HEALTH_OK;
+  }
+  rejected_at_last_status_ = status_.messages_rejected;
+  last_status_utime_ = now_utime_;
+  status_.utime = now_utime_;
+  ++status_.messages_published;
+  bus_.lcm().publish(status_channel(), &status_);
+}
+
+}  // namespace mpcde

@@ -1,0 +1,141 @@
+#include "mpcde/runtime/module.hpp"
+#include "mpcde/runtime/messages.hpp"
+#include "mpcde/depth_image_t.hpp"
+#include "mpcde/odometry_t.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace mpcde;
+
+namespace {
+
+// Echoes the z of every odometry message; refuses NaN positions.
+class EchoModule : public Module {
+ public:
+  explicit EchoModule(ModuleContext context) : Module("echo", context) {
+    subscribe("ODOMETRY", &EchoModule::on_odometry);
+    subscribe("DEPTH", &EchoModule::on_depth);
+  }
+  std::vector<double> heard;
+  int depth_images = 0;
+
+ private:
+  void on_odometry(const odometry_t& msg) {
+    if (!is_finite(msg.pose)) throw BadInput("non-finite pose");
+    if (std::abs(quaternion_norm_error(msg.pose)) > 1e-3) warn("non-unit quaternion");
+    heard.push_back(msg.pose.position[2]);
+    publish("ECHO", msg);
+  }
+  void on_depth(const depth_image_t&) { ++depth_images; }
+};
+
+odometry_t odometry_at(int64_t utime, double z) {
+  odometry_t msg{};
+  msg.utime = utime;
+  msg.pose = make_pose({0, 0, z}, Eigen::Quaterniond::Identity());
+  return msg;
+}
+
+void send(Bus& bus, const odometry_t& msg) { bus.lcm().publish("ODOMETRY", &msg); }
+
+struct StatusCollector {
+  std::vector<module_status_t> seen;
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const module_status_t* msg) {
+    seen.push_back(*msg);
+  }
+};
+
+}  // namespace
+
+TEST(Module, DecodesAndHandlesValidMessages) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 3});
+  send(bus, odometry_at(1000, 1.5));
+  send(bus, odometry_at(2000, 1.6));
+  EXPECT_GE(bus.drain(), 2);
+  ASSERT_EQ(echo.heard.size(), 2u);
+  EXPECT_DOUBLE_EQ(echo.heard[1], 1.6);
+  EXPECT_EQ(echo.now_utime(), 2000);
+  EXPECT_EQ(echo.status().messages_received, 2);
+  EXPECT_EQ(echo.status().messages_rejected, 0);
+}
+
+TEST(Module, GarbageAndTruncatedMessagesAreCountedNotFatal) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 1});
+  const char garbage[] = "definitely not an odometry_t";
+  bus.lcm().publish("ODOMETRY", garbage, sizeof garbage);
+
+  odometry_t valid = odometry_at(5000, 2.0);
+  std::vector<uint8_t> bytes(valid.getEncodedSize());
+  valid.encode(bytes.data(), 0, int(bytes.size()));
+  bus.lcm().publish("ODOMETRY", bytes.data(), unsigned(bytes.size() / 2));  // truncated
+  bus.lcm().publish("ODOMETRY", bytes.data(), 0);                            // empty
+  bus.drain();
+  EXPECT_TRUE(echo.heard.empty());
+  EXPECT_EQ(echo.status().messages_rejected, 3);
+  EXPECT_NE(echo.status().last_error.find("ODOMETRY: undecodable odometry_t"), std::string::npos);
+  EXPECT_EQ(echo.status().health, module_status_t::HEALTH_DEGRADED);
+
+  bus.lcm().publish("ODOMETRY", &valid);
+  bus.drain();
+  EXPECT_EQ(echo.heard.size(), 1u) << "the module keeps working after bad input";
+}
+
+TEST(Module, CorruptArrayLengthIsRejectedWithoutAllocating) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 1});
+  depth_image_t image{};
+  image.utime = 10;
+  set_array(image.depth_m, image.num_pixels, std::vector<float>(4, 1.0f));
+  std::vector<uint8_t> bytes(image.getEncodedSize());
+  image.encode(bytes.data(), 0, int(bytes.size()));
+  // num_pixels sits just before the 4 floats at the end: claim two billion pixels.
+  const std::size_t count_at = bytes.size() - 4 * sizeof(float) - 4;
+  const uint8_t huge[4] = {0x7f, 0xff, 0xff, 0xff};
+  std::memcpy(&bytes[count_at], huge, 4);
+  bus.lcm().publish("DEPTH", bytes.data(), unsigned(bytes.size()));
+  depth_image_t decoded;
+  EXPECT_LT(decoded.decode(bytes.data(), 0, int(bytes.size())), 0);
+  EXPECT_EQ(decoded.depth_m.capacity(), 0u) << "the decoder sized the array from a corrupt length";
+  const uint8_t negative[4] = {0xff, 0xff, 0xff, 0xfe};
+  std::memcpy(&bytes[count_at], negative, 4);
+  bus.lcm().publish("DEPTH", bytes.data(), unsigned(bytes.size()));
+  bus.drain();
+  EXPECT_EQ(echo.depth_images, 0);
+  EXPECT_EQ(echo.status().messages_rejected, 2);
+}
+
+TEST(Module, InvalidContentIsRejectedAndRepairsAreWarned) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 1});
+  odometry_t bad = odometry_at(100, 1.0);
+  bad.pose.position[0] = std::nan("");
+  bus.lcm().publish("ODOMETRY", &bad);
+  odometry_t odd = odometry_at(200, 1.0);
+  odd.pose.orientation[0] = 2.0;
+  bus.lcm().publish("ODOMETRY", &odd);
+  bus.drain();
+  EXPECT_EQ(echo.status().messages_rejected, 1);
+  EXPECT_EQ(echo.status().warnings, 1);
+  EXPECT_EQ(echo.heard.size(), 1u);
+}
+
+TEST(Module, PublishesStatusEverySecondOfModuleTime) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 2});
+  StatusCollector collector;
+  bus.lcm().subscribe(echo.status_channel(), &StatusCollector::on_status, &collector);
+  EXPECT_EQ(echo.status_channel(), "STATUS_ECHO");
+  for (int i = 0; i <= 30; ++i) {
+    send(bus, odometry_at(i * 100000, 1.0));  // 10 Hz for 3 s
+    bus.drain();
+  }
+  ASSERT_EQ(collector.seen.size(), 4u);  // at 0, 1, 2 and 3 s
+  EXPECT_EQ(collector.seen[1].utime, 1000000);
+  EXPECT_EQ(collector.seen[3].drone_id, 2);
+  EXPECT_EQ(collector.seen[3].module, "echo");
+}

@@ -1,0 +1,1 @@
+# procman: filled in below
