@@ -1,12 +1,11 @@
 #include "mpcde/runtime/bus.hpp"
 
 #include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
+#include <net/if.h>
 
 #include <cstdlib>
-#include <cstring>
+#include <fstream>
+#include <sstream>
 
 namespace mpcde {
 namespace {
@@ -14,6 +13,35 @@ namespace {
 const char* kRouteFix =
     "multicast must stay on this host: run (as root) "
     "'ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo'";
+
+// The interface of the most specific IPv4 route to ADDRESS (network byte order), from
+// /proc/net/route, whose fields print addresses as the host-order reading of those bytes.
+std::string route_interface(uint32_t address) {
+  std::ifstream routes("/proc/net/route");
+  std::string line, best;
+  std::getline(routes, line);  // header
+  int best_bits = -1;
+  while (std::getline(routes, line)) {
+    std::istringstream fields(line);
+    std::string iface, dest_hex, gateway_hex, flags_hex, refcnt, use, metric, mask_hex;
+    fields >> iface >> dest_hex >> gateway_hex >> flags_hex >> refcnt >> use >> metric >> mask_hex;
+    const uint32_t dest = uint32_t(std::stoul(dest_hex, nullptr, 16));
+    const uint32_t mask = uint32_t(std::stoul(mask_hex, nullptr, 16));
+    const int bits = __builtin_popcount(mask);
+    if ((address & mask) == dest && bits > best_bits) {
+      best_bits = bits;
+      best = iface;
+    }
+  }
+  return best;
+}
+
+unsigned interface_flags(const std::string& iface) {
+  std::ifstream in("/sys/class/net/" + iface + "/flags");
+  std::string hex;
+  in >> hex;
+  return hex.empty() ? 0u : unsigned(std::stoul(hex, nullptr, 16));
+}
 
 }  // namespace
 
@@ -39,35 +67,24 @@ void check_multicast_route(const std::string& url) {
   const std::string prefix = "udpm://";
   if (url.rfind(prefix, 0) != 0) return;
   const std::string rest = url.substr(prefix.size());
-  const auto colon = rest.find(':');
-  const std::string group = rest.substr(0, colon);
-  const int port = colon == std::string::npos ? 7667 : std::atoi(rest.c_str() + colon + 1);
+  const std::string group = rest.substr(0, rest.find_first_of(":?"));
   if (rest.find("ttl=0") == std::string::npos) {
     throw BusError(url + ": a drone bus must have ttl=0 so that nothing leaves the host");
   }
 
-  sockaddr_in dest{};
-  dest.sin_family = AF_INET;
-  dest.sin_port = htons(uint16_t(port));
-  if (inet_pton(AF_INET, group.c_str(), &dest.sin_addr) != 1) {
+  in_addr address{};
+  if (inet_pton(AF_INET, group.c_str(), &address) != 1 || (ntohl(address.s_addr) >> 28) != 0xE) {
     throw BusError(url + ": '" + group + "' is not an IPv4 multicast group");
   }
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0) throw BusError(url + ": cannot open a UDP socket: " + std::strerror(errno));
-  // connect() on a UDP socket only looks the route up; the source address it picks tells
-  // which interface the group's traffic would leave by.
-  const int rc = connect(fd, reinterpret_cast<sockaddr*>(&dest), sizeof dest);
-  const int err = errno;
-  sockaddr_in source{};
-  socklen_t len = sizeof source;
-  if (rc == 0) getsockname(fd, reinterpret_cast<sockaddr*>(&source), &len);
-  close(fd);
-  if (rc != 0) throw BusError(url + ": no route for multicast (" + std::strerror(err) + "); " + kRouteFix);
-  if ((ntohl(source.sin_addr.s_addr) >> 24) != 127) {
-    char text[INET_ADDRSTRLEN] = {};
-    inet_ntop(AF_INET, &source.sin_addr, text, sizeof text);
-    throw BusError(url + ": multicast would leave by the interface of " + std::string(text) +
-                   ", not loopback; " + kRouteFix);
+  const std::string iface = route_interface(address.s_addr);
+  if (iface.empty()) throw BusError(url + ": no route for multicast; " + kRouteFix);
+  const unsigned flags = interface_flags(iface);
+  if (!(flags & IFF_LOOPBACK)) {
+    throw BusError(url + ": multicast would leave by interface '" + iface + "', not loopback; " +
+                   kRouteFix);
+  }
+  if (!(flags & IFF_MULTICAST)) {
+    throw BusError(url + ": the loopback interface has multicast off; " + kRouteFix);
   }
 }
 
@@ -82,5 +99,22 @@ int Bus::drain() {
 }
 
 bool Bus::handle_one(int timeout_ms) { return lcm_->handleTimeout(timeout_ms) > 0; }
+
+void Bus::publish_deferred(const std::string& channel, std::vector<uint8_t> bytes,
+                           int64_t release_utime) {
+  deferred_.emplace(std::make_pair(release_utime, deferred_sequence_++),
+                    std::make_pair(channel, std::move(bytes)));
+}
+
+int Bus::release_due(int64_t utime) {
+  int released = 0;
+  while (!deferred_.empty() && deferred_.begin()->first.first <= utime) {
+    const auto& [channel, bytes] = deferred_.begin()->second;
+    lcm_->publish(channel, bytes.data(), unsigned(bytes.size()));
+    deferred_.erase(deferred_.begin());
+    ++released;
+  }
+  return released;
+}
 
 }  // namespace mpcde

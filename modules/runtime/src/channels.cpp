@@ -8,12 +8,14 @@ const std::vector<ChannelSpec>& registry() {
   using B = BusKind;
   static const std::vector<ChannelSpec> table = {
       {kDepth, "depth_image_t", B::kDrone, "15 Hz (camera.rate_hz)", "sim", "depth_mapper, detector",
-       true, "depth image with intrinsics and camera pose at capture"},
+       false, "depth image with intrinsics and camera pose at capture (logged with log_images)"},
       {kRgb, "rgb_image_t", B::kDrone, "25 Hz (camera.rgb_rate_hz)", "sim", "detector", false,
-       "RGB image aligned with the depth camera (not logged: size)"},
+       "RGB image aligned with the depth camera (logged with log_images)"},
       {kOdometry, "odometry_t", B::kDrone, "100 Hz", "sim",
        "depth_mapper, tracker, yaw_planner, traj_optimizer, flight_bridge", true,
        "the drone's own state estimate"},
+      {kMission, "mission_t", B::kDrone, "1 Hz", "sim (the operator)",
+       "traj_optimizer, scripted_pilot", true, "this drone's goal and speed limits"},
       {kLocalMap, "local_map_t", B::kDrone, "10 Hz", "depth_mapper", "yaw_planner, traj_optimizer",
        true, "robot-centred occupancy window, run-length encoded"},
       {kDetections, "detection_list_t", B::kDrone, "25 Hz", "detector", "tracker", true,

@@ -13,7 +13,10 @@ constexpr int64_t kStatusPeriodUs = 1000000;
 }  // namespace
 
 Module::Module(std::string name, ModuleContext context)
-    : name_(std::move(name)), drone_id_(context.drone_id), bus_(context.bus) {
+    : name_(std::move(name)),
+      drone_id_(context.drone_id),
+      bus_(context.bus),
+      compute_latency_us_(context.compute_latency_us) {
   status_.utime = 0;
   status_.drone_id = drone_id_;
   status_.module = name_;

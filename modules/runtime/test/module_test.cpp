@@ -139,3 +139,24 @@ TEST(Module, PublishesStatusEverySecondOfModuleTime) {
   EXPECT_EQ(collector.seen[3].drone_id, 2);
   EXPECT_EQ(collector.seen[3].module, "echo");
 }
+
+TEST(Module, ComputeLatencyDefersOutputsOnTheBus) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 1, 45000});
+  std::vector<int64_t> echoed;
+  struct EchoListener {
+    std::vector<int64_t>* out;
+    void on_echo(const lcm::ReceiveBuffer*, const std::string&, const odometry_t* msg) {
+      out->push_back(msg->utime);
+    }
+  } listener{&echoed};
+  bus.lcm().subscribe("ECHO", &EchoListener::on_echo, &listener);
+  send(bus, odometry_at(1000000, 1.0));
+  bus.drain();
+  EXPECT_TRUE(echoed.empty());
+  EXPECT_TRUE(bus.has_deferred());
+  EXPECT_EQ(bus.release_due(1044999), 0);
+  EXPECT_EQ(bus.release_due(1045000), 1);
+  bus.drain();
+  EXPECT_EQ(echoed, std::vector<int64_t>{1000000});
+}

@@ -4,8 +4,12 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
+#include <utility>
+#include <vector>
 #include <stdexcept>
 #include <string>
 
@@ -48,9 +52,20 @@ class Bus {
   // Waits up to TIMEOUT_MS for one message and handles it; returns false on timeout.
   bool handle_one(int timeout_ms);
 
+  // Modelled compute latency in batch mode: the message is published once release_due() reaches
+  // RELEASE_UTIME; messages due at the same time keep their order.
+  void publish_deferred(const std::string& channel, std::vector<uint8_t> bytes,
+                        int64_t release_utime);
+  // Publishes every deferred message due at or before UTIME; returns how many.
+  int release_due(int64_t utime);
+  bool has_deferred() const { return !deferred_.empty(); }
+
  private:
   std::string url_;
   std::unique_ptr<lcm::LCM> lcm_;
+  // (release time, sequence) -> (channel, bytes)
+  std::map<std::pair<int64_t, uint64_t>, std::pair<std::string, std::vector<uint8_t>>> deferred_;
+  uint64_t deferred_sequence_ = 0;
 };
 
 }  // namespace mpcde

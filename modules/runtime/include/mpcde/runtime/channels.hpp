@@ -11,6 +11,7 @@ namespace mpcde::channels {
 inline constexpr const char* kDepth = "DEPTH";
 inline constexpr const char* kRgb = "RGB";
 inline constexpr const char* kOdometry = "ODOMETRY";
+inline constexpr const char* kMission = "MISSION";
 inline constexpr const char* kLocalMap = "LOCAL_MAP";
 inline constexpr const char* kDetections = "DETECTIONS";
 inline constexpr const char* kTracks = "TRACKS";

@@ -6,6 +6,7 @@
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/runtime/bus.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -25,6 +26,9 @@ class BadInput : public std::runtime_error {
 struct ModuleContext {
   Bus& bus;
   int drone_id;
+  // Batch mode stands for onboard computation by delaying every output this long after the
+  // module time of the input that caused it. Process mode: 0 (the computation is real).
+  int64_t compute_latency_us = 0;
 };
 
 class Module {
@@ -67,7 +71,9 @@ class Module {
   std::string name_;
   int drone_id_;
   Bus& bus_;
+  int64_t compute_latency_us_;
   int64_t now_utime_ = 0;
+  int64_t input_utime_ = 0;  // utime of the message being handled
   int64_t last_status_utime_ = -1;
   int64_t rejected_at_last_status_ = 0;
   module_status_t status_;
@@ -88,6 +94,7 @@ void Module::subscribe(const std::string& channel, void (Self::*handler)(const M
                           std::to_string(size) + " bytes)");
       return;
     }
+    input_utime_ = msg.utime;
     (self->*handler)(msg);
     accept(msg.utime);
   };
@@ -97,8 +104,16 @@ void Module::subscribe(const std::string& channel, void (Self::*handler)(const M
 
 template <class Msg>
 void Module::publish(const std::string& channel, const Msg& msg) {
-  bus_.lcm().publish(channel, &msg);
   ++status_.messages_published;
+  if (compute_latency_us_ <= 0) {
+    bus_.lcm().publish(channel, &msg);
+    return;
+  }
+  std::vector<uint8_t> bytes(msg.getEncodedSize());
+  msg.encode(bytes.data(), 0, int(bytes.size()));
+  // The output answers the input being handled, whose time may be newer than module time.
+  bus_.publish_deferred(channel, std::move(bytes),
+                        std::max(now_utime_, input_utime_) + compute_latency_us_);
 }
 
 }  // namespace mpcde

@@ -1,0 +1,11 @@
+add_library(mpcde_scripted_pilot_algo straight_line.cpp)
+target_include_directories(mpcde_scripted_pilot_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mpcde_scripted_pilot_algo PUBLIC Eigen3::Eigen)
+
+add_library(mpcde_scripted_pilot scripted_pilot.cpp)
+target_link_libraries(mpcde_scripted_pilot PUBLIC mpcde_scripted_pilot_algo mpcde_runtime)
+
+add_executable(mpcde-scripted-pilot main.cpp)
+target_link_libraries(mpcde-scripted-pilot PRIVATE mpcde_scripted_pilot)
+
+mpcde_add_test(scripted_pilot_test SOURCES straight_line_test.cpp LIBS mpcde_scripted_pilot_algo)

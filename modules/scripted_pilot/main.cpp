@@ -1,0 +1,8 @@
+#include "scripted_pilot.hpp"
+
+#include "mpcde/runtime/module_main.hpp"
+
+int main(int argc, char** argv) {
+  return mpcde::module_main<mpcde::scripted_pilot::ScriptedPilot>(
+      argc, argv, "scripted_pilot", "Flies each mission as a straight line (no perception).");
+}

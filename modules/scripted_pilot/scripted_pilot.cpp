@@ -1,0 +1,91 @@
+#include "scripted_pilot.hpp"
+
+#include "mpcde/flight_setpoint_t.hpp"
+#include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/messages.hpp"
+
+#include <cmath>
+
+namespace mpcde::scripted_pilot {
+namespace {
+
+double yaw_of(const pose_t& pose) {
+  const Eigen::Isometry3d t = to_isometry(pose);
+  const Eigen::Vector3d x = t.linear().col(0);
+  return std::atan2(x.y(), x.x());
+}
+
+bool finite3(const double* v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+}  // namespace
+
+void Params::declare(ParamSet& p) {
+  p.add("setpoint_rate_hz", setpoint_rate_hz, "Hz", 1, 1000, "setpoint publication rate");
+}
+
+ScriptedPilot::ScriptedPilot(ModuleContext context, Params params)
+    : Module("scripted_pilot", context), params_(params) {
+  subscribe(channels::kOdometry, &ScriptedPilot::on_odometry);
+  subscribe(channels::kMission, &ScriptedPilot::on_mission);
+}
+
+void ScriptedPilot::on_mission(const mission_t& msg) {
+  if (!finite3(msg.goal) || !(msg.max_velocity_mps > 0) || !(msg.max_acceleration_mps2 > 0)) {
+    throw BadInput("mission with a non-finite goal or non-positive limits");
+  }
+  const bool same_goal = mission_ && Eigen::Vector3d(mission_->goal[0] - msg.goal[0],
+                                                     mission_->goal[1] - msg.goal[1],
+                                                     mission_->goal[2] - msg.goal[2])
+                                             .norm() < 1e-6;
+  mission_ = msg;
+  if (!same_goal) line_.reset();  // plan again from wherever the drone is now
+}
+
+void ScriptedPilot::on_odometry(const odometry_t& msg) {
+  if (!is_finite(msg.pose) || !finite3(msg.velocity)) throw BadInput("non-finite odometry");
+  if (last_odometry_ && msg.utime < last_odometry_->utime) {
+    throw BadInput("odometry time went backwards");
+  }
+  last_odometry_ = msg;
+  if (!hold_) {
+    hold_ = FlatSetpoint{Eigen::Vector3d(msg.pose.position[0], msg.pose.position[1],
+                                         msg.pose.position[2]),
+                         Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                         Eigen::Vector3d::Zero(), yaw_of(msg.pose), 0.0};
+  }
+  if (mission_ && !line_) {
+    line_.emplace(hold_->position, Eigen::Vector3d(mission_->goal[0], mission_->goal[1],
+                                                   mission_->goal[2]),
+                  mission_->max_velocity_mps, mission_->max_acceleration_mps2, hold_->yaw);
+    line_start_utime_ = msg.utime;
+  }
+  const int64_t period = int64_t(1e6 / params_.setpoint_rate_hz);
+  if (last_setpoint_utime_ >= 0 && msg.utime - last_setpoint_utime_ < period) return;
+  last_setpoint_utime_ = msg.utime;
+  if (line_) {
+    const FlatSetpoint sp = line_->sample(utime_to_seconds(msg.utime - line_start_utime_));
+    hold_ = sp;  // where to stay if the mission is withdrawn
+    publish_setpoint(msg.utime, sp, flight_setpoint_t::MODE_TRACK);
+  } else {
+    publish_setpoint(msg.utime, *hold_, flight_setpoint_t::MODE_HOVER);
+  }
+}
+
+void ScriptedPilot::publish_setpoint(int64_t utime, const FlatSetpoint& sp, int8_t mode) {
+  flight_setpoint_t out{};
+  out.utime = utime;
+  for (int i = 0; i < 3; ++i) {
+    out.position[i] = sp.position[i];
+    out.velocity[i] = sp.velocity[i];
+    out.acceleration[i] = sp.acceleration[i];
+    out.jerk[i] = sp.jerk[i];
+  }
+  out.yaw = sp.yaw;
+  out.yaw_rate = sp.yaw_rate;
+  out.mode = mode;
+  publish(channels::kSetpoint, out);
+}
+
+}  // namespace mpcde::scripted_pilot
