@@ -20,6 +20,9 @@ add_library(mpcde_lcmtypes INTERFACE)
 add_dependencies(mpcde_lcmtypes mpcde_lcmtypes_cpp)
 target_include_directories(mpcde_lcmtypes INTERFACE ${CPP_OUT})
 target_link_libraries(mpcde_lcmtypes INTERFACE PkgConfig::LCM)
+# LCM 1.3.1's coretypes decode doubles and floats by writing through int64_t* / int32_t*: under
+# strict aliasing an optimising compiler may keep the values a message held before decode().
+target_compile_options(mpcde_lcmtypes INTERFACE -fno-strict-aliasing)
 
 set(JAR ${CMAKE_BINARY_DIR}/share/mpcde_lcmtypes.jar)
 add_custom_command(

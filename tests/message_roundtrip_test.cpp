@@ -269,3 +269,23 @@ TEST(MessageRoundTrip, EveryLcmFileIsCovered) {
   }
   EXPECT_EQ(declared, covered);
 }
+
+namespace {
+
+// The shape of code that met the aliasing trap: decode into a value-initialised message and read
+// a double. Without -fno-strict-aliasing, g++ -O2 returns the 0 the message held before decode().
+__attribute__((noinline)) double decoded_z(const std::vector<uint8_t>& bytes) {
+  flight_setpoint_t msg{};
+  if (msg.decode(bytes.data(), 0, int(bytes.size())) < 0) return -1;
+  return msg.position[2];
+}
+
+}  // namespace
+
+TEST(MessageDecode, DecodedDoublesSurviveTheOptimiser) {
+  flight_setpoint_t setpoint{};
+  setpoint.position[2] = 1.5;
+  std::vector<uint8_t> bytes(setpoint.getEncodedSize());
+  setpoint.encode(bytes.data(), 0, int(bytes.size()));
+  EXPECT_DOUBLE_EQ(decoded_z(bytes), 1.5);
+}

@@ -30,8 +30,11 @@ std::string require_name(const ConfigNode& node, const std::string& key) {
   if (!is_safe_name(name)) {
     node.fail_key(key, "'" + name + "' must be non-empty and use only letters, digits, '_', '-', '.'");
   }
-  if (name == kReservedName) node.fail_key(key, "'all' is reserved: it means every command");
   return name;
+}
+
+void refuse_reserved(const ConfigNode& node, const std::string& key, const std::string& value) {
+  if (value == kReservedName) node.fail_key(key, "'all' is reserved: it means every command");
 }
 
 BackoffSpec parse_backoff(const ConfigNode& node) {
@@ -60,12 +63,13 @@ std::map<std::string, std::string> parse_env(const ConfigNode& node) {
 CommandSpec parse_command(const ConfigNode& node) {
   CommandSpec c;
   c.name = require_name(node, "name");
+  refuse_reserved(node, "name", c.name);
   c.exec = node.get<std::string>("exec");
   if (c.exec.empty()) node.fail_key("exec", "must not be empty");
   c.args = node.get_or<std::vector<std::string>>("args", {});
   if (auto env = node.optional_child("env")) c.env = parse_env(*env);
   c.group = node.get_or<std::string>("group", "");
-  if (c.group == kReservedName) node.fail_key("group", "'all' is reserved: it means every command");
+  refuse_reserved(node, "group", c.group);
   c.start_order = node.get_or<int>("start_order", c.start_order);
   c.auto_start = node.get_or<bool>("auto_start", c.auto_start);
   c.auto_respawn = node.get_or<bool>("auto_respawn", c.auto_respawn);

@@ -1,1 +1,25 @@
-# filled in by its author
+# The simulator: scenarios, the step loop over every drone's bus, sensors, comm models, metrics,
+# the hosted drone stack, and the `mpcde` command.
+add_library(mpcde_sim
+  src/comm_model.cpp
+  src/drone_stack.cpp
+  src/metrics.cpp
+  src/odometry_model.cpp
+  src/scenario.cpp
+  src/simulator.cpp)
+target_include_directories(mpcde_sim PUBLIC include)
+target_link_libraries(mpcde_sim PUBLIC
+  mpcde_runtime mpcde_sim_world mpcde_sim_dynamics mpcde_scripted_pilot nlohmann_json::nlohmann_json)
+
+add_executable(mpcde app/mpcde_main.cpp app/live_launcher.cpp)
+target_link_libraries(mpcde PRIVATE mpcde_sim)
+
+mpcde_add_test(sim_core_test
+  SOURCES test/scenario_test.cpp test/comm_model_test.cpp test/simulator_test.cpp
+  LIBS mpcde_sim)
+target_compile_definitions(sim_core_test PRIVATE MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
+
+mpcde_add_test(mpcde_cli_test SOURCES test/cli_test.cpp LIBS)
+target_compile_definitions(mpcde_cli_test PRIVATE
+  MPCDE_BIN="$<TARGET_FILE:mpcde>" MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
+add_dependencies(mpcde_cli_test mpcde)

@@ -1,1 +1,18 @@
-# filled in by its author
+# The simulated world: obstacle geometry (Box2D broad phase, exact double-precision answers),
+# the seeded forest generator, depth and RGB cameras by ray casting, and the observed area S_obs.
+find_package(box2d REQUIRED)
+
+add_library(mpcde_sim_world
+  src/camera.cpp
+  src/forest.cpp
+  src/observed_area.cpp
+  src/prism_geometry.cpp
+  src/world.cpp)
+target_include_directories(mpcde_sim_world PUBLIC include PRIVATE src)
+target_link_libraries(mpcde_sim_world PUBLIC Eigen3::Eigen PRIVATE box2d::box2d)
+
+mpcde_add_test(sim_world_test
+  SOURCES test/world_test.cpp test/forest_test.cpp test/camera_test.cpp test/observed_area_test.cpp
+  LIBS mpcde_sim_world)
+
+mpcde_add_benchmark(sim_world_bench SOURCES bench/world_bench.cpp LIBS mpcde_sim_world)

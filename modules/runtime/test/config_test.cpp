@@ -68,3 +68,16 @@ TEST(ConfigNode, ListItemsCarryTheirIndexInErrors) {
   EXPECT_EQ(error_of([&] { drones[1].get<int>("id"); }),
             "s.yaml:3: key 'drones[1].id': expected an integer");
 }
+
+TEST(ConfigNode, OverridesEditNestedKeysBeforeReading) {
+  auto root = ConfigNode::load_string_with_overrides(
+      "comm: {model: denied}\nvehicle: {max_vel: 1.0}\n", "s.yaml",
+      {"comm.model=fov", "vehicle.max_vel=2.5", "camera.width=320"}, "--set");
+  EXPECT_EQ(root.child("comm").get<std::string>("model"), "fov");
+  EXPECT_DOUBLE_EQ(root.child("vehicle").get<double>("max_vel"), 2.5);
+  EXPECT_EQ(root.child("camera").get<int>("width"), 320);
+  EXPECT_EQ(error_of([] {
+              ConfigNode::load_string_with_overrides("a: 1\n", "s.yaml", {"a.b=2"}, "--set");
+            }),
+            "--set: key 'a.b': 'a' is not a mapping");
+}

@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -27,6 +28,13 @@ class ConfigNode {
   static ConfigNode load_file(const std::string& path);
   // Parses TEXT as if it were the content of a file called SOURCE_NAME.
   static ConfigNode load_string(const std::string& text, const std::string& source_name);
+  // Parses TEXT and applies each "dotted.key=VALUE" override (VALUE in YAML syntax) to the tree
+  // before it is read; OVERRIDE_SOURCE names them in errors (e.g. "--set").
+  static ConfigNode load_string_with_overrides(const std::string& text,
+                                               const std::string& source_name,
+                                               const std::vector<std::string>& overrides,
+                                               const std::string& override_source);
+  static std::string read_file(const std::string& path);
 
   bool has(const std::string& key) const;
   // A required or optional child value, converted to T (double, int, bool, std::string,
@@ -54,15 +62,18 @@ class ConfigNode {
   template <class T> T as() const;
 
  private:
-  ConfigNode(YAML::Node node, std::string source, std::string path);
+  ConfigNode(YAML::Node node, std::string source, std::string path,
+             std::shared_ptr<const std::map<std::string, std::string>> overridden = nullptr);
   ConfigNode at(const std::string& key) const;
-  std::string location(const YAML::Node& node) const;
+  std::string location(const YAML::Node& node, const std::string& key_path) const;
   std::string key_path(const std::string& key) const;
 
   YAML::Node node_;
   std::string source_;
   std::string path_;
   std::shared_ptr<std::set<std::string>> read_keys_;
+  // Key paths set by overrides -> the override as given, which errors name instead of a line.
+  std::shared_ptr<const std::map<std::string, std::string>> overridden_;
 };
 
 // Human name of T for error messages ("a number", "a list of 3 numbers", ...).

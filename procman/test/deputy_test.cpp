@@ -1,0 +1,208 @@
+// End to end: the real mpcde-deputy and mpcde-procman binaries on a udpm bus of each test's own.
+#include "deputy_harness.hpp"
+
+#include "mpcde/procman_order_t.hpp"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+using mpcde::deputy_status_t;
+using mpcde::process_status_t;
+using mpcde::procman_order_t;
+using namespace procman_test;
+
+namespace {
+
+const milliseconds kPatience(5000);  // for anything the deputy does within a few hundred ms
+
+// True when COMMAND is running, under a pid other than NOT_PID.
+std::function<bool(const deputy_status_t&)> running(const std::string& command, int not_pid = 0) {
+  return [=](const deputy_status_t& s) {
+    const auto* c = find(s, command);
+    return c && c->state == process_status_t::STATE_RUNNING && c->pid != not_pid;
+  };
+}
+
+std::function<bool(const deputy_status_t&)> in_state(const std::string& command, int8_t state) {
+  return [=](const deputy_status_t& s) {
+    const auto* c = find(s, command);
+    return c && c->state == state;
+  };
+}
+
+// True when neither the process PID nor anything of its process group is left.
+bool process_group_gone(int pid) {
+  return kill(pid, 0) != 0 && errno == ESRCH && kill(-pid, 0) != 0 && errno == ESRCH;
+}
+
+// Lines of the log at PATH that are a time-stamped "hello" on stdout.
+int hellos_in_log(const std::string& path) {
+  static const std::regex hello(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z stdout hello)");
+  std::istringstream log(read_file(path));
+  int hellos = 0;
+  for (std::string line; std::getline(log, line);) hellos += std::regex_match(line, hello);
+  return hellos;
+}
+
+bool eventually(const std::function<bool()>& condition) {
+  for (const auto until = Clock::now() + kPatience; Clock::now() < until;) {
+    if (condition()) return true;
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  return condition();
+}
+
+std::string sleeper_command(const std::string& name, const std::string& group) {
+  return "  - name: " + name + "\n    exec: sleep\n    args: [\"30\"]\n    group: " + group + "\n";
+}
+
+}  // namespace
+
+TEST(procman_deputy, RespawnsAKilledChildWithGrowingBackoffAndExitsOnOrder) {
+  TempDir dir;
+  const std::string url = bus_url(7941);
+  const std::string log_dir = dir.path() + "/logs";
+  const std::string config = dir.write("deputy.yaml",
+                                       "deputy: e2e\n"
+                                       "log_dir: " + log_dir + "\n"
+                                       "commands:\n"
+                                       "  - name: sleeper\n"
+                                       "    exec: /bin/sh\n"
+                                       "    args: [\"-c\", \"echo hello; sleep 30\"]\n"
+                                       "    respawn_backoff: {initial_s: 0.2, max_s: 5, factor: 2}\n"
+                                       "    stop_grace_s: 1\n");
+  StatusWatcher bus(url);
+  Process deputy({DEPUTY_BIN, "--config", config, "--lcm-url", url}, dir.path() + "/deputy.out");
+
+  auto status = bus.wait_for(running("sleeper"), kPatience);
+  ASSERT_TRUE(status) << deputy.output();
+  int pid = find(*status, "sleeper")->pid;
+  EXPECT_EQ(find(*status, "sleeper")->restarts, 0);
+
+  const std::string log = log_dir + "/sleeper.log";
+  std::vector<double> respawn_delays_s;
+  for (int kills = 1; kills <= 2; ++kills) {
+    // Killed while it sleeps, after its hello.
+    ASSERT_TRUE(eventually([&] { return hellos_in_log(log) == kills; })) << read_file(log);
+    const auto killed_at = Clock::now();
+    ASSERT_EQ(kill(pid, SIGKILL), 0);
+    status = bus.wait_for(in_state("sleeper", process_status_t::STATE_BACKOFF), kPatience);
+    ASSERT_TRUE(status) << deputy.output();
+    EXPECT_EQ(find(*status, "sleeper")->exit_code, -SIGKILL);
+    EXPECT_EQ(find(*status, "sleeper")->pid, 0);
+
+    status = bus.wait_for(running("sleeper", pid), kPatience);
+    ASSERT_TRUE(status) << deputy.output();
+    respawn_delays_s.push_back(std::chrono::duration<double>(Clock::now() - killed_at).count());
+    EXPECT_EQ(find(*status, "sleeper")->restarts, kills);
+    pid = find(*status, "sleeper")->pid;
+  }
+  EXPECT_GE(respawn_delays_s[0], 0.2);
+  EXPECT_GE(respawn_delays_s[1], 0.4);
+  EXPECT_GT(respawn_delays_s[1], respawn_delays_s[0]) << "the back-off must grow";
+
+  ASSERT_TRUE(eventually([&] { return hellos_in_log(log) == 3; })) << read_file(log);
+  bus.send(procman_order_t::ACTION_EXIT, "");
+  EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
+  EXPECT_TRUE(process_group_gone(pid));
+
+  EXPECT_NE(read_file(log).find(" deputy killed by SIGKILL; respawn in 0.40 s\n"), std::string::npos);
+}
+
+TEST(procman_deputy, BadConfigExitsTwoWithFileLineAndKeyAndStartsNothing) {
+  TempDir dir;
+  const std::string marker = dir.path() + "/started";
+  const std::string config = dir.write("deputy.yaml",
+                                       "deputy: bad\n"
+                                       "log_dir: " + dir.path() + "/logs\n"
+                                       "commands:\n"
+                                       "  - name: marker\n"
+                                       "    exec: /bin/sh\n"
+                                       "    args: [\"-c\", \"touch " + marker + "\"]\n"
+                                       "    stop_sginal: SIGTERM\n");
+  const auto result = run({DEPUTY_BIN, "--config", config, "--lcm-url", bus_url(7942)},
+                          dir.path() + "/deputy.out");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_EQ(result.output, "mpcde-deputy: " + config + ":7: key 'commands[0].stop_sginal': unknown key\n");
+  EXPECT_FALSE(std::filesystem::exists(marker));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/logs"));
+}
+
+TEST(procman_deputy, CliStopsAndStartsAGroupAndEndsTheDeputy) {
+  TempDir dir;
+  const std::string url = bus_url(7943);
+  const std::string config = dir.write("deputy.yaml", "deputy: orders\nlog_dir: " + dir.path() +
+                                                          "/logs\ncommands:\n" +
+                                                          sleeper_command("a", "perception") +
+                                                          sleeper_command("b", "perception") +
+                                                          sleeper_command("c", "control"));
+  StatusWatcher bus(url);
+  Process deputy({DEPUTY_BIN, "--config", config, "--lcm-url", url}, dir.path() + "/deputy.out");
+  const auto all_running = [](const deputy_status_t& s) {
+    return running("a")(s) && running("b")(s) && running("c")(s);
+  };
+  ASSERT_TRUE(bus.wait_for(all_running, kPatience)) << deputy.output();
+
+  const auto procman = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {PROCMAN_BIN, "--lcm-url", url});
+    return run(args, dir.path() + "/procman.out");
+  };
+  auto cli = procman({"stop", "perception", "--deputy", "orders"});
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  const auto status = bus.wait_for(
+      [](const deputy_status_t& s) {
+        return in_state("a", process_status_t::STATE_STOPPED)(s) &&
+               in_state("b", process_status_t::STATE_STOPPED)(s) && running("c")(s);
+      },
+      kPatience);
+  ASSERT_TRUE(status) << deputy.output();
+  EXPECT_EQ(find(*status, "a")->exit_code, -SIGINT) << "stopped by the default stop signal";
+  EXPECT_EQ(find(*status, "a")->restarts, 0) << "a stop is not a crash";
+
+  cli = procman({"status", "--deputy", "orders"});
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_TRUE(std::regex_search(cli.output, std::regex(R"(\norders +a +perception +STOPPED +- +SIGINT +0 )")))
+      << cli.output;
+  EXPECT_TRUE(std::regex_search(cli.output, std::regex(R"(\norders +c +control +RUNNING +\d+ )")))
+      << cli.output;
+
+  cli = procman({"start", "all"});
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_TRUE(bus.wait_for(all_running, kPatience)) << deputy.output();
+
+  cli = procman({"stop", "nosuch", "--deputy", "orders"});
+  EXPECT_EQ(cli.exit_code, 1);
+  EXPECT_NE(cli.output.find("no deputy that answered has a command or group 'nosuch'"), std::string::npos)
+      << cli.output;
+
+  cli = procman({"status", "--deputy", "nobody", "--wait", "0.3"});
+  EXPECT_EQ(cli.exit_code, 1);
+  EXPECT_NE(cli.output.find("deputy 'nobody' did not answer within 0.3 s"), std::string::npos) << cli.output;
+
+  cli = procman({"exit", "--deputy", "orders"});
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
+}
+
+TEST(procman_deputy, SigtermStopsEveryCommandAndExits) {
+  TempDir dir;
+  const std::string url = bus_url(7944);
+  const std::string config = dir.write("deputy.yaml", "deputy: term\nlog_dir: " + dir.path() +
+                                                          "/logs\ncommands:\n" +
+                                                          sleeper_command("a", "g") +
+                                                          "    stop_signal: SIGTERM\n");
+  StatusWatcher bus(url);
+  Process deputy({DEPUTY_BIN, "--config", config, "--lcm-url", url}, dir.path() + "/deputy.out");
+  const auto status = bus.wait_for(running("a"), kPatience);
+  ASSERT_TRUE(status) << deputy.output();
+
+  ASSERT_EQ(kill(deputy.pid(), SIGTERM), 0);
+  EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
+  EXPECT_TRUE(process_group_gone(find(*status, "a")->pid));
+  EXPECT_NE(read_file(dir.path() + "/logs/a.log").find(" deputy killed by SIGTERM"), std::string::npos);
+}

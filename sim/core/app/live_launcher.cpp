@@ -1,0 +1,140 @@
+#include "live_launcher.hpp"
+
+#include "mpcde/procman_order_t.hpp"
+#include "mpcde/runtime/channels.hpp"
+#include "mpcde/sim/drone_stack.hpp"
+
+#include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+extern char** environ;
+
+namespace mpcde::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+pid_t spawn(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) {
+    throw std::runtime_error("cannot start " + argv[0]);
+  }
+  return pid;
+}
+
+// Waits up to TIMEOUT for PID to exit; true if it did.
+bool wait_for(pid_t pid, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+void stop(pid_t pid, int signal) {
+  kill(pid, signal);
+  if (!wait_for(pid, std::chrono::seconds(5))) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+  }
+}
+
+std::string timestamp() {
+  const std::time_t t = std::time(nullptr);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", std::localtime(&t));
+  return text;
+}
+
+// The deputy config that runs drone ID's modules on its bus.
+void write_deputy_config(const fs::path& path, const std::string& pilot, int id,
+                         const std::string& url, const fs::path& bin_dir) {
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "deputy" << YAML::Value << "drone" + std::to_string(id);
+  out << YAML::Key << "commands" << YAML::Value << YAML::BeginSeq;
+  int order = 0;
+  for (const StackModule& m : drone_stack(pilot)) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << m.name;
+    out << YAML::Key << "exec" << YAML::Value << (bin_dir / m.executable).string();
+    out << YAML::Key << "args" << YAML::Value << YAML::Flow
+        << std::vector<std::string>{"--drone", std::to_string(id)};
+    out << YAML::Key << "env" << YAML::Value << YAML::BeginMap << YAML::Key << "LCM_DEFAULT_URL"
+        << YAML::Value << url << YAML::EndMap;
+    out << YAML::Key << "group" << YAML::Value << "modules";
+    out << YAML::Key << "start_order" << YAML::Value << order++;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  std::ofstream(path) << out.c_str() << "\n";
+}
+
+void order_exit(const std::string& url) {
+  lcm::LCM bus(url);
+  procman_order_t order{};
+  order.action = procman_order_t::ACTION_EXIT;
+  // Repeated: udpm gives no delivery guarantee.
+  for (int i = 0; i < 3; ++i) {
+    bus.publish(channels::kProcmanOrder, &order);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+}  // namespace
+
+nlohmann::json run_live(const Scenario& scenario, RunOptions options) {
+  const fs::path bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
+  const fs::path run_dir = fs::path("logs/runs") / (scenario.name + "-" + timestamp());
+  fs::create_directories(run_dir);
+  const BusLayout& layout = options.layout;
+  check_multicast_route(layout.world_url());
+
+  std::vector<pid_t> deputies, loggers;
+  auto stop_all = [&] {
+    for (const DroneSpec& d : scenario.drones) order_exit(layout.drone_url(d.id));
+    for (pid_t pid : deputies) stop(pid, SIGTERM);
+    for (pid_t pid : loggers) stop(pid, SIGINT);
+  };
+  try {
+    loggers.push_back(spawn({"lcm-logger", "--lcm-url=" + layout.world_url(), "-f",
+                             (run_dir / "world.lcmlog").string()}));
+    for (const DroneSpec& d : scenario.drones) {
+      const std::string url = layout.drone_url(d.id);
+      const std::string name = "drone" + std::to_string(d.id);
+      const fs::path config = run_dir / (name + ".procman.yaml");
+      write_deputy_config(config, scenario.pilot, d.id, url, bin_dir);
+      deputies.push_back(spawn({(bin_dir / "mpcde-deputy").string(), "--config", config.string(),
+                                "--lcm-url", url, "--log-dir", (run_dir / name).string()}));
+      loggers.push_back(
+          spawn({"lcm-logger", "--lcm-url=" + url, "-f", (run_dir / (name + ".lcmlog")).string()}));
+    }
+    spdlog::info("live: {} deputies up, logs in {}; inspect with tools/lcm-spy --drone N",
+                 deputies.size(), run_dir.string());
+    std::this_thread::sleep_for(std::chrono::seconds(1));  // let the modules subscribe
+    nlohmann::json result = Simulator(scenario, options).run();
+    stop_all();
+    result["live_log_dir"] = run_dir.string();
+    return result;
+  } catch (...) {
+    stop_all();
+    throw;
+  }
+}
+
+}  // namespace mpcde::sim

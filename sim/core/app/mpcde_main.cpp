@@ -1,0 +1,107 @@
+// `mpcde`: the command line of the framework.
+//   mpcde run SCENARIO.yaml [--seed N] [--out DIR] [--realtime] [--set KEY=VALUE ...]
+//   mpcde channels
+// Exit codes: 0 the command completed (whatever the run's outcome), 2 bad input, 1 other failure.
+#include "live_launcher.hpp"
+
+#include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/config.hpp"
+#include "mpcde/sim/scenario.hpp"
+#include "mpcde/sim/simulator.hpp"
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <iostream>
+
+namespace {
+
+void print_summary(const nlohmann::json& r, const std::string& out_dir) {
+  std::printf("\n%s (seed %s, %s, comm %s): %s\n", r["scenario"].get<std::string>().c_str(),
+              r["seed"].dump().c_str(), r["pilot"].get<std::string>().c_str(),
+              r["comm_model"].get<std::string>().c_str(),
+              r["success"].get<bool>() ? "SUCCESS" : "FAILURE");
+  std::printf("  simulated %.1f s in %.1f s of wall time (real-time factor %.2f)\n",
+              r["sim_time_s"].get<double>(), r["wall_time_s"].get<double>(),
+              r["real_time_factor"].get<double>());
+  const auto& dmin = r["min_interdrone_distance_m"];
+  std::printf("  minimum inter-drone distance %s m, %zu collision(s)\n",
+              dmin.is_null() ? "-" : std::to_string(dmin.get<double>()).c_str(),
+              r["collisions"].size());
+  std::printf("  %-4s %-8s %-9s %-9s %-13s %-9s %-9s\n", "id", "reached", "time [s]", "collided",
+              "clearance [m]", "path [m]", "S_obs [m2]");
+  for (const auto& d : r["drones"]) {
+    std::printf("  %-4d %-8s %-9s %-9s %-13s %-9.1f %-9.1f\n", d["id"].get<int>(),
+                d["reached_goal"].get<bool>() ? "yes" : "no",
+                d["time_to_goal_s"].is_null() ? "-" : std::to_string(d["time_to_goal_s"].get<double>()).substr(0, 6).c_str(),
+                d["collided"].get<bool>() ? "yes" : "no",
+                d["min_obstacle_clearance_m"].is_null() ? "-" : std::to_string(d["min_obstacle_clearance_m"].get<double>()).substr(0, 6).c_str(),
+                d["path_length_m"].get<double>(), d["observed_area_m2"].get<double>());
+  }
+  std::printf("  result: %s/result.json\n  log:    %s/run.lcmlog\n", out_dir.c_str(), out_dir.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mpcde: communication-denied quadrotor swarm framework"};
+  app.require_subcommand(1);
+
+  auto* run = app.add_subcommand("run", "run a scenario in the simulator");
+  std::string scenario_path, out_dir;
+  uint64_t seed = 0;
+  bool realtime = false;
+  int base_port = mpcde::BusLayout{}.base_port;
+  std::vector<std::string> overrides;
+  run->add_option("scenario", scenario_path, "scenario YAML file")->required();
+  auto* seed_option = run->add_option("--seed", seed, "override the scenario's seed");
+  run->add_option("--out", out_dir, "output folder (default: out/<scenario name>)");
+  run->add_flag("--realtime", realtime, "live mode: modules as processes under procman, udpm buses");
+  run->add_option("--base-port", base_port, "live mode: world bus port; drone i uses base + i");
+  run->add_option("--set", overrides, "KEY=VALUE scenario override, dotted keys (repeatable)");
+
+  app.add_subcommand("channels", "print the channel registry (Markdown)");
+  CLI11_PARSE(app, argc, argv);
+
+  if (app.got_subcommand("channels")) {
+    std::cout << mpcde::channels::registry_markdown();
+    return 0;
+  }
+
+  mpcde::sim::Scenario scenario;
+  try {
+    scenario = mpcde::sim::load_scenario(
+        scenario_path, overrides, seed_option->count() ? std::optional<uint64_t>(seed) : std::nullopt);
+  } catch (const mpcde::ConfigError& e) {
+    std::cerr << "mpcde run: " << e.what() << "\n";
+    return 2;
+  }
+  if (scenario.forest_placed < scenario.forest_requested) {
+    spdlog::warn("random_forest: placed {} of {} pillars (region too crowded for min_gap)",
+                 scenario.forest_placed, scenario.forest_requested);
+  }
+  if (out_dir.empty()) out_dir = "out/" + scenario.name;
+
+  try {
+    mpcde::sim::RunOptions options;
+    options.out_dir = out_dir;
+    options.realtime = realtime;
+    options.layout.base_port = base_port;
+    const auto started = std::chrono::steady_clock::now();
+    options.progress = [&, last = 0.0](double t) mutable {
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      if (wall - last >= 5.0) {
+        last = wall;
+        std::fprintf(stderr, "  t = %5.1f s of %.0f s (wall %.0f s)\n", t, scenario.duration_s, wall);
+      }
+    };
+    const nlohmann::json result = realtime ? mpcde::sim::run_live(scenario, options)
+                                           : mpcde::sim::Simulator(scenario, options).run();
+    print_summary(result, out_dir);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mpcde run: " << e.what() << "\n";
+    return 1;
+  }
+}

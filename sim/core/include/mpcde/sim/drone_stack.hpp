@@ -1,0 +1,33 @@
+// The modules that fly one drone, in one table: hosted in the simulator's process in batch mode,
+// or started as processes (one per module) under procman in live mode. New modules are added
+// here, so that `mpcde run` always flies the most complete pipeline there is.
+#pragma once
+
+#include "mpcde/runtime/module.hpp"
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace mpcde::sim {
+
+struct StackModule {
+  std::string name;        // module name (also the key of the scenario's latency_s)
+  std::string executable;  // process of the module, in the build's bin folder
+  std::function<std::unique_ptr<Module>(ModuleContext)> make;  // with default parameters
+};
+
+// The modules of the pilot named PILOT, in start order; throws std::invalid_argument if unknown.
+const std::vector<StackModule>& drone_stack(const std::string& pilot);
+
+// The known pilots, comma-separated, for error messages.
+std::string pilot_names();
+
+// Builds every module of PILOT on CONTEXT's bus, each with its modelled compute latency.
+std::vector<std::unique_ptr<Module>> host_drone_stack(const std::string& pilot, Bus& bus,
+                                                      int drone_id,
+                                                      const std::map<std::string, double>& latency_s);
+
+}  // namespace mpcde::sim

@@ -1,0 +1,91 @@
+// A simulation scenario: the world, the drones and their missions, the vehicle, sensors and
+// communication model. Loaded from YAML with errors that name the file, line, key and reason.
+#pragma once
+
+#include "mpcde/sim/camera.hpp"
+#include "mpcde/sim/forest.hpp"
+#include "mpcde/sim/world.hpp"
+
+#include <Eigen/Core>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mpcde::sim {
+
+struct DroneSpec {
+  int id = 0;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  double yaw = 0;  // rad
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+};
+
+struct VehicleSpec {
+  double radius_m = 0.15;         // collision radius (the paper's 180 mm frame)
+  double max_vel_mps = 1.0;       // mission speed limit
+  double max_acc_mps2 = 2.0;      // mission acceleration limit
+  double max_yaw_rate_rad_s = 2.0;
+};
+
+struct CameraConfig {
+  CameraSpec depth;               // geometry, range, noise (shared by the RGB camera)
+  double depth_rate_hz = 15;
+  double rgb_rate_hz = 25;        // 0 turns the RGB camera off
+  int rgb_width = 320;
+  int rgb_height = 240;
+};
+
+struct OdometrySpec {
+  double rate_hz = 100;
+  double position_noise_m = 0.005;   // white noise, standard deviation
+  double velocity_noise_mps = 0.01;  // white noise, standard deviation
+  double drift_mps = 0.0;            // random-walk bias growth, m per sqrt(s)
+};
+
+enum class CommModel { kDenied, kFov, kDelayed, kIdeal };
+
+struct CommSpec {
+  CommModel model = CommModel::kDenied;
+  double delay_s = 0.5;   // delayed: always; fov: added to every delivery (0 unless set)
+  double range_m = 5.0;   // fov: farthest delivery (defaults to the camera's range)
+};
+
+struct ForestConfig {
+  ForestSpec spec;
+  double keep_out_m = 1.0;  // clear radius around every start and goal
+};
+
+struct Scenario {
+  std::string source;       // file the scenario came from
+  std::string name;
+  uint64_t seed = 1;
+  double duration_s = 60;
+  double goal_tolerance_m = 0.5;
+  Bounds bounds;
+  std::vector<Prism> obstacles;          // explicit ones, then the generated forest
+  int forest_requested = 0;              // pillars asked of the generator
+  int forest_placed = 0;                 // pillars it placed
+  std::vector<DroneSpec> drones;
+  VehicleSpec vehicle;
+  CameraConfig camera;
+  OdometrySpec odometry;
+  CommSpec comm;
+  std::string pilot = "scripted";        // which modules fly each drone
+  std::map<std::string, double> latency_s;  // modelled compute latency per module
+  double physics_hz = 500;
+  bool log_images = false;
+};
+
+// Loads PATH, applies each "dotted.key=VALUE" override (VALUE in YAML), then SEED if given.
+// Throws ConfigError naming the file, line, key and reason.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {},
+                       std::optional<uint64_t> seed = std::nullopt);
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name,
+                        const std::vector<std::string>& overrides = {},
+                        std::optional<uint64_t> seed = std::nullopt);
+
+const char* comm_model_name(CommModel model);
+
+}  // namespace mpcde::sim

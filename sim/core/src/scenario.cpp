@@ -1,0 +1,289 @@
+#include "mpcde/sim/scenario.hpp"
+
+#include "mpcde/runtime/config.hpp"
+#include "mpcde/sim/drone_stack.hpp"
+#include "mpcde/sim/forest.hpp"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace mpcde::sim {
+namespace {
+
+Eigen::Vector3d vec3(const ConfigNode& node, const std::string& key) {
+  const auto v = node.get<std::vector<double>>(key);
+  if (v.size() != 3) node.fail_key(key, "expected a list of 3 numbers [x, y, z]");
+  return {v[0], v[1], v[2]};
+}
+
+Eigen::Vector2d vec2(const ConfigNode& node, const std::string& key) {
+  const auto v = node.get<std::vector<double>>(key);
+  if (v.size() != 2) node.fail_key(key, "expected a list of 2 numbers [x, y]");
+  return {v[0], v[1]};
+}
+
+double positive(const ConfigNode& node, const std::string& key, double fallback) {
+  const double v = node.get_or<double>(key, fallback);
+  if (!(v > 0) || !std::isfinite(v)) node.fail_key(key, "must be a positive number");
+  return v;
+}
+
+double non_negative(const ConfigNode& node, const std::string& key, double fallback) {
+  const double v = node.get_or<double>(key, fallback);
+  if (!(v >= 0) || !std::isfinite(v)) node.fail_key(key, "must be zero or positive");
+  return v;
+}
+
+std::string text_of(const Eigen::Vector3d& v) {
+  std::ostringstream out;
+  out << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return out.str();
+}
+
+Prism parse_obstacle(const ConfigNode& node, const Bounds& bounds) {
+  const std::string type = node.get<std::string>("type");
+  const double z_min = node.get_or<double>("z_min", bounds.min.z());
+  const double z_max = node.get_or<double>("z_max", bounds.max.z());
+  if (!(z_max > z_min)) node.fail_key("z_max", "must be above z_min");
+  Prism prism;
+  try {
+    if (type == "cylinder") {
+      prism = make_cylinder(vec2(node, "center"), positive(node, "radius", 0), z_min, z_max);
+    } else if (type == "box") {
+      const Eigen::Vector2d size = vec2(node, "size");
+      if (!(size.minCoeff() > 0)) node.fail_key("size", "both sides must be positive");
+      prism = make_box(vec2(node, "center"), size, node.get_or<double>("yaw", 0.0), z_min, z_max);
+    } else if (type == "polygon") {
+      std::vector<Eigen::Vector2d> vertices;
+      for (const ConfigNode& v : node.list("vertices")) {
+        const auto xy = v.as<std::vector<double>>();
+        if (xy.size() != 2) v.fail("expected a vertex [x, y]");
+        vertices.emplace_back(xy[0], xy[1]);
+      }
+      prism = make_polygon(vertices, z_min, z_max);
+    } else {
+      node.fail_key("type", "'" + type + "' is not one of: cylinder, box, polygon");
+    }
+  } catch (const std::invalid_argument& e) {
+    node.fail(e.what());
+  }
+  node.finish();
+  return prism;
+}
+
+ForestConfig parse_forest(const ConfigNode& node, const Bounds& bounds) {
+  ForestConfig forest;
+  if (node.has("preset")) {
+    const std::string preset = node.get<std::string>("preset");
+    try {
+      forest.spec = forest_preset(preset);
+    } catch (const std::invalid_argument&) {
+      node.fail_key("preset", "'" + preset + "' is not one of: sparse, medium, dense");
+    }
+  }
+  ForestSpec& spec = forest.spec;
+  spec.count = node.get_or<int>("count", spec.count);
+  if (spec.count < 0) node.fail_key("count", "must be zero or positive");
+  spec.density_per_m2 = non_negative(node, "density", spec.density_per_m2);
+  if (node.has("radius")) {
+    const auto r = node.get<std::vector<double>>("radius");
+    if (r.size() != 2 || !(r[0] > 0) || r[1] < r[0]) {
+      node.fail_key("radius", "expected [min, max] with 0 < min <= max");
+    }
+    spec.radius_min = r[0];
+    spec.radius_max = r[1];
+  }
+  spec.min_gap = non_negative(node, "min_gap", spec.min_gap);
+  spec.z_min = bounds.min.z();
+  spec.z_max = node.get_or<double>("height", bounds.max.z());
+  if (auto region = node.optional_child("region")) {
+    spec.region_min = vec2(*region, "min");
+    spec.region_max = vec2(*region, "max");
+    if (!(spec.region_max.array() > spec.region_min.array()).all()) {
+      region->fail("max must be above min on both axes");
+    }
+    region->finish();
+  } else {
+    spec.region_min = bounds.min.head<2>();
+    spec.region_max = bounds.max.head<2>();
+  }
+  forest.keep_out_m = non_negative(node, "keep_out_m", forest.keep_out_m);
+  if (spec.count == 0 && spec.density_per_m2 == 0) {
+    node.fail("give count, density or preset");
+  }
+  node.finish();
+  return forest;
+}
+
+bool inside(const Bounds& b, const Eigen::Vector3d& p) {
+  return (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
+}
+
+}  // namespace
+
+const char* comm_model_name(CommModel model) {
+  switch (model) {
+    case CommModel::kDenied: return "denied";
+    case CommModel::kFov: return "fov";
+    case CommModel::kDelayed: return "delayed";
+    case CommModel::kIdeal: return "ideal";
+  }
+  return "?";
+}
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name,
+                        const std::vector<std::string>& overrides, std::optional<uint64_t> seed) {
+  const ConfigNode root =
+      ConfigNode::load_string_with_overrides(yaml_text, source_name, overrides, "--set");
+  Scenario s;
+  s.source = source_name;
+  s.name = root.get<std::string>("name");
+  const int64_t file_seed = root.get_or<int64_t>("seed", 1);
+  if (file_seed < 0) root.fail_key("seed", "must be zero or positive");
+  s.seed = seed ? *seed : uint64_t(file_seed);
+  s.duration_s = positive(root, "duration_s", s.duration_s);
+  s.goal_tolerance_m = positive(root, "goal_tolerance_m", s.goal_tolerance_m);
+  s.physics_hz = positive(root, "physics_hz", s.physics_hz);
+  s.pilot = root.get_or<std::string>("pilot", s.pilot);
+  try {
+    drone_stack(s.pilot);
+  } catch (const std::invalid_argument& e) {
+    root.fail_key("pilot", std::string(e.what()) + " (known: " + pilot_names() + ")");
+  }
+
+  const ConfigNode world = root.child("world");
+  {
+    const ConfigNode b = world.child("bounds");
+    s.bounds.min = vec3(b, "min");
+    s.bounds.max = vec3(b, "max");
+    if (!(s.bounds.max.array() > s.bounds.min.array()).all()) b.fail("max must exceed min on every axis");
+    b.finish();
+  }
+  world.touch("obstacles");
+  if (world.has("obstacles")) {
+    for (const ConfigNode& o : world.list("obstacles")) s.obstacles.push_back(parse_obstacle(o, s.bounds));
+  }
+  const auto forest_node = world.optional_child("random_forest");
+  world.finish();
+
+  if (auto v = root.optional_child("vehicle")) {
+    s.vehicle.radius_m = positive(*v, "radius", s.vehicle.radius_m);
+    s.vehicle.max_vel_mps = positive(*v, "max_vel", s.vehicle.max_vel_mps);
+    s.vehicle.max_acc_mps2 = positive(*v, "max_acc", s.vehicle.max_acc_mps2);
+    s.vehicle.max_yaw_rate_rad_s = positive(*v, "max_yaw_rate", s.vehicle.max_yaw_rate_rad_s);
+    v->finish();
+  }
+
+  const auto drones = root.list("drones");
+  if (drones.empty()) root.fail_key("drones", "at least one drone is needed");
+  std::set<int> ids;
+  for (const ConfigNode& d : drones) {
+    DroneSpec drone;
+    drone.id = d.get<int>("id");
+    if (drone.id < 1 || drone.id > 250) d.fail_key("id", "must be in [1, 250]");
+    if (!ids.insert(drone.id).second) d.fail_key("id", "duplicate drone id " + std::to_string(drone.id));
+    drone.start = vec3(d, "start");
+    drone.goal = vec3(d, "goal");
+    drone.yaw = d.get_or<double>("yaw", 0.0);
+    if (!inside(s.bounds, drone.start)) d.fail_key("start", text_of(drone.start) + " is outside world.bounds");
+    if (!inside(s.bounds, drone.goal)) d.fail_key("goal", text_of(drone.goal) + " is outside world.bounds");
+    d.finish();
+    s.drones.push_back(drone);
+  }
+
+  if (auto c = root.optional_child("camera")) {
+    CameraSpec& spec = s.camera.depth;
+    spec.hfov_deg = positive(*c, "hfov_deg", spec.hfov_deg);
+    spec.vfov_deg = positive(*c, "vfov_deg", spec.vfov_deg);
+    if (spec.hfov_deg >= 170 || spec.vfov_deg >= 170) c->fail("fields of view must be under 170 degrees");
+    spec.width = c->get_or<int>("width", spec.width);
+    spec.height = c->get_or<int>("height", spec.height);
+    if (spec.width < 8 || spec.height < 8 || spec.width > 1920 || spec.height > 1080) {
+      c->fail("width and height must be within [8, 1920] x [8, 1080]");
+    }
+    spec.min_range_m = positive(*c, "min_range", spec.min_range_m);
+    spec.max_range_m = positive(*c, "max_range", spec.max_range_m);
+    if (spec.max_range_m <= spec.min_range_m) c->fail_key("max_range", "must exceed min_range");
+    spec.depth_noise_per_m2 = non_negative(*c, "depth_noise", spec.depth_noise_per_m2);
+    spec.dropout_probability = non_negative(*c, "dropout", spec.dropout_probability);
+    if (spec.dropout_probability > 1) c->fail_key("dropout", "must be a probability in [0, 1]");
+    s.camera.depth_rate_hz = positive(*c, "rate_hz", s.camera.depth_rate_hz);
+    s.camera.rgb_rate_hz = non_negative(*c, "rgb_rate_hz", s.camera.rgb_rate_hz);
+    s.camera.rgb_width = c->get_or<int>("rgb_width", s.camera.rgb_width);
+    s.camera.rgb_height = c->get_or<int>("rgb_height", s.camera.rgb_height);
+    if (s.camera.rgb_width < 8 || s.camera.rgb_height < 8) c->fail("rgb_width and rgb_height must be at least 8");
+    c->finish();
+  }
+  s.comm.range_m = s.camera.depth.max_range_m;
+
+  if (auto o = root.optional_child("odometry")) {
+    s.odometry.rate_hz = positive(*o, "rate_hz", s.odometry.rate_hz);
+    s.odometry.position_noise_m = non_negative(*o, "position_noise_m", s.odometry.position_noise_m);
+    s.odometry.velocity_noise_mps = non_negative(*o, "velocity_noise_mps", s.odometry.velocity_noise_mps);
+    s.odometry.drift_mps = non_negative(*o, "drift_mps", s.odometry.drift_mps);
+    o->finish();
+  }
+
+  if (auto c = root.optional_child("comm")) {
+    const std::string model = c->get_or<std::string>("model", "denied");
+    if (model == "denied") s.comm.model = CommModel::kDenied;
+    else if (model == "fov") s.comm.model = CommModel::kFov;
+    else if (model == "delayed") s.comm.model = CommModel::kDelayed;
+    else if (model == "ideal") s.comm.model = CommModel::kIdeal;
+    else c->fail_key("model", "'" + model + "' is not one of: denied, fov, delayed, ideal");
+    s.comm.delay_s = non_negative(*c, "delay_s", s.comm.model == CommModel::kFov ? 0.0 : s.comm.delay_s);
+    s.comm.range_m = positive(*c, "range_m", s.comm.range_m);
+    c->finish();
+  }
+
+  if (auto l = root.optional_child("latency_s")) {
+    for (const std::string& module : l->keys()) s.latency_s[module] = non_negative(*l, module, 0);
+    l->finish();
+  }
+  if (auto l = root.optional_child("log")) {
+    s.log_images = l->get_or<bool>("images", false);
+    l->finish();
+  }
+
+  if (forest_node) {
+    const ForestConfig forest = parse_forest(*forest_node, s.bounds);
+    ForestSpec spec = forest.spec;
+    for (const DroneSpec& d : s.drones) {
+      spec.keep_out.emplace_back(d.start.head<2>(), forest.keep_out_m);
+      spec.keep_out.emplace_back(d.goal.head<2>(), forest.keep_out_m);
+    }
+    const auto pillars = generate_forest(spec, s.seed, s.obstacles);
+    s.forest_requested = spec.count > 0
+                             ? spec.count
+                             : int(std::lround(spec.density_per_m2 *
+                                               (spec.region_max - spec.region_min).prod()));
+    s.forest_placed = int(pillars.size());
+    s.obstacles.insert(s.obstacles.end(), pillars.begin(), pillars.end());
+  }
+
+  // Drones must start and end clear of every obstacle.
+  const World check(s.bounds, s.obstacles);
+  for (std::size_t i = 0; i < s.drones.size(); ++i) {
+    const ConfigNode& d = drones[i];
+    for (const char* key : {"start", "goal"}) {
+      const Eigen::Vector3d p = std::string(key) == "start" ? s.drones[i].start : s.drones[i].goal;
+      const double clearance = check.obstacle_distance(p);
+      if (clearance < s.vehicle.radius_m) {
+        d.fail_key(key, text_of(p) + " is inside obstacle " +
+                            std::to_string(check.nearest_obstacle(p)) + " (clearance " +
+                            std::to_string(clearance) + " m < radius " +
+                            std::to_string(s.vehicle.radius_m) + " m)");
+      }
+    }
+  }
+  root.finish();
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
+                       std::optional<uint64_t> seed) {
+  return parse_scenario(ConfigNode::read_file(path), path, overrides, seed);
+}
+
+}  // namespace mpcde::sim

@@ -1,0 +1,487 @@
+#include "mpcde/sim/simulator.hpp"
+
+#include "mpcde/depth_image_t.hpp"
+#include "mpcde/flight_setpoint_t.hpp"
+#include "mpcde/mission_t.hpp"
+#include "mpcde/rgb_image_t.hpp"
+#include "mpcde/shared_trajectory_t.hpp"
+#include "mpcde/world_obstacles_t.hpp"
+#include "mpcde/world_truth_t.hpp"
+#include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/messages.hpp"
+#include "mpcde/sim/comm_model.hpp"
+#include "mpcde/sim/controller.hpp"
+#include "mpcde/sim/drone_stack.hpp"
+#include "mpcde/sim/metrics.hpp"
+#include "mpcde/sim/observed_area.hpp"
+#include "mpcde/sim/odometry_model.hpp"
+#include "mpcde/sim/quadrotor.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <thread>
+
+namespace mpcde::sim {
+namespace {
+
+constexpr int64_t kSecond = 1000000;
+
+// A fixed-rate schedule in integer microseconds: fires at the first step at or after k / rate.
+class Schedule {
+ public:
+  explicit Schedule(double rate_hz) : rate_hz_(rate_hz) {}
+  bool due(int64_t utime) {
+    if (rate_hz_ <= 0 || utime < next_) return false;
+    ++count_;
+    next_ = int64_t(std::llround(double(count_) * 1e6 / rate_hz_));
+    return true;
+  }
+
+ private:
+  double rate_hz_;
+  int64_t count_ = 0;
+  int64_t next_ = 0;
+};
+
+camera_intrinsics_t to_message(const Intrinsics& k) {
+  camera_intrinsics_t m{};
+  m.width = k.width;
+  m.height = k.height;
+  m.fx = k.fx;
+  m.fy = k.fy;
+  m.cx = k.cx;
+  m.cy = k.cy;
+  return m;
+}
+
+obstacle_t to_message(const Prism& p) {
+  obstacle_t o{};
+  o.z_min = p.z_min;
+  o.z_max = p.z_max;
+  o.center[0] = p.center.x();
+  o.center[1] = p.center.y();
+  o.radius = p.radius;
+  if (p.shape == Prism::Shape::kCylinder) {
+    o.shape = obstacle_t::SHAPE_CYLINDER;
+  } else {
+    o.shape = obstacle_t::SHAPE_POLYGON;
+    std::vector<double> xs, ys;
+    for (const auto& v : p.vertices) {
+      xs.push_back(v.x());
+      ys.push_back(v.y());
+    }
+    set_array(o.vertex_x, o.num_vertices, xs);
+    o.vertex_y = ys;
+  }
+  return o;
+}
+
+bool all_finite(const flight_setpoint_t& s) {
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(s.position[i]) || !std::isfinite(s.velocity[i]) ||
+        !std::isfinite(s.acceleration[i]) || !std::isfinite(s.jerk[i])) {
+      return false;
+    }
+  }
+  return std::isfinite(s.yaw) && std::isfinite(s.yaw_rate);
+}
+
+}  // namespace
+
+struct Simulator::Impl {
+  struct Drone;
+  // Identifies the bus a callback fired on: a drone's index, or -1 for the world bus.
+  struct BusTag {
+    Impl* sim;
+    int drone;  // index into drones, -1 = world
+  };
+
+  struct Drone {
+    DroneSpec spec;
+    std::unique_ptr<Bus> bus;
+    std::unique_ptr<BusTag> tag;
+    Quadrotor quad;
+    OdometryModel odometry;
+    Setpoint setpoint;
+    bool crashed = false;
+    ObservedArea observed;
+    std::mt19937_64 camera_rng;
+    int64_t last_odometry_utime = 0;
+    int64_t setpoints_rejected = 0;
+    std::vector<std::unique_ptr<Module>> modules;
+  };
+
+  Scenario scenario;
+  RunOptions options;
+  World world;
+  CameraRenderer renderer;
+  Intrinsics depth_intrinsics;
+  Intrinsics rgb_intrinsics;
+  Eigen::Isometry3d body_to_camera;
+  Appearance appearance;
+  CommRule comm;
+  TrackingController controller;
+  QuadrotorParams vehicle;
+  std::vector<Drone> drones;
+  std::unique_ptr<Bus> world_bus;
+  std::unique_ptr<BusTag> world_tag;
+  std::unique_ptr<lcm::LogFile> log;
+  int64_t log_events = 0;
+  int64_t now = 0;  // simulated time, us
+  // Broadcast trajectories on their way under a baseline comm model: due time -> (drone, bytes).
+  std::multimap<int64_t, std::pair<int, std::vector<uint8_t>>> in_flight;
+
+  Impl(Scenario s, RunOptions o)
+      : scenario(std::move(s)),
+        options(std::move(o)),
+        world(scenario.bounds, scenario.obstacles),
+        renderer(scenario.camera.depth),
+        depth_intrinsics(intrinsics_of(scenario.camera.depth)),
+        body_to_camera(body_to_camera_optical()),
+        appearance(Appearance::random(scenario.seed)),
+        comm(scenario.comm, scenario.camera.depth.hfov_deg, scenario.camera.depth.vfov_deg),
+        controller(ControllerGains{}, vehicle_params(scenario)),
+        vehicle(vehicle_params(scenario)) {
+    CameraSpec rgb = scenario.camera.depth;
+    rgb.width = scenario.camera.rgb_width;
+    rgb.height = scenario.camera.rgb_height;
+    rgb_intrinsics = intrinsics_of(rgb);
+  }
+
+  static QuadrotorParams vehicle_params(const Scenario& s) {
+    QuadrotorParams p;
+    p.max_yaw_rate_rad_s = s.vehicle.max_yaw_rate_rad_s;
+    return p;
+  }
+
+  std::string drone_url(const DroneSpec& d) const {
+    return options.realtime ? options.layout.drone_url(d.id) : "memq://";
+  }
+
+  void open() {
+    std::filesystem::create_directories(options.out_dir);
+    const std::string log_path = options.out_dir + "/run.lcmlog";
+    log = std::make_unique<lcm::LogFile>(log_path, "w");
+    if (!log->good()) throw std::runtime_error("cannot write " + log_path);
+
+    world_bus = std::make_unique<Bus>(options.realtime ? options.layout.world_url() : "memq://");
+    world_tag = std::make_unique<BusTag>(BusTag{this, -1});
+    world_bus->lcm().subscribeFunction(".*", &Impl::on_message, world_tag.get());
+
+    drones.reserve(scenario.drones.size());
+    for (std::size_t i = 0; i < scenario.drones.size(); ++i) {
+      const DroneSpec& spec = scenario.drones[i];
+      const uint64_t seed = scenario.seed * 1000003ULL + uint64_t(spec.id);
+      drones.push_back(Drone{spec,
+                             std::make_unique<Bus>(drone_url(spec)),
+                             std::make_unique<BusTag>(BusTag{this, int(i)}),
+                             Quadrotor(vehicle, Quadrotor::hovering_at(spec.start, spec.yaw, vehicle)),
+                             OdometryModel(scenario.odometry, seed),
+                             hover_setpoint(spec),
+                             false,
+                             ObservedArea(scenario.bounds),
+                             std::mt19937_64(seed ^ 0x9e3779b97f4a7c15ULL),
+                             0,
+                             0,
+                             {}});
+      Drone& d = drones.back();
+      if (options.realtime) check_multicast_route(d.bus->url());
+      d.bus->lcm().subscribeFunction(".*", &Impl::on_message, d.tag.get());
+      if (!options.realtime) {
+        d.modules = host_drone_stack(scenario.pilot, *d.bus, spec.id, scenario.latency_s);
+        if (options.extra_modules) {
+          for (auto& m : options.extra_modules(*d.bus, spec.id)) d.modules.push_back(std::move(m));
+        }
+      }
+    }
+  }
+
+  static Setpoint hover_setpoint(const DroneSpec& spec) {
+    Setpoint sp;
+    sp.position = spec.start;
+    sp.velocity = sp.acceleration = sp.jerk = Eigen::Vector3d::Zero();
+    sp.yaw = spec.yaw;
+    sp.yaw_rate = 0;
+    return sp;
+  }
+
+  // Every message on every bus passes here: recorded, and acted on where the world must react.
+  static void on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel, BusTag* tag) {
+    Impl& sim = *tag->sim;
+    sim.record(*tag, channel, buffer);
+    if (tag->drone < 0) return;
+    Drone& drone = sim.drones[std::size_t(tag->drone)];
+    if (channel == channels::kSetpoint) {
+      sim.apply_setpoint(drone, buffer);
+    } else if (channel == channels::kSwarmTrajectoryOut) {
+      sim.broadcast(tag->drone, buffer);
+    }
+  }
+
+  void record(const BusTag& tag, const std::string& channel, const lcm::ReceiveBuffer* buffer) {
+    const channels::ChannelSpec* spec = channels::find(channel);
+    const bool image = channel == channels::kDepth || channel == channels::kRgb;
+    if (spec && !spec->logged && !(image && scenario.log_images)) return;
+    lcm::LogEvent event;
+    event.eventnum = log_events++;
+    event.timestamp = now;
+    event.channel = (tag.drone < 0 ? std::string("WORLD") : "D" + std::to_string(drones[std::size_t(tag.drone)].spec.id)) +
+                    "/" + channel;
+    event.datalen = int32_t(buffer->data_size);
+    event.data = buffer->data;
+    log->writeEvent(&event);
+  }
+
+  void apply_setpoint(Drone& drone, const lcm::ReceiveBuffer* buffer) {
+    flight_setpoint_t msg{};
+    if (msg.decode(buffer->data, 0, int(buffer->data_size)) < 0 || !all_finite(msg)) {
+      // The flight controller ignores what it cannot fly and keeps the last good setpoint.
+      if (++drone.setpoints_rejected <= 10) {
+        spdlog::warn("sim: drone {} sent an invalid setpoint; keeping the last one", drone.spec.id);
+      }
+      return;
+    }
+    Setpoint& sp = drone.setpoint;
+    for (int i = 0; i < 3; ++i) {
+      sp.position[i] = msg.position[i];
+      sp.velocity[i] = msg.velocity[i];
+      sp.acceleration[i] = msg.acceleration[i];
+      sp.jerk[i] = msg.jerk[i];
+    }
+    sp.yaw = msg.yaw;
+    sp.yaw_rate = msg.yaw_rate;
+  }
+
+  // A drone offered its trajectory: deliver it to the others as the comm model allows.
+  void broadcast(int sender, const lcm::ReceiveBuffer* buffer) {
+    if (scenario.comm.model == CommModel::kDenied) return;
+    shared_trajectory_t msg;
+    if (msg.decode(buffer->data, 0, int(buffer->data_size)) < 0) return;
+    const Eigen::Vector3d from = drones[std::size_t(sender)].quad.state().position;
+    std::vector<uint8_t> bytes(static_cast<const uint8_t*>(buffer->data),
+                               static_cast<const uint8_t*>(buffer->data) + buffer->data_size);
+    for (std::size_t j = 0; j < drones.size(); ++j) {
+      if (int(j) == sender) continue;
+      if (auto when = comm.delivery_utime(now, from, camera_pose(drones[j]), world)) {
+        in_flight.emplace(*when, std::make_pair(int(j), bytes));
+      }
+    }
+  }
+
+  Eigen::Isometry3d body_pose(const Drone& d) const {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = d.quad.state().attitude.toRotationMatrix();
+    t.translation() = d.quad.state().position;
+    return t;
+  }
+
+  Eigen::Isometry3d camera_pose(const Drone& d) const { return body_pose(d) * body_to_camera; }
+
+  // The camera pose as the drone itself believes it: the truth shifted by its odometry's drift.
+  pose_t estimated_camera_pose(const Drone& d) const {
+    Eigen::Isometry3d t = camera_pose(d);
+    t.translation() += d.odometry.bias();
+    return to_pose(t);
+  }
+
+  std::vector<DroneBody> others(std::size_t self) const {
+    std::vector<DroneBody> bodies;
+    for (std::size_t j = 0; j < drones.size(); ++j) {
+      if (j != self) bodies.push_back({drones[j].spec.id, body_pose(drones[j]), scenario.vehicle.radius_m});
+    }
+    return bodies;
+  }
+
+  void publish_odometry(Drone& d) {
+    const double dt = utime_to_seconds(now - d.last_odometry_utime);
+    d.last_odometry_utime = now;
+    const odometry_t odom = d.odometry.measure(d.quad.state(), now, dt);
+    d.bus->lcm().publish(channels::kOdometry, &odom);
+  }
+
+  void publish_depth(std::size_t i) {
+    Drone& d = drones[i];
+    const Eigen::Isometry3d cam = camera_pose(d);
+    DepthFrame frame = renderer.render_depth(world, others(i), cam, d.camera_rng);
+    depth_image_t msg{};
+    msg.utime = now;
+    msg.intrinsics = to_message(depth_intrinsics);
+    msg.camera_pose = estimated_camera_pose(d);
+    msg.min_range_m = float(scenario.camera.depth.min_range_m);
+    msg.max_range_m = float(scenario.camera.depth.max_range_m);
+    set_array(msg.depth_m, msg.num_pixels, std::move(frame.depth_m));
+    d.bus->lcm().publish(channels::kDepth, &msg);
+    d.observed.observe(world, cam, depth_intrinsics, scenario.camera.depth.max_range_m);
+  }
+
+  void publish_rgb(std::size_t i) {
+    Drone& d = drones[i];
+    RgbFrame frame = renderer.render_rgb(world, others(i), camera_pose(d), appearance,
+                                         rgb_intrinsics.width, rgb_intrinsics.height);
+    rgb_image_t msg{};
+    msg.utime = now;
+    msg.intrinsics = to_message(rgb_intrinsics);
+    msg.camera_pose = estimated_camera_pose(d);
+    msg.encoding = rgb_image_t::ENCODING_RGB8;
+    set_array(msg.data, msg.num_bytes, std::move(frame.rgb));
+    d.bus->lcm().publish(channels::kRgb, &msg);
+  }
+
+  void publish_missions() {
+    for (Drone& d : drones) {
+      mission_t m{};
+      m.utime = now;
+      for (int k = 0; k < 3; ++k) m.goal[k] = d.spec.goal[k];
+      m.goal_tolerance_m = scenario.goal_tolerance_m;
+      m.max_velocity_mps = scenario.vehicle.max_vel_mps;
+      m.max_acceleration_mps2 = scenario.vehicle.max_acc_mps2;
+      d.bus->lcm().publish(channels::kMission, &m);
+    }
+  }
+
+  void publish_truth(const RunMetrics& metrics) {
+    world_truth_t truth{};
+    truth.utime = now;
+    std::vector<drone_truth_t> states;
+    for (std::size_t i = 0; i < drones.size(); ++i) {
+      const Drone& d = drones[i];
+      drone_truth_t s{};
+      s.id = d.spec.id;
+      s.pose = to_pose(body_pose(d));
+      for (int k = 0; k < 3; ++k) {
+        s.velocity[k] = d.quad.state().velocity[k];
+        s.angular_velocity[k] = d.quad.state().angular_velocity_body[k];
+      }
+      s.collided = metrics.drones()[i].collided;
+      s.reached_goal = metrics.drones()[i].reached_goal;
+      states.push_back(s);
+    }
+    set_array(truth.drones, truth.num_drones, states);
+    world_bus->lcm().publish(channels::kWorldTruth, &truth);
+  }
+
+  void publish_obstacles() {
+    world_obstacles_t msg{};
+    msg.utime = now;
+    for (int k = 0; k < 3; ++k) {
+      msg.bounds_min[k] = scenario.bounds.min[k];
+      msg.bounds_max[k] = scenario.bounds.max[k];
+    }
+    std::vector<obstacle_t> obstacles;
+    for (const Prism& p : scenario.obstacles) obstacles.push_back(to_message(p));
+    set_array(msg.obstacles, msg.num_obstacles, obstacles);
+    world_bus->lcm().publish(channels::kWorldObstacles, &msg);
+  }
+
+  void deliver_comm() {
+    while (!in_flight.empty() && in_flight.begin()->first <= now) {
+      const auto& [drone, bytes] = in_flight.begin()->second;
+      drones[std::size_t(drone)].bus->lcm().publish(channels::kSwarmTrajectoryIn, bytes.data(),
+                                                     unsigned(bytes.size()));
+      in_flight.erase(in_flight.begin());
+    }
+  }
+
+  // Lets every module answer what was published, until every bus is quiet.
+  void settle_buses() {
+    for (bool busy = true; busy;) {
+      busy = world_bus->drain() > 0;
+      for (Drone& d : drones) {
+        busy |= d.bus->release_due(now) > 0;
+        busy |= d.bus->drain() > 0;
+      }
+    }
+  }
+
+  void step_physics(int64_t dt_us) {
+    const double dt = utime_to_seconds(dt_us);
+    for (Drone& d : drones) {
+      if (d.crashed) continue;
+      d.quad.step(dt, controller.compute(d.quad.state(), d.setpoint));
+    }
+  }
+
+  std::vector<Eigen::Vector3d> positions() const {
+    std::vector<Eigen::Vector3d> p;
+    for (const Drone& d : drones) p.push_back(d.quad.state().position);
+    return p;
+  }
+
+  nlohmann::json run() {
+    open();
+    RunMetrics metrics(scenario, world);
+    const int64_t dt_us = std::max<int64_t>(1, std::llround(1e6 / scenario.physics_hz));
+    const int64_t end_us = seconds_to_utime(scenario.duration_s);
+    Schedule odometry(scenario.odometry.rate_hz), depth(scenario.camera.depth_rate_hz),
+        rgb(scenario.camera.rgb_rate_hz), mission(1.0), truth(50.0), obstacles(1.0),
+        progress(1.0);
+    const auto wall_start = std::chrono::steady_clock::now();
+    metrics.update(0.0, positions());
+
+    for (now = 0; now < end_us && !metrics.all_done(); now += dt_us) {
+      if (options.realtime) pace(wall_start);
+      if (obstacles.due(now)) publish_obstacles();
+      if (mission.due(now)) publish_missions();
+      if (odometry.due(now)) {
+        for (Drone& d : drones) publish_odometry(d);
+      }
+      if (depth.due(now)) {
+        for (std::size_t i = 0; i < drones.size(); ++i) publish_depth(i);
+      }
+      if (rgb.due(now)) {
+        for (std::size_t i = 0; i < drones.size(); ++i) publish_rgb(i);
+      }
+      if (truth.due(now)) publish_truth(metrics);
+      deliver_comm();
+      settle_buses();
+      if (progress.due(now) && options.progress) options.progress(utime_to_seconds(now));
+
+      step_physics(dt_us);
+      for (const CollisionEvent& c : metrics.update(utime_to_seconds(now + dt_us), positions())) {
+        for (int id : c.ids) {
+          for (Drone& d : drones) d.crashed |= d.spec.id == id;
+        }
+      }
+    }
+    for (std::size_t i = 0; i < drones.size(); ++i) {
+      metrics.drones()[i].observed_area_m2 = drones[i].observed.area_m2();
+    }
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const double sim_s = utime_to_seconds(now);
+    nlohmann::json result = metrics.to_json(sim_s);
+    result["wall_time_s"] = wall_s;
+    result["real_time_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
+    result["mode"] = options.realtime ? "live" : "batch";
+    std::ofstream(options.out_dir + "/result.json") << result.dump(2) << "\n";
+    log.reset();  // closes the log
+    return result;
+  }
+
+  // Live mode: keeps simulated time from running ahead of the wall clock, serving the buses
+  // while it waits.
+  void pace(std::chrono::steady_clock::time_point wall_start) {
+    const auto due = wall_start + std::chrono::microseconds(now);
+    while (std::chrono::steady_clock::now() < due) {
+      bool any = false;
+      for (Drone& d : drones) any |= d.bus->handle_one(0);
+      if (!any) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+};
+
+Simulator::Simulator(Scenario scenario, RunOptions options)
+    : impl_(std::make_unique<Impl>(std::move(scenario), std::move(options))) {}
+
+Simulator::~Simulator() = default;
+
+nlohmann::json Simulator::run() { return impl_->run(); }
+
+}  // namespace mpcde::sim

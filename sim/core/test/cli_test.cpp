@@ -1,0 +1,66 @@
+// The `mpcde` command's contract: exit 2 with a precise message on bad input, 0 on a completed run.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+namespace {
+
+struct Outcome {
+  int exit_code;
+  std::string output;
+};
+
+Outcome run(const std::string& args) {
+  const std::string command = std::string(MPCDE_BIN) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer;
+  while (fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::string write_scenario(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+}  // namespace
+
+TEST(MpcdeCli, BadScenarioExitsTwoNamingFileLineAndKey) {
+  const std::string path = write_scenario("mpcde_bad.yaml", R"(name: bad
+world:
+  bounds: {min: [-5, -5, 0], max: [5, 5, 3]}
+drones:
+  - {id: 1, start: [0, 0, 1], goal: [9, 0, 1]}
+)");
+  const Outcome o = run("run " + path + " --out /tmp/mpcde_bad_out");
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find(path + ":5: key 'drones[0].goal': [9, 0, 1] is outside world.bounds"),
+            std::string::npos)
+      << o.output;
+  EXPECT_FALSE(std::filesystem::exists("/tmp/mpcde_bad_out/result.json")) << "nothing started";
+}
+
+TEST(MpcdeCli, MissingFileAndBadOverrideExitTwo) {
+  Outcome o = run("run /nonexistent.yaml");
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find("/nonexistent.yaml: cannot open the file"), std::string::npos);
+  o = run(std::string("run ") + MPCDE_SCENARIO_DIR + "/single_open.yaml --set vehicle.max_vel=fast");
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find("key 'vehicle.max_vel': expected a number"), std::string::npos) << o.output;
+}
+
+TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
+  const Outcome o = run(std::string("run ") + MPCDE_SCENARIO_DIR +
+                        "/single_open.yaml --out /tmp/mpcde_cli_ok --set duration_s=2");
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("FAILURE"), std::string::npos) << "2 s is too short to arrive";
+  EXPECT_NE(o.output.find("/tmp/mpcde_cli_ok/result.json"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_cli_ok/run.lcmlog"));
+}

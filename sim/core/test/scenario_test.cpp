@@ -1,0 +1,123 @@
+#include "mpcde/runtime/config.hpp"
+#include "mpcde/sim/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace mpcde::sim;
+
+namespace {
+
+const char* kBase = R"(name: t
+seed: 3
+duration_s: 30
+world:
+  bounds: {min: [-10, -10, 0], max: [10, 10, 3]}
+  obstacles:
+    - {type: cylinder, center: [0, 0], radius: 0.5}
+    - {type: box, center: [4, -2], size: [0.4, 3.0], yaw: 0.3}
+drones:
+  - {id: 1, start: [-5, 0, 1.2], goal: [5, 0, 1.2]}
+  - {id: 2, start: [0, -5, 1.2], yaw: 1.57, goal: [0, 5, 1.2]}
+)";
+
+std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    parse_scenario(text, "s.yaml", overrides);
+  } catch (const mpcde::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  text.replace(text.find(from), from.size(), to);
+  return text;
+}
+
+}  // namespace
+
+TEST(Scenario, ParsesTheReferenceFormat) {
+  const Scenario s = parse_scenario(kBase, "s.yaml");
+  EXPECT_EQ(s.name, "t");
+  EXPECT_EQ(s.seed, 3u);
+  ASSERT_EQ(s.drones.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.drones[1].yaw, 1.57);
+  EXPECT_EQ(s.obstacles.size(), 2u);
+  EXPECT_EQ(s.comm.model, CommModel::kDenied);
+  EXPECT_DOUBLE_EQ(s.vehicle.radius_m, 0.15);
+  EXPECT_EQ(s.camera.depth.width, 160);
+}
+
+TEST(Scenario, OverridesAndSeed) {
+  const Scenario s = parse_scenario(kBase, "s.yaml", {"comm.model=delayed", "comm.delay_s=0.25",
+                                                      "vehicle.max_vel=2.0"}, 42);
+  EXPECT_EQ(s.comm.model, CommModel::kDelayed);
+  EXPECT_DOUBLE_EQ(s.comm.delay_s, 0.25);
+  EXPECT_DOUBLE_EQ(s.vehicle.max_vel_mps, 2.0);
+  EXPECT_EQ(s.seed, 42u);
+}
+
+TEST(Scenario, UnknownKey) {
+  EXPECT_EQ(error_of(replace(kBase, "duration_s: 30", "duration: 30")),
+            "s.yaml:3: key 'duration': unknown key");
+  EXPECT_EQ(error_of(kBase, {"camera.fov=90"}), "--set camera.fov=90: key 'camera.fov': unknown key");
+}
+
+TEST(Scenario, WrongType) {
+  EXPECT_EQ(error_of(replace(kBase, "seed: 3", "seed: three")),
+            "s.yaml:2: key 'seed': expected an integer");
+  EXPECT_EQ(error_of(replace(kBase, "goal: [5, 0, 1.2]", "goal: [5, 0]")),
+            "s.yaml:10: key 'drones[0].goal': expected a list of 3 numbers [x, y, z]");
+}
+
+TEST(Scenario, StartInsideAnObstacle) {
+  EXPECT_EQ(error_of(replace(kBase, "start: [-5, 0, 1.2]", "start: [0.2, 0, 1.2]")),
+            "s.yaml:10: key 'drones[0].start': [0.2, 0, 1.2] is inside obstacle 0 "
+            "(clearance -0.300000 m < radius 0.150000 m)");
+}
+
+TEST(Scenario, GoalOutOfBounds) {
+  EXPECT_EQ(error_of(replace(kBase, "goal: [0, 5, 1.2]", "goal: [0, 15, 1.2]")),
+            "s.yaml:11: key 'drones[1].goal': [0, 15, 1.2] is outside world.bounds");
+}
+
+TEST(Scenario, DuplicateDroneId) {
+  EXPECT_EQ(error_of(replace(kBase, "- {id: 2,", "- {id: 1,")),
+            "s.yaml:11: key 'drones[1].id': duplicate drone id 1");
+}
+
+TEST(Scenario, BadEnumsAndValues) {
+  EXPECT_EQ(error_of(kBase, {"comm.model=radio"}),
+            "--set comm.model=radio: key 'comm.model': 'radio' is not one of: denied, fov, delayed, "
+            "ideal");
+  EXPECT_EQ(error_of(kBase, {"pilot=magic"}),
+            "--set pilot=magic: key 'pilot': unknown pilot 'magic' (known: scripted)");
+  EXPECT_EQ(error_of(replace(kBase, "duration_s: 30", "duration_s: -1")),
+            "s.yaml:3: key 'duration_s': must be a positive number");
+}
+
+TEST(Scenario, RandomForestKeepsStartsAndGoalsClear) {
+  const std::string text = replace(kBase, "  obstacles:",
+                                   "  random_forest: {count: 60, radius: [0.2, 0.3], min_gap: 0.8}\n"
+                                   "  obstacles:");
+  const Scenario a = parse_scenario(text, "s.yaml");
+  const Scenario b = parse_scenario(text, "s.yaml");
+  EXPECT_GT(a.obstacles.size(), 30u);
+  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+  for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
+    EXPECT_EQ(a.obstacles[i].center, b.obstacles[i].center) << "same seed, same world";
+  }
+  const World world(a.bounds, a.obstacles);
+  for (const DroneSpec& d : a.drones) {
+    EXPECT_GE(world.obstacle_distance(d.start), 0.99);
+    EXPECT_GE(world.obstacle_distance(d.goal), 0.99);
+  }
+  const Scenario c = parse_scenario(text, "s.yaml", {}, 4);
+  EXPECT_NE(c.obstacles.back().center, a.obstacles.back().center) << "another seed, another world";
+}
+
+TEST(Scenario, CommittedScenariosLoad) {
+  for (const char* name : {"default.yaml", "cross2.yaml", "single_open.yaml"}) {
+    EXPECT_NO_THROW(load_scenario(std::string(MPCDE_SCENARIO_DIR) + "/" + name)) << name;
+  }
+}

@@ -1,0 +1,170 @@
+#include "mpcde/sim/simulator.hpp"
+
+#include "mpcde/odometry_t.hpp"
+#include "mpcde/shared_trajectory_t.hpp"
+#include "mpcde/runtime/channels.hpp"
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+using namespace mpcde;
+using namespace mpcde::sim;
+
+namespace {
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("mpcde_sim_test_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+Scenario small_scenario(const std::vector<std::string>& overrides = {}) {
+  return parse_scenario(R"(name: small
+seed: 5
+duration_s: 4
+world:
+  bounds: {min: [-6, -6, 0], max: [6, 6, 3]}
+  random_forest: {count: 8, radius: [0.2, 0.3], min_gap: 1.0, keep_out_m: 1.5}
+drones:
+  - {id: 1, start: [-4, 0, 1.2], goal: [4, 0, 1.2]}
+  - {id: 2, start: [0, -4, 1.2], yaw: 1.57, goal: [0, 4, 1.2]}
+camera: {width: 64, height: 48, rgb_width: 64, rgb_height: 48}
+)", "small.yaml", overrides);
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json without_wall_clock(nlohmann::json r) {
+  r.erase("wall_time_s");
+  r.erase("real_time_factor");
+  return r;
+}
+
+std::map<std::string, int> channel_counts(const std::string& log_path) {
+  std::map<std::string, int> counts;
+  lcm::LogFile log(log_path, "r");
+  while (const lcm::LogEvent* e = log.readNextEvent()) ++counts[e->channel];
+  return counts;
+}
+
+// Offers its own trajectory at every odometry message and counts what arrives from others.
+class Broadcaster : public Module {
+ public:
+  explicit Broadcaster(ModuleContext c) : Module("broadcaster", c) {
+    subscribe(channels::kOdometry, &Broadcaster::on_odometry);
+  }
+
+ private:
+  void on_odometry(const odometry_t& odom) {
+    shared_trajectory_t msg{};
+    msg.utime = odom.utime;
+    msg.sender_id = drone_id();
+    msg.trajectory.utime = odom.utime;
+    publish(channels::kSwarmTrajectoryOut, msg);
+  }
+};
+
+}  // namespace
+
+TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
+  const std::string a = temp_dir("det_a"), b = temp_dir("det_b");
+  RunOptions options;
+  options.out_dir = a;
+  const auto ra = Simulator(small_scenario(), options).run();
+  options.out_dir = b;
+  const auto rb = Simulator(small_scenario(), options).run();
+  EXPECT_EQ(without_wall_clock(ra).dump(), without_wall_clock(rb).dump());
+  EXPECT_EQ(file_bytes(a + "/run.lcmlog"), file_bytes(b + "/run.lcmlog"));
+  EXPECT_GT(file_bytes(a + "/run.lcmlog").size(), 10000u);
+
+  const auto counts = channel_counts(a + "/run.lcmlog");
+  EXPECT_NEAR(counts.at("D1/ODOMETRY"), 400, 2);   // 100 Hz for 4 s
+  EXPECT_NEAR(counts.at("D2/SETPOINT"), 200, 2);   // 50 Hz
+  EXPECT_EQ(counts.at("D1/MISSION"), 4);
+  EXPECT_GT(counts.at("WORLD/WORLD_TRUTH"), 190);
+  EXPECT_EQ(counts.count("D1/DEPTH"), 0u) << "images are not logged unless log.images is set";
+  EXPECT_GE(counts.at("D1/STATUS_SCRIPTED_PILOT"), 3);
+}
+
+TEST(Simulator, ResultJsonHasTheDocumentedFields) {
+  RunOptions options;
+  options.out_dir = temp_dir("fields");
+  Simulator(small_scenario(), options).run();
+  std::ifstream in(options.out_dir + "/result.json");
+  const auto r = nlohmann::json::parse(in);
+  for (const char* key : {"success", "sim_time_s", "wall_time_s", "real_time_factor",
+                          "min_interdrone_distance_m", "collisions", "drones"}) {
+    EXPECT_TRUE(r.contains(key)) << key;
+  }
+  ASSERT_EQ(r["drones"].size(), 2u);
+  for (const char* key : {"id", "reached_goal", "time_to_goal_s", "collided",
+                          "min_obstacle_clearance_m", "path_length_m", "observed_area_m2"}) {
+    EXPECT_TRUE(r["drones"][0].contains(key)) << key;
+  }
+  EXPECT_GT(r["drones"][0]["observed_area_m2"].get<double>(), 5.0);
+  EXPECT_GT(r["drones"][0]["path_length_m"].get<double>(), 2.0);
+}
+
+TEST(Simulator, ScriptedPilotFliesToItsGoal) {
+  RunOptions options;
+  options.out_dir = temp_dir("single");
+  const Scenario s = load_scenario(std::string(MPCDE_SCENARIO_DIR) + "/single_open.yaml");
+  const auto r = Simulator(s, options).run();
+  EXPECT_TRUE(r["success"].get<bool>());
+  const auto& d = r["drones"][0];
+  EXPECT_TRUE(d["reached_goal"].get<bool>());
+  // 10 m at 1 m/s with 2 m/s^2 ramps takes 10.5 s; arriving within 0.5 m is a little sooner.
+  EXPECT_NEAR(d["time_to_goal_s"].get<double>(), 10.0, 0.5);
+  EXPECT_NEAR(d["path_length_m"].get<double>(), 9.5, 0.3);
+  EXPECT_LT(r["sim_time_s"].get<double>(), 11.0) << "the run ends once every drone is done";
+}
+
+TEST(Simulator, HeadOnDronesCollideAndTheResultSaysSo) {
+  RunOptions options;
+  options.out_dir = temp_dir("head_on");
+  const Scenario s = parse_scenario(R"(name: head_on
+duration_s: 15
+world: {bounds: {min: [-6, -3, 0], max: [6, 3, 3]}}
+drones:
+  - {id: 1, start: [-4, 0, 1.2], goal: [4, 0, 1.2]}
+  - {id: 2, start: [4, 0, 1.2], yaw: 3.14159, goal: [-4, 0, 1.2]}
+)", "head_on.yaml");
+  const auto r = Simulator(s, options).run();
+  EXPECT_FALSE(r["success"].get<bool>());
+  ASSERT_EQ(r["collisions"].size(), 1u);
+  EXPECT_EQ(r["collisions"][0]["kind"], "drone");
+  // Each flies 3.85 m: a 0.5 s ramp, then 1 m/s, plus the controller's lag.
+  EXPECT_NEAR(r["collisions"][0]["time_s"].get<double>(), 4.2, 0.4);
+  EXPECT_LT(r["min_interdrone_distance_m"].get<double>(), 0.3);
+}
+
+TEST(Simulator, DeniedModelBridgesNothingBetweenBuses) {
+  auto run_with = [](const std::string& model) {
+    RunOptions options;
+    options.out_dir = temp_dir("comm_" + model);
+    options.extra_modules = [](Bus& bus, int id) {
+      std::vector<std::unique_ptr<Module>> m;
+      m.push_back(std::make_unique<Broadcaster>(ModuleContext{bus, id}));
+      return m;
+    };
+    Simulator(small_scenario({"comm.model=" + model, "duration_s=1"}), options).run();
+    return channel_counts(options.out_dir + "/run.lcmlog");
+  };
+  const auto denied = run_with("denied");
+  EXPECT_GT(denied.at("D1/SWARM_TRAJECTORY_OUT"), 90);
+  EXPECT_EQ(denied.count("D1/SWARM_TRAJECTORY_IN"), 0u);
+  EXPECT_EQ(denied.count("D2/SWARM_TRAJECTORY_IN"), 0u);
+  const auto ideal = run_with("ideal");
+  EXPECT_EQ(ideal.at("D2/SWARM_TRAJECTORY_IN"), ideal.at("D1/SWARM_TRAJECTORY_OUT"));
+}

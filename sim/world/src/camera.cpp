@@ -1,0 +1,541 @@
+#include "mpcde/sim/camera.hpp"
+
+#include "portable_random.hpp"
+#include "prism_geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+namespace mpcde::sim {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDeg = M_PI / 180;
+constexpr int kTile = 16;            // pixels per side of a tile sharing one obstacle list
+constexpr double kNearPlane = 1e-3;  // m along the axis; nearer surfaces are not drawn
+const double kFogCutoff = std::log(256.0);  // fog distances after which a colour is below 1/256
+const double kCosSunRadius = std::cos(1.5 * kDeg);
+
+// ---------------------------------------------------------------------------------------------
+// The quadrotor: body, two crossed arm bars, four motors and four rotor discs, each a prism in
+// the body frame (x forward, z up) of a drone of kModelRadius, scaled to each drone.
+
+constexpr double kModelRadius = 0.15;    // rotor tip from the centre
+constexpr double kRotorRadius = 0.06;
+constexpr double kMotorReach = kModelRadius - kRotorRadius;  // motor axis from the centre
+constexpr double kModelBottom = -0.022;  // underside of the body
+constexpr double kRotorBottom = 0.026, kModelTop = 0.031;
+constexpr double kModelBound = 0.16;     // bounding sphere: hypot(kModelRadius, kModelTop) < 0.16
+
+enum class Material { kBody, kArm, kMotor, kRotorFront, kRotorRear };
+
+struct Part {
+  detail::PrismGeom geom;
+  Material material;
+};
+
+// Every part lies inside this flat cylinder: a cheap second test after the bounding sphere.
+const detail::PrismGeom& quadrotor_envelope() {
+  static const detail::PrismGeom envelope =
+      detail::prepare(make_cylinder({0, 0}, kModelRadius, kModelBottom, kModelTop));
+  return envelope;
+}
+
+std::vector<Part> build_quadrotor() {
+  std::vector<Part> parts;
+  auto add = [&](const Prism& p, Material m) { parts.push_back({detail::prepare(p), m}); };
+  add(make_box({0, 0}, {0.10, 0.07}, 0, kModelBottom, -kModelBottom), Material::kBody);
+  for (double yaw : {M_PI / 4, -M_PI / 4}) {
+    add(make_box({0, 0}, {2 * kMotorReach, 0.014}, yaw, -0.006, 0.006), Material::kArm);
+  }
+  const double arm = kMotorReach / std::sqrt(2.0);  // motor offset along x and y
+  for (int sx : {1, -1}) {
+    for (int sy : {1, -1}) {
+      const Eigen::Vector2d motor(sx * arm, sy * arm);
+      add(make_cylinder(motor, 0.012, -0.010, kRotorBottom), Material::kMotor);
+      add(make_cylinder(motor, kRotorRadius, kRotorBottom, kModelTop),
+          sx > 0 ? Material::kRotorFront : Material::kRotorRear);
+    }
+  }
+  return parts;
+}
+
+const std::vector<Part>& quadrotor() {
+  static const std::vector<Part> parts = build_quadrotor();
+  return parts;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One frame's scene as the camera sees it: obstacle candidates per image tile (from the screen
+// rectangle of each prism's bounding box) and the drones in view, so that a pixel only tests
+// what can project onto it.
+
+struct PixelRect {
+  int i0, j0, i1, j1;  // inclusive
+  bool contains(int i, int j) const { return i >= i0 && i <= i1 && j >= j0 && j <= j1; }
+};
+
+struct DroneInView {
+  const DroneBody* body;
+  PixelRect rect;
+  Eigen::Matrix3d to_body, to_world;
+  double scale;                  // radius / kModelRadius
+  Eigen::Vector3d rel;           // camera origin - drone centre
+  double sphere_c;               // |rel|^2 - bound^2, for the bounding-sphere test
+  Eigen::Vector3d origin_model;  // camera origin in the model frame
+};
+
+struct Hit {
+  enum class Kind { kNone, kWorld, kDrone } kind = Kind::kNone;
+  double t = kInf;
+  RayHit world;   // kWorld
+  int drone = -1;  // kDrone: index among the drones in view
+  int part = -1;   // kDrone: index into quadrotor()
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+};
+
+class FrameTracer {
+ public:
+  // `reach`: the longest ray any pixel will trace.
+  FrameTracer(const World& world, const std::vector<DroneBody>& drones, const Eigen::Isometry3d& pose,
+              const Intrinsics& K, double reach)
+      : world_(world), K_(K), origin_(pose.translation()), R_(pose.linear()),
+        tiles_x_((K.width + kTile - 1) / kTile), tiles_(tiles_x_ * ((K.height + kTile - 1) / kTile)) {
+    for (int k : world.obstacles_near(origin_.head<2>(), reach)) {
+      const Prism& p = world.obstacles()[k];
+      Eigen::Vector2d lo = p.center.array() - p.radius, hi = p.center.array() + p.radius;
+      if (p.shape == Prism::Shape::kPolygon) {
+        lo = hi = p.vertices[0];
+        for (const auto& v : p.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+      }
+      const auto rect = rect_of_box({lo.x(), lo.y(), p.z_min}, {hi.x(), hi.y(), p.z_max});
+      if (!rect) continue;
+      for (int ty = rect->j0 / kTile; ty <= rect->j1 / kTile; ++ty) {
+        for (int tx = rect->i0 / kTile; tx <= rect->i1 / kTile; ++tx) tiles_[ty * tiles_x_ + tx].push_back(k);
+      }
+    }
+    for (const DroneBody& body : drones) {
+      if (!(body.radius > 0)) throw std::invalid_argument("DroneBody: radius must be positive");
+      DroneInView v;
+      v.body = &body;
+      v.scale = body.radius / kModelRadius;
+      const double bound = kModelBound * v.scale;
+      const Eigen::Vector3d centre = body.pose.translation();
+      v.rel = origin_ - centre;
+      if (v.rel.norm() - bound > reach) continue;
+      const auto rect = rect_of_box(centre.array() - bound, centre.array() + bound);
+      if (!rect) continue;
+      v.rect = *rect;
+      v.to_world = body.pose.linear();
+      v.to_body = v.to_world.transpose();
+      v.sphere_c = v.rel.squaredNorm() - bound * bound;
+      v.origin_model = v.to_body * v.rel / v.scale;
+      drones_.push_back(v);
+    }
+  }
+
+  // Unit ray through the centre of pixel (i, j), in W; `axial` is its optical-axis component.
+  Eigen::Vector3d ray(int i, int j, double& axial) const {
+    const double x = (i + 0.5 - K_.cx) / K_.fx, y = (j + 0.5 - K_.cy) / K_.fy;
+    axial = 1 / std::sqrt(x * x + y * y + 1);
+    return (x * R_.col(0) + y * R_.col(1) + R_.col(2)) * axial;
+  }
+
+  // The nearest surface within t_max along ray d of pixel (i, j). on_drone(k) is told of every
+  // drone the ray meets, hidden or not.
+  template <class OnDrone>
+  Hit trace(int i, int j, const Eigen::Vector3d& d, double t_max, OnDrone&& on_drone) const {
+    Hit hit;
+    hit.world = world_.raycast_among(tiles_[(j / kTile) * tiles_x_ + i / kTile], origin_, d, t_max);
+    if (hit.world.surface != RayHit::Surface::kNone) {
+      hit.kind = Hit::Kind::kWorld;
+      hit.t = hit.world.distance;
+      hit.normal = hit.world.normal;
+    }
+    for (int k = 0; k < int(drones_.size()); ++k) {
+      const DroneInView& v = drones_[k];
+      if (!v.rect.contains(i, j)) continue;
+      const double b = d.dot(v.rel);
+      const double disc = b * b - v.sphere_c;
+      if (disc < 0) continue;
+      const double root = std::sqrt(disc);
+      if (-b + root < 0 || -b - root > t_max) continue;
+      const Eigen::Vector3d dm = v.to_body * d;
+      double best = t_max / v.scale;
+      double t_envelope;
+      Eigen::Vector3d n_envelope;
+      if (!detail::ray_entry(quadrotor_envelope(), v.origin_model, dm, best, t_envelope, n_envelope)) continue;
+      int part = -1;
+      Eigen::Vector3d normal;
+      const auto& parts = quadrotor();
+      for (int p = 0; p < int(parts.size()); ++p) {
+        double t;
+        Eigen::Vector3d n;
+        if (detail::ray_entry(parts[p].geom, v.origin_model, dm, best, t, n) && (part < 0 || t < best)) {
+          best = t, part = p, normal = n;
+        }
+      }
+      if (part < 0) continue;
+      const double t = best * v.scale;
+      on_drone(k);
+      if (t < hit.t) {
+        hit.kind = Hit::Kind::kDrone;
+        hit.t = t;
+        hit.drone = k;
+        hit.part = part;
+        hit.normal = v.to_world * normal;
+      }
+    }
+    return hit;
+  }
+
+  const std::vector<DroneInView>& drones() const { return drones_; }
+
+ private:
+  // Pixels a box can cover: the projection of its part in front of the near plane (corners
+  // there plus edge crossings of the plane), one pixel of margin; nullopt when off-image.
+  std::optional<PixelRect> rect_of_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+    Eigen::Vector3d c[8];
+    for (int n = 0; n < 8; ++n) {
+      const Eigen::Vector3d corner(n & 1 ? hi.x() : lo.x(), n & 2 ? hi.y() : lo.y(), n & 4 ? hi.z() : lo.z());
+      c[n] = R_.transpose() * (corner - origin_);
+    }
+    double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf;
+    auto add = [&](const Eigen::Vector3d& p) {
+      const double u = K_.fx * p.x() / p.z() + K_.cx, v = K_.fy * p.y() / p.z() + K_.cy;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    };
+    for (int n = 0; n < 8; ++n) {
+      if (c[n].z() >= kNearPlane) add(c[n]);
+      for (int bit : {1, 2, 4}) {
+        const int m = n | bit;
+        if (m == n || (c[n].z() >= kNearPlane) == (c[m].z() >= kNearPlane)) continue;
+        add(c[n] + (kNearPlane - c[n].z()) / (c[m].z() - c[n].z()) * (c[m] - c[n]));
+      }
+    }
+    if (!(u0 <= u1)) return std::nullopt;
+    // Clamp before converting: near-plane points project very far out.
+    auto pixel = [](double x, int size) { return int(std::floor(std::clamp(x, -2.0, size + 2.0))); };
+    const PixelRect r{std::max(0, pixel(u0, K_.width) - 1), std::max(0, pixel(v0, K_.height) - 1),
+                      std::min(K_.width - 1, pixel(u1, K_.width) + 1),
+                      std::min(K_.height - 1, pixel(v1, K_.height) + 1)};
+    if (r.i0 > r.i1 || r.j0 > r.j1) return std::nullopt;
+    return r;
+  }
+
+  const World& world_;
+  Intrinsics K_;
+  Eigen::Vector3d origin_;
+  Eigen::Matrix3d R_;
+  int tiles_x_;
+  std::vector<std::vector<int>> tiles_;
+  std::vector<DroneInView> drones_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Depth noise.
+
+// Standard normal deviates by Box-Muller from uniform01 (portable), one pair per two calls.
+class Gaussian {
+ public:
+  explicit Gaussian(std::mt19937_64& rng) : rng_(rng) {}
+  double operator()() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    const double r = std::sqrt(-2 * std::log(1 - detail::uniform01(rng_)));  // 1 - u in (0, 1]
+    const double phi = 2 * M_PI * detail::uniform01(rng_);
+    spare_ = r * std::sin(phi);
+    has_spare_ = true;
+    return r * std::cos(phi);
+  }
+
+ private:
+  std::mt19937_64& rng_;
+  bool has_spare_ = false;
+  double spare_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// RGB shading.
+
+// Hash of a lattice point to [0, 1); one multiply-xorshift round is plenty for texture.
+double lattice(int64_t x, int64_t y, uint64_t seed) {
+  uint64_t h = seed ^ (uint64_t(x) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(y) * 0xC2B2AE3D27D4EB4Full);
+  h ^= h >> 32, h *= 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
+  return double(h >> 11) * 0x1.0p-53;
+}
+
+// floor() inline: without SSE4.1 std::floor is a library call, and noise needs two per lookup.
+int64_t floor_int(double x) {
+  const int64_t i = int64_t(x);
+  return i - (x < double(i));
+}
+
+// Smooth value noise in [0, 1). With `period` > 0 it wraps x (seamless around a cylinder) and
+// needs 0 <= x < period.
+double value_noise(double x, double y, uint64_t seed, int64_t period = 0) {
+  const int64_t x0 = floor_int(x), y0 = floor_int(y), y1 = y0 + 1;
+  const int64_t x1 = x0 + 1 == period ? 0 : x0 + 1;
+  const double fx = double(x0), fy = double(y0);
+  auto smooth = [](double s) { return s * s * (3 - 2 * s); };
+  const double sx = smooth(x - fx), sy = smooth(y - fy);
+  const double a = lattice(x0, y0, seed), b = lattice(x1, y0, seed);
+  const double c = lattice(x0, y1, seed), d = lattice(x1, y1, seed);
+  const double bottom = a + sx * (b - a), top = c + sx * (d - c);
+  return bottom + sy * (top - bottom);
+}
+
+// atan2 to ~1e-5 rad, several times cheaper than std::atan2: texture coordinates only.
+double fast_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double z = std::min(ax, ay) / std::max(std::max(ax, ay), 1e-300);
+  const double z2 = z * z;
+  double a = z * (0.99997726 + z2 * (-0.33262347 + z2 * (0.19354346 + z2 * (-0.11643287 + z2 * (0.05265332 + z2 * -0.01172120)))));
+  if (ay > ax) a = M_PI / 2 - a;
+  if (x < 0) a = M_PI - a;
+  return y < 0 ? -a : a;
+}
+
+const Eigen::Vector3d kAccents[] = {{0.90, 0.15, 0.10}, {0.95, 0.55, 0.05}, {0.20, 0.80, 0.20},
+                                    {0.10, 0.75, 0.85}, {0.20, 0.35, 0.95}, {0.85, 0.20, 0.80},
+                                    {0.95, 0.85, 0.10}, {0.90, 0.90, 0.90}};
+
+class Shader {
+ public:
+  Shader(const Appearance& a, const World& world) : a_(a), world_(world), light_(a.light_direction.normalized()) {}
+
+  Eigen::Vector3d operator()(const Hit& hit, const Eigen::Vector3d& d, const std::vector<DroneInView>& drones) const {
+    if (hit.kind == Hit::Kind::kDrone) {
+      const Eigen::Vector3d& n = hit.normal;
+      Eigen::Vector3d c = lit(drone_albedo(quadrotor()[hit.part].material, drones[hit.drone].body->id), n);
+      // A plastic highlight helps the shape read at a few pixels.
+      const double n_dot_h = n.dot((light_ - d).normalized());
+      if (n_dot_h > 0 && n.dot(light_) > 0) {
+        const double p8 = std::pow(n_dot_h, 8);  // exponent 24
+        c += Eigen::Vector3d::Constant(0.25 * p8 * p8 * p8);
+      }
+      return fog(c, hit.t);
+    }
+    if (hit.kind == Hit::Kind::kNone || hit.world.surface == RayHit::Surface::kCeiling) return sky(d);
+    if (hit.world.surface == RayHit::Surface::kFloor) return fog(lit(floor_albedo(hit.world.point), hit.normal), hit.t);
+    return fog(lit(bark_albedo(hit.world.obstacle, hit.world.point, hit.normal), hit.normal), hit.t);
+  }
+
+ private:
+  Eigen::Vector3d sky(const Eigen::Vector3d& d) const {
+    Eigen::Vector3d c = a_.sky_horizon + std::sqrt(std::max(0.0, d.z())) * (a_.sky_top - a_.sky_horizon);
+    const double s = std::max(0.0, d.dot(light_));
+    if (s > kCosSunRadius) return {1.0, 0.97, 0.88};  // sun disc
+    const double s2 = s * s, s4 = s2 * s2, halo = s4 * s4;   // cheap pow(s, 8)
+    return c + 0.25 * halo * Eigen::Vector3d(1.0, 0.9, 0.7);
+  }
+
+  Eigen::Vector3d floor_albedo(const Eigen::Vector3d& p) const {
+    const int64_t cell = floor_int(p.x() / a_.floor_tile_m) + floor_int(p.y() / a_.floor_tile_m);
+    const double grain = value_noise(3 * p.x(), 3 * p.y(), a_.texture_seed) - 0.5;
+    return ((cell & 1) ? a_.floor_a : a_.floor_b) * (1 + 1.2 * a_.texture_contrast * grain);
+  }
+
+  // Bark: streaks long in height, short around the trunk, and a tone per obstacle.
+  Eigen::Vector3d bark_albedo(int obstacle, const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
+    const Prism& prism = world_.obstacles()[obstacle];
+    const uint64_t seed = a_.texture_seed + uint64_t(obstacle) * 0x9E3779B97F4A7C15ull;
+    double grain;
+    if (std::abs(n.z()) > 0.5) {  // top or bottom face
+      grain = value_noise(9 * p.x(), 9 * p.y(), seed);
+    } else if (prism.shape == Prism::Shape::kCylinder) {
+      double turn = fast_atan2(p.y() - prism.center.y(), p.x() - prism.center.x()) / (2 * M_PI);
+      if (turn < 0) turn += 1;
+      if (turn >= 1) turn = 0;  // -1e-17 + 1 rounds to 1
+      const double girth = 2 * M_PI * prism.radius;
+      const int64_t coarse = std::max<int64_t>(3, int64_t(9 * girth + 0.5));
+      const int64_t fine = std::max<int64_t>(3, int64_t(25 * girth + 0.5));
+      grain = 0.65 * value_noise(turn * coarse, 0.7 * p.z(), seed, coarse) +
+              0.35 * value_noise(turn * fine, 2.5 * p.z(), seed + 1, fine);
+    } else {
+      const double along = p.x() * -n.y() + p.y() * n.x();
+      grain = 0.65 * value_noise(9 * along, 0.7 * p.z(), seed) + 0.35 * value_noise(25 * along, 2.5 * p.z(), seed + 1);
+    }
+    const double tone = 0.8 + 0.4 * lattice(obstacle, 0, a_.texture_seed);
+    return a_.obstacle_base * tone * (1 + 3 * a_.texture_contrast * (grain - 0.5));
+  }
+
+  static Eigen::Vector3d drone_albedo(Material m, int id) {
+    switch (m) {
+      case Material::kBody: return {0.10, 0.10, 0.11};
+      case Material::kArm: return {0.05, 0.05, 0.05};
+      case Material::kMotor: return {0.35, 0.35, 0.37};
+      case Material::kRotorFront: return kAccents[((id % 8) + 8) % 8];
+      case Material::kRotorRear: return {0.18, 0.18, 0.20};
+    }
+    return {};
+  }
+
+  Eigen::Vector3d lit(const Eigen::Vector3d& albedo, const Eigen::Vector3d& n) const {
+    return albedo * (a_.ambient + a_.diffuse * std::max(0.0, n.dot(light_)));
+  }
+
+  Eigen::Vector3d fog(const Eigen::Vector3d& c, double distance) const {
+    const double keep = std::exp(-distance / a_.fog_distance_m);
+    return keep * c + (1 - keep) * a_.sky_horizon;
+  }
+
+  const Appearance& a_;
+  const World& world_;
+  Eigen::Vector3d light_;
+};
+
+uint8_t to_byte(double c) { return uint8_t(std::clamp(c, 0.0, 1.0) * 255 + 0.5); }
+
+// Draws in separate statements: argument evaluation order is unspecified.
+Eigen::Vector3d jitter(std::mt19937_64& rng, const Eigen::Vector3d& base, double brightness, double tint) {
+  const double scale = detail::uniform(rng, 1 - brightness, 1 + brightness);
+  Eigen::Vector3d c;
+  for (int k = 0; k < 3; ++k) c[k] = (base[k] + detail::uniform(rng, -tint, tint)) * scale;
+  return c.cwiseMax(0.0).cwiseMin(1.0);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+Intrinsics intrinsics_of(const CameraSpec& spec) { return intrinsics_of(spec, spec.width, spec.height); }
+
+Intrinsics intrinsics_of(const CameraSpec& spec, int width, int height) {
+  Intrinsics K;
+  K.width = width;
+  K.height = height;
+  K.fx = 0.5 * width / std::tan(0.5 * spec.hfov_deg * kDeg);
+  K.fy = 0.5 * height / std::tan(0.5 * spec.vfov_deg * kDeg);
+  K.cx = 0.5 * width;
+  K.cy = 0.5 * height;
+  return K;
+}
+
+Eigen::Isometry3d body_to_camera_optical(double forward_offset_m) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << 0, 0, 1,  //
+      -1, 0, 0,           //
+      0, -1, 0;
+  T.translation() = Eigen::Vector3d(forward_offset_m, 0, 0);
+  return T;
+}
+
+Appearance Appearance::standard() { return Appearance{}; }
+
+Appearance Appearance::random(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto u = [&](double lo, double hi) { return detail::uniform(rng, lo, hi); };
+  Appearance a;
+  const double azimuth = u(0, 2 * M_PI);
+  const double elevation = u(20 * kDeg, 75 * kDeg);
+  a.light_direction = {std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth), std::sin(elevation)};
+  a.ambient = u(0.25, 0.5);
+  a.diffuse = u(0.5, 0.85);
+  const double overcast = std::pow(u(0, 1), 2);  // mostly clear skies
+  const Eigen::Vector3d blue = jitter(rng, {0.25, 0.47, 0.85}, 0.1, 0.05);
+  a.sky_top = blue + overcast * (Eigen::Vector3d(0.66, 0.68, 0.71) - blue);
+  a.sky_horizon = a.sky_top + 0.6 * (Eigen::Vector3d(0.88, 0.90, 0.92) - a.sky_top);
+  const Eigen::Vector3d grounds[] = {{0.30, 0.42, 0.18}, {0.52, 0.48, 0.28}, {0.42, 0.32, 0.22},
+                                     {0.46, 0.45, 0.42}, {0.22, 0.32, 0.16}};  // grass, dry grass, dirt, gravel, moss
+  a.floor_a = jitter(rng, grounds[rng() % 5], 0.15, 0.03);
+  a.floor_b = a.floor_a * u(0.7, 0.9);
+  const Eigen::Vector3d barks[] = {{0.40, 0.29, 0.19}, {0.25, 0.19, 0.14}, {0.45, 0.43, 0.40}, {0.48, 0.30, 0.20}};
+  a.obstacle_base = jitter(rng, barks[rng() % 4], 0.15, 0.03);
+  a.floor_tile_m = u(0.5, 2.0);
+  a.fog_distance_m = u(15, 60);
+  a.texture_contrast = u(0.2, 0.5);
+  a.texture_seed = rng();
+  return a;
+}
+
+CameraRenderer::CameraRenderer(CameraSpec spec) : spec_(spec) {
+  const bool ok = spec.hfov_deg > 0 && spec.hfov_deg < 180 && spec.vfov_deg > 0 && spec.vfov_deg < 180 &&
+                  spec.width > 0 && spec.height > 0 && spec.min_range_m >= 0 &&
+                  spec.max_range_m > spec.min_range_m && std::isfinite(spec.max_range_m) &&
+                  spec.depth_noise_per_m2 >= 0 && spec.dropout_probability >= 0 && spec.dropout_probability <= 1;
+  if (!ok) throw std::invalid_argument("CameraSpec: malformed (see camera.hpp)");
+}
+
+const CameraSpec& CameraRenderer::spec() const { return spec_; }
+
+DepthFrame CameraRenderer::render_depth(const World& world, const std::vector<DroneBody>& drones,
+                                        const Eigen::Isometry3d& camera_pose, std::mt19937_64& rng) const {
+  const Intrinsics K = intrinsics_of(spec_);
+  // Corner rays are the most oblique: they go farthest for a given z-depth.
+  const double corner_axial = 1 / std::hypot(1.0, K.cx / K.fx, K.cy / K.fy);
+  const FrameTracer tracer(world, drones, camera_pose, K, spec_.max_range_m / corner_axial);
+  Gaussian gaussian(rng);
+  DepthFrame frame;
+  frame.width = K.width;
+  frame.height = K.height;
+  frame.depth_m.assign(std::size_t(K.width) * K.height, 0.0f);
+  auto in_range = [&](double z) { return z >= spec_.min_range_m && z <= spec_.max_range_m; };
+  for (int j = 0; j < K.height; ++j) {
+    for (int i = 0; i < K.width; ++i) {
+      double axial;
+      const Eigen::Vector3d d = tracer.ray(i, j, axial);
+      const Hit hit = tracer.trace(i, j, d, spec_.max_range_m / axial, [](int) {});
+      const double z = hit.t * axial;
+      if (hit.kind == Hit::Kind::kNone || !in_range(z)) continue;
+      if (detail::uniform01(rng) < spec_.dropout_probability) continue;
+      const double measured = z + spec_.depth_noise_per_m2 * z * z * gaussian();
+      if (in_range(measured)) frame.depth_m[std::size_t(j) * K.width + i] = float(measured);
+    }
+  }
+  return frame;
+}
+
+RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneBody>& drones,
+                                    const Eigen::Isometry3d& camera_pose, const Appearance& appearance,
+                                    int width, int height) const {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("render_rgb: width and height must be positive");
+  if (!(appearance.fog_distance_m > 0) || !(appearance.floor_tile_m > 0) || !(appearance.light_direction.norm() > 0)) {
+    throw std::invalid_argument("render_rgb: need fog_distance_m > 0, floor_tile_m > 0 and a light direction");
+  }
+  const Intrinsics K = intrinsics_of(spec_, width, height);
+  const double reach = kFogCutoff * appearance.fog_distance_m;  // beyond, everything is fog colour
+  const FrameTracer tracer(world, drones, camera_pose, K, reach);
+  const Shader shade(appearance, world);
+
+  struct Tally {
+    int visible = 0, total = 0;
+    int i0 = std::numeric_limits<int>::max(), j0 = std::numeric_limits<int>::max(), i1 = -1, j1 = -1;
+  };
+  std::vector<Tally> tally(tracer.drones().size());
+  RgbFrame frame;
+  frame.width = width;
+  frame.height = height;
+  frame.rgb.resize(std::size_t(width) * height * 3);
+  for (int j = 0; j < height; ++j) {
+    for (int i = 0; i < width; ++i) {
+      double axial;
+      const Eigen::Vector3d d = tracer.ray(i, j, axial);
+      const Hit hit = tracer.trace(i, j, d, reach, [&](int k) { ++tally[k].total; });
+      if (hit.kind == Hit::Kind::kDrone) {
+        Tally& t = tally[hit.drone];
+        ++t.visible;
+        t.i0 = std::min(t.i0, i), t.i1 = std::max(t.i1, i), t.j0 = std::min(t.j0, j), t.j1 = std::max(t.j1, j);
+      }
+      const Eigen::Vector3d c = shade(hit, d, tracer.drones());
+      uint8_t* out = &frame.rgb[(std::size_t(j) * width + i) * 3];
+      out[0] = to_byte(c.x()), out[1] = to_byte(c.y()), out[2] = to_byte(c.z());
+    }
+  }
+  const Eigen::Vector3d origin = camera_pose.translation();
+  for (std::size_t k = 0; k < tally.size(); ++k) {
+    const Tally& t = tally[k];
+    if (t.visible == 0) continue;
+    const DroneBody& body = *tracer.drones()[k].body;
+    frame.drones.push_back({body.id, double(t.i0), double(t.j0), double(t.i1 + 1), double(t.j1 + 1), t.visible,
+                            t.total, (body.pose.translation() - origin).norm()});
+  }
+  return frame;
+}
+
+}  // namespace mpcde::sim
