@@ -23,3 +23,6 @@ mpcde_add_test(mpcde_cli_test SOURCES test/cli_test.cpp LIBS)
 target_compile_definitions(mpcde_cli_test PRIVATE
   MPCDE_BIN="$<TARGET_FILE:mpcde>" MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 add_dependencies(mpcde_cli_test mpcde)
+
+mpcde_add_benchmark(sim_bench SOURCES bench/sim_bench.cpp LIBS mpcde_sim)
+target_compile_definitions(sim_bench PRIVATE MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")

@@ -306,32 +306,57 @@ struct Simulator::Impl {
     d.bus->lcm().publish(channels::kOdometry, &odom);
   }
 
-  void publish_depth(std::size_t i) {
-    Drone& d = drones[i];
-    const Eigen::Isometry3d cam = camera_pose(d);
-    DepthFrame frame = renderer.render_depth(world, others(i), cam, d.camera_rng);
-    depth_image_t msg{};
-    msg.utime = now;
-    msg.intrinsics = to_message(depth_intrinsics);
-    msg.camera_pose = estimated_camera_pose(d);
-    msg.min_range_m = float(scenario.camera.depth.min_range_m);
-    msg.max_range_m = float(scenario.camera.depth.max_range_m);
-    set_array(msg.depth_m, msg.num_pixels, std::move(frame.depth_m));
-    d.bus->lcm().publish(channels::kDepth, &msg);
-    d.observed.observe(world, cam, depth_intrinsics, scenario.camera.depth.max_range_m);
+  // Renders every drone's frame on all cores (the renderer is stateless and each drone has its
+  // own noise stream, so the frames do not depend on the thread count), then publishes them in
+  // drone order.
+  template <class Frame, class Render>
+  std::vector<Frame> render_all(Render render) const {
+    std::vector<Frame> frames(drones.size());
+    const std::size_t workers =
+        std::min<std::size_t>(drones.size(), std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::thread> pool;
+    for (std::size_t w = 1; w < workers; ++w) {
+      pool.emplace_back([&, w] {
+        for (std::size_t i = w; i < drones.size(); i += workers) frames[i] = render(i);
+      });
+    }
+    for (std::size_t i = 0; i < drones.size(); i += workers) frames[i] = render(i);
+    for (std::thread& t : pool) t.join();
+    return frames;
   }
 
-  void publish_rgb(std::size_t i) {
-    Drone& d = drones[i];
-    RgbFrame frame = renderer.render_rgb(world, others(i), camera_pose(d), appearance,
-                                         rgb_intrinsics.width, rgb_intrinsics.height);
-    rgb_image_t msg{};
-    msg.utime = now;
-    msg.intrinsics = to_message(rgb_intrinsics);
-    msg.camera_pose = estimated_camera_pose(d);
-    msg.encoding = rgb_image_t::ENCODING_RGB8;
-    set_array(msg.data, msg.num_bytes, std::move(frame.rgb));
-    d.bus->lcm().publish(channels::kRgb, &msg);
+  void publish_depth() {
+    auto frames = render_all<DepthFrame>([this](std::size_t i) {
+      return renderer.render_depth(world, others(i), camera_pose(drones[i]), drones[i].camera_rng);
+    });
+    for (std::size_t i = 0; i < drones.size(); ++i) {
+      Drone& d = drones[i];
+      depth_image_t msg{};
+      msg.utime = now;
+      msg.intrinsics = to_message(depth_intrinsics);
+      msg.camera_pose = estimated_camera_pose(d);
+      msg.min_range_m = float(scenario.camera.depth.min_range_m);
+      msg.max_range_m = float(scenario.camera.depth.max_range_m);
+      set_array(msg.depth_m, msg.num_pixels, std::move(frames[i].depth_m));
+      d.bus->lcm().publish(channels::kDepth, &msg);
+      d.observed.observe(world, camera_pose(d), depth_intrinsics, scenario.camera.depth.max_range_m);
+    }
+  }
+
+  void publish_rgb() {
+    auto frames = render_all<RgbFrame>([this](std::size_t i) {
+      return renderer.render_rgb(world, others(i), camera_pose(drones[i]), appearance,
+                                 rgb_intrinsics.width, rgb_intrinsics.height);
+    });
+    for (std::size_t i = 0; i < drones.size(); ++i) {
+      rgb_image_t msg{};
+      msg.utime = now;
+      msg.intrinsics = to_message(rgb_intrinsics);
+      msg.camera_pose = estimated_camera_pose(drones[i]);
+      msg.encoding = rgb_image_t::ENCODING_RGB8;
+      set_array(msg.data, msg.num_bytes, std::move(frames[i].rgb));
+      drones[i].bus->lcm().publish(channels::kRgb, &msg);
+    }
   }
 
   void publish_missions() {
@@ -433,10 +458,10 @@ struct Simulator::Impl {
         for (Drone& d : drones) publish_odometry(d);
       }
       if (depth.due(now)) {
-        for (std::size_t i = 0; i < drones.size(); ++i) publish_depth(i);
+        publish_depth();
       }
       if (rgb.due(now)) {
-        for (std::size_t i = 0; i < drones.size(); ++i) publish_rgb(i);
+        publish_rgb();
       }
       if (truth.due(now)) publish_truth(metrics);
       deliver_comm();

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <sys/wait.h>
 
 namespace {
@@ -63,4 +64,26 @@ TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
   EXPECT_NE(o.output.find("FAILURE"), std::string::npos) << "2 s is too short to arrive";
   EXPECT_NE(o.output.find("/tmp/mpcde_cli_ok/result.json"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_cli_ok/run.lcmlog"));
+}
+
+TEST(MpcdeCli, LiveModeRunsModulesUnderProcmanOnUdpmBuses) {
+  const Outcome o = run(std::string("run ") + MPCDE_SCENARIO_DIR +
+                        "/single_open.yaml --realtime --base-port 7760 --out /tmp/mpcde_live"
+                        " --set duration_s=3");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  std::ifstream in("/tmp/mpcde_live/result.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("\"mode\": \"live\""), std::string::npos);
+  // The launcher names its run folder in the log line "logs in <dir>".
+  const auto pos = o.output.find("logs in ");
+  ASSERT_NE(pos, std::string::npos) << o.output;
+  const std::string dir = o.output.substr(pos + 8, o.output.find(';', pos) - pos - 8);
+  EXPECT_GT(std::filesystem::file_size(dir + "/drone1.lcmlog"), 1000u) << "lcm-logger per bus";
+  EXPECT_GT(std::filesystem::file_size(dir + "/world.lcmlog"), 1000u);
+  std::ifstream pilot_log(dir + "/drone1/scripted_pilot.log");
+  std::stringstream pilot;
+  pilot << pilot_log.rdbuf();
+  EXPECT_NE(pilot.str().find("running on udpm://239.255.76.67:7761?ttl=0"), std::string::npos)
+      << pilot.str();
 }
