@@ -2,3 +2,5 @@
 # runtime/ is the library every module and the simulator link.
 add_subdirectory(runtime)
 add_subdirectory(scripted_pilot)
+add_subdirectory(traj_optimizer)
+add_subdirectory(flight_bridge)

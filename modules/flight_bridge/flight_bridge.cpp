@@ -1,0 +1,91 @@
+#include "flight_bridge.hpp"
+
+#include "mpcde/flight_setpoint_t.hpp"
+#include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/messages.hpp"
+
+#include <cmath>
+
+namespace mpcde::flight_bridge {
+
+void Params::declare(ParamSet& p) {
+  p.add("setpoint_rate_hz", setpoint_rate_hz, "Hz", 10, 1000, "setpoint publication rate")
+      .add("odometry_timeout_s", generator.odometry_timeout_s, "s", 0.01, 5,
+           "odometry older than this: hold position and report")
+      .add("yaw_plan_timeout_s", generator.yaw_plan_timeout_s, "s", 0, 5,
+           "a yaw plan past its horizon by this: fly the trajectory's heading")
+      .add("brake_decel_mps2", generator.brake_decel_mps2, "m/s^2", 0.1, 20,
+           "deceleration when braking to a hover")
+      .add("heading_min_speed_mps", generator.heading_min_speed_mps, "m/s", 0, 5,
+           "below this speed the trajectory's heading is not followed");
+}
+
+FlightBridge::FlightBridge(ModuleContext context, Params params)
+    : Module("flight_bridge", context), params_(params), generator_(params.generator) {
+  subscribe(channels::kOdometry, &FlightBridge::on_odometry);
+  subscribe(channels::kTrajectory, &FlightBridge::on_trajectory);
+  subscribe(channels::kYawPlan, &FlightBridge::on_yaw_plan);
+}
+
+void FlightBridge::on_odometry(const odometry_t& msg) {
+  if (!is_finite(msg.pose) || !std::isfinite(msg.velocity[0] + msg.velocity[1] + msg.velocity[2])) {
+    throw BadInput("non-finite odometry");
+  }
+  if (msg.utime < last_odometry_utime_) throw BadInput("odometry time went backwards");
+  last_odometry_utime_ = msg.utime;
+  const Eigen::Isometry3d pose = to_isometry(msg.pose);
+  const Eigen::Vector3d heading = pose.linear().col(0);
+  generator_.set_odometry(msg.utime, pose.translation(),
+                          Eigen::Vector3d(msg.velocity[0], msg.velocity[1], msg.velocity[2]),
+                          std::atan2(heading.y(), heading.x()));
+  publish_setpoint(msg.utime);
+}
+
+void FlightBridge::on_trajectory(const polynomial_trajectory_t& msg) {
+  std::string why;
+  auto trajectory = trajectory::PolynomialTrajectory::from_message(msg, &why);
+  if (!trajectory) throw BadInput(why);
+  generator_.set_trajectory(std::move(*trajectory));
+  // Without odometry, trajectories are what keeps module time moving: the watchdog still runs.
+  publish_setpoint(msg.utime);
+}
+
+void FlightBridge::on_yaw_plan(const yaw_plan_t& msg) {
+  if (msg.num_steps < 1 || !(msg.step_s > 0) || !std::isfinite(msg.step_s)) {
+    throw BadInput("yaw plan without steps or with a non-positive step");
+  }
+  for (int k = 0; k < msg.num_steps; ++k) {
+    if (!std::isfinite(msg.yaw[k]) || !std::isfinite(msg.yaw_rate[k])) {
+      throw BadInput("yaw plan with non-finite samples");
+    }
+  }
+  generator_.set_yaw_plan(YawPlan{msg.utime, msg.step_s, msg.yaw, msg.yaw_rate});
+  publish_setpoint(msg.utime);
+}
+
+void FlightBridge::publish_setpoint(int64_t now) {
+  const int64_t period = int64_t(1e6 / params_.setpoint_rate_hz);
+  // A little under the period, so that jitter of the odometry clock never skips a setpoint.
+  if (last_setpoint_utime_ >= 0 && now - last_setpoint_utime_ < period - period / 10) return;
+  const auto sp = generator_.update(now);
+  if (!sp) return;
+  last_setpoint_utime_ = now;
+  if (sp->reason != last_reason_ && !sp->reason.empty()) warn(sp->reason);
+  last_reason_ = sp->reason;
+  flight_setpoint_t out{};
+  out.utime = now;
+  for (int i = 0; i < 3; ++i) {
+    out.position[i] = sp->position[i];
+    out.velocity[i] = sp->velocity[i];
+    out.acceleration[i] = sp->acceleration[i];
+    out.jerk[i] = sp->jerk[i];
+  }
+  out.yaw = sp->yaw;
+  out.yaw_rate = sp->yaw_rate;
+  out.mode = sp->mode == Mode::kTrack   ? flight_setpoint_t::MODE_TRACK
+             : sp->mode == Mode::kBrake ? flight_setpoint_t::MODE_BRAKE
+                                        : flight_setpoint_t::MODE_HOVER;
+  publish(channels::kSetpoint, out);
+}
+
+}  // namespace mpcde::flight_bridge
