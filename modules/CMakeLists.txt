@@ -1,6 +1,7 @@
 # One folder per module: a pure algorithm library, a thin LCM shell, a process main, a README.
 # runtime/ is the library every module and the simulator link.
 add_subdirectory(runtime)
-add_subdirectory(scripted_pilot)
 add_subdirectory(traj_optimizer)
 add_subdirectory(flight_bridge)
+add_subdirectory(scripted_pilot)
+add_subdirectory(tracker)

@@ -1,6 +1,5 @@
 #include "flight_bridge.hpp"
 
-#include "mpcde/flight_setpoint_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
 
@@ -72,20 +71,7 @@ void FlightBridge::publish_setpoint(int64_t now) {
   last_setpoint_utime_ = now;
   if (sp->reason != last_reason_ && !sp->reason.empty()) warn(sp->reason);
   last_reason_ = sp->reason;
-  flight_setpoint_t out{};
-  out.utime = now;
-  for (int i = 0; i < 3; ++i) {
-    out.position[i] = sp->position[i];
-    out.velocity[i] = sp->velocity[i];
-    out.acceleration[i] = sp->acceleration[i];
-    out.jerk[i] = sp->jerk[i];
-  }
-  out.yaw = sp->yaw;
-  out.yaw_rate = sp->yaw_rate;
-  out.mode = sp->mode == Mode::kTrack   ? flight_setpoint_t::MODE_TRACK
-             : sp->mode == Mode::kBrake ? flight_setpoint_t::MODE_BRAKE
-                                        : flight_setpoint_t::MODE_HOVER;
-  publish(channels::kSetpoint, out);
+  publish(channels::kSetpoint, to_message(*sp, now));
 }
 
 }  // namespace mpcde::flight_bridge

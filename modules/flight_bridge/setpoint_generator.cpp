@@ -12,6 +12,23 @@ double wrap_angle(double angle) {
   return angle - M_PI;
 }
 
+flight_setpoint_t to_message(const Setpoint& sp, int64_t utime) {
+  flight_setpoint_t out{};
+  out.utime = utime;
+  for (int i = 0; i < 3; ++i) {
+    out.position[i] = sp.position[i];
+    out.velocity[i] = sp.velocity[i];
+    out.acceleration[i] = sp.acceleration[i];
+    out.jerk[i] = sp.jerk[i];
+  }
+  out.yaw = sp.yaw;
+  out.yaw_rate = sp.yaw_rate;
+  out.mode = sp.mode == Mode::kTrack   ? flight_setpoint_t::MODE_TRACK
+             : sp.mode == Mode::kBrake ? flight_setpoint_t::MODE_BRAKE
+                                       : flight_setpoint_t::MODE_HOVER;
+  return out;
+}
+
 void SetpointGenerator::set_odometry(int64_t utime, const Eigen::Vector3d& position,
                                      const Eigen::Vector3d& velocity, double yaw) {
   if (!odometry_utime_) last_yaw_ = yaw;

@@ -6,6 +6,8 @@
 
 #include "polynomial_trajectory.hpp"
 
+#include "mpcde/flight_setpoint_t.hpp"
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -70,5 +72,8 @@ class SetpointGenerator {
 
 // Wraps ANGLE to (-pi, pi].
 double wrap_angle(double angle);
+
+// The SETPOINT message for SP at UTIME.
+flight_setpoint_t to_message(const Setpoint& sp, int64_t utime);
 
 }  // namespace mpcde::flight_bridge

@@ -1,6 +1,6 @@
 add_library(mpcde_scripted_pilot_algo straight_line.cpp)
 target_include_directories(mpcde_scripted_pilot_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mpcde_scripted_pilot_algo PUBLIC Eigen3::Eigen)
+target_link_libraries(mpcde_scripted_pilot_algo PUBLIC mpcde_flight_bridge_algo)
 
 add_library(mpcde_scripted_pilot scripted_pilot.cpp)
 target_link_libraries(mpcde_scripted_pilot PUBLIC mpcde_scripted_pilot_algo mpcde_runtime)

@@ -1,6 +1,5 @@
 #include "scripted_pilot.hpp"
 
-#include "mpcde/flight_setpoint_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
 
@@ -50,10 +49,10 @@ void ScriptedPilot::on_odometry(const odometry_t& msg) {
   }
   last_odometry_ = msg;
   if (!hold_) {
-    hold_ = FlatSetpoint{Eigen::Vector3d(msg.pose.position[0], msg.pose.position[1],
-                                         msg.pose.position[2]),
-                         Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
-                         Eigen::Vector3d::Zero(), yaw_of(msg.pose), 0.0};
+    hold_ = Setpoint{Eigen::Vector3d(msg.pose.position[0], msg.pose.position[1],
+                                     msg.pose.position[2]),
+                     Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                     yaw_of(msg.pose), 0.0, flight_bridge::Mode::kHover, "no mission"};
   }
   if (mission_ && !line_) {
     line_.emplace(hold_->position, Eigen::Vector3d(mission_->goal[0], mission_->goal[1],
@@ -64,28 +63,8 @@ void ScriptedPilot::on_odometry(const odometry_t& msg) {
   const int64_t period = int64_t(1e6 / params_.setpoint_rate_hz);
   if (last_setpoint_utime_ >= 0 && msg.utime - last_setpoint_utime_ < period) return;
   last_setpoint_utime_ = msg.utime;
-  if (line_) {
-    const FlatSetpoint sp = line_->sample(utime_to_seconds(msg.utime - line_start_utime_));
-    hold_ = sp;  // where to stay if the mission is withdrawn
-    publish_setpoint(msg.utime, sp, flight_setpoint_t::MODE_TRACK);
-  } else {
-    publish_setpoint(msg.utime, *hold_, flight_setpoint_t::MODE_HOVER);
-  }
-}
-
-void ScriptedPilot::publish_setpoint(int64_t utime, const FlatSetpoint& sp, int8_t mode) {
-  flight_setpoint_t out{};
-  out.utime = utime;
-  for (int i = 0; i < 3; ++i) {
-    out.position[i] = sp.position[i];
-    out.velocity[i] = sp.velocity[i];
-    out.acceleration[i] = sp.acceleration[i];
-    out.jerk[i] = sp.jerk[i];
-  }
-  out.yaw = sp.yaw;
-  out.yaw_rate = sp.yaw_rate;
-  out.mode = mode;
-  publish(channels::kSetpoint, out);
+  if (line_) hold_ = line_->sample(utime_to_seconds(msg.utime - line_start_utime_));
+  publish(channels::kSetpoint, flight_bridge::to_message(*hold_, msg.utime));
 }
 
 }  // namespace mpcde::scripted_pilot

@@ -25,7 +25,6 @@ class ScriptedPilot : public Module {
  private:
   void on_odometry(const odometry_t& msg);
   void on_mission(const mission_t& msg);
-  void publish_setpoint(int64_t utime, const FlatSetpoint& sp, int8_t mode);
 
   Params params_;
   std::optional<odometry_t> last_odometry_;
@@ -33,7 +32,7 @@ class ScriptedPilot : public Module {
   std::optional<StraightLine> line_;
   int64_t line_start_utime_ = 0;
   int64_t last_setpoint_utime_ = -1;
-  std::optional<FlatSetpoint> hold_;
+  std::optional<Setpoint> hold_;
 };
 
 }  // namespace mpcde::scripted_pilot

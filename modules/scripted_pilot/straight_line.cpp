@@ -46,10 +46,11 @@ double StraightLine::distance_at(double t, double* speed, double* accel) const {
   return length_ - 0.5 * accel_ * left * left;
 }
 
-FlatSetpoint StraightLine::sample(double t) const {
+Setpoint StraightLine::sample(double t) const {
   double speed = 0, accel = 0;
   const double s = distance_at(t, &speed, &accel);
-  FlatSetpoint sp;
+  Setpoint sp;
+  sp.mode = flight_bridge::Mode::kTrack;
   sp.position = start_ + direction_ * s;
   sp.velocity = direction_ * speed;
   sp.acceleration = direction_ * accel;

@@ -2,14 +2,13 @@
 // stand-in for the planners, used by simulator tests, benchmarks and as the dumbest baseline.
 #pragma once
 
+#include "setpoint_generator.hpp"
+
 #include <Eigen/Core>
 
 namespace mpcde::scripted_pilot {
 
-struct FlatSetpoint {
-  Eigen::Vector3d position, velocity, acceleration, jerk;
-  double yaw = 0, yaw_rate = 0;
-};
+using flight_bridge::Setpoint;
 
 class StraightLine {
  public:
@@ -18,7 +17,7 @@ class StraightLine {
   StraightLine(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double max_speed,
                double max_accel, double start_yaw);
   // The setpoint T seconds after the start (clamped to [0, duration]).
-  FlatSetpoint sample(double t) const;
+  Setpoint sample(double t) const;  // mode kTrack
   double duration() const { return duration_; }
   const Eigen::Vector3d& goal() const { return goal_; }
 
