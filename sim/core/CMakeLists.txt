@@ -11,7 +11,7 @@ target_include_directories(mpcde_sim PUBLIC include)
 target_link_libraries(mpcde_sim PUBLIC
   mpcde_runtime mpcde_sim_world mpcde_sim_dynamics mpcde_scripted_pilot nlohmann_json::nlohmann_json)
 
-add_executable(mpcde app/mpcde_main.cpp app/live_launcher.cpp)
+add_executable(mpcde app/mpcde_main.cpp app/batch.cpp app/child_process.cpp app/live_launcher.cpp)
 target_link_libraries(mpcde PRIVATE mpcde_sim)
 
 mpcde_add_test(sim_core_test

@@ -1,5 +1,7 @@
 #include "live_launcher.hpp"
 
+#include "child_process.hpp"
+
 #include "mpcde/procman_order_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/sim/drone_stack.hpp"
@@ -8,9 +10,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <ctime>
@@ -18,42 +17,10 @@
 #include <fstream>
 #include <thread>
 
-extern char** environ;
-
 namespace mpcde::sim {
 namespace {
 
 namespace fs = std::filesystem;
-
-pid_t spawn(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawnp(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) {
-    throw std::runtime_error("cannot start " + argv[0]);
-  }
-  return pid;
-}
-
-// Waits up to TIMEOUT for PID to exit; true if it did.
-bool wait_for(pid_t pid, std::chrono::milliseconds timeout) {
-  const auto until = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < until) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
-}
-
-void stop(pid_t pid, int signal) {
-  kill(pid, signal);
-  if (!wait_for(pid, std::chrono::seconds(5))) {
-    kill(pid, SIGKILL);
-    waitpid(pid, nullptr, 0);
-  }
-}
 
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);

@@ -1,7 +1,9 @@
 // `mpcde`: the command line of the framework.
 //   mpcde run SCENARIO.yaml [--seed N] [--out DIR] [--realtime] [--set KEY=VALUE ...]
+//   mpcde batch SUITE.yaml [--cores N] [--out DIR]
 //   mpcde channels
 // Exit codes: 0 the command completed (whatever the run's outcome), 2 bad input, 1 other failure.
+#include "batch.hpp"
 #include "live_launcher.hpp"
 
 #include "mpcde/runtime/channels.hpp"
@@ -13,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 namespace {
@@ -61,8 +64,27 @@ int main(int argc, char** argv) {
   run->add_option("--base-port", base_port, "live mode: world bus port; drone i uses base + i");
   run->add_option("--set", overrides, "KEY=VALUE scenario override, dotted keys (repeatable)");
 
+  auto* batch = app.add_subcommand("batch", "run a suite of variants over seeds, in parallel");
+  std::string suite_path;
+  mpcde::sim::BatchOptions batch_options;
+  batch->add_option("suite", suite_path, "suite YAML file")->required();
+  batch->add_option("--cores", batch_options.cores, "runs at a time")->check(CLI::Range(1, 256));
+  batch->add_option("--out", batch_options.out_dir, "output folder (default: out/<suite name>)");
+
   app.add_subcommand("channels", "print the channel registry (Markdown)");
   CLI11_PARSE(app, argc, argv);
+
+  if (app.got_subcommand("batch")) {
+    mpcde::sim::Suite suite;
+    try {
+      suite = mpcde::sim::load_suite(suite_path);
+    } catch (const mpcde::ConfigError& e) {
+      std::cerr << "mpcde batch: " << e.what() << "\n";
+      return 2;
+    }
+    batch_options.mpcde_bin = std::filesystem::read_symlink("/proc/self/exe").string();
+    return mpcde::sim::run_batch(suite, batch_options) == 0 ? 0 : 1;
+  }
 
   if (app.got_subcommand("channels")) {
     std::cout << mpcde::channels::registry_markdown();

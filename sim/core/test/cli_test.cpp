@@ -87,3 +87,41 @@ TEST(MpcdeCli, LiveModeRunsModulesUnderProcmanOnUdpmBuses) {
   EXPECT_NE(pilot.str().find("running on udpm://239.255.76.67:7761?ttl=0"), std::string::npos)
       << pilot.str();
 }
+
+TEST(MpcdeCli, BatchRunsEverySeedOfEveryVariantAndResumes) {
+  const std::string suite = write_scenario("mpcde_suite.yaml", std::string(R"(name: tiny
+scenario: )") + MPCDE_SCENARIO_DIR + R"(/single_open.yaml
+seeds: {first: 1, count: 2}
+variants:
+  - {name: slow, set: [duration_s=1.5, vehicle.max_vel=0.5]}
+  - {name: fast, set: [duration_s=1.5, "vehicle.max_vel=2.0"]}
+)");
+  std::filesystem::remove_all("/tmp/mpcde_batch");
+  Outcome o = run("batch " + suite + " --cores 2 --out /tmp/mpcde_batch");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("4 runs, 0 done before, 4 to run"), std::string::npos) << o.output;
+  std::ifstream table("/tmp/mpcde_batch/table.csv");
+  std::string header, slow, fast;
+  std::getline(table, header);
+  std::getline(table, slow);
+  std::getline(table, fast);
+  EXPECT_EQ(slow.rfind("slow,2,0.000,0,0,", 0), 0u) << slow;
+  EXPECT_EQ(fast.rfind("fast,2,0.000,0,0,", 0), 0u) << fast;
+  EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_batch/runs/fast/seed2/result.json"));
+
+  std::filesystem::remove_all("/tmp/mpcde_batch/runs/slow/seed1");
+  o = run("batch " + suite + " --cores 2 --out /tmp/mpcde_batch");
+  EXPECT_NE(o.output.find("4 runs, 3 done before, 1 to run"), std::string::npos) << o.output;
+}
+
+TEST(MpcdeCli, BadSuiteExitsTwo) {
+  const std::string suite = write_scenario("mpcde_bad_suite.yaml", R"(name: bad
+scenario: nowhere.yaml
+seeds: {first: 1, count: 2}
+variants: [{name: a}]
+)");
+  const Outcome o = run("batch " + suite);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find(":2: key 'scenario': no such file: /tmp/nowhere.yaml"), std::string::npos)
+      << o.output;
+}

@@ -1,0 +1,210 @@
+#include "batch.hpp"
+
+#include "child_process.hpp"
+
+#include "mpcde/runtime/config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+
+namespace mpcde::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Job {
+  const SuiteVariant* variant;
+  int seed;
+  fs::path dir;
+};
+
+std::optional<nlohmann::json> read_result(const fs::path& dir) {
+  std::ifstream in(dir / "result.json");
+  if (!in) return std::nullopt;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;  // a run cut off while writing: run it again
+  }
+}
+
+// Per-variant aggregate over its runs.
+struct Summary {
+  int runs = 0, successes = 0, runs_with_collision = 0, drone_collisions = 0;
+  std::vector<double> min_distances, times_to_goal, observed_areas;
+};
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::nan("");
+  double s = 0;
+  for (double x : v) s += x;
+  return s / double(v.size());
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string number(double v, int digits = 2) {
+  if (!std::isfinite(v)) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", digits, v);
+  return text;
+}
+
+void add_run(Summary& s, const nlohmann::json& r) {
+  ++s.runs;
+  s.successes += r["success"].get<bool>();
+  s.runs_with_collision += !r["collisions"].empty();
+  for (const auto& c : r["collisions"]) s.drone_collisions += c["kind"] == "drone";
+  if (!r["min_interdrone_distance_m"].is_null()) {
+    s.min_distances.push_back(r["min_interdrone_distance_m"].get<double>());
+  }
+  for (const auto& d : r["drones"]) {
+    if (!d["time_to_goal_s"].is_null()) s.times_to_goal.push_back(d["time_to_goal_s"].get<double>());
+    s.observed_areas.push_back(d["observed_area_m2"].get<double>());
+  }
+}
+
+void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::path& out) {
+  std::map<std::string, Summary> summaries;
+  std::ofstream runs(out / "runs.csv");
+  runs << "variant,seed,success,collisions,min_interdrone_distance_m,sim_time_s\n";
+  for (const Job& job : jobs) {
+    const auto r = read_result(job.dir);
+    if (!r) continue;
+    add_run(summaries[job.variant->name], *r);
+    runs << job.variant->name << "," << job.seed << "," << (*r)["success"].get<bool>() << ","
+         << (*r)["collisions"].size() << ","
+         << ((*r)["min_interdrone_distance_m"].is_null() ? "" : (*r)["min_interdrone_distance_m"].dump())
+         << "," << (*r)["sim_time_s"].dump() << "\n";
+  }
+  std::ofstream csv(out / "table.csv");
+  std::ofstream md(out / "table.md");
+  csv << "variant,runs,success_rate,runs_with_collision,drone_collisions,"
+         "min_interdrone_distance_m_min,min_interdrone_distance_m_median,"
+         "time_to_goal_s_mean,observed_area_m2_mean\n";
+  md << "# " << suite.name << "\n\n"
+     << "`mpcde batch` on `" << suite.scenario_path << "`, seeds " << suite.first_seed << " to "
+     << suite.first_seed + suite.seed_count - 1 << ".\n\n"
+     << "| variant | runs | success | runs with collision | drone collisions | min distance (min / median) [m] | time to goal [s] | S_obs per drone [m2] |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  for (const SuiteVariant& v : suite.variants) {
+    const Summary& s = summaries[v.name];
+    const double rate = s.runs ? double(s.successes) / s.runs : std::nan("");
+    const double dmin = s.min_distances.empty() ? std::nan("")
+                                                : *std::min_element(s.min_distances.begin(), s.min_distances.end());
+    csv << v.name << "," << s.runs << "," << number(rate, 3) << "," << s.runs_with_collision << ","
+        << s.drone_collisions << "," << number(dmin, 3) << "," << number(median(s.min_distances), 3)
+        << "," << number(mean(s.times_to_goal), 2) << "," << number(mean(s.observed_areas), 1) << "\n";
+    md << "| " << v.name << " | " << s.runs << " | " << number(100 * rate, 0) << " % | "
+       << s.runs_with_collision << " | " << s.drone_collisions << " | " << number(dmin) << " / "
+       << number(median(s.min_distances)) << " | " << number(mean(s.times_to_goal), 1) << " | "
+       << number(mean(s.observed_areas), 1) << " |\n";
+  }
+}
+
+}  // namespace
+
+Suite load_suite(const std::string& path) {
+  const ConfigNode root = ConfigNode::load_file(path);
+  Suite suite;
+  suite.name = root.get<std::string>("name");
+  const fs::path scenario = root.get<std::string>("scenario");
+  suite.scenario_path = (scenario.is_absolute() ? scenario : fs::path(path).parent_path() / scenario)
+                            .lexically_normal()
+                            .string();
+  if (!fs::exists(suite.scenario_path)) {
+    root.fail_key("scenario", "no such file: " + suite.scenario_path);
+  }
+  const ConfigNode seeds = root.child("seeds");
+  suite.first_seed = seeds.get<int>("first");
+  suite.seed_count = seeds.get<int>("count");
+  if (suite.first_seed < 0) seeds.fail_key("first", "must be zero or positive");
+  if (suite.seed_count < 1) seeds.fail_key("count", "must be at least 1");
+  seeds.finish();
+  for (const ConfigNode& v : root.list("variants")) {
+    SuiteVariant variant;
+    variant.name = v.get<std::string>("name");
+    if (variant.name.empty() || variant.name.find_first_of("/ ") != std::string::npos) {
+      v.fail_key("name", "must be non-empty, without '/' or spaces");
+    }
+    for (const auto& s : suite.variants) {
+      if (s.name == variant.name) v.fail_key("name", "duplicate variant '" + variant.name + "'");
+    }
+    variant.overrides = v.get_or<std::vector<std::string>>("set", {});
+    v.finish();
+    suite.variants.push_back(variant);
+  }
+  if (suite.variants.empty()) root.fail_key("variants", "at least one variant is needed");
+  root.finish();
+  return suite;
+}
+
+int run_batch(const Suite& suite, const BatchOptions& options) {
+  const fs::path out = options.out_dir.empty() ? fs::path("out") / suite.name : fs::path(options.out_dir);
+  std::vector<Job> jobs, pending;
+  for (const SuiteVariant& v : suite.variants) {
+    for (int seed = suite.first_seed; seed < suite.first_seed + suite.seed_count; ++seed) {
+      jobs.push_back({&v, seed, out / "runs" / v.name / ("seed" + std::to_string(seed))});
+      if (!read_result(jobs.back().dir)) pending.push_back(jobs.back());
+    }
+  }
+  std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run on %d cores\n",
+               suite.name.c_str(), jobs.size(), jobs.size() - pending.size(), pending.size(),
+               options.cores);
+  const auto started = std::chrono::steady_clock::now();
+  std::map<pid_t, const Job*> running;
+  std::size_t next = 0, finished = 0;
+  int failures = 0;
+  while (next < pending.size() || !running.empty()) {
+    while (next < pending.size() && int(running.size()) < options.cores) {
+      const Job& job = pending[next++];
+      fs::create_directories(job.dir);
+      std::vector<std::string> argv = {options.mpcde_bin, "run", suite.scenario_path, "--seed",
+                                       std::to_string(job.seed), "--out", job.dir.string()};
+      for (const auto& o : job.variant->overrides) {
+        argv.push_back("--set");
+        argv.push_back(o);
+      }
+      running[spawn(argv, (job.dir / "run.log").string())] = &job;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    ++finished;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !read_result(it->second->dir)) {
+      ++failures;
+      std::fprintf(stderr, "\n  %s seed %d failed: see %s\n", it->second->variant->name.c_str(),
+                   it->second->seed, (it->second->dir / "run.log").c_str());
+    }
+    running.erase(it);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double eta = wall / double(finished) * double(pending.size() - finished);
+    std::fprintf(stderr, "\r  [%zu/%zu] %.0f s elapsed, about %.0f s left   ", finished,
+                 pending.size(), wall, eta);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::fprintf(stderr, "\n  %zu runs in %.0f s (%.0f runs per hour)\n", pending.size(), wall,
+               wall > 0 ? double(pending.size()) * 3600.0 / wall : 0.0);
+  write_tables(suite, jobs, out);
+  std::printf("tables: %s/table.md, %s/table.csv, %s/runs.csv\n", out.c_str(), out.c_str(), out.c_str());
+  return failures;
+}
+
+}  // namespace mpcde::sim

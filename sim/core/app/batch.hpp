@@ -1,0 +1,45 @@
+// `mpcde batch SUITE.yaml`: runs a suite of scenario variants over seeds, each run its own
+// `mpcde run` process, several at a time; resumes after an interruption (runs with a result are
+// kept); writes one table per suite (CSV and Markdown) plus every run's row.
+//
+// Suite format:
+//   name: swarm_speed
+//   scenario: ../scenarios/default.yaml     # relative to the suite file
+//   seeds: {first: 1, count: 30}
+//   variants:
+//     - {name: mpcde_1.0, set: [vehicle.max_vel=1.0]}
+//     - {name: scripted_1.0, set: [vehicle.max_vel=1.0, pilot=scripted]}
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace mpcde::sim {
+
+struct SuiteVariant {
+  std::string name;
+  std::vector<std::string> overrides;
+};
+
+struct Suite {
+  std::string name;
+  std::string scenario_path;
+  int first_seed = 1;
+  int seed_count = 1;
+  std::vector<SuiteVariant> variants;
+};
+
+// Throws ConfigError naming the file, line and key.
+Suite load_suite(const std::string& path);
+
+struct BatchOptions {
+  std::string out_dir;   // default: out/<suite name>
+  int cores = 2;         // runs at a time
+  std::string mpcde_bin; // the `mpcde` executable that runs each scenario
+};
+
+// Runs what is missing, then writes OUT/table.csv, OUT/table.md and OUT/runs.csv.
+// Returns the number of runs that failed to produce a result.
+int run_batch(const Suite& suite, const BatchOptions& options);
+
+}  // namespace mpcde::sim
