@@ -1,0 +1,107 @@
+#include "neighbour_tracker.hpp"
+
+#include "hungarian.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace mpcde::tracker {
+namespace {
+
+double seconds_between(int64_t from_utime, int64_t to_utime) {
+  return double(to_utime - from_utime) * 1e-6;
+}
+
+}  // namespace
+
+NeighbourTracker::NeighbourTracker(const TrackerConfig& config) : config_(config) {}
+
+void NeighbourTracker::update(int64_t utime, const std::vector<Measurement>& measurements) {
+  if (has_frame_ && utime <= utime_) {
+    throw std::invalid_argument("NeighbourTracker::update: time did not advance");
+  }
+  if (has_frame_) {
+    const double dt = seconds_between(utime_, utime);
+    for (Track& t : tracks_) t.filter.predict(dt);
+  }
+  utime_ = utime;
+  has_frame_ = true;
+
+  // Confirmed tracks choose first, so a tentative track (possibly clutter) cannot take a
+  // neighbour's detection.
+  std::vector<bool> taken(measurements.size(), false);
+  associate_and_update(true, measurements, taken);
+  associate_and_update(false, measurements, taken);
+  start_tracks(measurements, taken);
+  flag_and_prune();
+}
+
+void NeighbourTracker::associate_and_update(bool want_confirmed,
+                                            const std::vector<Measurement>& measurements,
+                                            std::vector<bool>& taken) {
+  std::vector<Track*> rows;
+  for (Track& t : tracks_) {
+    if (t.confirmed() == want_confirmed) rows.push_back(&t);
+  }
+  std::vector<int> cols;
+  for (int m = 0; m < int(measurements.size()); ++m) {
+    if (!taken[m]) cols.push_back(m);
+  }
+  if (rows.empty() || cols.empty()) return;
+
+  Eigen::MatrixXd cost(rows.size(), cols.size());
+  for (int r = 0; r < int(rows.size()); ++r) {
+    for (int c = 0; c < int(cols.size()); ++c) {
+      const Measurement& m = measurements[cols[c]];
+      const Innovation in = rows[r]->filter.innovation(m.position, m.covariance);
+      // Mahalanobis distance plus ln det S, i.e. the innovation's negative log-likelihood: with
+      // d^2 alone a track coasting through an occlusion, its covariance inflated, would take a
+      // neighbour's detection that its own track finds only a little farther.
+      cost(r, c) = in.squared_mahalanobis <= config_.gate_chi2
+                       ? in.squared_mahalanobis + in.log_determinant
+                       : kForbidden;
+    }
+  }
+  const std::vector<int> assigned = solve_assignment(cost);
+  for (int r = 0; r < int(rows.size()); ++r) {
+    if (assigned[r] < 0) continue;
+    const Measurement& m = measurements[cols[assigned[r]]];
+    Track& t = *rows[r];
+    t.filter.update(m.position, m.covariance);
+    t.last_seen_utime = utime_;
+    ++t.hits;
+    if (t.confirmed() || t.hits >= config_.confirm_hits) t.status = TrackStatus::kActive;
+    taken[cols[assigned[r]]] = true;
+  }
+}
+
+void NeighbourTracker::start_tracks(const std::vector<Measurement>& measurements,
+                                    const std::vector<bool>& taken) {
+  for (int m = 0; m < int(measurements.size()); ++m) {
+    if (taken[m]) continue;
+    const TrackStatus status =
+        config_.confirm_hits <= 1 ? TrackStatus::kActive : TrackStatus::kTentative;
+    tracks_.push_back(
+        Track{next_id_++, status,
+              ConstantVelocityFilter(measurements[m].position, measurements[m].covariance,
+                                     config_.initial_speed_std_mps, config_.filter),
+              utime_, 1});
+  }
+}
+
+void NeighbourTracker::flag_and_prune() {
+  for (Track& t : tracks_) {
+    if (t.confirmed() && seconds_between(t.last_seen_utime, utime_) > config_.hold_s) {
+      t.status = TrackStatus::kUnseen;
+    }
+  }
+  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
+                               [&](const Track& t) {
+                                 const double unseen_s = seconds_between(t.last_seen_utime, utime_);
+                                 return unseen_s > (t.confirmed() ? config_.drop_s
+                                                                  : config_.tentative_timeout_s);
+                               }),
+                tracks_.end());
+}
+
+}  // namespace mpcde::tracker

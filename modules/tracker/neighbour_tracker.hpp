@@ -1,0 +1,70 @@
+// Multi-target tracking of neighbouring drones (paper Sec. IV-B): one constant-velocity filter per
+// neighbour, Hungarian association on Mahalanobis costs (d^2 + ln det S) inside a chi-square gate
+// on d^2, tentative tracks confirmed by repeated hits, occlusion hold and pruning.
+#pragma once
+
+#include "cv_filter.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace mpcde::tracker {
+
+struct TrackerConfig {
+  FilterConfig filter;
+  double gate_chi2 = 9.348;            // squared Mahalanobis gate; 3-dof 0.975 (NOTES item 1)
+  int confirm_hits = 4;                // hits that make a tentative track a neighbour
+  double tentative_timeout_s = 0.12;   // a tentative track unseen this long is dropped (clutter)
+  double hold_s = 0.6;                 // t_hold: a confirmed track unseen this long is UNSEEN
+  double drop_s = 1.0;                 // t_drop: ... and this long is pruned
+  double initial_speed_std_mps = 3.0;  // velocity uncertainty of a new track
+};
+
+enum class TrackStatus { kTentative, kActive, kUnseen };
+
+struct Measurement {
+  Eigen::Vector3d position;    // m, in W
+  Eigen::Matrix3d covariance;  // m^2, symmetric positive definite
+};
+
+struct Track {
+  int id;
+  TrackStatus status;
+  ConstantVelocityFilter filter;  // state at the tracker's time
+  int64_t last_seen_utime;        // us, time of the last associated measurement
+  int hits;                       // associated measurements so far
+
+  bool confirmed() const { return status != TrackStatus::kTentative; }
+};
+
+class NeighbourTracker {
+ public:
+  explicit NeighbourTracker(const TrackerConfig& config);
+
+  // One detector frame at UTIME: propagates every track to UTIME, associates MEASUREMENTS
+  // (confirmed tracks first, then tentative ones with what is left), updates, starts tentative
+  // tracks from unmatched measurements, confirms, flags UNSEEN and prunes.
+  // UTIME must be later than the previous frame's (std::invalid_argument otherwise).
+  void update(int64_t utime, const std::vector<Measurement>& measurements);
+
+  const std::vector<Track>& tracks() const { return tracks_; }
+  // Time of the last frame; meaningful once has_frame().
+  int64_t utime() const { return utime_; }
+  bool has_frame() const { return has_frame_; }
+
+ private:
+  // Associates the tracks selected by WANT_CONFIRMED with the measurements not yet taken
+  // (TAKEN[m] false), updates the matched ones and marks their measurements taken.
+  void associate_and_update(bool want_confirmed, const std::vector<Measurement>& measurements,
+                            std::vector<bool>& taken);
+  void start_tracks(const std::vector<Measurement>& measurements, const std::vector<bool>& taken);
+  void flag_and_prune();
+
+  TrackerConfig config_;
+  std::vector<Track> tracks_;
+  int64_t utime_ = 0;
+  bool has_frame_ = false;
+  int next_id_ = 1;
+};
+
+}  // namespace mpcde::tracker

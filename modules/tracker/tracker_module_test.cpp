@@ -1,0 +1,124 @@
+#include "tracker_module.hpp"
+
+#include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/messages.hpp"
+#include "mpcde/track_list_t.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace mpcde;
+using mpcde::tracker::TrackerModule;
+
+namespace {
+
+constexpr int64_t kFrameUs = 40000;
+
+detection_t detection_at(const Eigen::Vector3d& p) {
+  detection_t d{};
+  d.score = 0.9f;
+  d.depth_m = 3.0f;
+  for (int a = 0; a < 3; ++a) d.position[a] = p[a];
+  for (int a = 0; a < 3; ++a) d.position_covariance[4 * a] = 0.01;  // (0.1 m)^2 on the diagonal
+  return d;
+}
+
+detection_list_t list_at(int64_t utime, std::vector<detection_t> detections) {
+  detection_list_t msg{};
+  msg.utime = utime;
+  msg.camera_pose = make_pose(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
+  set_array(msg.detections, msg.num_detections, std::move(detections));
+  return msg;
+}
+
+struct TrackListener {
+  std::vector<track_list_t> heard;
+  void on_tracks(const lcm::ReceiveBuffer*, const std::string&, const track_list_t* msg) {
+    heard.push_back(*msg);
+  }
+};
+
+// A tracker on an in-process bus, fed DETECTIONS, heard on TRACKS.
+struct Harness {
+  Bus bus{"memq://"};
+  TrackerModule module{{bus, 1}, TrackerModule::Params{}};
+  TrackListener listener;
+  Harness() { bus.lcm().subscribe(channels::kTracks, &TrackListener::on_tracks, &listener); }
+  void send(const detection_list_t& msg) {
+    bus.lcm().publish(channels::kDetections, &msg);
+    bus.drain();
+  }
+};
+
+}  // namespace
+
+TEST(TrackerModule, PublishesAConfirmedTrackAfterRepeatedHits) {
+  Harness h;
+  const int hits = TrackerModule::Params{}.tracker.confirm_hits;
+  for (int k = 0; k < hits; ++k) {
+    h.send(list_at(k * kFrameUs, {detection_at(Eigen::Vector3d(1 + 0.04 * k, 2, 1.5))}));
+    ASSERT_EQ(h.listener.heard.size(), std::size_t(k + 1));  // one TRACKS per detection list
+    const track_list_t& tracks = h.listener.heard.back();
+    EXPECT_EQ(tracks.utime, k * kFrameUs);
+    ASSERT_EQ(tracks.num_tracks, 1);
+    EXPECT_EQ(tracks.tracks[0].hits, k + 1);
+    EXPECT_EQ(tracks.tracks[0].status,
+              k + 1 < hits ? track_t::STATUS_TENTATIVE : track_t::STATUS_ACTIVE);
+  }
+  const track_t& confirmed = h.listener.heard.back().tracks[0];
+  EXPECT_NEAR(confirmed.position[0], 1 + 0.04 * (hits - 1), 0.05);
+  EXPECT_GT(confirmed.velocity[0], 0.2);  // heading towards +x at 1 m/s
+  EXPECT_EQ(confirmed.last_seen_utime, (hits - 1) * kFrameUs);
+  for (double c : confirmed.covariance) EXPECT_TRUE(std::isfinite(c));
+
+  // An empty list still answers: the track propagated to its time.
+  h.send(list_at(hits * kFrameUs, {}));
+  EXPECT_EQ(h.listener.heard.back().utime, hits * kFrameUs);
+  EXPECT_EQ(h.listener.heard.back().tracks[0].last_seen_utime, (hits - 1) * kFrameUs);
+  EXPECT_EQ(h.module.status().messages_rejected, 0);
+}
+
+TEST(TrackerModule, RejectsBadInputAndCountsItWithTracksIntact) {
+  Harness h;
+  for (int k = 0; k < 5; ++k) {
+    h.send(list_at(k * kFrameUs, {detection_at(Eigen::Vector3d(0.04 * k, 0, 1))}));
+  }
+  ASSERT_EQ(h.module.tracker().tracks().size(), 1u);
+  const auto before = h.module.tracker().tracks()[0];
+  const std::size_t published = h.listener.heard.size();
+
+  // Time going backwards, and standing still: the whole list is rejected, nothing changes.
+  h.send(list_at(2 * kFrameUs, {detection_at(Eigen::Vector3d(5, 5, 5))}));
+  h.send(list_at(4 * kFrameUs, {detection_at(Eigen::Vector3d(5, 5, 5))}));
+  EXPECT_EQ(h.module.status().messages_rejected, 2);
+  EXPECT_EQ(h.listener.heard.size(), published);
+  ASSERT_EQ(h.module.tracker().tracks().size(), 1u);
+  EXPECT_EQ(h.module.tracker().tracks()[0].filter.state(), before.filter.state());
+  EXPECT_EQ(h.module.tracker().tracks()[0].filter.covariance(), before.filter.covariance());
+
+  // Bad detections are dropped with a warning each; the valid one in the same list is used.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  detection_t nan_position = detection_at(Eigen::Vector3d(0.2, 0, 1));
+  nan_position.position[1] = nan;
+  detection_t infinite_covariance = detection_at(Eigen::Vector3d(3, 0, 1));
+  infinite_covariance.position_covariance[4] = inf;
+  detection_t nan_covariance = detection_at(Eigen::Vector3d(3, 0, 1));
+  nan_covariance.position_covariance[2] = nan;
+  detection_t indefinite_covariance = detection_at(Eigen::Vector3d(3, 0, 1));
+  indefinite_covariance.position_covariance[8] = -0.01;
+  h.send(list_at(5 * kFrameUs, {nan_position, infinite_covariance, nan_covariance,
+                                indefinite_covariance, detection_at(Eigen::Vector3d(0.2, 0, 1))}));
+  EXPECT_EQ(h.module.status().warnings, 4);
+  EXPECT_EQ(h.module.status().messages_rejected, 2);
+  ASSERT_EQ(h.listener.heard.size(), published + 1);
+  const track_list_t& tracks = h.listener.heard.back();
+  ASSERT_EQ(tracks.num_tracks, 1);  // no track started from a bad detection
+  EXPECT_EQ(tracks.tracks[0].id, before.id);
+  EXPECT_EQ(tracks.tracks[0].hits, before.hits + 1);
+  EXPECT_EQ(tracks.tracks[0].status, track_t::STATUS_ACTIVE);
+  for (double v : tracks.tracks[0].position) EXPECT_TRUE(std::isfinite(v));
+  for (double c : tracks.tracks[0].covariance) EXPECT_TRUE(std::isfinite(c));
+}
