@@ -1,0 +1,79 @@
+// Timings of the depth mapper on the forest flight of the tests (default parameters, 160 x 120
+// frames): integrating one frame into a map already built by the frames before it, and
+// computing the default window's distance fields (what every consumer does per LOCAL_MAP).
+#include "forest_flight.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+using namespace mpcde;
+using namespace mpcde::depth_mapper;
+
+namespace {
+
+struct RenderedFlight {
+  ForestFlight flight{11};
+  std::vector<sim::DepthFrame> frames;
+  RenderedFlight() {
+    std::mt19937_64 rng(5);
+    for (const auto& sample : flight.samples()) frames.push_back(flight.render(sample, rng));
+  }
+};
+
+const RenderedFlight& rendered() {
+  static const RenderedFlight flight;
+  return flight;
+}
+
+// A mapper that integrated the first FRAMES frames of the flight.
+Mapper mapper_after(std::size_t frames) {
+  const RenderedFlight& r = rendered();
+  Mapper mapper{MapperSettings{}};
+  for (std::size_t n = 0; n < frames; ++n) {
+    mapper.centre_on(r.flight.samples()[n].body_to_world.translation());
+    mapper.integrate(r.flight.image_of(r.frames[n], r.flight.samples()[n]));
+  }
+  return mapper;
+}
+
+void BM_IntegrateFrame(benchmark::State& state) {
+  const RenderedFlight& r = rendered();
+  const std::size_t warm = r.frames.size() / 2;
+  Mapper mapper = mapper_after(warm);
+  std::size_t n = warm;
+  for (auto _ : state) {
+    const auto& sample = r.flight.samples()[n];
+    mapper.centre_on(sample.body_to_world.translation());
+    mapper.integrate(r.flight.image_of(r.frames[n], sample));
+    n = n + 1 < r.frames.size() ? n + 1 : warm;
+  }
+}
+BENCHMARK(BM_IntegrateFrame)->Unit(benchmark::kMillisecond);
+
+void BM_EsdfUpdate(benchmark::State& state) {
+  const Mapper mapper = mapper_after(rendered().frames.size());
+  const GridGeometry geometry = mapper.window().geometry();
+  const std::vector<CellState> cells = mapper.window().states();
+  for (auto _ : state) {
+    const LocalMap map(geometry, cells, 0.15);
+    benchmark::DoNotOptimize(map.free_distance(geometry.centre_of(geometry.size / 2)));
+  }
+}
+BENCHMARK(BM_EsdfUpdate)->Unit(benchmark::kMillisecond);
+
+void BM_EncodeAndDecodeMessage(benchmark::State& state) {
+  const Mapper mapper = mapper_after(rendered().frames.size());
+  const GridGeometry geometry = mapper.window().geometry();
+  const std::vector<CellState> cells = mapper.window().states();
+  int64_t bytes = 0;
+  for (auto _ : state) {
+    const local_map_t msg = encode_local_map(geometry, cells, 0);
+    bytes = msg.getEncodedSize();
+    benchmark::DoNotOptimize(LocalMap::from_message(msg, 0.15).cells().size());
+  }
+  state.counters["message_bytes"] = double(bytes);
+}
+BENCHMARK(BM_EncodeAndDecodeMessage)->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -1,0 +1,17 @@
+// The fallback when no safe plan was found: stop as soon as the acceleration limit allows, along
+// the current velocity, and stay there.
+#pragma once
+
+#include "minco.hpp"
+#include "polynomial_trajectory.hpp"
+
+#include <cstdint>
+
+namespace mpcde::traj_optimizer {
+
+// One quintic piece from START to rest (zero velocity and acceleration) whose acceleration stays
+// within MAX_ACCELERATION (> 0). At rest it is a hover in place.
+trajectory::PolynomialTrajectory braking_trajectory(const BoundaryState& start,
+                                                    double max_acceleration, int64_t start_utime);
+
+}  // namespace mpcde::traj_optimizer

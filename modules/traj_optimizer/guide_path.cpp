@@ -1,0 +1,262 @@
+#include "guide_path.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+namespace mpcde::traj_optimizer {
+namespace {
+
+// Node::state bits.
+constexpr uint8_t kEvaluated = 1;  // kOpen and kUnknown are known
+constexpr uint8_t kOpen = 2;       // traversable
+constexpr uint8_t kUnknown = 4;
+constexpr uint8_t kClosed = 8;
+
+constexpr double kScheduleStep = 0.1;  // s, between a neighbour's looked-up positions
+
+struct QueueEntry {
+  float priority;
+  int32_t index;
+  bool operator>(const QueueEntry& other) const { return priority > other.priority; }
+};
+
+}  // namespace
+
+Eigen::Vector3i GuidePathSearch::cell_of(int64_t index) const {
+  const int64_t nx = window_.size.x(), ny = window_.size.y();
+  return Eigen::Vector3i(int(index % nx), int((index / nx) % ny), int(index / (nx * ny)));
+}
+
+GuidePathSearch::Node& GuidePathSearch::touch(int64_t index) {
+  Node& node = nodes_[std::size_t(index)];
+  if (node.search_id != search_id_) node = Node{std::numeric_limits<float>::infinity(), -1, search_id_, 0};
+  return node;
+}
+
+bool GuidePathSearch::open_cell(const Eigen::Vector3i& cell) {
+  if ((cell.array() < 0).any() || (cell.array() >= window_.size.array()).any()) return false;
+  Node& node = touch(index_of(cell));
+  if (!(node.state & kEvaluated)) {
+    const Eigen::Vector3d centre = window_.cell_center(cell);
+    node.state |= kEvaluated;
+    if (field_->distance(centre, nullptr) >= threshold_) node.state |= kOpen;
+    if (field_->is_unknown(centre)) node.state |= kUnknown;
+  }
+  return node.state & kOpen;
+}
+
+std::optional<Eigen::Vector3i> GuidePathSearch::nearest_open_cell(const Eigen::Vector3i& cell,
+                                                                 int radius) {
+  for (int r = 1; r <= radius; ++r) {
+    std::optional<Eigen::Vector3i> best;
+    int best_squared = std::numeric_limits<int>::max();
+    for (int dz = -r; dz <= r; ++dz) {
+      for (int dy = -r; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+          if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;  // the shell
+          const Eigen::Vector3i candidate = cell + Eigen::Vector3i(dx, dy, dz);
+          const int squared = dx * dx + dy * dy + dz * dz;
+          if (squared < best_squared && open_cell(candidate)) {
+            best = candidate;
+            best_squared = squared;
+          }
+        }
+      }
+    }
+    if (best) return best;
+  }
+  return std::nullopt;
+}
+
+void GuidePathSearch::schedule(const std::vector<PredictedNeighbour>& neighbours,
+                               const Eigen::Vector3d& start) {
+  // Long enough for any path through the window at its cost per metre.
+  const double longest = (window_.max_corner() - window_.origin).norm() * (1 + params_.unknown_cost);
+  const int steps = int(std::ceil(longest / speed_ / kScheduleStep));
+  const Eigen::Vector3d metric(1, 1, std::sqrt(params_.ellipsoid_c));  // |E^1/2 d| < r: |d_z| < r sqrt(c)
+  schedules_.clear();
+  for (const PredictedNeighbour& n : neighbours) {
+    Schedule s;
+    for (int k = 0; k <= steps; ++k) s.positions.push_back(n.position_at(k * kScheduleStep, nullptr));
+    s.required = std::min(n.clearance + params_.neighbour_margin,
+                          ellipsoidal_distance(start, s.positions.front(), params_.ellipsoid_c));
+    s.min = s.max = s.positions.front();
+    for (const Eigen::Vector3d& p : s.positions) {
+      s.min = s.min.cwiseMin(p);
+      s.max = s.max.cwiseMax(p);
+    }
+    s.min -= s.required * metric;
+    s.max += s.required * metric;
+    schedules_.push_back(std::move(s));
+  }
+}
+
+bool GuidePathSearch::neighbour_in_way(const Eigen::Vector3d& p, double cost) const {
+  for (const Schedule& s : schedules_) {
+    if ((p.array() < s.min.array()).any() || (p.array() > s.max.array()).any()) continue;
+    const std::size_t k = std::min(s.positions.size() - 1, std::size_t(cost / speed_ / kScheduleStep + 0.5));
+    if (ellipsoidal_distance(p, s.positions[k], params_.ellipsoid_c) < s.required) return true;
+  }
+  return false;
+}
+
+std::optional<double> GuidePathSearch::unknown_along(const Eigen::Vector3d& a,
+                                                     const Eigen::Vector3d& b,
+                                                     double cost_at_a) const {
+  const double length = (b - a).norm();
+  const int steps = std::max(1, int(std::ceil(length / (0.5 * window_.resolution))));
+  const double step = length / steps;
+  double cost = cost_at_a, unknown = 0;
+  for (int i = 1; i <= steps; ++i) {
+    const Eigen::Vector3d p = a + (b - a) * (double(i) / steps);
+    if (field_->distance(p, nullptr) < threshold_) return std::nullopt;
+    const bool in_unknown = params_.unknown_cost > 0 && field_->is_unknown(p);  // else as free
+    unknown += in_unknown ? step : 0.0;
+    cost += step * (1 + (in_unknown ? params_.unknown_cost : 0.0));
+    if (neighbour_in_way(p, cost)) return std::nullopt;
+  }
+  return unknown;
+}
+
+std::vector<Eigen::Vector3d> GuidePathSearch::shortcut(const std::vector<Eigen::Vector3d>& points,
+                                                       const std::vector<double>& costs,
+                                                       const std::vector<double>& unknown) const {
+  // From each kept vertex, the farthest later vertex reachable in a straight line through no
+  // more unknown space than the lattice path crosses: a shortcut never trades known space for
+  // unknown. The slack absorbs the start and target lying off their cells' centres.
+  const double slack = 0.5 * window_.resolution;
+  std::vector<Eigen::Vector3d> kept{points.front()};
+  std::size_t anchor = 0;
+  while (anchor + 1 < points.size()) {
+    std::size_t reach = anchor + 1;
+    for (std::size_t next = anchor + 2; next < points.size(); ++next) {
+      const auto crossed = unknown_along(points[anchor], points[next], costs[anchor]);
+      if (!crossed || *crossed > unknown[next] - unknown[anchor] + slack) break;
+      reach = next;
+    }
+    kept.push_back(points[reach]);
+    anchor = reach;
+  }
+  return kept;
+}
+
+std::optional<GuidePath> GuidePathSearch::search(const DistanceField& field,
+                                                 const Eigen::Vector3d& start,
+                                                 const Eigen::Vector3d& target,
+                                                 const std::vector<PredictedNeighbour>& neighbours,
+                                                 double speed) {
+  field_ = &field;
+  window_ = field.window();
+  if (!window_.contains(start)) return std::nullopt;
+  const double start_distance = field.distance(start, nullptr);
+  if (start_distance <= 0) return std::nullopt;
+  threshold_ = std::min(params_.clearance, start_distance);
+  speed_ = speed;
+  schedule(neighbours, start);
+
+  const std::size_t cells = std::size_t(window_.size.prod());
+  if (nodes_.size() != cells || ++search_id_ == 0) {
+    nodes_.assign(cells, Node{});
+    search_id_ = 1;
+  }
+  const double res = window_.resolution;
+  auto cell_at = [&](const Eigen::Vector3d& p) -> Eigen::Vector3i {
+    const Eigen::Vector3i c = ((p - window_.origin) / res).array().floor().cast<int>();
+    return c.cwiseMax(0).cwiseMin(window_.size - Eigen::Vector3i::Ones());
+  };
+  const Eigen::Vector3i start_cell = cell_at(start);
+  Eigen::Vector3i goal_cell = cell_at(target);
+  // The target itself must be clear, not only its cell's centre: the path ends on it.
+  bool goal_is_target = open_cell(goal_cell) && field.distance(target, nullptr) >= threshold_;
+  if (!goal_is_target) {
+    if (auto moved = nearest_open_cell(goal_cell, int(std::ceil(2 * params_.clearance / res)))) {
+      goal_cell = *moved;
+    }
+  }
+  const Eigen::Vector3d goal_centre = window_.cell_center(goal_cell);
+  const int64_t start_index = index_of(start_cell), goal_index = index_of(goal_cell);
+
+  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<>> queue;
+  Node& source = touch(start_index);
+  source.state = kEvaluated | kOpen;  // the drone is there: it can leave whatever the cell holds
+  source.cost = 0;
+  queue.push({0.0f, int32_t(start_index)});
+  int64_t best_index = start_index;
+  double best_remaining = (window_.cell_center(start_cell) - goal_centre).norm();
+  bool reached = false;
+  int expansions = 0;
+  while (!queue.empty()) {
+    const QueueEntry top = queue.top();
+    queue.pop();
+    Node& node = touch(top.index);
+    if (node.state & kClosed) continue;  // a stale duplicate entry
+    node.state |= kClosed;
+    if (top.index == goal_index) {
+      reached = true;
+      break;
+    }
+    if (++expansions > params_.max_expansions) break;
+    const Eigen::Vector3i cell = cell_of(top.index);
+    const double remaining = (window_.cell_center(cell) - goal_centre).norm();
+    if (remaining < best_remaining) {
+      best_remaining = remaining;
+      best_index = top.index;
+    }
+    const float cost = node.cost;
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const Eigen::Vector3i next = cell + Eigen::Vector3i(dx, dy, dz);
+          if (!open_cell(next)) continue;
+          Node& neighbour = touch(index_of(next));
+          if (neighbour.state & kClosed) continue;
+          const double step = res * std::sqrt(double(dx * dx + dy * dy + dz * dz));
+          const double unknown = (neighbour.state & kUnknown) ? params_.unknown_cost : 0.0;
+          const float next_cost = float(cost + step * (1 + unknown));
+          if (next_cost >= neighbour.cost) continue;
+          if (neighbour_in_way(window_.cell_center(next), next_cost)) continue;
+          neighbour.cost = next_cost;
+          neighbour.parent = top.index;
+          const double heuristic =
+              params_.heuristic_weight * (window_.cell_center(next) - goal_centre).norm();
+          queue.push({float(next_cost + heuristic), int32_t(index_of(next))});
+        }
+      }
+    }
+  }
+
+  const int64_t end_index = reached ? goal_index : best_index;
+  if (end_index == start_index && start_index != goal_index) return std::nullopt;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> costs;
+  std::vector<bool> in_unknown;
+  for (int64_t i = end_index; i != -1; i = nodes_[std::size_t(i)].parent) {
+    const Node& node = nodes_[std::size_t(i)];
+    points.push_back(window_.cell_center(cell_of(i)));
+    costs.push_back(node.cost);
+    in_unknown.push_back(node.state & kUnknown);
+  }
+  std::reverse(points.begin(), points.end());
+  std::reverse(costs.begin(), costs.end());
+  std::reverse(in_unknown.begin(), in_unknown.end());
+  if (points.size() == 1) {  // the start's cell is the goal's
+    points.push_back(points.front());
+    costs.push_back(costs.front());
+    in_unknown.push_back(in_unknown.front());
+  }
+  std::vector<double> unknown(points.size(), 0.0);  // as the search counted it: by the cell entered
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    unknown[i] = unknown[i - 1] + (in_unknown[i] ? (points[i] - points[i - 1]).norm() : 0.0);
+  }
+  GuidePath path;
+  path.reached_target = reached && goal_is_target;
+  points.front() = start;
+  if (path.reached_target) points.back() = target;
+  path.points = shortcut(points, costs, unknown);
+  return path;
+}
+
+}  // namespace mpcde::traj_optimizer

@@ -1,0 +1,122 @@
+#include "guide_path.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace mpcde::traj_optimizer;
+using test_support::Box;
+using test_support::PillarField;
+
+namespace {
+
+const MapWindow kWindow = test_support::make_window({-1, -3, 0}, {9, 3, 2}, 0.1);
+const Eigen::Vector3d kStart(0, 0, 1), kTarget(8, 0, 1);
+
+// The least distance to an obstacle along the polyline, and whether it enters an unknown box.
+double least_clearance(const GuidePath& path, const DistanceField& field, bool* enters_unknown) {
+  double least = 1e9;
+  *enters_unknown = false;
+  for (std::size_t i = 1; i < path.points.size(); ++i) {
+    for (double s = 0; s <= 1; s += 0.002) {
+      const Eigen::Vector3d p = path.points[i - 1] + s * (path.points[i] - path.points[i - 1]);
+      least = std::min(least, field.distance(p, nullptr));
+      *enters_unknown |= field.is_unknown(p);
+    }
+  }
+  return least;
+}
+
+}  // namespace
+
+TEST(GuidePath, FindsAClearShortPathThroughAPillarWall) {
+  // A wall of pillars at x = 4 with one gap of 1.4 m between surfaces, off the straight line.
+  std::vector<test_support::Pillar> wall;
+  for (double y = -3; y <= 3.01; y += 0.5) {
+    if (std::abs(y - 1.0) > 0.6) wall.push_back({Eigen::Vector2d(4, y), 0.3});
+  }
+  const PillarField field(kWindow, wall);
+  GuidePathSearch search(GuidePathParams{});
+  const auto path = search.search(field, kStart, kTarget);
+  ASSERT_TRUE(path);
+  EXPECT_TRUE(path->reached_target);
+  EXPECT_EQ(path->points.front(), kStart);
+  EXPECT_EQ(path->points.back(), kTarget);
+  bool unknown = false;
+  EXPECT_GE(least_clearance(*path, field, &unknown), 0.4 - 0.03);  // sampled at half a cell
+  EXPECT_LE(path->points.size(), 5u);  // shortcut to a few vertices
+}
+
+TEST(GuidePath, PrefersObservedSpaceUnlessUnknownIsFree) {
+  // Through the box costs 8 m + 2 m extra, around it about 8.4 m: the optimal search (no
+  // heuristic inflation, which would bound the path only within a factor) goes round.
+  const PillarField field(kWindow, {}, {Box{{3, -1, 0}, {5, 1, 2}}});
+  GuidePathParams optimal;
+  optimal.heuristic_weight = 1;
+  GuidePathSearch careful(optimal);
+  const auto around = careful.search(field, kStart, kTarget);
+  ASSERT_TRUE(around);
+  bool unknown = true;
+  least_clearance(*around, field, &unknown);
+  EXPECT_FALSE(unknown);
+
+  GuidePathParams blind;
+  blind.unknown_cost = 0;
+  const auto straight = GuidePathSearch(blind).search(field, kStart, kTarget);
+  ASSERT_TRUE(straight);
+  EXPECT_EQ(straight->points.size(), 2u);
+}
+
+TEST(GuidePath, EndsNearestToAnEnclosedTargetAndMovesABlockedOne) {
+  // A closed ring of overlapping pillars around the target.
+  std::vector<test_support::Pillar> ring;
+  for (int i = 0; i < 24; ++i) {
+    const double a = 2 * M_PI * i / 24;
+    ring.push_back({Eigen::Vector2d(6 + 1.2 * std::cos(a), 1.2 * std::sin(a)), 0.3});
+  }
+  const PillarField enclosed(kWindow, ring);
+  GuidePathSearch search(GuidePathParams{});
+  const auto partial = search.search(enclosed, kStart, {6, 0, 1});
+  ASSERT_TRUE(partial);
+  EXPECT_FALSE(partial->reached_target);
+  EXPECT_LT((partial->points.back() - Eigen::Vector3d(6, 0, 1)).head<2>().norm(), 1.2 + 0.3 + 0.4 + 0.2);
+
+  const PillarField pillar(kWindow, {{Eigen::Vector2d(8, 0), 0.3}});
+  const auto moved = search.search(pillar, kStart, kTarget);
+  ASSERT_TRUE(moved);
+  EXPECT_FALSE(moved->reached_target);
+  EXPECT_GE(pillar.distance(moved->points.back(), nullptr), 0.4);
+  EXPECT_LT((moved->points.back() - kTarget).norm(), 0.3 + 0.4 + 0.2);
+
+  EXPECT_FALSE(search.search(pillar, {8, 0.1, 1}, kStart));  // starting inside the pillar
+  EXPECT_FALSE(search.search(pillar, {20, 0, 1}, kStart));   // starting outside the window
+}
+
+TEST(GuidePath, PassesNeighboursWhereTheyWillBe) {
+  const PillarField open(kWindow, {});
+  GuidePathSearch search(GuidePathParams{});
+  auto least_distance = [](const GuidePath& path, const Eigen::Vector3d& p) {
+    double least = 1e9;
+    for (std::size_t i = 1; i < path.points.size(); ++i) {
+      for (double s = 0; s <= 1; s += 0.01) {
+        const Eigen::Vector3d q = path.points[i - 1] + s * (path.points[i] - path.points[i - 1]);
+        least = std::min(least, ellipsoidal_distance(q, p, 4.0));
+      }
+    }
+    return least;
+  };
+  // Hovering on the straight line: the path goes round it.
+  const std::vector<PredictedNeighbour> hovering = {
+      PredictedNeighbour::constant_velocity({4, 0, 1}, Eigen::Vector3d::Zero(), 0, 1.2, 0.7)};
+  const auto around = search.search(open, kStart, kTarget, hovering, 1.0);
+  ASSERT_TRUE(around);
+  EXPECT_TRUE(around->reached_target);
+  EXPECT_GE(least_distance(*around, {4, 0, 1}), 0.7);
+  // Gone from the line before the drone gets there (at 1 m/s, 4 s later): straight on.
+  const std::vector<PredictedNeighbour> passing = {
+      PredictedNeighbour::constant_velocity({4, 0, 1}, {0, 2, 0}, 0, 10, 0.7)};
+  const auto straight = search.search(open, kStart, kTarget, passing, 1.0);
+  ASSERT_TRUE(straight);
+  EXPECT_EQ(straight->points.size(), 2u);
+}

@@ -1,0 +1,42 @@
+// The dense check of a trajectory against the limits and clearances the optimiser only
+// penalises softly: what decides whether a plan may be flown, and whether the trajectory being
+// flown still holds against a newer map or newer predictions.
+#pragma once
+
+#include "environment.hpp"
+#include "polynomial_trajectory.hpp"
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace mpcde::traj_optimizer {
+
+struct CheckLimits {
+  double max_velocity = std::numeric_limits<double>::infinity();      // m/s
+  double max_acceleration = std::numeric_limits<double>::infinity();  // m/s^2
+  double obstacle_clearance = 0;  // m, the least ESDF value allowed
+  double ellipsoid_c = 4.0;       // the swarm metric E = diag(1, 1, 1/c)
+  double step = 0.02;             // s, between checked samples
+};
+
+struct CheckReport {
+  double max_speed = 0, max_acceleration = 0;
+  double min_obstacle_distance = std::numeric_limits<double>::infinity();  // m
+  double min_swarm_distance = std::numeric_limits<double>::infinity();     // m, ellipsoidal
+  bool dynamics_ok = true;
+  bool collision_free = true;
+  std::string violation;  // the first violation, with its time ("" when none)
+  bool ok() const { return dynamics_ok && collision_free; }
+};
+
+// Samples TRAJECTORY from local time T_FROM to its end, every LIMITS.step and at the end.
+// Neighbour times are the trajectory's local times. FIELD may be null (no obstacle check).
+// Where a clearance is already short at T_FROM (the drone was pushed in, or a neighbour came
+// close), the check requires only that it does not shrink further.
+CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory, double t_from,
+                             const DistanceField* field,
+                             const std::vector<PredictedNeighbour>& neighbours,
+                             const CheckLimits& limits);
+
+}  // namespace mpcde::traj_optimizer

@@ -1,0 +1,165 @@
+#include "trajectory_cost.hpp"
+
+#include "duration_map.hpp"
+
+namespace mpcde::traj_optimizer {
+namespace {
+
+constexpr int kN = Minco::kCoefficients;
+
+// max(x, 0)^3 and its derivative 3 max(x, 0)^2: C2, so L-BFGS sees a smooth cost.
+struct CubicPenalty {
+  double value, slope;
+};
+CubicPenalty cubic(double violation) {
+  return {violation * violation * violation, 3 * violation * violation};
+}
+
+}  // namespace
+
+TrajectoryCost::TrajectoryCost(const BoundaryState& head, const BoundaryState& tail, int pieces,
+                               const DistanceField& field,
+                               std::vector<PredictedNeighbour> neighbours,
+                               const CostParams& params)
+    : pieces_(pieces), field_(field), neighbours_(std::move(neighbours)), params_(params) {
+  minco_.set_boundary(head, tail, pieces);
+}
+
+Eigen::VectorXd TrajectoryCost::pack(const Eigen::Matrix3Xd& inner_points,
+                                     const Eigen::VectorXd& durations) const {
+  Eigen::VectorXd x(num_variables());
+  x.head(3 * (pieces_ - 1)) = inner_points.reshaped();
+  for (int k = 0; k < pieces_; ++k) x(3 * (pieces_ - 1) + k) = tau_of(durations(k));
+  return x;
+}
+
+void TrajectoryCost::unpack(const double* x, Eigen::Matrix3Xd& inner_points,
+                            Eigen::VectorXd& durations) const {
+  inner_points = Eigen::Map<const Eigen::Matrix3Xd>(x, 3, pieces_ - 1);
+  durations.resize(pieces_);
+  for (int k = 0; k < pieces_; ++k) durations(k) = duration_of(x[3 * (pieces_ - 1) + k]);
+}
+
+void TrajectoryCost::penalty(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                             const Eigen::Vector3d& a, double t, CostBreakdown& terms,
+                             SampleGradient& g) const {
+  const CostWeights& w = params_.weights;
+  terms = {};
+  g.position.setZero();
+  g.velocity.setZero();
+  g.acceleration.setZero();
+  g.time = 0;
+
+  const double v_excess = v.squaredNorm() - params_.max_velocity * params_.max_velocity;
+  if (v_excess > 0) {
+    const CubicPenalty c = cubic(v_excess);
+    terms.velocity = w.velocity * c.value;
+    g.velocity += w.velocity * c.slope * 2 * v;
+  }
+  const double a_excess = a.squaredNorm() - params_.max_acceleration * params_.max_acceleration;
+  if (a_excess > 0) {
+    const CubicPenalty c = cubic(a_excess);
+    terms.acceleration = w.acceleration * c.value;
+    g.acceleration += w.acceleration * c.slope * 2 * a;
+  }
+
+  Eigen::Vector3d distance_gradient;
+  const double obstacle_violation = params_.obstacle_distance - field_.distance(p, &distance_gradient);
+  if (obstacle_violation > 0) {
+    const CubicPenalty c = cubic(obstacle_violation);
+    terms.obstacle = w.obstacle * c.value;
+    g.position -= w.obstacle * c.slope * distance_gradient;
+  }
+
+  const Eigen::Vector3d metric(1, 1, 1 / params_.ellipsoid_c);
+  for (const PredictedNeighbour& neighbour : neighbours_) {
+    Eigen::Vector3d neighbour_velocity;
+    const Eigen::Vector3d offset = p - neighbour.position_at(t, &neighbour_velocity);
+    const Eigen::Vector3d scaled = metric.cwiseProduct(offset);
+    const double reach = neighbour.clearance + params_.swarm_margin;
+    const double violation = reach * reach - offset.dot(scaled);
+    if (violation <= 0) continue;
+    const CubicPenalty c = cubic(violation);
+    terms.swarm += w.swarm * c.value;
+    // The neighbour moves with time: d offset / dt = -v_neighbour.
+    const Eigen::Vector3d d_position = -w.swarm * c.slope * 2 * scaled;
+    g.position += d_position;
+    g.time -= d_position.dot(neighbour_velocity);
+  }
+}
+
+double TrajectoryCost::evaluate(const double* x, double* gradient) {
+  const CostWeights& w = params_.weights;
+  unpack(x, inner_points_, durations_);
+  minco_.generate(inner_points_, durations_);
+  const Eigen::MatrixX3d& c = minco_.coefficients();
+
+  breakdown_ = {};
+  breakdown_.energy = w.energy * minco_.jerk_energy();
+  breakdown_.time = w.time * durations_.sum();
+  grad_coefficients_.setZero(kN * pieces_, 3);
+  grad_durations_.setConstant(pieces_, w.time);
+  minco_.add_jerk_energy_gradient(w.energy, grad_coefficients_, grad_durations_);
+
+  // Each sample's time is the sum of the earlier durations plus s T_k: what moves a sample in
+  // time is added to its own piece here and to every earlier piece after the loop.
+  Eigen::VectorXd time_gradient_of_piece = Eigen::VectorXd::Zero(pieces_);
+  const int intervals = params_.samples_per_piece;
+  double piece_start = 0;
+  double b0[kN], b1[kN], b2[kN], b3[kN];
+  CostBreakdown terms;
+  SampleGradient g;
+  for (int k = 0; k < pieces_; ++k) {
+    const double duration = durations_(k);
+    const double step = duration / intervals;
+    const auto ck = c.middleRows<kN>(kN * k);
+    for (int j = 0; j <= intervals; ++j) {
+      const double s = double(j) / intervals;
+      const double t = s * duration;
+      quintic_basis(0, t, b0);
+      quintic_basis(1, t, b1);
+      quintic_basis(2, t, b2);
+      using Row = Eigen::Map<const Eigen::Matrix<double, 1, kN>>;
+      const Eigen::Vector3d p = (Row(b0) * ck).transpose();
+      const Eigen::Vector3d v = (Row(b1) * ck).transpose();
+      const Eigen::Vector3d a = (Row(b2) * ck).transpose();
+      penalty(p, v, a, piece_start + t, terms, g);
+      const double value = terms.total();
+      if (value == 0) continue;  // every partial derivative vanishes with it
+      const double quadrature = (j == 0 || j == intervals ? 0.5 : 1.0) * step;
+      breakdown_.velocity += quadrature * terms.velocity;
+      breakdown_.acceleration += quadrature * terms.acceleration;
+      breakdown_.obstacle += quadrature * terms.obstacle;
+      breakdown_.swarm += quadrature * terms.swarm;
+      if (!gradient) continue;
+      quintic_basis(3, t, b3);
+      const Eigen::Vector3d jerk = (Row(b3) * ck).transpose();
+      grad_coefficients_.middleRows<kN>(kN * k) +=
+          quadrature * (Row(b0).transpose() * g.position.transpose() +
+                        Row(b1).transpose() * g.velocity.transpose() +
+                        Row(b2).transpose() * g.acceleration.transpose());
+      // d/dT_k of quadrature * value, the sample sitting at t = s T_k.
+      const double rate = g.position.dot(v) + g.velocity.dot(a) + g.acceleration.dot(jerk) + g.time;
+      grad_durations_(k) += quadrature / duration * value + quadrature * s * rate;
+      time_gradient_of_piece(k) += quadrature * g.time;
+    }
+    piece_start += duration;
+  }
+  if (gradient) {
+    double later = 0;
+    for (int k = pieces_ - 1; k >= 0; --k) {
+      grad_durations_(k) += later;
+      later += time_gradient_of_piece(k);
+    }
+    minco_.propagate_gradient(grad_coefficients_, grad_durations_, grad_inner_points_);
+    Eigen::Map<Eigen::VectorXd> out(gradient, num_variables());
+    out.head(3 * (pieces_ - 1)) = grad_inner_points_.reshaped();
+    for (int k = 0; k < pieces_; ++k) {
+      out(3 * (pieces_ - 1) + k) =
+          grad_durations_(k) * duration_derivative(x[3 * (pieces_ - 1) + k]);
+    }
+  }
+  return breakdown_.total();
+}
+
+}  // namespace mpcde::traj_optimizer

@@ -1,0 +1,172 @@
+#include "trajectory_planner.hpp"
+
+#include "braking.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace mpcde::traj_optimizer {
+namespace {
+
+// The goal if the window holds it, else its projection onto the window shrunk by MARGIN (a
+// window thinner than twice the margin on an axis: its middle).
+Eigen::Vector3d local_target(const MapWindow& window, const Eigen::Vector3d& goal, double margin) {
+  Eigen::Vector3d target;
+  const Eigen::Vector3d lo = window.origin, hi = window.max_corner();
+  for (int axis = 0; axis < 3; ++axis) {
+    const double a = lo[axis] + margin, b = hi[axis] - margin;
+    target[axis] = a <= b ? std::clamp(goal[axis], a, b) : 0.5 * (lo[axis] + hi[axis]);
+  }
+  return target;
+}
+
+bool positive_finite(double x) { return std::isfinite(x) && x > 0; }
+
+}  // namespace
+
+const char* to_string(PlanOutcome outcome) {
+  switch (outcome) {
+    case PlanOutcome::kOptimised: return "optimised";
+    case PlanOutcome::kRetried: return "optimised after a retry";
+    case PlanOutcome::kBraking: return "braking";
+  }
+  return "?";
+}
+
+TrajectoryPlanner::TrajectoryPlanner(PlannerParams params)
+    : params_(params),
+      guide_(GuidePathParams{params.obstacle_clearance, params.unknown_cost, params.heuristic_weight,
+                             params.max_expansions, params.clearance_margin, params.ellipsoid_c}) {}
+
+CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
+                                          const CostWeights& weights) const {
+  CostParams p;
+  p.weights = weights;
+  p.max_velocity = request.max_velocity;
+  p.max_acceleration = request.max_acceleration;
+  p.obstacle_distance = params_.obstacle_clearance + params_.clearance_margin;
+  p.swarm_margin = params_.clearance_margin;
+  p.ellipsoid_c = params_.ellipsoid_c;
+  p.samples_per_piece = params_.samples_per_piece;
+  return p;
+}
+
+CheckLimits TrajectoryPlanner::check_limits(const PlanRequest& request) const {
+  CheckLimits limits;
+  limits.max_velocity = request.max_velocity * (1 + params_.limit_tolerance);
+  limits.max_acceleration = request.max_acceleration * (1 + params_.limit_tolerance);
+  limits.obstacle_clearance = params_.obstacle_clearance;
+  limits.ellipsoid_c = params_.ellipsoid_c;
+  limits.step = params_.check_step;
+  return limits;
+}
+
+TrajectoryPlanner::InitialGuess TrajectoryPlanner::initial_guess(const GuidePath& path,
+                                                                 const PlanRequest& request) const {
+  // Waypoints at equal arc length along the guide, no farther apart than the spacing: a winding
+  // guide does not turn into many short, stiff pieces (the obstacle term keeps the corners).
+  // Durations at a cruise of v_max / time_margin, plus half the time to reach it at either end.
+  std::vector<double> arc{0.0};
+  for (std::size_t i = 1; i < path.points.size(); ++i) {
+    arc.push_back(arc.back() + (path.points[i] - path.points[i - 1]).norm());
+  }
+  const double length = arc.back();
+  const int pieces = std::max(1, int(std::ceil(length / params_.waypoint_spacing)));
+  auto point_at = [&](double s) {
+    const std::size_t i = std::min<std::size_t>(
+        std::upper_bound(arc.begin(), arc.end(), s) - arc.begin(), arc.size() - 1);
+    const double span = arc[i] - arc[i - 1];
+    const double f = span > 0 ? (s - arc[i - 1]) / span : 1.0;
+    return Eigen::Vector3d(path.points[i - 1] + f * (path.points[i] - path.points[i - 1]));
+  };
+  const double cruise = request.max_velocity / params_.time_margin;
+  const double ramp = 0.5 * cruise / request.max_acceleration;
+  InitialGuess guess;
+  guess.inner_points.resize(3, pieces - 1);
+  guess.durations.resize(pieces);
+  for (int k = 0; k < pieces; ++k) {
+    if (k + 1 < pieces) guess.inner_points.col(k) = point_at(length * (k + 1) / pieces);
+    guess.durations(k) = length / pieces / cruise + (k == 0 ? ramp : 0) + (k + 1 == pieces ? ramp : 0);
+  }
+  guess.end = path.points.back();
+  return guess;
+}
+
+PlanResult TrajectoryPlanner::braking(const PlanRequest& request, std::string reason) const {
+  PlanResult result;
+  result.outcome = PlanOutcome::kBraking;
+  result.reason = std::move(reason);
+  result.trajectory =
+      braking_trajectory(request.start, request.max_acceleration, request.start_utime);
+  return result;
+}
+
+PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
+  const BoundaryState& start = request.start;
+  if (!start.position.allFinite() || !start.velocity.allFinite() ||
+      !start.acceleration.allFinite()) {
+    throw std::invalid_argument("TrajectoryPlanner: non-finite start state");
+  }
+  if (!positive_finite(request.max_velocity) || !positive_finite(request.max_acceleration)) {
+    throw std::invalid_argument("TrajectoryPlanner: limits must be positive and finite");
+  }
+  if (!request.goal.allFinite()) return braking(request, "non-finite goal");
+  if (!request.map) return braking(request, "no local map");
+  const DistanceField& map = *request.map;
+  const MapWindow window = map.window();
+  const bool goal_in_window = window.contains(request.goal);
+  if (goal_in_window && map.distance(request.goal, nullptr) < params_.obstacle_clearance) {
+    return braking(request, "goal inside an obstacle (or nearer one than the clearance)");
+  }
+  const Eigen::Vector3d target =
+      goal_in_window ? request.goal
+                     : local_target(window, request.goal, params_.obstacle_clearance + window.resolution);
+  const auto path = guide_.search(map, start.position, target, request.neighbours,
+                                  request.max_velocity / params_.time_margin);
+  if (!path) return braking(request, "no guide path: the start is outside the map, in an obstacle or enclosed");
+
+  const InitialGuess guess = initial_guess(*path, request);
+  const int pieces = int(guess.durations.size());
+  BoundaryState tail;
+  tail.position = guess.end;
+  PlanResult result;
+  result.reaches_goal = goal_in_window && path->reached_target;
+  Eigen::VectorXd x;
+  CostWeights weights = params_.weights;
+  for (int attempt = 0; attempt <= params_.retries; ++attempt) {
+    TrajectoryCost cost(start, tail, pieces, map, request.neighbours, cost_params(request, weights));
+    // A retry starts where the last attempt ended: near feasible, it needs few iterations.
+    if (attempt == 0 || !x.allFinite()) x = cost.pack(guess.inner_points, guess.durations);
+    const LbfgsReport solve = minimise_lbfgs(
+        [&cost](const double* v, double* g) { return cost.evaluate(v, g); }, x, params_.solver);
+    result.iterations += solve.iterations;
+    result.evaluations += solve.evaluations;
+    cost.evaluate(x.data(), nullptr);
+    trajectory::PolynomialTrajectory candidate = cost.minco().to_trajectory(request.start_utime);
+    result.check = check_trajectory(candidate, 0, &map, request.neighbours, check_limits(request));
+    if (result.check.ok()) {
+      result.outcome = attempt == 0 ? PlanOutcome::kOptimised : PlanOutcome::kRetried;
+      result.trajectory = std::move(candidate);
+      return result;
+    }
+    result.reason = (attempt == 0 ? "first optimum failed the check: " : "retry failed the check: ") +
+                    result.check.violation;
+    // Heavier penalties on what failed: the balance with the other penalties is what moves.
+    if (!result.check.dynamics_ok) {
+      weights.velocity *= params_.retry_weight_factor;
+      weights.acceleration *= params_.retry_weight_factor;
+    }
+    if (!result.check.collision_free) {
+      weights.obstacle *= params_.retry_weight_factor;
+      weights.swarm *= params_.retry_weight_factor;
+    }
+  }
+  PlanResult stop = braking(request, "no feasible trajectory (" + result.reason + ")");
+  stop.check = result.check;
+  stop.iterations = result.iterations;
+  stop.evaluations = result.evaluations;
+  return stop;
+}
+
+}  // namespace mpcde::traj_optimizer

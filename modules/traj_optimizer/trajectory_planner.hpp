@@ -1,0 +1,96 @@
+// One replan (paper Sec. IV-C): guide path through the local map, MINCO seeded from it and
+// optimised by L-BFGS on the cost of Eq. 15, a dense check of the result, a retry with heavier
+// penalties when the check fails, and a braking trajectory when that fails too. Never returns a
+// trajectory that failed the check.
+#pragma once
+
+#include "environment.hpp"
+#include "guide_path.hpp"
+#include "lbfgs.hpp"
+#include "minco.hpp"
+#include "polynomial_trajectory.hpp"
+#include "trajectory_check.hpp"
+#include "trajectory_cost.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mpcde::traj_optimizer {
+
+struct PlannerParams {
+  double obstacle_clearance = 0.4;  // m, least distance from the drone's centre to an obstacle
+  double clearance_margin = 0.1;    // m, the penalties act this far outside each clearance
+  double ellipsoid_c = 4.0;         // swarm metric E = diag(1, 1, 1/c)
+  double unknown_cost = 1.0;        // front end: extra cost per metre through unknown space
+  double heuristic_weight = 2.0;    // front end: weighted A* (>= 1 + unknown_cost: greedy in unknown space)
+  int max_expansions = 200000;      // front end: A* budget
+  double waypoint_spacing = 1.5;    // m, between MINCO waypoints on the guide path
+  double time_margin = 1.3;         // initial durations: length / v_max times this
+  CostWeights weights;
+  int samples_per_piece = 8;
+  LbfgsOptions solver;
+  int retries = 2;                  // optimisations again, with heavier penalties, after a failed check
+  double retry_weight_factor = 10;  // the failed terms' weights multiply by this with every retry
+  double limit_tolerance = 0.05;    // the check allows speed and acceleration this much above limits
+  double check_step = 0.02;         // s, between the check's samples
+};
+
+struct PlanRequest {
+  int64_t start_utime = 0;  // us, stamps the output; the planner's t = 0
+  BoundaryState start;      // the state at t = 0
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  double max_velocity = 1.0;      // m/s
+  double max_acceleration = 2.0;  // m/s^2
+  const DistanceField* map = nullptr;  // null: no map yet
+  std::vector<PredictedNeighbour> neighbours;
+};
+
+enum class PlanOutcome {
+  kOptimised,  // the first optimisation passed the check
+  kRetried,    // a retry with heavier penalties passed it
+  kBraking,    // no plan: stopping along the current velocity
+};
+
+struct PlanResult {
+  PlanOutcome outcome = PlanOutcome::kBraking;
+  std::string reason;  // why not kOptimised ("" when it is)
+  trajectory::PolynomialTrajectory trajectory;
+  bool reaches_goal = false;  // ends at rest at the goal (else at a local target, or braking)
+  CheckReport check;          // of the optimised trajectory (empty when none was optimised)
+  int iterations = 0;         // L-BFGS iterations, all attempts
+  int evaluations = 0;        // cost evaluations, all attempts
+};
+
+const char* to_string(PlanOutcome outcome);
+
+class TrajectoryPlanner {
+ public:
+  explicit TrajectoryPlanner(PlannerParams params);
+
+  // Throws std::invalid_argument on a non-finite start or limits that are not positive and
+  // finite; every other problem (non-finite goal, no map, goal in an obstacle, no path, no
+  // feasible optimum) is a braking result with its reason.
+  PlanResult plan(const PlanRequest& request);
+
+  // The braking result for REQUEST with REASON: what plan() returns when it finds no plan, and
+  // what a caller flies when it has no request worth planning (e.g. a stale map).
+  PlanResult braking(const PlanRequest& request, std::string reason) const;
+
+ private:
+  struct InitialGuess {
+    Eigen::Matrix3Xd inner_points;
+    Eigen::VectorXd durations;
+    Eigen::Vector3d end;
+  };
+  InitialGuess initial_guess(const GuidePath& path, const PlanRequest& request) const;
+  CostParams cost_params(const PlanRequest& request, const CostWeights& weights) const;
+  CheckLimits check_limits(const PlanRequest& request) const;
+
+  PlannerParams params_;
+  GuidePathSearch guide_;
+};
+
+}  // namespace mpcde::traj_optimizer
