@@ -2,6 +2,7 @@
 # towards the others, with no communication between them.
 name: swarm6_forest
 seed: 1
+pilot: mpcde
 duration_s: 60
 goal_tolerance_m: 0.5
 world:

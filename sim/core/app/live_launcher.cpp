@@ -30,18 +30,24 @@ std::string timestamp() {
 }
 
 // The deputy config that runs drone ID's modules on its bus.
-void write_deputy_config(const fs::path& path, const std::string& pilot, int id,
+void write_deputy_config(const fs::path& path, const Scenario& scenario, int id,
                          const std::string& url, const fs::path& bin_dir) {
   YAML::Emitter out;
   out << YAML::BeginMap << YAML::Key << "deputy" << YAML::Value << "drone" + std::to_string(id);
   out << YAML::Key << "commands" << YAML::Value << YAML::BeginSeq;
   int order = 0;
-  for (const StackModule& m : drone_stack(pilot)) {
+  for (const StackModule& m : drone_stack(scenario.pilot)) {
+    std::vector<std::string> args = {"--drone", std::to_string(id)};
+    const auto params = scenario.module_params.find(m.name);
+    if (params != scenario.module_params.end()) {
+      const fs::path file = path.parent_path() / (m.name + ".params.yaml");
+      std::ofstream(file) << params->second << "\n";
+      args.insert(args.end(), {"--params", file.string()});
+    }
     out << YAML::BeginMap;
     out << YAML::Key << "name" << YAML::Value << m.name;
     out << YAML::Key << "exec" << YAML::Value << (bin_dir / m.executable).string();
-    out << YAML::Key << "args" << YAML::Value << YAML::Flow
-        << std::vector<std::string>{"--drone", std::to_string(id)};
+    out << YAML::Key << "args" << YAML::Value << YAML::Flow << args;
     out << YAML::Key << "env" << YAML::Value << YAML::BeginMap << YAML::Key << "LCM_DEFAULT_URL"
         << YAML::Value << url << YAML::EndMap;
     out << YAML::Key << "group" << YAML::Value << "modules";
@@ -85,7 +91,7 @@ nlohmann::json run_live(const Scenario& scenario, RunOptions options) {
       const std::string url = layout.drone_url(d.id);
       const std::string name = "drone" + std::to_string(d.id);
       const fs::path config = run_dir / (name + ".procman.yaml");
-      write_deputy_config(config, scenario.pilot, d.id, url, bin_dir);
+      write_deputy_config(config, scenario, d.id, url, bin_dir);
       deputies.push_back(spawn({(bin_dir / "mpcde-deputy").string(), "--config", config.string(),
                                 "--lcm-url", url, "--log-dir", (run_dir / name).string()}));
       loggers.push_back(

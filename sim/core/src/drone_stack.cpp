@@ -1,21 +1,47 @@
 #include "mpcde/sim/drone_stack.hpp"
 
+#include "depth_mapper.hpp"
+#include "flight_bridge.hpp"
 #include "mpcde/runtime/messages.hpp"
+#include "mpcde/runtime/params.hpp"
 #include "scripted_pilot.hpp"
+#include "tracker_module.hpp"
+#include "traj_optimizer.hpp"
 
 #include <stdexcept>
 
 namespace mpcde::sim {
-
 namespace {
+
+// M's parameters: its defaults, then PARAMS.
+template <class M>
+typename M::Params params_of(const std::string& name, const ConfigNode* params) {
+  typename M::Params p;
+  ParamSet set(name);
+  p.declare(set);
+  if (params) set.load(*params);
+  return p;
+}
+
+template <class M>
+StackModule row(const std::string& name, const std::string& executable) {
+  return {name, executable,
+          [name](ModuleContext c, const ConfigNode* params) -> std::unique_ptr<Module> {
+            return std::make_unique<M>(c, params_of<M>(name, params));
+          },
+          [name](const ConfigNode& params) { params_of<M>(name, &params); }};
+}
 
 const std::map<std::string, std::vector<StackModule>>& stacks() {
   static const std::map<std::string, std::vector<StackModule>> table = {
-      {"scripted",
-       {{"scripted_pilot", "mpcde-scripted-pilot",
-         [](ModuleContext c) {
-           return std::make_unique<scripted_pilot::ScriptedPilot>(c, scripted_pilot::Params{});
-         }}}},
+      // Straight lines to the goal, blind: the floor every planner must beat.
+      {"scripted", {row<scripted_pilot::ScriptedPilot>("scripted_pilot", "mpcde-scripted-pilot")}},
+      // The MP-CDE pipeline.
+      {"mpcde",
+       {row<depth_mapper::DepthMapper>("depth_mapper", "mpcde-depth-mapper"),
+        row<tracker::TrackerModule>("tracker", "mpcde-tracker"),
+        row<traj_optimizer::TrajOptimizer>("traj_optimizer", "mpcde-traj-optimizer"),
+        row<flight_bridge::FlightBridge>("flight_bridge", "mpcde-flight-bridge")}},
   };
   return table;
 }
@@ -36,12 +62,16 @@ std::string pilot_names() {
 
 std::vector<std::unique_ptr<Module>> host_drone_stack(const std::string& pilot, Bus& bus,
                                                       int drone_id,
-                                                      const std::map<std::string, double>& latency_s) {
+                                                      const std::map<std::string, double>& latency_s,
+                                                      const ModuleParams& params) {
   std::vector<std::unique_ptr<Module>> modules;
   for (const StackModule& m : drone_stack(pilot)) {
     const auto latency = latency_s.find(m.name);
     const int64_t latency_us = latency == latency_s.end() ? 0 : seconds_to_utime(latency->second);
-    modules.push_back(m.make(ModuleContext{bus, drone_id, latency_us}));
+    const auto given = params.find(m.name);
+    std::optional<ConfigNode> node;
+    if (given != params.end()) node = ConfigNode::load_string(given->second, "modules." + m.name);
+    modules.push_back(m.make(ModuleContext{bus, drone_id, latency_us}, node ? &*node : nullptr));
   }
   return modules;
 }

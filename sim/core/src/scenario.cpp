@@ -237,9 +237,32 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
     c->finish();
   }
 
+  const auto& stack = drone_stack(s.pilot);
+  auto known_module = [&](const ConfigNode& node, const std::string& module) {
+    for (const StackModule& m : stack) {
+      if (m.name == module) return &m;
+    }
+    std::string names;
+    for (const StackModule& m : stack) names += (names.empty() ? "" : ", ") + m.name;
+    node.fail_key(module, "no module '" + module + "' in pilot " + s.pilot + " (" + names + ")");
+  };
   if (auto l = root.optional_child("latency_s")) {
-    for (const std::string& module : l->keys()) s.latency_s[module] = non_negative(*l, module, 0);
+    for (const std::string& module : l->keys()) {
+      known_module(*l, module);
+      s.latency_s[module] = non_negative(*l, module, 0);
+    }
     l->finish();
+  }
+  if (auto m = root.optional_child("modules")) {
+    for (const std::string& module : m->keys()) {
+      const StackModule* row = known_module(*m, module);
+      const ConfigNode params = m->child(module);
+      row->check(params);  // errors name the scenario file and line
+      YAML::Emitter text;
+      text << params.yaml();
+      s.module_params[module] = text.c_str();
+    }
+    m->finish();
   }
   if (auto l = root.optional_child("log")) {
     s.log_images = l->get_or<bool>("images", false);

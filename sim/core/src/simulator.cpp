@@ -195,7 +195,8 @@ struct Simulator::Impl {
       if (options.realtime) check_multicast_route(d.bus->url());
       d.bus->lcm().subscribeFunction(".*", &Impl::on_message, d.tag.get());
       if (!options.realtime) {
-        d.modules = host_drone_stack(scenario.pilot, *d.bus, spec.id, scenario.latency_s);
+        d.modules = host_drone_stack(scenario.pilot, *d.bus, spec.id, scenario.latency_s,
+                                     scenario.module_params);
         if (options.extra_modules) {
           for (auto& m : options.extra_modules(*d.bus, spec.id)) d.modules.push_back(std::move(m));
         }

@@ -69,7 +69,7 @@ TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
 TEST(MpcdeCli, LiveModeRunsModulesUnderProcmanOnUdpmBuses) {
   const Outcome o = run(std::string("run ") + MPCDE_SCENARIO_DIR +
                         "/single_open.yaml --realtime --base-port 7760 --out /tmp/mpcde_live"
-                        " --set duration_s=3");
+                        " --set duration_s=3 --set pilot=scripted");
   ASSERT_EQ(o.exit_code, 0) << o.output;
   std::ifstream in("/tmp/mpcde_live/result.json");
   std::stringstream text;
@@ -93,8 +93,8 @@ TEST(MpcdeCli, BatchRunsEverySeedOfEveryVariantAndResumes) {
 scenario: )") + MPCDE_SCENARIO_DIR + R"(/single_open.yaml
 seeds: {first: 1, count: 2}
 variants:
-  - {name: slow, set: [duration_s=1.5, vehicle.max_vel=0.5]}
-  - {name: fast, set: [duration_s=1.5, "vehicle.max_vel=2.0"]}
+  - {name: slow, set: [duration_s=1.5, vehicle.max_vel=0.5, pilot=scripted]}
+  - {name: fast, set: [duration_s=1.5, "vehicle.max_vel=2.0", pilot=scripted]}
 )");
   std::filesystem::remove_all("/tmp/mpcde_batch");
   Outcome o = run("batch " + suite + " --cores 2 --out /tmp/mpcde_batch");

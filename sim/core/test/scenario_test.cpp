@@ -91,7 +91,7 @@ TEST(Scenario, BadEnumsAndValues) {
             "--set comm.model=radio: key 'comm.model': 'radio' is not one of: denied, fov, delayed, "
             "ideal");
   EXPECT_EQ(error_of(kBase, {"pilot=magic"}),
-            "--set pilot=magic: key 'pilot': unknown pilot 'magic' (known: scripted)");
+            "--set pilot=magic: key 'pilot': unknown pilot 'magic' (known: mpcde, scripted)");
   EXPECT_EQ(error_of(replace(kBase, "duration_s: 30", "duration_s: -1")),
             "s.yaml:3: key 'duration_s': must be a positive number");
 }
@@ -120,4 +120,19 @@ TEST(Scenario, CommittedScenariosLoad) {
   for (const char* name : {"default.yaml", "cross2.yaml", "single_open.yaml"}) {
     EXPECT_NO_THROW(load_scenario(std::string(MPCDE_SCENARIO_DIR) + "/" + name)) << name;
   }
+}
+
+TEST(Scenario, ModuleParametersAreCheckedAgainstThePilotsModules) {
+  const Scenario s = parse_scenario(kBase, "s.yaml",
+                                    {"pilot=mpcde", "modules.flight_bridge.brake_decel_mps2=3.0",
+                                     "latency_s.traj_optimizer=0.02"});
+  ASSERT_EQ(s.module_params.count("flight_bridge"), 1u);
+  EXPECT_NE(s.module_params.at("flight_bridge").find("brake_decel_mps2: 3"), std::string::npos);
+  EXPECT_DOUBLE_EQ(s.latency_s.at("traj_optimizer"), 0.02);
+  EXPECT_EQ(error_of(kBase, {"pilot=mpcde", "modules.flight_bridge.brake=3.0"}),
+            "--set modules.flight_bridge.brake=3.0: key 'modules.flight_bridge.brake': unknown "
+            "parameter of flight_bridge");
+  EXPECT_EQ(error_of(kBase, {"pilot=scripted", "latency_s.teleporter=0.1"}),
+            "--set latency_s.teleporter=0.1: key 'latency_s.teleporter': no module 'teleporter' in "
+            "pilot scripted (scripted_pilot)");
 }

@@ -26,6 +26,7 @@ std::string temp_dir(const std::string& name) {
 
 Scenario small_scenario(const std::vector<std::string>& overrides = {}) {
   return parse_scenario(R"(name: small
+pilot: scripted
 seed: 5
 duration_s: 4
 world:
@@ -81,9 +82,9 @@ TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
   const std::string a = temp_dir("det_a"), b = temp_dir("det_b");
   RunOptions options;
   options.out_dir = a;
-  const auto ra = Simulator(small_scenario(), options).run();
+  const auto ra = Simulator(small_scenario({"pilot=mpcde"}), options).run();
   options.out_dir = b;
-  const auto rb = Simulator(small_scenario(), options).run();
+  const auto rb = Simulator(small_scenario({"pilot=mpcde"}), options).run();
   EXPECT_EQ(without_wall_clock(ra).dump(), without_wall_clock(rb).dump());
   EXPECT_EQ(file_bytes(a + "/run.lcmlog"), file_bytes(b + "/run.lcmlog"));
   EXPECT_GT(file_bytes(a + "/run.lcmlog").size(), 10000u);
@@ -94,7 +95,9 @@ TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
   EXPECT_EQ(counts.at("D1/MISSION"), 4);
   EXPECT_GT(counts.at("WORLD/WORLD_TRUTH"), 190);
   EXPECT_EQ(counts.count("D1/DEPTH"), 0u) << "images are not logged unless log.images is set";
-  EXPECT_GE(counts.at("D1/STATUS_SCRIPTED_PILOT"), 3);
+  EXPECT_NEAR(counts.at("D1/LOCAL_MAP"), 40, 1);   // 10 Hz
+  EXPECT_GE(counts.at("D2/TRAJECTORY"), 4);        // the first plan, then periodic replans
+  EXPECT_GE(counts.at("D1/STATUS_FLIGHT_BRIDGE"), 3);
 }
 
 TEST(Simulator, ResultJsonHasTheDocumentedFields) {
@@ -119,7 +122,8 @@ TEST(Simulator, ResultJsonHasTheDocumentedFields) {
 TEST(Simulator, ScriptedPilotFliesToItsGoal) {
   RunOptions options;
   options.out_dir = temp_dir("single");
-  const Scenario s = load_scenario(std::string(MPCDE_SCENARIO_DIR) + "/single_open.yaml");
+  const Scenario s =
+      load_scenario(std::string(MPCDE_SCENARIO_DIR) + "/single_open.yaml", {"pilot=scripted"});
   const auto r = Simulator(s, options).run();
   EXPECT_TRUE(r["success"].get<bool>());
   const auto& d = r["drones"][0];
@@ -130,10 +134,30 @@ TEST(Simulator, ScriptedPilotFliesToItsGoal) {
   EXPECT_LT(r["sim_time_s"].get<double>(), 11.0) << "the run ends once every drone is done";
 }
 
+TEST(Simulator, MpcdePipelineCrossesAForestAlone) {
+  RunOptions options;
+  options.out_dir = temp_dir("forest");
+  const Scenario s = parse_scenario(R"(name: forest1
+seed: 3
+duration_s: 25
+world:
+  bounds: {min: [-8, -5, 0], max: [8, 5, 3]}
+  random_forest: {preset: medium, region: {min: [-5, -5], max: [5, 5]}}
+drones:
+  - {id: 1, start: [-6.5, 0, 1.2], goal: [6.5, 0, 1.2]}
+camera: {rgb_rate_hz: 0}
+)", "forest1.yaml");
+  ASSERT_GT(s.obstacles.size(), 5u);
+  const auto r = Simulator(s, options).run();
+  EXPECT_TRUE(r["success"].get<bool>()) << r.dump(2);
+  EXPECT_GT(r["drones"][0]["min_obstacle_clearance_m"].get<double>(), 0.1);
+}
+
 TEST(Simulator, HeadOnDronesCollideAndTheResultSaysSo) {
   RunOptions options;
   options.out_dir = temp_dir("head_on");
   const Scenario s = parse_scenario(R"(name: head_on
+pilot: scripted
 duration_s: 15
 world: {bounds: {min: [-6, -3, 0], max: [6, 3, 3]}}
 drones:

@@ -3,6 +3,7 @@
 // here, so that `mpcde run` always flies the most complete pipeline there is.
 #pragma once
 
+#include "mpcde/runtime/config.hpp"
 #include "mpcde/runtime/module.hpp"
 
 #include <functional>
@@ -14,9 +15,13 @@
 namespace mpcde::sim {
 
 struct StackModule {
-  std::string name;        // module name (also the key of the scenario's latency_s)
+  std::string name;        // module name (the key of the scenario's latency_s and modules)
   std::string executable;  // process of the module, in the build's bin folder
-  std::function<std::unique_ptr<Module>(ModuleContext)> make;  // with default parameters
+  // Builds the module with its defaults overridden by PARAMS (a mapping of its parameters, or
+  // nullptr); an unknown or bad parameter is a ConfigError.
+  std::function<std::unique_ptr<Module>(ModuleContext, const ConfigNode* params)> make;
+  // Only checks PARAMS, building nothing.
+  std::function<void(const ConfigNode& params)> check;
 };
 
 // The modules of the pilot named PILOT, in start order; throws std::invalid_argument if unknown.
@@ -25,9 +30,13 @@ const std::vector<StackModule>& drone_stack(const std::string& pilot);
 // The known pilots, comma-separated, for error messages.
 std::string pilot_names();
 
-// Builds every module of PILOT on CONTEXT's bus, each with its modelled compute latency.
+// Module parameters as the scenario gives them: module name -> YAML mapping text.
+using ModuleParams = std::map<std::string, std::string>;
+
+// Builds every module of PILOT on BUS, each with its modelled compute latency and parameters.
 std::vector<std::unique_ptr<Module>> host_drone_stack(const std::string& pilot, Bus& bus,
                                                       int drone_id,
-                                                      const std::map<std::string, double>& latency_s);
+                                                      const std::map<std::string, double>& latency_s,
+                                                      const ModuleParams& params);
 
 }  // namespace mpcde::sim

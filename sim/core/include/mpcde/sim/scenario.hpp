@@ -72,8 +72,9 @@ struct Scenario {
   CameraConfig camera;
   OdometrySpec odometry;
   CommSpec comm;
-  std::string pilot = "scripted";        // which modules fly each drone
+  std::string pilot = "mpcde";           // which modules fly each drone (drone_stack.cpp)
   std::map<std::string, double> latency_s;  // modelled compute latency per module
+  std::map<std::string, std::string> module_params;  // module -> YAML mapping of its parameters
   double physics_hz = 500;
   bool log_images = false;
 };
