@@ -1,0 +1,212 @@
+#include "yaw_planner.hpp"
+
+#include "yaw_lattice.hpp"
+#include "yaw_math.hpp"
+
+#include "mpcde/replan_request_t.hpp"
+#include "mpcde/runtime/messages.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace mpcde::yaw_planner {
+
+double PlannerParams::switching_threshold_s() const {
+  return switch_epsilon * M_PI / max_yaw_rate_rps;
+}
+
+std::optional<double> YawPlan::yaw_at(int64_t utime) const {
+  if (yaw.empty()) return std::nullopt;
+  const double s = utime_to_seconds(utime - start_utime) / step_s;
+  const double last = double(yaw.size() - 1);
+  if (s < 0 || s > last) return std::nullopt;
+  const std::size_t k = std::min(std::size_t(s), yaw.size() - 1);
+  if (k + 1 == yaw.size()) return yaw.back();
+  return wrap_yaw(yaw[k] + (s - double(k)) * yaw_difference(yaw[k + 1], yaw[k]));
+}
+
+YawPlanner::YawPlanner(PlannerParams params)
+    : params_(params),
+      margin_switch_(params.switching_threshold_s(), params.hysteresis_s),
+      coverage_(params.camera.horizontal_fov_rad, params.coverage) {
+  if (!(params.max_yaw_rate_rps > 0) || !(params.step_s > 0) || params.horizon_steps < 1 ||
+      params.candidate_yaws < 1 || !(params.safety.max_speed_mps > 0) ||
+      !(params.safety.sample_step_s > 0)) {
+    throw std::invalid_argument(
+        "yaw planner: yaw rate, step, horizon, candidates, speed and sample step must be positive");
+  }
+}
+
+YawPlanner::Horizon YawPlanner::sample_horizon(const trajectory::PolynomialTrajectory& trajectory,
+                                               int64_t now, double start_yaw) const {
+  Horizon h;
+  double heading = start_yaw;
+  for (int i = 0; i <= params_.horizon_steps; ++i) {
+    const trajectory::FlatState s = trajectory.at_utime(now + seconds_to_utime(i * params_.step_s));
+    if (s.velocity.head<2>().norm() > params_.heading_min_speed_mps) {
+      heading = std::atan2(s.velocity.y(), s.velocity.x());
+    }
+    h.positions.push_back(s.position);
+    h.headings.push_back(heading);
+  }
+  return h;
+}
+
+std::vector<double> YawPlanner::follow(double start, const std::vector<double>& targets) const {
+  std::vector<double> yaws{wrap_yaw(start)};
+  for (std::size_t i = 1; i < targets.size(); ++i) {
+    yaws.push_back(step_towards(yaws.back(), targets[i], params_.max_step_rad()));
+  }
+  return yaws;
+}
+
+std::vector<Sighting> YawPlanner::sightings(const PlannerInput& input, const Horizon& horizon,
+                                            int i, const std::vector<std::size_t>& targets) const {
+  std::vector<Sighting> out;
+  const int64_t t = input.now_utime + seconds_to_utime(i * params_.step_s);
+  for (std::size_t k : targets) {
+    out.push_back(sight(params_.camera, horizon.positions[i], input.neighbours->position_at(k, t)));
+  }
+  return out;
+}
+
+std::vector<double> YawPlanner::observing_yaws(const PlannerInput& input, const Horizon& horizon,
+                                               const std::vector<std::size_t>& seen,
+                                               double start) const {
+  std::vector<double> targets{start};
+  for (int i = 1; i <= params_.horizon_steps; ++i) {
+    // Where the bearings cancel out, keep turning towards the last direction that had one.
+    targets.push_back(observing_yaw(sightings(input, horizon, i, seen), params_.distance_epsilon_m)
+                          .value_or(targets.back()));
+  }
+  return follow(start, targets);
+}
+
+std::vector<double> YawPlanner::exploring_yaws(const PlannerInput& input, const Horizon& horizon,
+                                               const std::vector<std::size_t>& targets,
+                                               double start) {
+  const int n = params_.horizon_steps;
+  const YawLattice lattice{start, n, params_.candidate_yaws, params_.max_step_rad()};
+  const int m = lattice.candidates;
+  // Zhou et al.'s yaw: information gain alone.
+  RewardWeights w = params_.weights;
+  if (params_.rules.kind == PlannerKind::kZhou) w = {1.0, 0.0, params_.weights.heading};
+
+  std::vector<int> bins(m);
+  for (int j = 0; j < m; ++j) bins[j] = coverage_.bin_of(lattice.yaw(j));
+  // E_m (Eq. 3, NOTES 11): the new area the union of the sectors along the path gains with the
+  // edge, that union taken as the sweep from the start yaw to the path's current yaw. A path
+  // passes every yaw between the start and where it is, so this is exact for sweeps in one
+  // direction and less than the truth for the others: no path is paid twice for the same area,
+  // and an edge's reward depends on its two ends only, so the dynamic programme stays exact.
+  // Scaled by what the lattice's largest turn adds when everything in range is new.
+  std::vector<ViewFan> fans;
+  double full_turn_cells = 1;
+  if (input.map && w.exploration > 0) {
+    const CoverageSnapshot snapshot = coverage_.snapshot(*input.map);
+    for (int i = 1; i <= n; ++i) fans.push_back(snapshot.fan(horizon.positions[i]));
+    int largest_offset = 0;
+    for (int d : lattice.step_offsets()) largest_offset = std::max(largest_offset, std::abs(d));
+    const double turn_bins = largest_offset * lattice.spacing() * coverage_.bins() / (2 * M_PI);
+    full_turn_cells = std::max(1.0, std::round(turn_bins) * snapshot.cells_per_bin());
+  }
+  // Eq. 4's triangular kernel, 1 at the first step down to 1/n at the last, weighs E_m too: the
+  // sweep's gains telescope, and without it a plan could put its sweep off to the end of the
+  // horizon, and every next plan again.
+  auto kernel = [n](int layer) { return double(n - layer + 1) / n; };
+  // V_m and H per node.
+  std::vector<std::vector<double>> node_reward(n + 1, std::vector<double>(m, 0.0));
+  for (int i = 1; i <= n; ++i) {
+    const std::vector<Sighting> seen = sightings(input, horizon, i, targets);
+    for (int k = 0; k < m; ++k) {
+      const double yaw = lattice.yaw(k);
+      node_reward[i][k] =
+          w.visibility * kernel(i) *
+              visibility_share(params_.camera, seen, yaw, params_.distance_epsilon_m) +
+          w.heading * (1 - std::abs(yaw_difference(yaw, horizon.headings[i])) / M_PI);
+    }
+  }
+  const LatticePath path = best_path(lattice, [&](int layer, int from, int to) {
+    double gained = 0;
+    if (!fans.empty()) {
+      const ViewFan& fan = fans[layer - 1];
+      const int cells = fan.swept(bins[0], bins[to]) - fan.swept(bins[0], bins[from]);
+      gained = std::clamp(cells / full_turn_cells, -1.0, 1.0);
+    }
+    return w.exploration * kernel(layer) * gained + node_reward[layer][to];
+  });
+  std::vector<double> yaws{lattice.yaw(0)};
+  for (int j : path.candidates) yaws.push_back(lattice.yaw(j));
+  return yaws;
+}
+
+void YawPlanner::set_samples(YawPlan& plan, std::vector<double> yaws) const {
+  plan.yaw_rate.assign(yaws.size(), 0.0);
+  for (std::size_t k = 0; k + 1 < yaws.size(); ++k) {
+    plan.yaw_rate[k] = yaw_difference(yaws[k + 1], yaws[k]) / params_.step_s;
+  }
+  plan.yaw = std::move(yaws);
+}
+
+YawPlan YawPlanner::plan(const PlannerInput& input) {
+  const int64_t now = input.now_utime;
+  const double start =
+      (last_plan_ ? last_plan_->yaw_at(now) : std::nullopt).value_or(wrap_yaw(input.measured_yaw));
+  coverage_.record_view(now, input.position, input.measured_yaw);
+
+  YawPlan plan;
+  plan.start_utime = now;
+  plan.step_s = params_.step_s;
+  // A, and V: the active neighbours seen within t_hold (Alg. 1 lines 1-2).
+  std::vector<std::size_t> active, seen, unseen;
+  if (input.neighbours) {
+    for (std::size_t k = 0; k < input.neighbours->neighbours().size(); ++k) {
+      active.push_back(k);
+      const int64_t last_seen = input.neighbours->neighbours()[k].last_seen_utime;
+      (utime_to_seconds(now - last_seen) < params_.hold_time_s ? seen : unseen).push_back(k);
+      const double d = (input.neighbours->position_at(k, now) - input.position).norm();
+      plan.nearest_neighbour_m = std::min(plan.nearest_neighbour_m, d);
+    }
+  }
+  if (plan.nearest_neighbour_m < params_.swarm_clearance_m) {
+    plan.replan_reasons |= replan_request_t::REASON_NEIGHBOUR_CLOSE;
+  }
+
+  if (!input.trajectory) {
+    // Nothing to follow and no margin to spend: hold the yaw.
+    margin_switch_.update(0);
+    set_samples(plan, std::vector<double>(params_.horizon_steps + 1, start));
+    last_plan_ = plan;
+    return plan;
+  }
+  const Horizon horizon = sample_horizon(*input.trajectory, now, start);
+  if (input.map) {
+    const SafetyProfile safety =
+        evaluate_safety(*input.map, *input.trajectory, now, params_.safety);
+    plan.safety_margin_s = safety.margin_now_s();
+    plan.safe_time_s = safety.safe_time_s;
+    plan.decision_margin_s = safety.decision_margin_s;
+  }
+  if (plan.safety_margin_s <= params_.switching_threshold_s()) {
+    plan.replan_reasons |= replan_request_t::REASON_SAFETY_MARGIN;
+  }
+  const ModeSituation situation{margin_switch_.update(plan.decision_margin_s), int(active.size()),
+                                int(seen.size()), input.force_tracking};
+  plan.mode = choose_mode(params_.rules, situation);
+  switch (plan.mode) {
+    case Mode::kTracking:
+      set_samples(plan, follow(start, horizon.headings));
+      break;
+    case Mode::kObserving:
+      set_samples(plan, observing_yaws(input, horizon, seen, start));
+      break;
+    case Mode::kExploring:
+      set_samples(plan, exploring_yaws(input, horizon, unseen.empty() ? active : unseen, start));
+      break;
+  }
+  last_plan_ = plan;
+  return plan;
+}
+
+}  // namespace mpcde::yaw_planner

@@ -1,0 +1,210 @@
+#include "yaw_planner_module.hpp"
+
+#include "mpcde/replan_request_t.hpp"
+#include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/messages.hpp"
+#include "mpcde/yaw_plan_t.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace mpcde::yaw_planner {
+namespace {
+
+constexpr double kDegree = M_PI / 180;
+
+bool finite3(const double* v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+yaw_plan_t to_message(const YawPlan& plan) {
+  yaw_plan_t msg{};
+  msg.utime = plan.start_utime;
+  msg.mode = int8_t(plan.mode);
+  msg.safety_margin_s = plan.safety_margin_s;
+  msg.safe_time_s = plan.safe_time_s;
+  msg.step_s = plan.step_s;
+  set_array(msg.yaw, msg.num_steps, plan.yaw);
+  set_array(msg.yaw_rate, msg.num_steps, plan.yaw_rate);
+  return msg;
+}
+
+}  // namespace
+
+void Params::declare(ParamSet& p) {
+  PlannerParams& q = planner;
+  p.add("planner", planner_kind, {"mpcde", "zhou", "heading"},
+        "mpcde: Alg. 1; zhou: the lattice for information gain alone, no safety metric "
+        "(RAPTOR/FUEL); heading: camera along the trajectory's heading")
+      .add("enable_tracking", q.rules.enable_tracking,
+           "false: the margin never forces the camera back to the heading (ablation)")
+      .add("enable_exploring", q.rules.enable_exploring, "false: never explore (ablation)")
+      .add("enable_observing", q.rules.enable_observing, "false: never observe (ablation)")
+      .add("plan_rate_hz", plan_rate_hz, "Hz", 1, 100, "planning rate in module time, on odometry")
+      .add("max_yaw_rate_rps", q.max_yaw_rate_rps, "rad/s", 0.1, 20,
+           "yaw_rate_max: holds between every two samples of every plan")
+      .add("step_s", q.step_s, "s", 0.01, 1,
+           "t_psi: spacing of the plan's samples and lattice layers")
+      .add("horizon_steps", q.horizon_steps, "", 1, 100,
+           "n: samples after the first, lattice layers")
+      .add(
+          "candidate_yaws", q.candidate_yaws, "", 1, 1024,
+          "m: candidate yaws per lattice layer; 2 pi / m must be under max_yaw_rate * step to turn")
+      .add("switch_epsilon", q.switch_epsilon, "", 0.1, 10,
+           "epsilon of tau_t = epsilon pi / yaw_rate_max (Eq. 2)")
+      .add("hysteresis_s", q.hysteresis_s, "s", 0, 5,
+           "look away at margin >= tau_t + this, back to the heading at <= tau_t")
+      .add("max_speed_mps", q.safety.max_speed_mps, "m/s", 0.01, 20,
+           "v_max of Eq. 1 (the trajectory's peak speed where higher)")
+      .add("clearance", clearance, {"horizontal", "volumetric"},
+           "d_free of Eq. 1 to occupied-or-unknown cells: horizontal, in the point's layer of "
+           "cells; volumetric, LocalMap::free_distance (floor and ceiling count)")
+      .add("inflation_radius_m", inflation_radius_m, "m", 0, 5,
+           "vehicle radius subtracted from map distances: the depth mapper's value")
+      .add("safety_sample_step_s", q.safety.sample_step_s, "s", 0.005, 1,
+           "spacing of the trajectory samples of S(tau) and of the safe-point search")
+      .add("max_safe_time_s", q.safety.max_safe_time_s, "s", 0.1, 60,
+           "tau_s is searched up to this far ahead")
+      .add("weight_exploration", q.weights.exploration, "", 0, 10, "alpha: coverage reward E_m")
+      .add("weight_visibility", q.weights.visibility, "", 0, 10,
+           "beta: neighbour visibility reward V_m")
+      .add("weight_heading", q.weights.heading, "", 0, 10,
+           "gamma: reward for facing the heading; breaks ties where nothing is to be gained")
+      .add("horizontal_fov_deg", horizontal_fov_deg, "deg", 1, 360,
+           "camera's horizontal field of view")
+      .add("vertical_fov_deg", vertical_fov_deg, "deg", 1, 180, "camera's vertical field of view")
+      .add("camera_range_m", q.camera.range_m, "m", 0.1, 100, "neighbours farther are not seen")
+      .add("coverage_range_m", q.coverage.range_m, "m", 0.1, 100,
+           "coverage estimate's reach: the mapper's no-return clearing range")
+      .add("coverage_rays_per_fov", q.coverage.rays_per_fov, "", 1, 3600,
+           "angular bins (rays) per horizontal field of view of the coverage estimate")
+      .add("coverage_window_s", q.coverage.window_s, "s", 0, 60,
+           "executed views this recent count as covered (Eq. 3's window)")
+      .add("hold_time_s", q.hold_time_s, "s", 0, 10,
+           "t_hold: a neighbour seen this recently is in V")
+      .add("swarm_clearance_m", q.swarm_clearance_m, "m", 0, 10,
+           "C_s: a neighbour nearer asks for a replan")
+      .add("distance_epsilon_m", q.distance_epsilon_m, "m", 0.001, 10,
+           "epsilon of the weights 1 / (d + epsilon) of Eqs. 4 and 6")
+      .add("heading_min_speed_mps", q.heading_min_speed_mps, "m/s", 0, 5,
+           "the trajectory slower than this: its heading is held")
+      .add("prediction_horizon_s", prediction_horizon_s, "s", 0.05, 10,
+           "neighbour predictions are held beyond this (NOTES 7)")
+      .add("map_timeout_s", map_timeout_s, "s", 0.05, 10, "an older local map is not used")
+      .add("tracks_timeout_s", tracks_timeout_s, "s", 0.05, 10, "older tracks are not used");
+}
+
+PlannerParams Params::planner_params() const {
+  PlannerParams q = planner;
+  if (planner_kind == "mpcde") {
+    q.rules.kind = PlannerKind::kMpcde;
+  } else if (planner_kind == "zhou") {
+    q.rules.kind = PlannerKind::kZhou;
+  } else if (planner_kind == "heading") {
+    q.rules.kind = PlannerKind::kHeading;
+  } else {
+    throw std::invalid_argument("yaw_planner: planner must be mpcde, zhou or heading");
+  }
+  if (clearance == "horizontal") {
+    q.safety.clearance = Clearance::kHorizontal;
+  } else if (clearance == "volumetric") {
+    q.safety.clearance = Clearance::kVolumetric;
+  } else {
+    throw std::invalid_argument("yaw_planner: clearance must be horizontal or volumetric");
+  }
+  q.camera.horizontal_fov_rad = horizontal_fov_deg * kDegree;
+  q.camera.vertical_fov_rad = vertical_fov_deg * kDegree;
+  return q;
+}
+
+YawPlannerModule::YawPlannerModule(ModuleContext context, Params params)
+    : Module("yaw_planner", context), params_(params), planner_(params.planner_params()) {
+  subscribe(channels::kOdometry, &YawPlannerModule::on_odometry);
+  subscribe(channels::kLocalMap, &YawPlannerModule::on_local_map);
+  subscribe(channels::kTracks, &YawPlannerModule::on_tracks);
+  subscribe(channels::kTrajectory, &YawPlannerModule::on_trajectory);
+}
+
+void YawPlannerModule::on_local_map(const local_map_t& msg) {
+  try {
+    map_ = depth_mapper::LocalMap::from_message(msg, params_.inflation_radius_m);
+  } catch (const std::invalid_argument& e) {
+    throw BadInput(e.what());  // the previous map stays until it is too old
+  }
+  map_utime_ = msg.utime;
+}
+
+void YawPlannerModule::on_tracks(const track_list_t& msg) {
+  try {
+    tracks_.emplace(msg, params_.prediction_horizon_s);
+    tracks_rejected_ = false;
+  } catch (const std::invalid_argument& e) {
+    // Where the neighbours are is unknown now: the camera looks ahead until tracks are usable.
+    tracks_.reset();
+    tracks_rejected_ = true;
+    throw BadInput(e.what());
+  }
+}
+
+void YawPlannerModule::on_trajectory(const polynomial_trajectory_t& msg) {
+  std::string why;
+  auto trajectory = trajectory::PolynomialTrajectory::from_message(msg, &why);
+  if (!trajectory) throw BadInput(why);
+  trajectory_ = std::move(*trajectory);
+}
+
+void YawPlannerModule::on_odometry(const odometry_t& msg) {
+  if (!is_finite(msg.pose) || !finite3(msg.velocity)) throw BadInput("non-finite odometry");
+  if (msg.utime < last_odometry_utime_) throw BadInput("odometry time went backwards");
+  last_odometry_utime_ = msg.utime;
+  // Scheduled rather than spaced, so that the rate holds whatever the odometry's rate and jitter.
+  if (msg.utime < next_plan_utime_) return;
+  const int64_t period = seconds_to_utime(1.0 / params_.plan_rate_hz);
+  const bool on_schedule = next_plan_utime_ + period > msg.utime;  // false after a gap
+  next_plan_utime_ = on_schedule ? next_plan_utime_ + period : msg.utime + period;
+  plan(std::max(now_utime(), msg.utime), msg);
+}
+
+std::string YawPlannerModule::shortcomings(bool map_fresh, bool tracks_fresh) const {
+  std::string out;
+  auto add = [&out](const std::string& what) { out += (out.empty() ? "" : "; ") + what; };
+  if (!trajectory_) add("no trajectory: holding the yaw");
+  if (!map_) add("no local map: tracking");
+  if (map_ && !map_fresh) add("local map older than map_timeout_s: tracking");
+  if (tracks_rejected_) add("tracks rejected: tracking");
+  if (tracks_ && !tracks_fresh) add("tracks older than tracks_timeout_s: no neighbours");
+  return out;
+}
+
+void YawPlannerModule::plan(int64_t now, const odometry_t& odometry) {
+  const bool map_fresh = map_ && now - map_utime_ <= seconds_to_utime(params_.map_timeout_s);
+  const bool tracks_fresh =
+      tracks_ && now - tracks_->utime() <= seconds_to_utime(params_.tracks_timeout_s);
+  const Eigen::Isometry3d pose = to_isometry(odometry.pose);
+  const Eigen::Vector3d forward = pose.linear().col(0);
+  PlannerInput input;
+  input.now_utime = now;
+  input.position = pose.translation();
+  input.measured_yaw = std::atan2(forward.y(), forward.x());
+  input.map = map_fresh ? &*map_ : nullptr;
+  input.trajectory = trajectory_ ? &*trajectory_ : nullptr;
+  input.neighbours = tracks_fresh ? &*tracks_ : nullptr;
+  input.force_tracking = tracks_rejected_;
+  last_plan_ = planner_.plan(input);
+
+  const std::string missing = shortcomings(map_fresh, tracks_fresh);
+  if (missing != last_shortcomings_ && !missing.empty()) warn(missing);
+  last_shortcomings_ = missing;
+
+  publish(channels::kYawPlan, to_message(*last_plan_));
+  if (last_plan_->replan_reasons != 0) {
+    replan_request_t request{};
+    request.utime = now;
+    request.reasons = last_plan_->replan_reasons;
+    request.safety_margin_s = last_plan_->safety_margin_s;
+    request.nearest_neighbour_m = last_plan_->nearest_neighbour_m;
+    publish(channels::kReplanRequest, request);
+  }
+}
+
+}  // namespace mpcde::yaw_planner

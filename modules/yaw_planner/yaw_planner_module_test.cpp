@@ -1,0 +1,165 @@
+#include "yaw_planner_module.hpp"
+
+#include "test_support.hpp"
+
+#include "mpcde/replan_request_t.hpp"
+#include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/messages.hpp"
+#include "mpcde/yaw_plan_t.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace mpcde;
+using namespace mpcde::yaw_planner;
+using namespace mpcde::yaw_planner::test_support;
+
+namespace {
+
+constexpr int64_t kStartUtime = 5000000;
+const Eigen::Vector3d kStart(0.05, 0.05, 1.05);
+
+struct Outputs {
+  std::vector<yaw_plan_t> plans;
+  std::vector<replan_request_t> requests;
+  void on_plan(const lcm::ReceiveBuffer*, const std::string&, const yaw_plan_t* m) {
+    plans.push_back(*m);
+  }
+  void on_request(const lcm::ReceiveBuffer*, const std::string&, const replan_request_t* m) {
+    requests.push_back(*m);
+  }
+};
+
+class Shell : public ::testing::Test {
+ protected:
+  Shell() : module({bus, 1}, Params{}) {
+    bus.lcm().subscribe(channels::kYawPlan, &Outputs::on_plan, &out);
+    bus.lcm().subscribe(channels::kReplanRequest, &Outputs::on_request, &out);
+  }
+  // Odometry at 100 Hz for SECONDS from the module's clock on, yaw YAW.
+  void fly(double seconds, double yaw) {
+    for (int k = 0; k < int(std::lround(seconds * 100)); ++k) {
+      odometry_t o{};
+      o.utime = clock += 10000;
+      o.pose =
+          make_pose(kStart, Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())));
+      bus.lcm().publish(channels::kOdometry, &o);
+      bus.drain();
+    }
+  }
+  template <class Msg>
+  void send(const std::string& channel, const Msg& msg) {
+    bus.lcm().publish(channel, &msg);
+    bus.drain();
+  }
+  void send_good_inputs() {
+    // Wide open: the margin is generous.
+    send(channels::kLocalMap,
+         map_of(grid({-5, -5, 0}, {100, 100, 20}), [](const Eigen::Vector3d& c) {
+           return c.z() < 0.1 ? CellState::kOccupied : CellState::kFree;
+         }).to_message(clock));
+    send(channels::kTrajectory, straight(kStart, {0.2, 0, 0}, 30, clock).to_message(clock, 1));
+    send(channels::kTracks, track_list(clock, {}));
+  }
+
+  Bus bus{"memq://"};
+  YawPlannerModule module;
+  Outputs out;
+  int64_t clock = kStartUtime;
+};
+
+}  // namespace
+
+TEST_F(Shell, WithoutATrajectoryItHoldsTheYawAtTenHertzAndWarnsOnce) {
+  fly(1.0, 0.7);
+  ASSERT_EQ(out.plans.size(), 10u);
+  for (const yaw_plan_t& p : out.plans) {
+    EXPECT_EQ(p.mode, yaw_plan_t::MODE_TRACKING);
+    EXPECT_EQ(p.num_steps, 13);
+    for (double y : p.yaw) EXPECT_NEAR(y, 0.7, 1e-12);
+  }
+  EXPECT_EQ(module.status().warnings, 1);  // once per change, not per cycle
+  EXPECT_NE(module.status().last_error.find("no trajectory"), std::string::npos);
+  EXPECT_TRUE(out.requests.empty());
+}
+
+TEST_F(Shell, GoodInputExploresAndReportsTheMargin) {
+  send_good_inputs();
+  fly(0.5, 0.0);
+  ASSERT_FALSE(out.plans.empty());
+  EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_EXPLORING);
+  EXPECT_GT(out.plans.back().safety_margin_s, 1.2 * M_PI / 2 + 0.1);
+  EXPECT_GT(out.plans.back().safe_time_s, 0);
+  EXPECT_TRUE(out.requests.empty());
+  EXPECT_EQ(module.status().messages_rejected, 0);
+}
+
+TEST_F(Shell, EmptyMapIsRejectedAndTheCameraTracks) {
+  send(channels::kTrajectory, straight(kStart, {0.5, 0, 0}, 30, clock).to_message(clock, 1));
+  local_map_t empty{};
+  empty.utime = clock;
+  send(channels::kLocalMap, empty);
+  EXPECT_EQ(module.status().messages_rejected, 1);
+  fly(0.3, 0.4);
+  ASSERT_FALSE(out.plans.empty());
+  const yaw_plan_t& p = out.plans.back();
+  EXPECT_EQ(p.mode, yaw_plan_t::MODE_TRACKING);
+  EXPECT_EQ(p.safety_margin_s, 0);
+  EXPECT_LT(p.yaw.back(), 0.4);  // turning to the heading, 0
+  EXPECT_GE(module.status().warnings, 1);
+  EXPECT_NE(module.status().last_error.find("no local map"), std::string::npos);
+  // No confirmed free space ahead: replanning is asked for.
+  ASSERT_FALSE(out.requests.empty());
+  EXPECT_EQ(out.requests.back().reasons, replan_request_t::REASON_SAFETY_MARGIN);
+  EXPECT_TRUE(std::isinf(out.requests.back().nearest_neighbour_m));
+}
+
+TEST_F(Shell, NonFiniteTracksAreRejectedAndTheCameraTracksUntilGoodOnesCome) {
+  send_good_inputs();
+  fly(0.3, 0.0);
+  ASSERT_EQ(out.plans.back().mode, yaw_plan_t::MODE_EXPLORING);
+  track_t bad = track(4, track_t::STATUS_ACTIVE, kStart + Eigen::Vector3d(2, 0, 0),
+                      Eigen::Vector3d::Zero(), clock);
+  bad.position[1] = std::numeric_limits<double>::quiet_NaN();
+  send(channels::kTracks, track_list(clock, {bad}));
+  EXPECT_EQ(module.status().messages_rejected, 1);
+  const int64_t warnings = module.status().warnings;
+  fly(0.3, 0.0);
+  EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_TRACKING);
+  EXPECT_EQ(module.status().warnings, warnings + 1);
+  EXPECT_NE(module.status().last_error.find("tracks rejected"), std::string::npos);
+  send(channels::kTracks,
+       track_list(clock, {track(4, track_t::STATUS_ACTIVE, kStart + Eigen::Vector3d(2, 0, 0),
+                                Eigen::Vector3d::Zero(), clock)}));
+  fly(0.3, 0.0);
+  EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_OBSERVING);
+}
+
+TEST_F(Shell, BadOdometryAndTrajectoriesAreRejected) {
+  odometry_t o{};
+  o.utime = clock + 10000;
+  o.pose = make_pose(kStart, Eigen::Quaterniond::Identity());
+  o.velocity[0] = std::numeric_limits<double>::infinity();
+  send(channels::kOdometry, o);
+  trajectory::PolynomialTrajectory::Coefficients c =
+      trajectory::PolynomialTrajectory::Coefficients::Zero();
+  c(0, 0) = std::nan("");
+  send(channels::kTrajectory,
+       trajectory::PolynomialTrajectory(clock, {1.0}, {c}).to_message(clock, 1));
+  EXPECT_EQ(module.status().messages_rejected, 2);
+  EXPECT_TRUE(out.plans.empty());
+}
+
+TEST_F(Shell, CloseNeighbourAsksForAReplan) {
+  send_good_inputs();
+  send(channels::kTracks,
+       track_list(clock, {track(2, track_t::STATUS_UNSEEN, kStart + Eigen::Vector3d(0.4, 0.3, 0),
+                                Eigen::Vector3d::Zero(), clock - 800000)}));
+  fly(0.2, 0.0);
+  ASSERT_FALSE(out.requests.empty());
+  EXPECT_EQ(out.requests.back().reasons, replan_request_t::REASON_NEIGHBOUR_CLOSE);
+  EXPECT_NEAR(out.requests.back().nearest_neighbour_m, 0.5, 1e-9);
+  EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_EXPLORING);  // looking for it
+}

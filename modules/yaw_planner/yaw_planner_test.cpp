@@ -1,0 +1,287 @@
+#include "yaw_planner.hpp"
+
+#include "test_support.hpp"
+#include "yaw_math.hpp"
+
+#include "mpcde/replan_request_t.hpp"
+#include "mpcde/runtime/messages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace mpcde;
+using namespace mpcde::yaw_planner;
+using namespace mpcde::yaw_planner::test_support;
+
+namespace {
+
+constexpr int64_t kNow = 10000000;
+constexpr int64_t kCycle = 100000;  // 10 Hz
+const Eigen::Vector3d kStart(0.05, 0.05, 1.05);
+
+// 10 x 10 x 2 m round the drone with a floor: free where FREE(centre) holds, unknown elsewhere.
+LocalMap field(const std::function<bool(const Eigen::Vector3d&)>& free) {
+  return map_of(grid({-5, -5, 0}, {100, 100, 20}), [&](const Eigen::Vector3d& c) {
+    if (c.z() < 0.1) return CellState::kOccupied;
+    return free(c) ? CellState::kFree : CellState::kUnknown;
+  });
+}
+LocalMap open_field() {
+  return field([](const Eigen::Vector3d&) { return true; });
+}
+// Seen out to 2.5 m on the left (+y), fully on the right: the margin is generous (2.35 m of
+// horizontal free distance) and there is something to explore on the left.
+LocalMap unseen_left() {
+  return field([](const Eigen::Vector3d& c) { return c.y() < 2.5; });
+}
+LocalMap narrow_corridor() {
+  return field([](const Eigen::Vector3d& c) { return std::abs(c.y()) < 1.0; });
+}
+
+trajectory::PolynomialTrajectory forward(int64_t start = kNow) {
+  return straight(kStart, {1, 0, 0}, 20, start);
+}
+
+PlannerInput input_at(int64_t now, const LocalMap* map, const trajectory::PolynomialTrajectory* t,
+                      const tracker::NeighbourPredictor* n = nullptr, double measured_yaw = 0) {
+  PlannerInput in;
+  in.now_utime = now;
+  in.position = t ? t->at_utime(now).position : kStart;
+  in.measured_yaw = measured_yaw;
+  in.map = map;
+  in.trajectory = t;
+  in.neighbours = n;
+  return in;
+}
+
+// The invariants of every plan: n + 1 samples in (-pi, pi], turns within the rate limit the
+// short way round, rates that match the turns.
+void expect_well_formed(const YawPlan& plan, const PlannerParams& params) {
+  ASSERT_EQ(plan.yaw.size(), std::size_t(params.horizon_steps + 1));
+  ASSERT_EQ(plan.yaw_rate.size(), plan.yaw.size());
+  for (std::size_t k = 0; k < plan.yaw.size(); ++k) {
+    EXPECT_GT(plan.yaw[k], -M_PI);
+    EXPECT_LE(plan.yaw[k], M_PI);
+    EXPECT_LE(std::abs(plan.yaw_rate[k]), params.max_yaw_rate_rps + 1e-9);
+    if (k + 1 < plan.yaw.size()) {
+      const double turn = yaw_difference(plan.yaw[k + 1], plan.yaw[k]);
+      EXPECT_LE(std::abs(turn), params.max_step_rad() + 1e-9);
+      EXPECT_NEAR(plan.yaw_rate[k] * params.step_s, turn, 1e-12);
+    }
+  }
+  EXPECT_EQ(plan.yaw_rate.back(), 0);
+}
+
+}  // namespace
+
+TEST(YawPlanner, TrackingTurnsToTheHeadingAtTheRateLimit) {
+  const LocalMap map = narrow_corridor();
+  const auto t = forward();
+  YawPlanner planner{PlannerParams{}};
+  const YawPlan plan = planner.plan(input_at(kNow, &map, &t, nullptr, 1.0));
+  expect_well_formed(plan, planner.params());
+  EXPECT_EQ(plan.mode, Mode::kTracking);
+  for (int k = 0; k <= 12; ++k) EXPECT_NEAR(plan.yaw[k], std::max(0.0, 1.0 - 0.2 * k), 1e-12);
+  EXPECT_NEAR(plan.safety_margin_s, 0.85, 1e-6);
+  EXPECT_TRUE(plan.replan_reasons & replan_request_t::REASON_SAFETY_MARGIN);
+}
+
+TEST(YawPlanner, ExploringTurnsTowardsUnseenSpace) {
+  const LocalMap map = unseen_left();
+  const auto t = forward();
+  YawPlanner planner{PlannerParams{}};
+  const YawPlan plan = planner.plan(input_at(kNow, &map, &t));
+  expect_well_formed(plan, planner.params());
+  EXPECT_EQ(plan.mode, Mode::kExploring);
+  EXPECT_GT(plan.decision_margin_s, planner.params().switching_threshold_s() + 0.1);
+  EXPECT_EQ(plan.replan_reasons, 0);
+  // It sweeps left as fast as it may, and stops where, at about 107 deg, the sector's far edge
+  // passes the last unseen cells in range (4.5 m at 150 deg is 2.25 m left, short of 2.5).
+  for (int k = 1; k <= 12; ++k) {
+    const double turn = yaw_difference(plan.yaw[k], plan.yaw[k - 1]);
+    EXPECT_GE(turn, 0);
+    if (k <= 8) {
+      EXPECT_GT(turn, 0.19);
+    }
+  }
+  EXPECT_NEAR(plan.yaw.back(), 107 * M_PI / 180, 0.1);
+}
+
+TEST(YawPlanner, ExploringLooksForNeighboursNotSeenWithinTheHoldTime) {
+  const LocalMap map = open_field();  // nothing to explore: only the neighbour counts
+  const auto t = forward();
+  const Eigen::Vector3d where = kStart + 3 * Eigen::Vector3d(std::cos(1.75), std::sin(1.75), 0);
+  const tracker::NeighbourPredictor neighbours(track_list(
+      kNow, {track(7, track_t::STATUS_UNSEEN, where, Eigen::Vector3d::Zero(), kNow - 1000000)}));
+  YawPlanner planner{PlannerParams{}};
+  const YawPlan plan = planner.plan(input_at(kNow, &map, &t, &neighbours));
+  expect_well_formed(plan, planner.params());
+  EXPECT_EQ(plan.mode, Mode::kExploring);
+  const CameraModel camera;
+  EXPECT_TRUE(
+      in_view(camera, sight(camera, t.at_utime(kNow + 1200000).position, where), plan.yaw.back()));
+  EXPECT_FALSE(in_view(camera, sight(camera, kStart, where), plan.yaw.front()));
+}
+
+TEST(YawPlanner, ObservingTurnsToTheNeighboursTheShortWayAcrossPi) {
+  const LocalMap map = open_field();
+  const auto hover = straight(kStart, Eigen::Vector3d::Zero(), 20, kNow);
+  auto behind = [](double bearing) -> Eigen::Vector3d {
+    return kStart + 2 * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0);
+  };
+  const tracker::NeighbourPredictor neighbours(
+      track_list(kNow, {track(1, track_t::STATUS_ACTIVE, behind(179 * M_PI / 180),
+                              Eigen::Vector3d::Zero(), kNow - 100000),
+                        track(2, track_t::STATUS_ACTIVE, behind(-179 * M_PI / 180),
+                              Eigen::Vector3d::Zero(), kNow - 100000)}));
+  YawPlanner planner{PlannerParams{}};
+  const YawPlan plan = planner.plan(input_at(kNow, &map, &hover, &neighbours, -2.0));
+  expect_well_formed(plan, planner.params());
+  EXPECT_EQ(plan.mode, Mode::kObserving);
+  // From -2.0 rad the short way to pi is down through -pi: 1.14 rad, six steps.
+  EXPECT_LT(plan.yaw[1], -2.0);
+  EXPECT_NEAR(std::abs(plan.yaw.back()), M_PI, 1e-9);
+}
+
+TEST(YawPlanner, TurnsBackWhenClearanceShrinks) {
+  const LocalMap wide = unseen_left(), narrow = narrow_corridor();
+  const auto t = forward();
+  YawPlanner planner{PlannerParams{}};
+  std::optional<YawPlan> previous;
+  double largest_turn_away = 0;
+  for (int cycle = 0; cycle < 30; ++cycle) {
+    const int64_t now = kNow + cycle * kCycle;
+    const LocalMap& map = cycle < 10 ? wide : narrow;
+    // The camera follows the command.
+    const double measured = previous ? *previous->yaw_at(now) : 0.0;
+    const YawPlan plan = planner.plan(input_at(now, &map, &t, nullptr, measured));
+    expect_well_formed(plan, planner.params());
+    if (previous) {
+      EXPECT_NEAR(plan.yaw.front(), *previous->yaw_at(now), 1e-9);  // continuous
+    }
+    EXPECT_EQ(plan.mode, cycle < 10 ? Mode::kExploring : Mode::kTracking) << cycle;
+    if (cycle < 10) largest_turn_away = std::max(largest_turn_away, std::abs(plan.yaw.front()));
+    previous = plan;
+  }
+  EXPECT_GT(largest_turn_away, 1.0);
+  EXPECT_NEAR(previous->yaw.front(), 0, 1e-9);  // back on the heading
+}
+
+TEST(YawPlanner, WithoutATrajectoryItHoldsTheYaw) {
+  const LocalMap map = open_field();
+  YawPlanner planner{PlannerParams{}};
+  const YawPlan plan = planner.plan(input_at(kNow, &map, nullptr, nullptr, 2.5));
+  expect_well_formed(plan, planner.params());
+  EXPECT_EQ(plan.mode, Mode::kTracking);
+  for (double y : plan.yaw) EXPECT_EQ(y, 2.5);
+  EXPECT_EQ(plan.safety_margin_s, 0);
+  EXPECT_EQ(plan.replan_reasons, 0);
+}
+
+TEST(YawPlanner, NoMapMeansNoMarginAndUntrustedInputMeansTracking) {
+  const LocalMap map = open_field();
+  const auto t = forward();
+  YawPlanner planner{PlannerParams{}};
+  const YawPlan blind = planner.plan(input_at(kNow, nullptr, &t));
+  EXPECT_EQ(blind.mode, Mode::kTracking);
+  EXPECT_EQ(blind.safety_margin_s, 0);
+  EXPECT_TRUE(blind.replan_reasons & replan_request_t::REASON_SAFETY_MARGIN);
+  PlannerInput untrusted = input_at(kNow + kCycle, &map, &t);
+  untrusted.force_tracking = true;
+  EXPECT_EQ(planner.plan(untrusted).mode, Mode::kTracking);
+  EXPECT_EQ(planner.plan(input_at(kNow + 2 * kCycle, &map, &t)).mode, Mode::kExploring);
+}
+
+TEST(YawPlanner, CloseNeighbourAsksForAReplan) {
+  const LocalMap map = open_field();
+  const auto t = forward();
+  const tracker::NeighbourPredictor neighbours(
+      track_list(kNow, {track(3, track_t::STATUS_ACTIVE, kStart + Eigen::Vector3d(0.5, 0, 0),
+                              Eigen::Vector3d::Zero(), kNow)}));
+  YawPlanner planner{PlannerParams{}};
+  const YawPlan plan = planner.plan(input_at(kNow, &map, &t, &neighbours));
+  EXPECT_EQ(plan.replan_reasons, replan_request_t::REASON_NEIGHBOUR_CLOSE);
+  EXPECT_NEAR(plan.nearest_neighbour_m, 0.5, 1e-9);
+  EXPECT_EQ(plan.mode, Mode::kObserving);
+}
+
+TEST(YawPlanner, BaselinesIgnoreTheSafetyMargin) {
+  const LocalMap narrow = narrow_corridor(), wide = unseen_left();
+  const auto t = forward();
+  PlannerParams zhou;
+  zhou.rules.kind = PlannerKind::kZhou;
+  YawPlanner zhou_planner(zhou);
+  const YawPlan explored = zhou_planner.plan(input_at(kNow, &narrow, &t));
+  EXPECT_EQ(explored.mode, Mode::kExploring);
+  EXPECT_TRUE(explored.replan_reasons & replan_request_t::REASON_SAFETY_MARGIN);  // same requests
+  PlannerParams heading;
+  heading.rules.kind = PlannerKind::kHeading;
+  YawPlanner heading_planner(heading);
+  EXPECT_EQ(heading_planner.plan(input_at(kNow, &wide, &t)).mode, Mode::kTracking);
+}
+
+TEST(YawPlanner, EveryPlanKeepsTheRateLimitAndWrapsInEveryMode) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(0, 1);
+  // Maps of 0.5 m blocks, each free, unknown or occupied, with the drone's surroundings free
+  // sometimes wide, sometimes narrow.
+  std::vector<LocalMap> maps;
+  for (int m = 0; m < 4; ++m) {
+    std::vector<int> blocks(400);
+    for (int& b : blocks) b = u(rng) < 0.6 ? 0 : (u(rng) < 0.7 ? 1 : 2);
+    const double clear = 1.0 + m;
+    maps.push_back(map_of(grid({-5, -5, 0}, {100, 100, 20}), [&](const Eigen::Vector3d& c) {
+      if (c.z() < 0.1) return CellState::kOccupied;
+      if (std::abs(c.y()) < clear && c.x() > -1) return CellState::kFree;
+      const int block = blocks[int((c.x() + 5) / 0.5) + 20 * int((c.y() + 5) / 0.5)];
+      return block == 0 ? CellState::kFree
+                        : (block == 1 ? CellState::kUnknown : CellState::kOccupied);
+    }));
+  }
+  std::vector<PlannerParams> variants(6);
+  variants[1].rules.kind = PlannerKind::kZhou;
+  variants[2].rules.kind = PlannerKind::kHeading;
+  variants[3].rules.enable_tracking = false;
+  variants[4].rules.enable_exploring = false;
+  variants[5].rules.enable_observing = false;
+  int modes_seen[3] = {0, 0, 0};
+  for (const PlannerParams& params : variants) {
+    YawPlanner planner(params);
+    std::optional<YawPlan> previous;
+    for (int cycle = 0; cycle < 40; ++cycle) {
+      const int64_t now = kNow + cycle * kCycle;
+      const double heading = 2 * M_PI * u(rng) - M_PI;
+      const double speed = u(rng) < 0.2 ? 0.0 : 0.5 + u(rng);
+      const auto t =
+          straight(kStart, speed * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0), 5,
+                   now - kCycle);
+      std::vector<track_t> tracks;
+      for (int k = int(4 * u(rng)); k > 0; --k) {
+        const double b = 2 * M_PI * u(rng);
+        tracks.push_back(
+            track(k, u(rng) < 0.5 ? track_t::STATUS_ACTIVE : track_t::STATUS_UNSEEN,
+                  kStart + (0.3 + 4 * u(rng)) * Eigen::Vector3d(std::cos(b), std::sin(b), 0),
+                  Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, 0), now - int64_t(1e6 * u(rng))));
+      }
+      const tracker::NeighbourPredictor neighbours(track_list(now, tracks));
+      const double measured = previous ? *previous->yaw_at(now) : 2 * M_PI * u(rng) - M_PI;
+      const YawPlan plan =
+          planner.plan(input_at(now, &maps[cycle % maps.size()], &t, &neighbours, measured));
+      expect_well_formed(plan, params);
+      if (previous) {
+        EXPECT_NEAR(yaw_difference(plan.yaw.front(), *previous->yaw_at(now)), 0, 1e-9);
+      }
+      if (params.rules.kind == PlannerKind::kHeading) {
+        EXPECT_EQ(plan.mode, Mode::kTracking);
+      }
+      if (params.rules.kind == PlannerKind::kZhou) {
+        EXPECT_EQ(plan.mode, Mode::kExploring);
+      }
+      ++modes_seen[int(plan.mode)];
+      previous = plan;
+    }
+  }
+  for (int count : modes_seen) EXPECT_GT(count, 0);
+}
