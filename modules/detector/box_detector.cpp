@@ -1,0 +1,161 @@
+#include "box_detector.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/dnn.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+namespace mpcde::detector {
+namespace {
+
+constexpr double kLetterboxGrey = 114;  // YOLO's letterbox padding
+
+// Where the image lies in the square input, rounded as Ultralytics' letterbox rounds (Python's
+// round: half to even, as nearbyint in the default mode).
+struct Letterbox {
+  double scale;
+  int width, height, left, top;
+
+  Letterbox(int image_width, int image_height, int size)
+      : scale(std::min(double(size) / image_width, double(size) / image_height)),
+        width(int(std::nearbyint(image_width * scale))),
+        height(int(std::nearbyint(image_height * scale))),
+        left(int(std::nearbyint((size - width) / 2.0 - 0.1))),
+        top(int(std::nearbyint((size - height) / 2.0 - 0.1))) {}
+};
+
+// Silences OpenCV's log while alive: a model that does not fit the input makes OpenCV log its
+// shapes as errors, and the exception that follows says it all.
+class QuietOpenCv {
+ public:
+  QuietOpenCv() : previous_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT)) {}
+  ~QuietOpenCv() { cv::utils::logging::setLogLevel(previous_); }
+  QuietOpenCv(const QuietOpenCv&) = delete;
+  QuietOpenCv& operator=(const QuietOpenCv&) = delete;
+
+ private:
+  cv::utils::logging::LogLevel previous_;
+};
+
+std::string shape_of(const cv::Mat& m) {
+  std::string s = "[";
+  for (int d = 0; d < m.dims; ++d) s += (d ? ", " : "") + std::to_string(m.size[d]);
+  return s + "]";
+}
+
+}  // namespace
+
+std::string committed_model_path() { return MPCDE_DETECTOR_MODEL; }
+
+double iou(const ImageBox& a, const ImageBox& b) {
+  const double w = std::min(a.u_max, b.u_max) - std::max(a.u_min, b.u_min);
+  const double h = std::min(a.v_max, b.v_max) - std::max(a.v_min, b.v_min);
+  if (w <= 0 || h <= 0) return 0;
+  const double area_a = double(a.u_max - a.u_min) * (a.v_max - a.v_min);
+  const double area_b = double(b.u_max - b.u_min) * (b.v_max - b.v_min);
+  return w * h / (area_a + area_b - w * h);
+}
+
+struct BoxDetector::Impl {
+  BoxDetectorConfig config;
+  cv::dnn::Net net;
+  int num_classes = 0;
+  cv::Mat canvas;  // the letterboxed input, reused
+
+  explicit Impl(const BoxDetectorConfig& c) : config(c) {
+    const std::string name = "detector model '" + config.model_path + "'";
+    if (!std::filesystem::is_regular_file(config.model_path)) throw std::runtime_error(name + ": no such file");
+    if (config.input_size <= 0) throw std::runtime_error(name + ": input_size must be positive");
+    if (config.threads > 0) cv::setNumThreads(config.threads);
+    try {
+      net = cv::dnn::readNetFromONNX(config.model_path);
+    } catch (const cv::Exception& e) {
+      throw std::runtime_error(name + ": not a readable ONNX model (" + e.err + ")");
+    }
+    if (net.empty()) throw std::runtime_error(name + ": not a readable ONNX model");
+    net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+    net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+    cv::Mat output;
+    try {
+      const QuietOpenCv quiet;
+      net.setInput(cv::Mat(std::vector<int>{1, 3, config.input_size, config.input_size}, CV_32F, cv::Scalar(0)));
+      output = net.forward();
+    } catch (const cv::Exception& e) {
+      throw std::runtime_error(name + ": does not run on a " + std::to_string(config.input_size) + " x " +
+                               std::to_string(config.input_size) + " input (" + e.err + ")");
+    }
+    if (output.dims != 3 || output.size[0] != 1 || output.size[1] < 5 || output.type() != CV_32F) {
+      throw std::runtime_error(name + ": output " + shape_of(output) +
+                               " is not [1, 4 + classes, N] floats (the YOLOv8 / YOLO11 export layout)");
+    }
+    num_classes = output.size[1] - 4;
+  }
+
+  std::vector<ImageBox> detect(const RgbView& image) {
+    if (!image.data || image.width <= 0 || image.height <= 0) {
+      throw std::invalid_argument("BoxDetector::detect: empty image");
+    }
+    const int size = config.input_size;
+    const Letterbox fit(image.width, image.height, size);
+    const cv::Mat source(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.data));
+    cv::Mat resized = source;
+    if (fit.width != image.width || fit.height != image.height) {
+      cv::resize(source, resized, cv::Size(fit.width, fit.height), 0, 0, cv::INTER_LINEAR);
+    }
+    cv::copyMakeBorder(resized, canvas, fit.top, size - fit.height - fit.top, fit.left,
+                       size - fit.width - fit.left, cv::BORDER_CONSTANT, cv::Scalar::all(kLetterboxGrey));
+    net.setInput(cv::dnn::blobFromImage(canvas, 1 / 255.0, cv::Size(), cv::Scalar(), image.bgr, false));
+    const cv::Mat output = net.forward();
+
+    // Row r of the [1, 4 + classes, n] output holds attribute r of every candidate.
+    const int n = output.size[2];
+    const float* attributes = output.ptr<float>();
+    std::vector<ImageBox> candidates;
+    std::vector<cv::Rect2d> rects;  // shifted apart per class, so one NMS call keeps classes apart
+    std::vector<float> scores;
+    const double class_shift = 2.0 * (image.width + image.height);
+    for (int k = 0; k < n; ++k) {
+      int best = 0;
+      for (int c = 1; c < num_classes; ++c) {
+        if (attributes[(4 + c) * n + k] > attributes[(4 + best) * n + k]) best = c;
+      }
+      const float score = attributes[(4 + best) * n + k];
+      if (!(score >= config.score_threshold)) continue;
+      const double cx = attributes[k], cy = attributes[n + k];
+      const double w = attributes[2 * n + k], h = attributes[3 * n + k];
+      ImageBox b;
+      b.u_min = float(std::clamp((cx - w / 2 - fit.left) / fit.scale, 0.0, double(image.width)));
+      b.u_max = float(std::clamp((cx + w / 2 - fit.left) / fit.scale, 0.0, double(image.width)));
+      b.v_min = float(std::clamp((cy - h / 2 - fit.top) / fit.scale, 0.0, double(image.height)));
+      b.v_max = float(std::clamp((cy + h / 2 - fit.top) / fit.scale, 0.0, double(image.height)));
+      if (!(b.u_max > b.u_min && b.v_max > b.v_min)) continue;  // wholly in the padding
+      b.score = score;
+      b.class_id = best;
+      candidates.push_back(b);
+      rects.emplace_back(b.u_min + best * class_shift, b.v_min, b.u_max - b.u_min, b.v_max - b.v_min);
+      scores.push_back(score);
+    }
+    std::vector<int> kept;
+    cv::dnn::NMSBoxes(rects, scores, float(config.score_threshold), float(config.nms_iou), kept);
+    std::vector<ImageBox> boxes;
+    for (int k : kept) boxes.push_back(candidates[k]);
+    std::sort(boxes.begin(), boxes.end(), [](const ImageBox& a, const ImageBox& b) { return a.score > b.score; });
+    return boxes;
+  }
+};
+
+BoxDetector::BoxDetector(const BoxDetectorConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+BoxDetector::~BoxDetector() = default;
+BoxDetector::BoxDetector(BoxDetector&&) noexcept = default;
+BoxDetector& BoxDetector::operator=(BoxDetector&&) noexcept = default;
+
+std::vector<ImageBox> BoxDetector::detect(const RgbView& image) { return impl_->detect(image); }
+int BoxDetector::num_classes() const { return impl_->num_classes; }
+const BoxDetectorConfig& BoxDetector::config() const { return impl_->config; }
+
+}  // namespace mpcde::detector
