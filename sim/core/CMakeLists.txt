@@ -10,7 +10,8 @@ add_library(mpcde_sim
 target_include_directories(mpcde_sim PUBLIC include)
 target_link_libraries(mpcde_sim PUBLIC
   mpcde_runtime mpcde_sim_world mpcde_sim_dynamics nlohmann_json::nlohmann_json
-  mpcde_scripted_pilot mpcde_depth_mapper mpcde_tracker mpcde_traj_optimizer mpcde_flight_bridge)
+  mpcde_scripted_pilot mpcde_depth_mapper mpcde_detector mpcde_tracker mpcde_yaw_planner mpcde_traj_optimizer
+  mpcde_flight_bridge)
 
 add_executable(mpcde app/mpcde_main.cpp app/batch.cpp app/child_process.cpp app/live_launcher.cpp)
 target_link_libraries(mpcde PRIVATE mpcde_sim)

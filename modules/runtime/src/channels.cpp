@@ -17,7 +17,7 @@ const std::vector<ChannelSpec>& registry() {
       {kMission, "mission_t", B::kDrone, "1 Hz", "sim (the operator)",
        "traj_optimizer, scripted_pilot", true, "this drone's goal and speed limits"},
       {kLocalMap, "local_map_t", B::kDrone, "10 Hz", "depth_mapper", "yaw_planner, traj_optimizer",
-       true, "robot-centred occupancy window, run-length encoded"},
+       false, "robot-centred occupancy window, run-length encoded (logged with log.maps)"},
       {kDetections, "detection_list_t", B::kDrone, "25 Hz", "detector", "tracker", true,
        "neighbouring drones found in one RGB image, world positions"},
       {kTracks, "track_list_t", B::kDrone, "25 Hz", "tracker", "yaw_planner, traj_optimizer", true,

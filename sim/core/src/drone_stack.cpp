@@ -1,12 +1,14 @@
 #include "mpcde/sim/drone_stack.hpp"
 
 #include "depth_mapper.hpp"
+#include "detector.hpp"
 #include "flight_bridge.hpp"
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/runtime/params.hpp"
 #include "scripted_pilot.hpp"
 #include "tracker_module.hpp"
 #include "traj_optimizer.hpp"
+#include "yaw_planner_module.hpp"
 
 #include <stdexcept>
 
@@ -39,7 +41,9 @@ const std::map<std::string, std::vector<StackModule>>& stacks() {
       // The MP-CDE pipeline.
       {"mpcde",
        {row<depth_mapper::DepthMapper>("depth_mapper", "mpcde-depth-mapper"),
+        row<detector::Detector>("detector", "mpcde-detector"),
         row<tracker::TrackerModule>("tracker", "mpcde-tracker"),
+        row<yaw_planner::YawPlannerModule>("yaw_planner", "mpcde-yaw-planner"),
         row<traj_optimizer::TrajOptimizer>("traj_optimizer", "mpcde-traj-optimizer"),
         row<flight_bridge::FlightBridge>("flight_bridge", "mpcde-flight-bridge")}},
   };

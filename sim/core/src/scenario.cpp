@@ -266,6 +266,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
   }
   if (auto l = root.optional_child("log")) {
     s.log_images = l->get_or<bool>("images", false);
+    s.log_maps = l->get_or<bool>("maps", false);
     l->finish();
   }
 

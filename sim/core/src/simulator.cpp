@@ -229,7 +229,10 @@ struct Simulator::Impl {
   void record(const BusTag& tag, const std::string& channel, const lcm::ReceiveBuffer* buffer) {
     const channels::ChannelSpec* spec = channels::find(channel);
     const bool image = channel == channels::kDepth || channel == channels::kRgb;
-    if (spec && !spec->logged && !(image && scenario.log_images)) return;
+    const bool map = channel == channels::kLocalMap;
+    if (spec && !spec->logged && !(image && scenario.log_images) && !(map && scenario.log_maps)) {
+      return;
+    }
     lcm::LogEvent event;
     event.eventnum = log_events++;
     event.timestamp = now;

@@ -95,7 +95,8 @@ TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
   EXPECT_EQ(counts.at("D1/MISSION"), 4);
   EXPECT_GT(counts.at("WORLD/WORLD_TRUTH"), 190);
   EXPECT_EQ(counts.count("D1/DEPTH"), 0u) << "images are not logged unless log.images is set";
-  EXPECT_NEAR(counts.at("D1/LOCAL_MAP"), 40, 1);   // 10 Hz
+  EXPECT_NEAR(counts.at("D1/YAW_PLAN"), 40, 1);    // 10 Hz
+  EXPECT_EQ(counts.count("D1/LOCAL_MAP"), 0u) << "maps are not logged unless log.maps is set";
   EXPECT_GE(counts.at("D2/TRAJECTORY"), 4);        // the first plan, then periodic replans
   EXPECT_GE(counts.at("D1/STATUS_FLIGHT_BRIDGE"), 3);
 }

@@ -76,7 +76,8 @@ struct Scenario {
   std::map<std::string, double> latency_s;  // modelled compute latency per module
   std::map<std::string, std::string> module_params;  // module -> YAML mapping of its parameters
   double physics_hz = 500;
-  bool log_images = false;
+  bool log_images = false;  // DEPTH and RGB into run.lcmlog (large)
+  bool log_maps = false;    // LOCAL_MAP into run.lcmlog (about 0.6 MB/s per drone)
 };
 
 // Loads PATH, applies each "dotted.key=VALUE" override (VALUE in YAML), then SEED if given.
