@@ -7,6 +7,7 @@
 
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -36,8 +37,22 @@ std::function<bool(const deputy_status_t&)> in_state(const std::string& command,
 }
 
 // True when neither the process PID nor anything of its process group is left.
-bool process_group_gone(int pid) {
-  return kill(pid, 0) != 0 && errno == ESRCH && kill(-pid, 0) != 0 && errno == ESRCH;
+// True when no live process is left in the process group PGID. Zombies do not count: killed
+// grandchildren are reparented to PID 1, which reaps them when it gets round to it.
+bool process_group_gone(int pgid) {
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    std::ifstream stat(entry.path() / "stat");
+    std::string text;
+    if (!std::getline(stat, text)) continue;
+    const auto close = text.rfind(')');  // the command name may hold spaces
+    if (close == std::string::npos) continue;
+    std::istringstream fields(text.substr(close + 2));
+    char state = 0;
+    int ppid = 0, group = 0;
+    fields >> state >> ppid >> group;
+    if (group == pgid && state != 'Z') return false;
+  }
+  return true;
 }
 
 // Lines of the log at PATH that are a time-stamped "hello" on stdout.
@@ -109,7 +124,7 @@ TEST(procman_deputy, RespawnsAKilledChildWithGrowingBackoffAndExitsOnOrder) {
   ASSERT_TRUE(eventually([&] { return hellos_in_log(log) == 3; })) << read_file(log);
   bus.send(procman_order_t::ACTION_EXIT, "");
   EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
-  EXPECT_TRUE(process_group_gone(pid));
+  EXPECT_TRUE(eventually([&] { return process_group_gone(pid); }));
 
   EXPECT_NE(read_file(log).find(" deputy killed by SIGKILL; respawn in 0.40 s\n"), std::string::npos);
 }
@@ -203,6 +218,7 @@ TEST(procman_deputy, SigtermStopsEveryCommandAndExits) {
 
   ASSERT_EQ(kill(deputy.pid(), SIGTERM), 0);
   EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
-  EXPECT_TRUE(process_group_gone(find(*status, "a")->pid));
+  const int group_a = find(*status, "a")->pid;
+  EXPECT_TRUE(eventually([&] { return process_group_gone(group_a); }));
   EXPECT_NE(read_file(dir.path() + "/logs/a.log").find(" deputy killed by SIGTERM"), std::string::npos);
 }
