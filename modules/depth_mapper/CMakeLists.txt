@@ -6,6 +6,9 @@ find_package(PCL 1.12 REQUIRED QUIET COMPONENTS common filters)
 add_library(mpcde_local_map local_map.cpp distance_transform.cpp)
 target_include_directories(mpcde_local_map PUBLIC include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mpcde_local_map PUBLIC mpcde_runtime Eigen3::Eigen)
+# Nothing here reads errno or floating-point exception flags; without them GCC vectorises the
+# distance fields' square roots and float selects (values are unchanged).
+target_compile_options(mpcde_local_map PRIVATE -fno-math-errno -fno-trapping-math)
 
 # The algorithm: back-projection, filtering (PCL, in cloud_filter.cpp only), the log-odds window.
 add_library(mpcde_depth_mapper_algo mapper.cpp occupancy_window.cpp cloud_filter.cpp)

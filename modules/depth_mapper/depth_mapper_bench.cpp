@@ -1,6 +1,8 @@
 // Timings of the depth mapper on the forest flight of the tests (default parameters, 160 x 120
 // frames): integrating one frame into a map already built by the frames before it, and
-// computing the default window's distance fields (what every consumer does per LOCAL_MAP).
+// rebuilding the default window's map from a LOCAL_MAP message with the distance fields each
+// consumer needs (the trajectory optimiser queries obstacle_distance, the yaw planner
+// free_distance).
 #include "forest_flight.hpp"
 
 #include <benchmark/benchmark.h>
@@ -55,9 +57,11 @@ void BM_EsdfUpdate(benchmark::State& state) {
   const Mapper mapper = mapper_after(rendered().frames.size());
   const GridGeometry geometry = mapper.window().geometry();
   const std::vector<CellState> cells = mapper.window().states();
+  const Eigen::Vector3d middle = geometry.centre_of(geometry.size / 2);
   for (auto _ : state) {
     const LocalMap map(geometry, cells, 0.15);
-    benchmark::DoNotOptimize(map.free_distance(geometry.centre_of(geometry.size / 2)));
+    benchmark::DoNotOptimize(map.obstacle_distance(middle));
+    benchmark::DoNotOptimize(map.free_distance(middle));
   }
 }
 BENCHMARK(BM_EsdfUpdate)->Unit(benchmark::kMillisecond);
@@ -75,5 +79,34 @@ void BM_EncodeAndDecodeMessage(benchmark::State& state) {
   state.counters["message_bytes"] = double(bytes);
 }
 BENCHMARK(BM_EncodeAndDecodeMessage)->Unit(benchmark::kMillisecond);
+
+// What a consumer pays per LOCAL_MAP: the map from the message, then its first query of the
+// field it needs, if any.
+enum class FirstQuery { kNone, kObstacleDistance, kFreeDistance };
+
+void from_message_then(benchmark::State& state, FirstQuery query) {
+  const Mapper mapper = mapper_after(rendered().frames.size());
+  const GridGeometry geometry = mapper.window().geometry();
+  const local_map_t msg = encode_local_map(geometry, mapper.window().states(), 0);
+  const Eigen::Vector3d middle = geometry.centre_of(geometry.size / 2);
+  for (auto _ : state) {
+    const LocalMap map = LocalMap::from_message(msg, 0.15);
+    if (query == FirstQuery::kObstacleDistance) {
+      benchmark::DoNotOptimize(map.obstacle_distance(middle));
+    }
+    if (query == FirstQuery::kFreeDistance) benchmark::DoNotOptimize(map.free_distance(middle));
+    benchmark::DoNotOptimize(map.cells().data());
+  }
+}
+void BM_FromMessage(benchmark::State& state) { from_message_then(state, FirstQuery::kNone); }
+void BM_FromMessageObstacleDistance(benchmark::State& state) {
+  from_message_then(state, FirstQuery::kObstacleDistance);
+}
+void BM_FromMessageFreeDistance(benchmark::State& state) {
+  from_message_then(state, FirstQuery::kFreeDistance);
+}
+BENCHMARK(BM_FromMessage)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FromMessageObstacleDistance)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FromMessageFreeDistance)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -4,7 +4,6 @@
 #include "mpcde/depth_mapper/grid.hpp"
 
 #include <cstdint>
-#include <limits>
 #include <vector>
 
 namespace mpcde::depth_mapper {
@@ -13,18 +12,18 @@ namespace mpcde::depth_mapper {
 using StateSet = uint8_t;
 constexpr StateSet state_set(CellState state) { return StateSet(1u << int(state)); }
 
-// Cells farther than this from any feature: there is none in the grid.
-inline constexpr int32_t kNoFeature = std::numeric_limits<int32_t>::max();
-
-// OUT[c] = squared distance, in cells^2, from the centre of cell c to the nearest centre of a
-// cell whose state is in FEATURES (0 on those cells), or kNoFeature. With OUTSIDE_IS_FEATURE the
-// layer of cells just outside the grid counts as features too. Separable: a 1-D distance along
-// x, then lower envelopes of parabolas along y and z (Felzenszwalb & Huttenlocher; Meijster et
-// al.'s integer scan), exact.
-// Throws std::invalid_argument if CELLS does not hold SIZE's cells or a side exceeds kMaxGridSide
-// (below which the integer arithmetic is exact).
-void squared_distance_transform(const Eigen::Vector3i& size, const std::vector<CellState>& cells,
-                                StateSet features, bool outside_is_feature,
-                                std::vector<int32_t>& out);
+// Both sides of SET at once: OUT[c] = the squared distance, in cells^2, from the centre of cell c
+// to the nearest centre of a cell on the other side (from a cell whose state is in SET to one
+// whose state is not, and the other way round), negated for cells in SET, so that the sign tells
+// the side; +-infinity where the other side has no cell. The layer of cells just outside the grid
+// is in SET if OUTSIDE_IN_SET, else not. Exact: the squares are whole numbers below 2^24.
+// Separable: a 1-D distance along y, then along z and x the minimum over the line of
+// (q - r)^2 plus the previous passes' value at r, found by searching outwards from the cell
+// (16 cells of a row at a time, in SIMD lanes) or, where that would take long, by lower envelopes
+// of parabolas (Felzenszwalb & Huttenlocher; Meijster et al.'s integer scan).
+// Throws std::invalid_argument if CELLS does not hold SIZE's cells or a side exceeds kMaxGridSide.
+void signed_squared_distance_transform(const Eigen::Vector3i& size,
+                                       const std::vector<CellState>& cells, StateSet set,
+                                       bool outside_in_set, std::vector<float>& out);
 
 }  // namespace mpcde::depth_mapper

@@ -29,41 +29,18 @@ void check_geometry(const GridGeometry& g) {
   }
 }
 
-// Squared distances, in cells^2, from every cell to the nearest cell of each state (the outside
-// of the grid counting as unknown). Kept per thread: fresh megabytes for every map cost more in
-// page faults than the transforms themselves.
-struct DistancesToStates {
-  std::vector<int32_t> occupied, unknown, free;
-};
-
-const DistancesToStates& distances_to_states(const GridGeometry& g,
-                                             const std::vector<CellState>& cells) {
-  thread_local DistancesToStates d;
-  squared_distance_transform(g.size, cells, state_set(CellState::kOccupied), false, d.occupied);
-  squared_distance_transform(g.size, cells, state_set(CellState::kUnknown), true, d.unknown);
-  squared_distance_transform(g.size, cells, state_set(CellState::kFree), false, d.free);
-  return d;
-}
-
-// Per cell, in metres: outside SET the distance between centres to the nearest cell of SET
-// (squared in TO_SET_A, TO_SET_B: the nearer counts); inside it, resolution minus the distance to
-// the nearest cell outside it (TO_REST_A, TO_REST_B). Distances to cells of which there are none
-// become FAR.
+// Per cell, in metres: outside SET the distance between centres to the nearest cell of SET,
+// inside it resolution minus the distance to the nearest cell outside it, the outside of the grid
+// counting as in SET if OUTSIDE_IN_SET; the grid's diagonal where there is no such cell.
 std::vector<float> signed_distance_field(const GridGeometry& g, const std::vector<CellState>& cells,
-                                         StateSet set, const std::vector<int32_t>& to_set_a,
-                                         const std::vector<int32_t>& to_set_b,
-                                         const std::vector<int32_t>& to_rest_a,
-                                         const std::vector<int32_t>& to_rest_b, float far) {
+                                         StateSet set, bool outside_in_set) {
+  std::vector<float> field;
+  signed_squared_distance_transform(g.size, cells, set, outside_in_set, field);
   const float resolution = float(g.resolution);
-  // kNoFeature's root, about 46341 cells, exceeds any FAR: no branch needed.
-  auto metres = [&](int32_t a, int32_t b) {
-    return std::min(std::sqrt(float(std::min(a, b))) * resolution, far);
-  };
-  std::vector<float> field(cells.size());
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const bool inside = (set >> int(cells[c])) & 1;
-    field[c] = inside ? resolution - metres(to_rest_a[c], to_rest_b[c])
-                      : metres(to_set_a[c], to_set_b[c]);
+  const float diagonal = float(g.size.cast<double>().norm() * g.resolution);
+  for (float& d : field) {
+    const float metres = std::min(std::sqrt(std::abs(d)) * resolution, diagonal);
+    d = d < 0 ? resolution - metres : metres;
   }
   return field;
 }
@@ -80,14 +57,23 @@ LocalMap::LocalMap(GridGeometry geometry, std::vector<CellState> cells, double i
   if (!std::isfinite(inflation_radius_) || inflation_radius_ < 0) {
     throw std::invalid_argument("local map: inflation radius must be finite and >= 0");
   }
-  const float diagonal = float(geometry_.size.cast<double>().norm() * geometry_.resolution);
-  // Three transforms serve both fields: the distance to a union of states is the smaller one.
-  const DistancesToStates& d = distances_to_states(geometry_, cells_);
-  obstacle_distance_ = signed_distance_field(geometry_, cells_, state_set(CellState::kOccupied),
-                                             d.occupied, d.occupied, d.free, d.unknown, diagonal);
-  free_distance_ = signed_distance_field(
-      geometry_, cells_, StateSet(state_set(CellState::kOccupied) | state_set(CellState::kUnknown)),
-      d.occupied, d.unknown, d.free, d.free, diagonal);
+}
+
+const std::vector<float>& LocalMap::obstacle_field() const {
+  if (obstacle_distance_.empty()) {
+    obstacle_distance_ =
+        signed_distance_field(geometry_, cells_, state_set(CellState::kOccupied), false);
+  }
+  return obstacle_distance_;
+}
+
+const std::vector<float>& LocalMap::free_field() const {
+  if (free_distance_.empty()) {
+    free_distance_ = signed_distance_field(
+        geometry_, cells_,
+        StateSet(state_set(CellState::kOccupied) | state_set(CellState::kUnknown)), true);
+  }
+  return free_distance_;
 }
 
 LocalMap LocalMap::from_message(const local_map_t& msg, double inflation_radius_m) {
@@ -216,12 +202,12 @@ DistanceSample LocalMap::interpolate(const std::vector<float>& field, const Eige
 
 DistanceSample LocalMap::obstacle_distance(const Eigen::Vector3d& p) const {
   Eigen::Vector3d outside;
-  return interpolate(obstacle_distance_, p, &outside);
+  return interpolate(obstacle_field(), p, &outside);
 }
 
 DistanceSample LocalMap::free_distance(const Eigen::Vector3d& p) const {
   Eigen::Vector3d outside;
-  DistanceSample sample = interpolate(free_distance_, p, &outside);
+  DistanceSample sample = interpolate(free_field(), p, &outside);
   const double beyond = outside.norm();
   if (beyond > 0) {
     sample.distance -= beyond;
@@ -234,10 +220,11 @@ bool LocalMap::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b) 
   if (!geometry_.contains(geometry_.cell_of(a)) || !geometry_.contains(geometry_.cell_of(b))) {
     return false;
   }
+  const std::vector<float>& free_distance = free_field();
   bool free = true;
   for_each_cell_on_segment(geometry_, a, b, [&](const Eigen::Vector3i& cell) {
     const int64_t c = geometry_.index(cell);
-    free = cells_[c] == CellState::kFree && free_distance_[c] - inflation_radius_ > 0;
+    free = cells_[c] == CellState::kFree && free_distance[c] - inflation_radius_ > 0;
     return free;
   });
   return free;

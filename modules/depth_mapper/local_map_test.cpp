@@ -170,3 +170,80 @@ TEST(LocalMap, SegmentFreeNeedsKnownFreeCellsWithClearance) {
   EXPECT_FALSE(inflated.segment_free(Eigen::Vector3d(1.55, 0.35, 0.55), Eigen::Vector3d(2.95, 0.35, 0.55)));
   EXPECT_TRUE(inflated.segment_free(Eigen::Vector3d(0.95, 0.55, 0.55), Eigen::Vector3d(1.55, 0.55, 0.55)));
 }
+
+TEST(LocalMap, FieldsDoNotDependOnWhenOrWhetherTheOtherIsComputed) {
+  // Rows longer than the transform's 16-cell search chunks, and a few far-apart obstacles, so
+  // that both of its ways of finding minima take part.
+  const GridGeometry g = geometry({37, 21, 9}, 0.1, Eigen::Vector3d(-1.3, 0.2, 0.05));
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<CellState> cells(g.cell_count());
+  for (auto& c : cells) {
+    const double x = u(rng);
+    c = x < 0.004 ? CellState::kOccupied : x < 0.9 ? CellState::kFree : CellState::kUnknown;
+  }
+  const LocalMap eager(g, cells, 0.12);
+  eager.obstacle_distance(g.origin);  // both fields up front, as the constructor used to
+  eager.free_distance(g.origin);
+  const LocalMap untouched(g, cells, 0.12);
+  LocalMap lazy = untouched;  // a copy before any field exists computes its own
+
+  std::vector<Eigen::Vector3d> points;
+  const Eigen::Vector3d extent = g.size.cast<double>() * g.resolution;
+  for (int n = 0; n < 300; ++n) {
+    points.push_back(g.origin +
+                     Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(extent * 1.2) -
+                     0.1 * extent);
+  }
+  // The lazy map: free_distance first, through segment checks.
+  for (std::size_t n = 1; n < points.size(); ++n) {
+    EXPECT_EQ(lazy.segment_free(points[n - 1], points[n]),
+              eager.segment_free(points[n - 1], points[n]));
+  }
+  for (const Eigen::Vector3d& p : points) {
+    const DistanceSample a = eager.obstacle_distance(p), b = lazy.obstacle_distance(p);
+    EXPECT_EQ(a.distance, b.distance) << p.transpose();
+    EXPECT_EQ(a.gradient, b.gradient) << p.transpose();
+    const DistanceSample c = eager.free_distance(p), d = lazy.free_distance(p);
+    EXPECT_EQ(c.distance, d.distance) << p.transpose();
+    EXPECT_EQ(c.gradient, d.gradient) << p.transpose();
+  }
+  // The obstacle field alone, from a map whose free field never exists.
+  const LocalMap obstacle_only = untouched;
+  for (const Eigen::Vector3d& p : points) {
+    EXPECT_EQ(obstacle_only.obstacle_distance(p).distance, eager.obstacle_distance(p).distance);
+  }
+
+  // And at cell centres both are the documented distances (brute force).
+  auto nearest = [&](const Eigen::Vector3i& from, auto&& in_target, bool outside_counts) {
+    double best = outside_counts ? INFINITY : g.size.cast<double>().norm();
+    if (outside_counts) {
+      for (int axis = 0; axis < 3; ++axis) {
+        best = std::min<double>(best, std::min(from[axis] + 1, g.size[axis] - from[axis]));
+      }
+    }
+    for (int64_t c = 0; c < g.cell_count(); ++c) {
+      if (!in_target(cells[c])) continue;
+      const Eigen::Vector3i to(int(c % g.size.x()), int(c / g.size.x() % g.size.y()),
+                               int(c / (int64_t(g.size.x()) * g.size.y())));
+      best = std::min(best, (to - from).cast<double>().norm());
+    }
+    return best * g.resolution;
+  };
+  auto occupied = [](CellState s) { return s == CellState::kOccupied; };
+  auto not_occupied = [](CellState s) { return s != CellState::kOccupied; };
+  auto free = [](CellState s) { return s == CellState::kFree; };
+  auto not_free = [](CellState s) { return s != CellState::kFree; };
+  for (int n = 0; n < 60; ++n) {
+    const Eigen::Vector3i c(int(rng() % g.size.x()), int(rng() % g.size.y()),
+                            int(rng() % g.size.z()));
+    const Eigen::Vector3d p = g.centre_of(c);
+    const CellState s = cells[g.index(c)];
+    const double obstacle = occupied(s) ? g.resolution - nearest(c, not_occupied, true)
+                                        : nearest(c, occupied, false);
+    const double clearance = free(s) ? nearest(c, not_free, true)
+                                     : g.resolution - nearest(c, free, false);
+    EXPECT_NEAR(lazy.obstacle_distance(p).distance, obstacle - 0.12, 1e-5) << c.transpose();
+    EXPECT_NEAR(lazy.free_distance(p).distance, clearance - 0.12, 1e-5) << c.transpose();
+  }
+}

@@ -18,15 +18,18 @@ struct DistanceSample {
   Eigen::Vector3d gradient = Eigen::Vector3d::Zero();  // d distance / d position (m/m)
 };
 
+// Each distance field is computed in full (an exact Euclidean distance transform) by the first
+// query that needs it and then kept, so that a consumer pays only for the field it uses. That
+// makes the const queries not thread-safe: a map must not be queried from two threads at once
+// (copies are independent).
 class LocalMap {
  public:
   // The largest map accepted (cells), whatever its shape: 256 x 256 x 64.
   static constexpr int64_t kMaxCells = int64_t(1) << 22;
 
-  // Computes both distance fields in full (exact Euclidean distance transforms). The inflation
-  // radius (m, the vehicle radius) is subtracted from every distance this map reports.
-  // Throws std::invalid_argument on a malformed geometry, CELLS not holding its cells, or a
-  // negative inflation.
+  // The inflation radius (m, the vehicle radius) is subtracted from every distance this map
+  // reports. Throws std::invalid_argument on a malformed geometry, CELLS not holding its cells,
+  // or a negative inflation.
   LocalMap(GridGeometry geometry, std::vector<CellState> cells, double inflation_radius_m);
 
   // Rebuilds the map a depth mapper published. Throws std::invalid_argument on a malformed
@@ -62,12 +65,15 @@ class LocalMap {
  private:
   DistanceSample interpolate(const std::vector<float>& field, const Eigen::Vector3d& p,
                              Eigen::Vector3d* outside_offset) const;
+  // The fields, computed on first use.
+  const std::vector<float>& obstacle_field() const;
+  const std::vector<float>& free_field() const;
 
   GridGeometry geometry_;
   std::vector<CellState> cells_;
   double inflation_radius_;
-  std::vector<float> obstacle_distance_;  // m, per cell, before inflation
-  std::vector<float> free_distance_;      // m, per cell, before inflation
+  mutable std::vector<float> obstacle_distance_;  // m, per cell, before inflation; empty: not yet
+  mutable std::vector<float> free_distance_;      // m, per cell, before inflation; empty: not yet
 };
 
 // The run-length encoding of CELLS on GEOMETRY as a local_map_t (what LocalMap::to_message
