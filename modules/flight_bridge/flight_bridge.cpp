@@ -32,11 +32,9 @@ void FlightBridge::on_odometry(const odometry_t& msg) {
   }
   if (msg.utime < last_odometry_utime_) throw BadInput("odometry time went backwards");
   last_odometry_utime_ = msg.utime;
-  const Eigen::Isometry3d pose = to_isometry(msg.pose);
-  const Eigen::Vector3d heading = pose.linear().col(0);
-  generator_.set_odometry(msg.utime, pose.translation(),
+  generator_.set_odometry(msg.utime, to_isometry(msg.pose).translation(),
                           Eigen::Vector3d(msg.velocity[0], msg.velocity[1], msg.velocity[2]),
-                          std::atan2(heading.y(), heading.x()));
+                          yaw_of(msg.pose));
   publish_setpoint(msg.utime);
 }
 

@@ -8,12 +8,6 @@
 namespace mpcde::scripted_pilot {
 namespace {
 
-double yaw_of(const pose_t& pose) {
-  const Eigen::Isometry3d t = to_isometry(pose);
-  const Eigen::Vector3d x = t.linear().col(0);
-  return std::atan2(x.y(), x.x());
-}
-
 bool finite3(const double* v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }

@@ -180,12 +180,10 @@ void YawPlannerModule::plan(int64_t now, const odometry_t& odometry) {
   const bool map_fresh = map_ && now - map_utime_ <= seconds_to_utime(params_.map_timeout_s);
   const bool tracks_fresh =
       tracks_ && now - tracks_->utime() <= seconds_to_utime(params_.tracks_timeout_s);
-  const Eigen::Isometry3d pose = to_isometry(odometry.pose);
-  const Eigen::Vector3d forward = pose.linear().col(0);
   PlannerInput input;
   input.now_utime = now;
-  input.position = pose.translation();
-  input.measured_yaw = std::atan2(forward.y(), forward.x());
+  input.position = to_isometry(odometry.pose).translation();
+  input.measured_yaw = yaw_of(odometry.pose);
   input.map = map_fresh ? &*map_ : nullptr;
   input.trajectory = trajectory_ ? &*trajectory_ : nullptr;
   input.neighbours = tracks_fresh ? &*tracks_ : nullptr;

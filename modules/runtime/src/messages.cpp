@@ -39,6 +39,11 @@ bool is_finite(const pose_t& pose) {
   return true;
 }
 
+double yaw_of(const pose_t& pose) {
+  const Eigen::Vector3d x = to_isometry(pose).linear().col(0);
+  return std::atan2(x.y(), x.x());
+}
+
 double quaternion_norm_error(const pose_t& pose) {
   double sq = 0;
   for (double v : pose.orientation) sq += v * v;

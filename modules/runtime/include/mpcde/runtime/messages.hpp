@@ -33,6 +33,8 @@ Eigen::Isometry3d to_isometry(const pose_t& pose);
 pose_t to_pose(const Eigen::Isometry3d& transform);
 pose_t make_pose(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
 bool is_finite(const pose_t& pose);
+// Heading of the body (or camera) x axis in W about z, rad in (-pi, pi].
+double yaw_of(const pose_t& pose);
 // |q| - 1, the amount by which the quaternion is not a unit one.
 double quaternion_norm_error(const pose_t& pose);
 
