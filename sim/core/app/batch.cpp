@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fnmatch.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -42,6 +43,7 @@ std::optional<nlohmann::json> read_result(const fs::path& dir) {
 // Per-variant aggregate over its runs.
 struct Summary {
   int runs = 0, successes = 0, runs_with_collision = 0, drone_collisions = 0;
+  int drones = 0, drones_arrived = 0;
   std::vector<double> min_distances, times_to_goal, observed_areas;
 };
 
@@ -75,6 +77,8 @@ void add_run(Summary& s, const nlohmann::json& r) {
     s.min_distances.push_back(r["min_interdrone_distance_m"].get<double>());
   }
   for (const auto& d : r["drones"]) {
+    ++s.drones;
+    s.drones_arrived += d["reached_goal"].get<bool>();
     if (!d["time_to_goal_s"].is_null()) s.times_to_goal.push_back(d["time_to_goal_s"].get<double>());
     s.observed_areas.push_back(d["observed_area_m2"].get<double>());
   }
@@ -95,23 +99,25 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
   }
   std::ofstream csv(out / "table.csv");
   std::ofstream md(out / "table.md");
-  csv << "variant,runs,success_rate,runs_with_collision,drone_collisions,"
+  csv << "variant,runs,success_rate,drones_arrived_rate,runs_with_collision,drone_collisions,"
          "min_interdrone_distance_m_min,min_interdrone_distance_m_median,"
          "time_to_goal_s_mean,observed_area_m2_mean\n";
   md << "# " << suite.name << "\n\n"
      << "`mpcde batch` on `" << suite.scenario_path << "`, seeds " << suite.first_seed << " to "
      << suite.first_seed + suite.seed_count - 1 << ".\n\n"
-     << "| variant | runs | success | runs with collision | drone collisions | min distance (min / median) [m] | time to goal [s] | S_obs per drone [m2] |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+     << "| variant | runs | success | drones arrived | runs with collision | drone collisions | min distance (min / median) [m] | time to goal [s] | S_obs per drone [m2] |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   for (const SuiteVariant& v : suite.variants) {
     const Summary& s = summaries[v.name];
     const double rate = s.runs ? double(s.successes) / s.runs : std::nan("");
+    const double arrived = s.drones ? double(s.drones_arrived) / s.drones : std::nan("");
     const double dmin = s.min_distances.empty() ? std::nan("")
                                                 : *std::min_element(s.min_distances.begin(), s.min_distances.end());
-    csv << v.name << "," << s.runs << "," << number(rate, 3) << "," << s.runs_with_collision << ","
+    csv << v.name << "," << s.runs << "," << number(rate, 3) << "," << number(arrived, 3) << "," << s.runs_with_collision << ","
         << s.drone_collisions << "," << number(dmin, 3) << "," << number(median(s.min_distances), 3)
         << "," << number(mean(s.times_to_goal), 2) << "," << number(mean(s.observed_areas), 1) << "\n";
     md << "| " << v.name << " | " << s.runs << " | " << number(100 * rate, 0) << " % | "
+       << number(100 * arrived, 0) << " % | "
        << s.runs_with_collision << " | " << s.drone_collisions << " | " << number(dmin) << " / "
        << number(median(s.min_distances)) << " | " << number(mean(s.times_to_goal), 1) << " | "
        << number(mean(s.observed_areas), 1) << " |\n";
@@ -158,14 +164,25 @@ Suite load_suite(const std::string& path) {
 int run_batch(const Suite& suite, const BatchOptions& options) {
   const fs::path out = options.out_dir.empty() ? fs::path("out") / suite.name : fs::path(options.out_dir);
   std::vector<Job> jobs, pending;
-  for (const SuiteVariant& v : suite.variants) {
-    for (int seed = suite.first_seed; seed < suite.first_seed + suite.seed_count; ++seed) {
+  std::size_t done_before = 0;
+  // Seed by seed, every variant in turn: a suite stopped early has compared its variants on the
+  // same seeds.
+  for (int seed = suite.first_seed; seed < suite.first_seed + suite.seed_count; ++seed) {
+    for (const SuiteVariant& v : suite.variants) {
       jobs.push_back({&v, seed, out / "runs" / v.name / ("seed" + std::to_string(seed))});
-      if (!read_result(jobs.back().dir)) pending.push_back(jobs.back());
+      const bool selected =
+          options.variant_patterns.empty() ||
+          std::any_of(options.variant_patterns.begin(), options.variant_patterns.end(),
+                      [&](const std::string& p) { return fnmatch(p.c_str(), v.name.c_str(), 0) == 0; });
+      if (read_result(jobs.back().dir)) {
+        ++done_before;
+      } else if (selected) {
+        pending.push_back(jobs.back());
+      }
     }
   }
   std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run on %d cores\n",
-               suite.name.c_str(), jobs.size(), jobs.size() - pending.size(), pending.size(),
+               suite.name.c_str(), jobs.size(), done_before, pending.size(),
                options.cores);
   const auto started = std::chrono::steady_clock::now();
   std::map<pid_t, const Job*> running;

@@ -36,6 +36,7 @@ struct BatchOptions {
   std::string out_dir;   // default: out/<suite name>
   int cores = 2;         // runs at a time
   std::string mpcde_bin; // the `mpcde` executable that runs each scenario
+  std::vector<std::string> variant_patterns;  // run only variants matching one (glob); all if empty
 };
 
 // Runs what is missing, then writes OUT/table.csv, OUT/table.md and OUT/runs.csv.

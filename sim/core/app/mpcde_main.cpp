@@ -70,6 +70,8 @@ int main(int argc, char** argv) {
   batch->add_option("suite", suite_path, "suite YAML file")->required();
   batch->add_option("--cores", batch_options.cores, "runs at a time")->check(CLI::Range(1, 256));
   batch->add_option("--out", batch_options.out_dir, "output folder (default: out/<suite name>)");
+  batch->add_option("--variant", batch_options.variant_patterns,
+                    "run only the variants matching this glob (repeatable); tables cover all");
 
   app.add_subcommand("channels", "print the channel registry (Markdown)");
   CLI11_PARSE(app, argc, argv);

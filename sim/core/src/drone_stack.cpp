@@ -46,6 +46,14 @@ const std::map<std::string, std::vector<StackModule>>& stacks() {
         row<yaw_planner::YawPlannerModule>("yaw_planner", "mpcde-yaw-planner"),
         row<traj_optimizer::TrajOptimizer>("traj_optimizer", "mpcde-traj-optimizer"),
         row<flight_bridge::FlightBridge>("flight_bridge", "mpcde-flight-bridge")}},
+      // The baselines of Fig. 6: neighbours known only from trajectories the comm model delivers
+      // (run with modules.traj_optimizer.neighbour_source=shared and a comm model), so neither
+      // detector nor tracker is needed.
+      {"sharing",
+       {row<depth_mapper::DepthMapper>("depth_mapper", "mpcde-depth-mapper"),
+        row<yaw_planner::YawPlannerModule>("yaw_planner", "mpcde-yaw-planner"),
+        row<traj_optimizer::TrajOptimizer>("traj_optimizer", "mpcde-traj-optimizer"),
+        row<flight_bridge::FlightBridge>("flight_bridge", "mpcde-flight-bridge")}},
   };
   return table;
 }

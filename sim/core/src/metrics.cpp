@@ -77,6 +77,9 @@ nlohmann::json RunMetrics::to_json(double sim_time_s) const {
   nlohmann::json out;
   out["scenario"] = scenario_.name;
   out["seed"] = scenario_.seed;
+  // With these three, load_scenario() rebuilds the scenario exactly (the log tools do).
+  out["scenario_file"] = scenario_.source;
+  out["overrides"] = scenario_.overrides;
   out["success"] = success();
   out["sim_time_s"] = sim_time_s;
   out["min_interdrone_distance_m"] = finite_or_null(min_interdrone_);

@@ -138,6 +138,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
       ConfigNode::load_string_with_overrides(yaml_text, source_name, overrides, "--set");
   Scenario s;
   s.source = source_name;
+  s.overrides = overrides;
   s.name = root.get<std::string>("name");
   const int64_t file_seed = root.get_or<int64_t>("seed", 1);
   if (file_seed < 0) root.fail_key("seed", "must be zero or positive");

@@ -105,13 +105,21 @@ variants:
   std::getline(table, header);
   std::getline(table, slow);
   std::getline(table, fast);
-  EXPECT_EQ(slow.rfind("slow,2,0.000,0,0,", 0), 0u) << slow;
-  EXPECT_EQ(fast.rfind("fast,2,0.000,0,0,", 0), 0u) << fast;
+  EXPECT_EQ(slow.rfind("slow,2,0.000,0.000,0,0,", 0), 0u) << slow;
+  EXPECT_EQ(fast.rfind("fast,2,0.000,0.000,0,0,", 0), 0u) << fast;
   EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_batch/runs/fast/seed2/result.json"));
 
   std::filesystem::remove_all("/tmp/mpcde_batch/runs/slow/seed1");
   o = run("batch " + suite + " --cores 2 --out /tmp/mpcde_batch");
   EXPECT_NE(o.output.find("4 runs, 3 done before, 1 to run"), std::string::npos) << o.output;
+
+  // --variant runs only the matching variants' missing seeds.
+  std::filesystem::remove_all("/tmp/mpcde_batch/runs/slow/seed2");
+  std::filesystem::remove_all("/tmp/mpcde_batch/runs/fast/seed2");
+  o = run("batch " + suite + " --cores 2 --out /tmp/mpcde_batch --variant 'f*'");
+  EXPECT_NE(o.output.find("4 runs, 2 done before, 1 to run"), std::string::npos) << o.output;
+  EXPECT_FALSE(std::filesystem::exists("/tmp/mpcde_batch/runs/slow/seed2/result.json"));
+  EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_batch/runs/fast/seed2/result.json"));
 }
 
 TEST(MpcdeCli, BadSuiteExitsTwo) {

@@ -91,7 +91,7 @@ TEST(Scenario, BadEnumsAndValues) {
             "--set comm.model=radio: key 'comm.model': 'radio' is not one of: denied, fov, delayed, "
             "ideal");
   EXPECT_EQ(error_of(kBase, {"pilot=magic"}),
-            "--set pilot=magic: key 'pilot': unknown pilot 'magic' (known: mpcde, scripted)");
+            "--set pilot=magic: key 'pilot': unknown pilot 'magic' (known: mpcde, scripted, sharing)");
   EXPECT_EQ(error_of(replace(kBase, "duration_s: 30", "duration_s: -1")),
             "s.yaml:3: key 'duration_s': must be a positive number");
 }

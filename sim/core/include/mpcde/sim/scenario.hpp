@@ -59,6 +59,7 @@ struct ForestConfig {
 
 struct Scenario {
   std::string source;       // file the scenario came from
+  std::vector<std::string> overrides;  // the "dotted.key=VALUE" overrides applied to it
   std::string name;
   uint64_t seed = 1;
   double duration_s = 60;
