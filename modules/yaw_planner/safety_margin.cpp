@@ -15,19 +15,21 @@ using depth_mapper::LocalMap;
 // Below this speed (m/s) a trajectory's end is a hover.
 constexpr double kRestSpeedMps = 0.01;
 
-// Layer K of MAP with a one-cell ring round it, every cell that is not free occupied.
-LocalMap blocked_layer(const LocalMap& map, int k) {
+// Layer K of MAP with a one-cell ring round it (the unknown outside). UNKNOWN_BLOCKS: every cell
+// that is not free, the ring included, becomes occupied; otherwise the cells keep their state.
+LocalMap blocked_layer(const LocalMap& map, int k, bool unknown_blocks) {
   const GridGeometry& g = map.geometry();
   GridGeometry layer;
   layer.resolution = g.resolution;
   layer.origin = g.origin + Eigen::Vector3d(-g.resolution, -g.resolution, k * g.resolution);
   layer.size = Eigen::Vector3i(g.size.x() + 2, g.size.y() + 2, 1);
-  std::vector<CellState> cells(layer.cell_count(), CellState::kOccupied);
+  const CellState blocked_unknown = unknown_blocks ? CellState::kOccupied : CellState::kUnknown;
+  std::vector<CellState> cells(layer.cell_count(), blocked_unknown);
   for (int j = 0; j < g.size.y(); ++j) {
     for (int i = 0; i < g.size.x(); ++i) {
-      if (map.state(Eigen::Vector3i(i, j, k)) == CellState::kFree) {
-        cells[layer.index(Eigen::Vector3i(i + 1, j + 1, 0))] = CellState::kFree;
-      }
+      const CellState state = map.state(Eigen::Vector3i(i, j, k));
+      cells[layer.index(Eigen::Vector3i(i + 1, j + 1, 0))] =
+          state == CellState::kUnknown ? blocked_unknown : state;
     }
   }
   return LocalMap(layer, std::move(cells), map.inflation_radius());
@@ -41,7 +43,9 @@ FreeDistance::FreeDistance(const LocalMap& map, Clearance clearance)
 FreeDistance::~FreeDistance() = default;
 
 const LocalMap& FreeDistance::layer(int k) const {
-  if (!layers_[k]) layers_[k] = std::make_unique<LocalMap>(blocked_layer(map_, k));
+  if (!layers_[k]) {
+    layers_[k] = std::make_unique<LocalMap>(blocked_layer(map_, k, clearance_ == Clearance::kHorizontal));
+  }
   return *layers_[k];
 }
 

@@ -14,8 +14,12 @@
 
 namespace mpcde::yaw_planner {
 
-// How d_free is measured (NOTES 8: to the nearest cell that is occupied or unknown).
+// How d_free is measured.
 enum class Clearance {
+  // The paper's Eq. 1 as written: the ESDF, the distance to the nearest occupied cell in the
+  // horizontal layer of cells holding the point; unknown space ahead is guarded by tau_s alone.
+  kHorizontalObstacles,
+  // The rest follow NOTES 8: to the nearest cell that is occupied or unknown.
   // In the horizontal layer of cells holding the point: the floor and ceiling, which the swarm
   // never flies towards, do not count (in 3-D they cap d_free near 1 m at a flight height of
   // 1.2 m, hence S below tau_t for good at 1 m/s).
@@ -25,7 +29,7 @@ enum class Clearance {
 };
 
 // d_free on one map: the distance (m, inflation radius subtracted) from a point to the nearest
-// cell that is occupied or unknown.
+// cell that is occupied (kHorizontalObstacles) or occupied or unknown (the others).
 class FreeDistance {
  public:
   // MAP must outlive this object.
@@ -40,9 +44,9 @@ class FreeDistance {
 
   const depth_mapper::LocalMap& map_;
   Clearance clearance_;
-  // Horizontal layers as one-cell-thick maps in which every cell that is not free, and a ring of
-  // cells round the grid (the unknown outside), are occupied: their obstacle distance is the
-  // layer's d_free. Built on the first query of each layer.
+  // Horizontal layers as one-cell-thick maps (with a ring of cells round the grid, the unknown
+  // outside) whose obstacle distance is the layer's d_free: for kHorizontal every cell that is
+  // not free is occupied there. Built on the first query of each layer.
   mutable std::vector<std::unique_ptr<depth_mapper::LocalMap>> layers_;
 };
 

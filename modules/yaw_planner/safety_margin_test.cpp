@@ -120,3 +120,24 @@ TEST(SafetyMargin, StartingOutsideConfirmedSpaceHasNoMargin) {
   EXPECT_LE(s.margin_now_s(), 0);
   EXPECT_LE(s.decision_margin_s, 0);
 }
+
+TEST(SafetyMargin, EsdfClearanceIgnoresUnknownSpaceButNotObstacles) {
+  // The corridor's sides are unknown: NOTES 8's d_free stops there, the paper's ESDF does not.
+  LocalMap map = map_of(grid({-5, -5, 0}, {100, 100, 20}), [](const Eigen::Vector3d& c) {
+    if (c.z() < 0.1) return CellState::kOccupied;
+    if (std::abs(c.x() - 0.05) < 0.01 && std::abs(c.y() - 2.05) < 0.01) return CellState::kOccupied;
+    return std::abs(c.y()) < 1.0 && c.x() < 3 ? CellState::kFree : CellState::kUnknown;
+  });
+  const FreeDistance horizontal(map, Clearance::kHorizontal);
+  const FreeDistance esdf(map, Clearance::kHorizontalObstacles);
+  EXPECT_NEAR(horizontal.at({0.05, 0.05, 1.05}), 0.85, 1e-6);
+  // The one occupied cell of the layer, in the unknown 2.0 m to the side; minus the inflation.
+  EXPECT_NEAR(esdf.at({0.05, 0.05, 1.05}), 1.85, 1e-6);
+  // The unknown ahead still ends the confirmed stretch: tau_s bounds the margin.
+  SafetyParams params;
+  params.clearance = Clearance::kHorizontalObstacles;
+  const SafetyProfile s = evaluate_safety(map, along_x(1.0), kNow, params);
+  EXPECT_NEAR(s.safe_time_s, 2.8, 0.05 + 1e-9);
+  EXPECT_NEAR(s.margin_now_s(), 1.85, 1e-6);
+  EXPECT_NEAR(s.margins.back(), 0, 1e-6);
+}

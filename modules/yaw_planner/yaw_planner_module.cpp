@@ -56,9 +56,10 @@ void Params::declare(ParamSet& p) {
            "look away at margin >= tau_t + this, back to the heading at <= tau_t")
       .add("max_speed_mps", q.safety.max_speed_mps, "m/s", 0.01, 20,
            "v_max of Eq. 1 (the trajectory's peak speed where higher)")
-      .add("clearance", clearance, {"horizontal", "volumetric"},
-           "d_free of Eq. 1 to occupied-or-unknown cells: horizontal, in the point's layer of "
-           "cells; volumetric, LocalMap::free_distance (floor and ceiling count)")
+      .add("clearance", clearance, {"esdf", "horizontal", "volumetric"},
+           "d_free of Eq. 1: esdf, to occupied cells in the point's layer of cells (the paper's "
+           "ESDF); horizontal, to occupied-or-unknown cells in that layer (NOTES 8); volumetric, "
+           "LocalMap::free_distance (floor and ceiling count)")
       .add("inflation_radius_m", inflation_radius_m, "m", 0, 5,
            "vehicle radius subtracted from map distances: the depth mapper's value")
       .add("safety_sample_step_s", q.safety.sample_step_s, "s", 0.005, 1,
@@ -105,12 +106,14 @@ PlannerParams Params::planner_params() const {
   } else {
     throw std::invalid_argument("yaw_planner: planner must be mpcde, zhou or heading");
   }
-  if (clearance == "horizontal") {
+  if (clearance == "esdf") {
+    q.safety.clearance = Clearance::kHorizontalObstacles;
+  } else if (clearance == "horizontal") {
     q.safety.clearance = Clearance::kHorizontal;
   } else if (clearance == "volumetric") {
     q.safety.clearance = Clearance::kVolumetric;
   } else {
-    throw std::invalid_argument("yaw_planner: clearance must be horizontal or volumetric");
+    throw std::invalid_argument("yaw_planner: clearance must be esdf, horizontal or volumetric");
   }
   q.camera.horizontal_fov_rad = horizontal_fov_deg * kDegree;
   q.camera.vertical_fov_rad = vertical_fov_deg * kDegree;
