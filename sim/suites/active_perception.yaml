@@ -6,7 +6,7 @@
 #   mpcde        the full method
 name: active_perception
 scenario: ../scenarios/perception_single.yaml
-seeds: {first: 1, count: 10}
+seeds: {first: 1, count: 5}
 variants:
   - {name: zhou_sparse, set: [world.random_forest.preset=sparse, modules.yaw_planner.planner=zhou]}
   - {name: noexplore_sparse, set: [world.random_forest.preset=sparse, modules.yaw_planner.enable_exploring=false]}
