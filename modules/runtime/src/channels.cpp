@@ -12,7 +12,7 @@ const std::vector<ChannelSpec>& registry() {
       {kRgb, "rgb_image_t", B::kDrone, "25 Hz (camera.rgb_rate_hz)", "sim", "detector", false,
        "RGB image aligned with the depth camera (logged with log_images)"},
       {kOdometry, "odometry_t", B::kDrone, "100 Hz", "sim",
-       "depth_mapper, tracker, yaw_planner, traj_optimizer, flight_bridge", true,
+       "depth_mapper, yaw_planner, traj_optimizer, flight_bridge, scripted_pilot", true,
        "the drone's own state estimate"},
       {kMission, "mission_t", B::kDrone, "1 Hz", "sim (the operator)",
        "traj_optimizer, scripted_pilot", true, "this drone's goal and speed limits"},
