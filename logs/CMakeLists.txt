@@ -3,6 +3,10 @@ add_library(mpcde_logs tools/src/log_reader.cpp)
 target_include_directories(mpcde_logs PUBLIC tools/include)
 
 add_executable(mpcde-log tools/src/mpcde_log_main.cpp)
-target_link_libraries(mpcde-log PRIVATE mpcde_logs PkgConfig::LCM CLI11::CLI11)
+target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_analysis PkgConfig::LCM CLI11::CLI11)
+
+# Run analysis and plots: `mpcde-log analyze | video | bars`.
+add_subdirectory(analysis)
 
 mpcde_add_test(logs_test SOURCES tools/test/log_reader_test.cpp LIBS mpcde_logs PkgConfig::LCM)
+add_subdirectory(replay)

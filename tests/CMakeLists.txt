@@ -7,3 +7,4 @@ mpcde_add_test(bus_isolation_test SOURCES bus_isolation_test.cpp LIBS mpcde_runt
 
 mpcde_add_test(channels_doc_test SOURCES channels_doc_test.cpp LIBS mpcde_runtime)
 target_compile_definitions(channels_doc_test PRIVATE MPCDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_subdirectory(replay)

@@ -12,6 +12,7 @@ packages=(
   libopencv-dev
   libpcl-dev
   libceres-dev
+  python3-matplotlib ffmpeg
   iproute2 procps
 )
 

@@ -3,8 +3,13 @@
 //   mpcde-log extract LOG --drone N -o OUT   drone N's channels, unprefixed, for
 //                                            `lcm-logplayer -l <drone N's bus URL> OUT`
 //   mpcde-log extract LOG --world -o OUT     the world bus's channels
+//   mpcde-log analyze RUN_DIR [--out DIR]    CSV tables and plots of a run folder
+//   mpcde-log video RUN_DIR                  RUN_DIR/run.mp4, the animated top view
+//   mpcde-log bars TABLE.csv... --out PNG    success rates of `mpcde batch` tables
 // A damaged or truncated log: every good event before the damage is used, the damage is
 // reported with its byte offset, and the exit code is 2.
+#include "mpcde/analysis/plot_scripts.hpp"
+#include "mpcde/analysis/run_analysis.hpp"
 #include "mpcde/logs/log_reader.hpp"
 
 #include <CLI/CLI.hpp>
@@ -13,6 +18,8 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -67,6 +74,36 @@ int extract(const std::string& path, const std::string& prefix, const std::strin
   return finish(reader);
 }
 
+// The scripts exit 2 on bad input (named on their stderr), as mpcde-log does; anything else
+// that went wrong there is a plain failure.
+int script_status(int code) { return code == 0 || code == 2 ? code : 1; }
+
+// Writes RUN_DIR's tables (and lists them), then runs plot_run.py with PLOT_ARGS unless there
+// are none. A damaged log is analysed as far as it was read, and then exits 2.
+int analyze(const std::string& run_dir, const mpcde::analysis::AnalysisOptions& options,
+            const std::vector<std::string>& plot_args) {
+  const mpcde::analysis::AnalysisReport report = mpcde::analysis::analyze_run(run_dir, options);
+  for (const std::string& f : report.files) std::printf("wrote %s\n", f.c_str());
+  for (const auto& d : report.observed) {
+    std::printf("S_obs of drone %d: %.2f m2 recomputed, %.2f m2 in result.json\n", d.id, d.area_m2,
+                d.result_area_m2);
+  }
+  std::fflush(stdout);  // before the script's own lines
+  if (!plot_args.empty()) {
+    const int code = script_status(mpcde::analysis::run_plot_script("plot_run.py", plot_args));
+    if (code != 0) return code;
+  }
+  if (report.damage.empty()) return 0;
+  std::cerr << "mpcde-log: " << report.damage << " (the tables hold what was read before it)\n";
+  return 2;
+}
+
+int bars(const std::vector<std::string>& tables, const std::string& png, const std::string& title) {
+  std::vector<std::string> args = tables;
+  args.insert(args.end(), {"--out", png, "--title", title});
+  return script_status(mpcde::analysis::run_plot_script("plot_bars.py", args));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -83,9 +120,33 @@ int main(int argc, char** argv) {
   auto* world_opt = extract_cmd->add_flag("--world", world, "the world bus");
   drone_opt->excludes(world_opt);
   extract_cmd->add_option("-o,--out", out_path, "output log")->required();
+
+  mpcde::analysis::AnalysisOptions analysis;
+  bool no_plots = false;
+  auto* analyze_cmd = app.add_subcommand("analyze", "CSV tables and plots (top_view.png, distance_yaw.png) of a run folder");
+  analyze_cmd->add_option("run_dir", path, "run folder (result.json, run.lcmlog)")->required();
+  analyze_cmd->add_option("--out", analysis.out_dir, "output folder (default: the run folder)");
+  analyze_cmd->add_flag("--no-plots", no_plots, "tables only");
+  auto* video_cmd = app.add_subcommand("video", "RUN_DIR/run.mp4: the animated top view (writes the tables too)");
+  video_cmd->add_option("run_dir", path, "run folder (result.json, run.lcmlog)")->required();
+  for (auto* cmd : {analyze_cmd, video_cmd}) {
+    cmd->add_option("--scenario", analysis.scenario_file, "scenario file, instead of result.json's scenario_file");
+  }
+  std::vector<std::string> tables;
+  std::string title = "Success rate";
+  auto* bars_cmd = app.add_subcommand("bars", "success-rate bars of `mpcde batch` tables (METHOD_vSPEED grouped by speed)");
+  bars_cmd->add_option("tables", tables, "table.csv files")->required();
+  bars_cmd->add_option("--out", out_path, "PNG to write")->required();
+  bars_cmd->add_option("--title", title, "title of the figure");
   CLI11_PARSE(app, argc, argv);
   try {
     if (app.got_subcommand(info_cmd)) return info(path);
+    if (app.got_subcommand(analyze_cmd)) {
+      const std::string out = analysis.out_dir.empty() ? path : analysis.out_dir;
+      return analyze(path, analysis, no_plots ? std::vector<std::string>{} : std::vector<std::string>{out});
+    }
+    if (app.got_subcommand(video_cmd)) return analyze(path, analysis, {path, "--video"});
+    if (app.got_subcommand(bars_cmd)) return bars(tables, out_path, title);
     if (drone == 0 && !world) {
       std::cerr << "mpcde-log extract: give --drone N or --world\n";
       return 2;

@@ -41,7 +41,7 @@ const std::vector<ChannelSpec>& registry() {
       {std::string(kStatusPrefix) + "<MODULE>", "module_status_t", B::kDrone,
        "1 Hz module time", "every module", "procman CLI, lcm-spy", true,
        "counts of accepted, rejected and published messages, last error"},
-      {kWorldTruth, "world_truth_t", B::kWorld, "100 Hz", "sim", "metrics, log tools", true,
+      {kWorldTruth, "world_truth_t", B::kWorld, "50 Hz", "sim", "metrics, log tools", true,
        "ground truth of every drone (world bus only)"},
       {kWorldObstacles, "world_obstacles_t", B::kWorld, "1 Hz", "sim", "log tools", true,
        "the static world (world bus only)"},

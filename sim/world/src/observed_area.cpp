@@ -19,7 +19,7 @@ ObservedArea::ObservedArea(const Bounds& bounds, double cell_m) : origin_(bounds
 }
 
 void ObservedArea::observe(const World& world, const Eigen::Isometry3d& camera_pose, const Intrinsics& intrinsics,
-                           double max_range_m) {
+                           double max_range_m, std::vector<Eigen::Vector2i>* newly_seen) {
   const Eigen::Vector3d p = camera_pose.translation();
   Eigen::Vector2d heading = camera_pose.linear().col(2).head<2>();
   if (heading.norm() < 1e-9 || !(max_range_m > 0)) return;
@@ -55,6 +55,7 @@ void ObservedArea::observe(const World& world, const Eigen::Isometry3d& camera_p
       }
       seen = 1;
       ++marked_;
+      if (newly_seen) newly_seen->emplace_back(ix, iy);
     }
   }
 }

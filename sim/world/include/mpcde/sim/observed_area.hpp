@@ -25,12 +25,16 @@ class ObservedArea {
   //   4. in line of sight: the horizontal segment from the camera to c at the camera's height
   //      crosses no prism (a prism entirely below or above the camera does not block).
   // p is the camera position; a camera looking straight up or down has no heading and marks nothing.
+  // NEWLY_SEEN, if given, receives the (ix, iy) indices of the cells this pose marked first.
   void observe(const World& world, const Eigen::Isometry3d& camera_pose /* optical -> W */,
-               const Intrinsics& intrinsics, double max_range_m);
+               const Intrinsics& intrinsics, double max_range_m,
+               std::vector<Eigen::Vector2i>* newly_seen = nullptr);
 
   double area_m2() const;  // cells_marked() * cell_m^2
   int cells_marked() const;
   double cell_m() const;
+  // Cells per axis; cell (ix, iy) has its centre at bounds.min + cell_m * (ix + 0.5, iy + 0.5).
+  Eigen::Vector2i cells() const { return {nx_, ny_}; }
 
  private:
   Eigen::Vector2d origin_;  // min corner of the grid

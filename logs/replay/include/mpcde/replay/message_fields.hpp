@@ -1,0 +1,77 @@
+// Decoded messages as flat lists of fields, for comparing logs field by field. lcm-gen's C++ has
+// no reflection, so each message type the replayed modules publish has one describe() function
+// here, in a registry keyed by the type's fingerprint (the first 8 bytes of every message).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+namespace mpcde::replay {
+
+// Integers stay integers (utimes, ids and counts compare exactly), floats widen to double.
+using FieldValue = std::variant<int64_t, double, std::string>;
+
+struct Field {
+  std::string path;  // e.g. "tracks[2].position[0]"
+  FieldValue value;
+};
+using Fields = std::vector<Field>;
+
+// Appends the fields of one message (or of a nested struct) under a path prefix.
+class FieldWriter {
+ public:
+  FieldWriter(Fields& out, std::string prefix) : out_(out), prefix_(std::move(prefix)) {}
+
+  template <class T>
+  void operator()(const std::string& name, const T& value) const {
+    put(prefix_ + name, value);
+  }
+
+ private:
+  template <class T> struct is_vector : std::false_type {};
+  template <class T, class A> struct is_vector<std::vector<T, A>> : std::true_type {};
+
+  template <class T>
+  void put(const std::string& path, const T& value) const {
+    if constexpr (std::is_same_v<T, std::string>) {
+      out_.push_back({path, value});
+    } else if constexpr (std::is_floating_point_v<T>) {
+      out_.push_back({path, double(value)});
+    } else if constexpr (std::is_integral_v<T>) {
+      out_.push_back({path, int64_t(value)});
+    } else if constexpr (std::is_array_v<T> || is_vector<T>::value) {
+      for (std::size_t i = 0; i < std::size(value); ++i) {
+        put(path + "[" + std::to_string(i) + "]", value[i]);
+      }
+    } else {
+      describe(FieldWriter(out_, path + "."), value);  // a nested lcm struct, found by ADL
+    }
+  }
+
+  Fields& out_;
+  std::string prefix_;
+};
+
+struct MessageType {
+  std::string name;  // lcm type name without the package, e.g. "track_list_t"
+  int64_t fingerprint;
+  // The message's fields, or nullopt if BYTES do not decode as this type.
+  std::optional<Fields> (*flatten)(const std::vector<uint8_t>& bytes);
+};
+
+// Every type with a describe() function.
+const std::vector<MessageType>& message_types();
+// The registered type whose fingerprint BYTES start with, or nullptr (unknown type, or too short).
+const MessageType* find_type(const std::vector<uint8_t>& bytes);
+// The fingerprint BYTES start with, as lcm encodes it (nullopt if shorter than 8 bytes).
+std::optional<int64_t> fingerprint_of(const std::vector<uint8_t>& bytes);
+
+// A value as text: integers as they are, doubles in the shortest form that reads back exactly,
+// strings quoted.
+std::string to_text(const FieldValue& value);
+
+}  // namespace mpcde::replay
