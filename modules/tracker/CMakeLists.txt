@@ -19,12 +19,19 @@ target_link_libraries(mpcde-tracker PRIVATE mpcde_tracker)
 add_library(mpcde_tracker_simulation target_simulation.cpp)
 target_link_libraries(mpcde_tracker_simulation PUBLIC mpcde_tracker_algo)
 
+# The tracker module replayed offline on simulator logs' DETECTIONS, scored against their truth.
+add_library(mpcde_tracker_log_replay log_replay.cpp)
+target_link_libraries(mpcde_tracker_log_replay PUBLIC mpcde_tracker PRIVATE mpcde_logs)
+
 add_executable(mpcde-tracker-eval tracker_eval.cpp)
-target_link_libraries(mpcde-tracker-eval PRIVATE mpcde_tracker_simulation CLI11::CLI11)
+target_link_libraries(mpcde-tracker-eval PRIVATE
+  mpcde_tracker_simulation mpcde_tracker_log_replay CLI11::CLI11)
 
 mpcde_add_test(tracker_test
   SOURCES hungarian_test.cpp cv_filter_test.cpp neighbour_tracker_test.cpp
           neighbour_predictor_test.cpp tracker_module_test.cpp
   LIBS mpcde_tracker mpcde_tracker_prediction mpcde_tracker_simulation)
+
+mpcde_add_test(tracker_log_replay_test SOURCES log_replay_test.cpp LIBS mpcde_tracker_log_replay)
 
 mpcde_add_benchmark(tracker_bench SOURCES tracker_bench.cpp LIBS mpcde_tracker_algo)

@@ -1,6 +1,9 @@
 // mpcde-tracker-eval: the AKF-versus-KF comparison (paper Sec. V) as one deterministic command.
 // Every filter sees the same detections of each scenario and runs as the tracker runs it: only
 // detections inside the chi-square gate update it, and it restarts after t_drop without one.
+// --from-logs adds the same filters on the real detector's output in simulator logs.
+#include "log_replay.hpp"
+#include "rmse.hpp"
 #include "target_simulation.hpp"
 
 #include <CLI/CLI.hpp>
@@ -10,6 +13,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -27,9 +31,17 @@ struct Frame {
   std::optional<Measurement> detection;
 };
 
+// The paper's KF -> AKF RMSE (its Table "AKF vs KF", Sec. V-B-2), "-" where it reports none.
+struct PaperFigures {
+  std::string position, velocity;
+};
+const PaperFigures kPaperLowSpeed{"0.14 -> 0.06", "0.29 -> 0.25"};
+const PaperFigures kPaperHighSpeed{"1.40 -> 0.23", "2.87 -> 0.34"};
+const PaperFigures kPaperNone{"-", "-"};
+
 struct Scenario {
   std::string name;
-  std::string paper_position, paper_velocity;  // the paper's KF -> AKF, where it reports one
+  PaperFigures paper;
   std::vector<std::vector<Frame>> runs;
 };
 
@@ -49,8 +61,7 @@ std::vector<Frame> observe(const Trajectory& truth, const DetectorModel& model, 
 }
 
 Score score(const Scenario& scenario, const TrackerConfig& config) {
-  double position_se = 0, velocity_se = 0;
-  long scored = 0;
+  ErrorAccumulator errors;
   Score result;
   for (const std::vector<Frame>& frames : scenario.runs) {
     std::optional<ConstantVelocityFilter> filter;
@@ -76,13 +87,11 @@ Score score(const Scenario& scenario, const TrackerConfig& config) {
         ++result.restarts;
       }
       if (!filter || f.truth.t < kWarmupS) continue;
-      position_se += (filter->position() - f.truth.position).squaredNorm();
-      velocity_se += (filter->velocity() - f.truth.velocity).squaredNorm();
-      ++scored;
+      errors.add(filter->position() - f.truth.position, filter->velocity() - f.truth.velocity);
     }
   }
-  result.position_rmse = std::sqrt(position_se / double(scored));
-  result.velocity_rmse = std::sqrt(velocity_se / double(scored));
+  result.position_rmse = errors.position_rmse();
+  result.velocity_rmse = errors.velocity_rmse();
   return result;
 }
 
@@ -188,8 +197,97 @@ std::string identity_report(const TrackerConfig& akf, const TrackerConfig& kf) {
   return md.str();
 }
 
+// The position error's median and 95th percentile, or "-" without samples.
+std::string quantiles_cell(const ErrorAccumulator& e) {
+  if (e.samples() == 0) return "-";
+  return fixed(e.position_quantile(0.5)) + " / " + fixed(e.position_quantile(0.95));
+}
+
+// Position and velocity RMSE, each "-" without samples.
+std::string rmse_cells(const ErrorAccumulator& e, const std::string& between) {
+  if (e.samples() == 0) return "-" + between + "-";
+  return fixed(e.position_rmse()) + between + fixed(e.velocity_rmse());
+}
+
+// The filters on what the real detector saw in the simulator (paper Sec. V-B-2): every drone's
+// DETECTIONS in LOGS replayed through the tracker module with each configuration.
+std::string logs_report(const std::vector<std::string>& logs,
+                        const std::vector<std::pair<std::string, TrackerConfig>>& filters) {
+  constexpr double kLowMps = 0.8, kHighMps = 1.5;
+  constexpr double kAny = std::numeric_limits<double>::infinity();
+  const std::vector<SpeedBin> bins = {
+      {"low, below " + number(kLowMps) + " m/s", 0, kLowMps},
+      {number(kLowMps) + "-" + number(kHighMps) + " m/s", kLowMps, kHighMps},
+      {"high, " + number(kHighMps) + " m/s and above", kHighMps, kAny},
+      {"all", 0, kAny}};
+  const std::vector<PaperFigures> paper = {kPaperLowSpeed, kPaperNone, kPaperHighSpeed, kPaperNone};
+  std::vector<TrackerConfig> configs;
+  for (const auto& f : filters) configs.push_back(f.second);
+  const LogReplay replay = replay_logs(logs, configs, bins);
+  if (replay.detection_lists == replay.lists_without_truth) {
+    std::string why;
+    for (const std::string& s : replay.damaged) why += "; " + s;
+    for (const std::string& s : replay.unscored) why += "; " + s;
+    throw std::runtime_error("--from-logs: no log with both detections and truth (" +
+                             std::to_string(logs.size()) + " read)" + why);
+  }
+
+  std::ostringstream md;
+  md << "\nOn the real detector's output in the simulator (paper Sec. V-B-2): " << logs.size()
+     << " logs, " << replay.logs_scored << " with detections and truth; " << replay.streams
+     << " drones' `D<id>/DETECTIONS`, " << replay.detection_lists << " detection lists, "
+     << fixed(replay.flight_s, 1) << " s of flight. Each drone's detections are replayed through "
+     << "the tracker module (its input checks, association, confirmation, hold and drop) once "
+     << "per filter, and every confirmed track (active or unseen) is scored at every detection "
+     << "list against the truth (`WORLD/WORLD_TRUTH`, interpolated to the image's capture time) "
+     << "of the drone it follows. A track follows a drone when it is within " << number(kOnTargetM)
+     << " m of it and no other drone is within " << number(kDronesApartM)
+     << " m of that drone (the observer is never a candidate); it is scored against the drone "
+     << "it followed last, while that drone is the nearest to it. **off**: frames at which "
+     << "another drone was nearer (the track had lost its drone or was being taken over), not "
+     << "scored. **identity switches**: a track following one drone, then another. Bins by the "
+     << "true speed of the drone at that instant. **median / 95 %**: of the position error's norm, "
+     << "which a few large errors, deciding an RMSE, cannot move. **at updates**: RMSE at the "
+     << "frames at which the track took a detection (no coasting). **detections**: each "
+     << "detection against the nearest drone but the observer (" << replay.false_detections
+     << " farther than " << number(kDetectionMatchM) << " m from every drone left out).\n\n"
+     << "| target speed | filter | position RMSE (m) | velocity RMSE (m/s) | position error median "
+     << "/ 95 % (m) | at updates (m / m/s) | samples | off | tracks | identity switches |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t b = 0; b < bins.size(); ++b) {
+    const ErrorAccumulator& d = replay.detections[b];
+    md << "| " << bins[b].name << " | detections | "
+       << (d.samples() > 0 ? fixed(d.position_rmse()) : "-") << " | - | " << quantiles_cell(d)
+       << " | - | " << d.samples() << " | | | |\n";
+    for (std::size_t f = 0; f < filters.size(); ++f) {
+      const BinScore& s = replay.filters[f].bins[b];
+      md << "| | " << filters[f].first << " | " << rmse_cells(s.errors, " | ") << " | "
+         << quantiles_cell(s.errors) << " | " << rmse_cells(s.updated_errors, " / ") << " | "
+         << s.errors.samples() << " | " << s.off_samples << " | " << s.tracks << " | "
+         << s.identity_switches << " |\n";
+    }
+    if (paper[b].position != kPaperNone.position) {
+      md << "| | paper KF -> AKF | " << paper[b].position << " | " << paper[b].velocity
+         << " | | | | | | |\n";
+    }
+  }
+  md << "\nConfirmed tracks that never followed a drone (not scored):";
+  for (std::size_t f = 0; f < filters.size(); ++f) {
+    md << (f ? ", " : " ") << filters[f].first << " " << replay.filters[f].false_tracks() << " of "
+       << replay.filters[f].tracks.size();
+  }
+  md << ". Detection lists outside the truth's span (replayed, not scored): "
+     << replay.lists_without_truth << "; rejected by the tracker: " << replay.lists_rejected
+     << "; detections it dropped: " << replay.detections_dropped << ".\n";
+  for (const std::string& s : replay.damaged) {
+    md << "- Damaged log, read up to the damage: " << s << "\n";
+  }
+  for (const std::string& s : replay.unscored) md << "- Not scored: " << s << "\n";
+  return md.str();
+}
+
 std::string report(const std::vector<Scenario>& scenarios, const DetectorModel& detector, int runs,
-                   const std::string& command) {
+                   const std::string& command, const std::vector<std::string>& logs) {
   std::vector<Scores> kf;
   for (double q : kSpectralDensities) kf.push_back(score_all(scenarios, kf_with(q)));
   // A KF tuned on slow flight, as a fixed Q usually is; the best single Q over every scenario
@@ -228,11 +326,11 @@ std::string report(const std::vector<Scenario>& scenarios, const DetectorModel& 
     md << "| " << scenarios[s].name << " | position (m) | " << fixed(kf[slow][s].position_rmse)
        << " | " << fixed(kf[single][s].position_rmse) << " | " << fixed(kf[oracle][s].position_rmse)
        << oracle_q << " | **" << fixed(akf[s].position_rmse) << "** | "
-       << scenarios[s].paper_position << " |\n"
+       << scenarios[s].paper.position << " |\n"
        << "| | velocity (m/s) | " << fixed(kf[slow][s].velocity_rmse) << " | "
        << fixed(kf[single][s].velocity_rmse) << " | " << fixed(kf[oracle][s].velocity_rmse)
        << oracle_q << " | **" << fixed(akf[s].velocity_rmse) << "** | "
-       << scenarios[s].paper_velocity << " |\n";
+       << scenarios[s].paper.velocity << " |\n";
   }
   md << "| all three | geometric mean | " << fixed(geometric_mean(kf[slow])) << " | "
      << fixed(geometric_mean(kf[single])) << " | | **" << fixed(geometric_mean(akf)) << "** | |\n\n"
@@ -265,6 +363,11 @@ std::string report(const std::vector<Scenario>& scenarios, const DetectorModel& 
     }
   }
   md << identity_report(akf_config, kf_with(kSpectralDensities[single]));
+  if (!logs.empty()) {
+    md << logs_report(logs, {{"KF slow", kf_with(kSpectralDensities[slow])},
+                             {"KF", kf_with(kSpectralDensities[single])},
+                             {"**AKF**", akf_config}});
+  }
   return md.str();
 }
 
@@ -276,23 +379,30 @@ int main(int argc, char** argv) {
   std::string out_path;
   int runs = 5;
   double duration_s = 60;
+  std::vector<std::string> log_paths;
   app.add_option("--euroc", euroc_path, "EuRoC ground-truth CSV of the real flight");
   app.add_option("--out", out_path, "Markdown file to write (default: standard output)");
   app.add_option("--runs", runs, "seeded runs per scenario")->check(CLI::Range(1, 1000));
   app.add_option("--duration", duration_s, "s, length of each simulated flight")
       ->check(CLI::Range(5.0, 3600.0));
+  app.add_option("--from-logs", log_paths,
+                 "simulator logs (run.lcmlog), run folders, or directories searched recursively "
+                 "for run.lcmlog: the filters also on their DETECTIONS, scored against "
+                 "WORLD/WORLD_TRUTH");
   CLI11_PARSE(app, argc, argv);
 
   try {
+    // Before minutes of simulation: a mistyped log path fails at once.
+    const std::vector<std::string> logs = find_run_logs(log_paths);
     const DetectorModel detector;
     const ManoeuvreProfile low{0.2, 0.8, 1.5, 0.2};
     const ManoeuvreProfile high{3.0, 5.0, 1.2, 1.0};
     const Trajectory euroc = load_euroc_groundtruth(euroc_path, detector.rate_hz);
 
     std::vector<Scenario> scenarios = {
-        {"simulated, 0.2-0.8 m/s, turns to 1.5 rad/s", "0.14 -> 0.06", "0.29 -> 0.25", {}},
-        {"simulated, 3-5 m/s, turns to 1.2 rad/s", "1.40 -> 0.23", "2.87 -> 0.34", {}},
-        {"EuRoC V1_02 real flight, 0.9 m/s mean, 2.2 peak", "-", "-", {}}};
+        {"simulated, 0.2-0.8 m/s, turns to 1.5 rad/s", kPaperLowSpeed, {}},
+        {"simulated, 3-5 m/s, turns to 1.2 rad/s", kPaperHighSpeed, {}},
+        {"EuRoC V1_02 real flight, 0.9 m/s mean, 2.2 peak", kPaperNone, {}}};
     for (int r = 0; r < runs; ++r) {
       const uint64_t seed = 1000 + r;
       scenarios[0].runs.push_back(
@@ -302,7 +412,7 @@ int main(int argc, char** argv) {
       scenarios[2].runs.push_back(observe(euroc, detector, seed));
     }
 
-    const std::string md = report(scenarios, detector, runs, command_line(argc, argv));
+    const std::string md = report(scenarios, detector, runs, command_line(argc, argv), logs);
     if (out_path.empty()) {
       std::cout << md;
     } else {
