@@ -5,11 +5,10 @@
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
 
+#include "mpcde_test_command.hpp"
+
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
-#include <sys/wait.h>
 
 using namespace mpcde;
 using namespace mpcde::detector;
@@ -130,14 +129,8 @@ TEST(Detector, ABadModelFailsAtStart) {
   EXPECT_THROW(Detector({bus, 1}, params), std::runtime_error);
 
   // The process prints the reason and exits 2.
-  const std::string command =
-      std::string(MPCDE_DETECTOR_BIN) + " --drone 1 --lcm-url memq:// --set model_path=/nonexistent.onnx 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const auto [exit_code, output] = mpcde::testing::run_command(
+      std::string(MPCDE_DETECTOR_BIN) + " --drone 1 --lcm-url memq:// --set model_path=/nonexistent.onnx");
+  EXPECT_EQ(exit_code, 2);
   EXPECT_NE(output.find("detector: detector model '/nonexistent.onnx': no such file"), std::string::npos) << output;
 }

@@ -1,28 +1,18 @@
 // The `mpcde-replay` command's contract: exit codes, and bad input reported with what and where.
+#include "mpcde_test_command.hpp"
+
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
-#include <sys/wait.h>
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code;
-  std::string output;
-};
+using Outcome = mpcde::testing::CommandOutcome;
 
 Outcome replay(const std::string& args) {
-  const std::string command = std::string(MPCDE_REPLAY_BIN) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return mpcde::testing::run_command(std::string(MPCDE_REPLAY_BIN) + " " + args);
 }
 
 const std::string kData = MPCDE_REPLAY_DATA;

@@ -4,38 +4,27 @@
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/yaw_plan_t.hpp"
 
+#include "mpcde_test_command.hpp"
+
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using Outcome = mpcde::testing::CommandOutcome;
+using mpcde::testing::run_command;
 
-Outcome shell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-Outcome mpcde_log(const std::string& args) { return shell(std::string(MPCDE_LOG_BIN) + " " + args); }
+Outcome mpcde_log(const std::string& args) { return run_command(std::string(MPCDE_LOG_BIN) + " " + args); }
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / "mpcde_analysis_test" / name;
@@ -377,7 +366,7 @@ TEST(AnalysisVideo, RendersAnMp4OrSaysFfmpegIsMissing) {
   const std::string mp4 = read_text(dir / "run.mp4");
   EXPECT_GT(mp4.size(), 2000u);
   EXPECT_EQ(mp4.substr(4, 4), "ftyp");  // an ISO media file
-  out = shell("PATH=/nonexistent " + std::string(MPCDE_LOG_BIN) + " video " + dir.string());
+  out = run_command("PATH=/nonexistent " + std::string(MPCDE_LOG_BIN) + " video " + dir.string());
   EXPECT_EQ(out.exit_code, 1);
   EXPECT_NE(out.output.find("ffmpeg not found on PATH"), std::string::npos) << out.output;
 }
@@ -414,7 +403,7 @@ TEST(AnalysisBars, GroupsMethodsBySpeedAndNamesBadTables) {
 // 15 Hz, so most frames fall between samples).
 TEST(AnalysisRealRun, RecomputedObservedAreaMatchesResult) {
   const fs::path dir = fresh_dir("real_run");
-  const Outcome sim = shell(std::string(MPCDE_BIN) + " run " + MPCDE_SCENARIO_DIR +
+  const Outcome sim = run_command(std::string(MPCDE_BIN) + " run " + MPCDE_SCENARIO_DIR +
                             "/cross2.yaml --set duration_s=3 --out " + dir.string());
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
   const Outcome out = mpcde_log("analyze " + dir.string() + " --no-plots");

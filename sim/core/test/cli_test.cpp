@@ -1,28 +1,18 @@
 // The `mpcde` command's contract: exit 2 with a precise message on bad input, 0 on a completed run.
+#include "mpcde_test_command.hpp"
+
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
 
 namespace {
 
-struct Outcome {
-  int exit_code;
-  std::string output;
-};
+using Outcome = mpcde::testing::CommandOutcome;
 
 Outcome run(const std::string& args) {
-  const std::string command = std::string(MPCDE_BIN) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return mpcde::testing::run_command(std::string(MPCDE_BIN) + " " + args);
 }
 
 std::string write_scenario(const std::string& name, const std::string& text) {
