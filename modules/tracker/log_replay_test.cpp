@@ -4,8 +4,9 @@
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/world_truth_t.hpp"
 
+#include "mpcde_test_log.hpp"
+
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -48,18 +49,6 @@ std::string temp_path(const std::string& name) {
   return (fs::temp_directory_path() / name).string();
 }
 
-template <class Msg>
-void write(lcm::LogFile& log, const std::string& channel, int64_t utime, const Msg& msg) {
-  std::vector<uint8_t> bytes(msg.getEncodedSize());
-  msg.encode(bytes.data(), 0, int(bytes.size()));
-  lcm::LogEvent event;
-  event.eventnum = 0;
-  event.timestamp = utime;
-  event.channel = channel;
-  event.datalen = int32_t(bytes.size());
-  event.data = bytes.data();
-  log.writeEvent(&event);
-}
 
 world_truth_t truth_at(int64_t utime, const std::map<int, State>& drones) {
   world_truth_t msg{};
@@ -98,17 +87,16 @@ std::string write_log(const std::string& name, const Flight& flight,
                       const std::function<Eigen::Vector3d(double)>& seen, double duration_s,
                       double noise_m, bool with_truth = true, bool with_detections = true) {
   const std::string path = temp_path(name);
-  lcm::LogFile log(path, "w");
+  mpcde::testing::TestLog log(path);
   std::mt19937_64 rng(7);
   std::normal_distribution<> noise(0, noise_m);
   const int64_t end_us = int64_t(duration_s * 1e6);
   for (int64_t utime = 0; utime <= end_us; utime += kTruthUs) {
-    if (with_truth) write(log, "WORLD/WORLD_TRUTH", utime, truth_at(utime, flight(utime * 1e-6)));
+    if (with_truth) log.write(utime, "WORLD/WORLD_TRUTH", truth_at(utime, flight(utime * 1e-6)));
     const int64_t image_us = utime + 5000;
     if (with_detections && image_us % kDetectionUs == 5000 && image_us < end_us) {
       const Eigen::Vector3d error(noise(rng), noise(rng), noise(rng));
-      write(log, "D1/DETECTIONS", image_us,
-            detections_at(image_us, {seen(image_us * 1e-6) + error}));
+      log.write(image_us, "D1/DETECTIONS", detections_at(image_us, {seen(image_us * 1e-6) + error}));
     }
   }
   return path;
@@ -234,16 +222,9 @@ TEST(LogReplay, BadTruthMessagesAreSkippedAndListed) {
   const std::string path =
       write_log("mpcde_tracker_replay_badtruth.lcmlog", two_drones, drone_2, 2, kNoiseStdM);
   {
-    lcm::LogFile log(path, "a");
-    std::vector<uint8_t> garbage(40, 0xff);
-    lcm::LogEvent event;
-    event.eventnum = 0;
-    event.timestamp = 3000000;
-    event.channel = "WORLD/WORLD_TRUTH";
-    event.datalen = int32_t(garbage.size());
-    event.data = garbage.data();
-    log.writeEvent(&event);
-    write(log, "WORLD/WORLD_TRUTH", 1000000, truth_at(1000000, two_drones(1)));  // back in time
+    mpcde::testing::TestLog log(path, "a");
+    log.write_bytes(3000000, "WORLD/WORLD_TRUTH", std::vector<uint8_t>(40, 0xff));
+    log.write(1000000, "WORLD/WORLD_TRUTH", truth_at(1000000, two_drones(1)));  // back in time
   }
   const LogReplay r = replay_logs({path}, {TrackerConfig{}}, kBins);
   ASSERT_EQ(r.damaged.size(), 1u);

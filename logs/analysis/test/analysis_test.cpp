@@ -5,9 +5,9 @@
 #include "mpcde/yaw_plan_t.hpp"
 
 #include "mpcde_test_command.hpp"
+#include "mpcde_test_log.hpp"
 
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -88,30 +88,6 @@ drones:
   - {id: 2, start: [4, 1, 1], yaw: 3.14159265, goal: [-4, 1, 1]}
 )";
 
-class LogWriter {
- public:
-  explicit LogWriter(const fs::path& path) : log_(path.string(), "w") {}
-  template <class Msg>
-  void write(int64_t utime, const std::string& channel, const Msg& msg) {
-    std::vector<uint8_t> bytes(std::size_t(msg.getEncodedSize()));
-    msg.encode(bytes.data(), 0, int(bytes.size()));
-    write_bytes(utime, channel, bytes);
-  }
-  void write_bytes(int64_t utime, const std::string& channel, std::vector<uint8_t> bytes) {
-    lcm::LogEvent e;
-    e.eventnum = events_++;
-    e.timestamp = utime;
-    e.channel = channel;
-    e.datalen = int32_t(bytes.size());
-    e.data = bytes.data();
-    log_.writeEvent(&e);
-  }
-
- private:
-  lcm::LogFile log_;
-  int64_t events_ = 0;
-};
-
 mpcde::drone_truth_t truth_of(int id, double x, double y, double yaw, double vx) {
   mpcde::drone_truth_t d{};
   d.id = id;
@@ -158,7 +134,7 @@ fs::path synthetic_run(const std::string& name, bool extra_drone = false) {
       {"drones", {{{"id", 1}, {"observed_area_m2", 0.0}}, {{"id", 2}, {"observed_area_m2", 0.0}}}}};
   std::ofstream(dir / "result.json") << result.dump(2);
 
-  LogWriter log(dir / "run.lcmlog");
+  mpcde::testing::TestLog log((dir / "run.lcmlog").string());
   for (int64_t utime = 0; utime < kEndUs; utime += kTruthPeriodUs) {
     const double t = utime * 1e-6;
     if (utime % 1000000 == 0) log.write(utime, "WORLD/WORLD_OBSTACLES", obstacles_message(utime));
@@ -309,7 +285,7 @@ TEST(AnalysisDamage, UndecodableMessageIsNamed) {
   const fs::path dir = synthetic_run("undecodable");
   {
     std::ofstream log(dir / "run.lcmlog", std::ios::app | std::ios::binary);
-    LogWriter(dir / "extra.lcmlog").write_bytes(kEndUs, "WORLD/WORLD_TRUTH", {1, 2, 3});
+    mpcde::testing::TestLog((dir / "extra.lcmlog").string()).write_bytes(kEndUs, "WORLD/WORLD_TRUTH", {1, 2, 3});
     log << read_text(dir / "extra.lcmlog");
   }
   const Outcome out = mpcde_log("analyze " + dir.string() + " --no-plots");

@@ -6,8 +6,9 @@
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/track_list_t.hpp"
 
+#include "mpcde_test_log.hpp"
+
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -32,17 +33,9 @@ Entry entry(const std::string& channel, const Msg& msg) {
 
 std::string write_log(const std::string& name, const std::vector<Entry>& entries) {
   const std::string path = (std::filesystem::temp_directory_path() / name).string();
-  lcm::LogFile log(path, "w");
+  mpcde::testing::TestLog log(path);
   int64_t n = 0;
-  for (const Entry& e : entries) {
-    lcm::LogEvent event;
-    event.eventnum = n;
-    event.timestamp = 1000 * n++;
-    event.channel = e.channel;
-    event.datalen = int32_t(e.bytes.size());
-    event.data = const_cast<uint8_t*>(e.bytes.data());
-    log.writeEvent(&event);
-  }
+  for (const Entry& e : entries) log.write_bytes(1000 * n++, e.channel, e.bytes);
   return path;
 }
 

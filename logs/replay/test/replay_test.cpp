@@ -7,8 +7,9 @@
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/track_list_t.hpp"
 
+#include "mpcde_test_log.hpp"
+
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include <filesystem>
 #include <map>
@@ -29,8 +30,7 @@ std::string temp(const std::string& name) {
 std::string write_detections(const std::string& name, const std::string& channel,
                              const std::string& other_channel, int frames) {
   const std::string path = temp(name);
-  lcm::LogFile log(path, "w");
-  int64_t n = 0;
+  mpcde::testing::TestLog log(path);
   auto write = [&](const std::string& ch, int64_t utime, double x) {
     detection_t d{};
     d.score = 0.9f;
@@ -40,15 +40,7 @@ std::string write_detections(const std::string& name, const std::string& channel
     msg.utime = utime;
     msg.camera_pose = make_pose(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
     set_array(msg.detections, msg.num_detections, std::vector<detection_t>{d});
-    std::vector<uint8_t> bytes(std::size_t(msg.getEncodedSize()));
-    msg.encode(bytes.data(), 0, int(bytes.size()));
-    lcm::LogEvent e;
-    e.eventnum = n++;
-    e.timestamp = utime;
-    e.channel = ch;
-    e.datalen = int32_t(bytes.size());
-    e.data = bytes.data();
-    log.writeEvent(&e);
+    log.write(utime, ch, msg);
   };
   for (int k = 1; k <= frames; ++k) {
     write(channel, k * kFrameUs, 2.0);

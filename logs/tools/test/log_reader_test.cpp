@@ -1,7 +1,8 @@
 #include "mpcde/logs/log_reader.hpp"
 
+#include "mpcde_test_log.hpp"
+
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include <filesystem>
 
@@ -11,16 +12,10 @@ namespace {
 
 std::string write_log(const std::string& name, int events) {
   const std::string path = (std::filesystem::temp_directory_path() / name).string();
-  lcm::LogFile log(path, "w");
-  std::vector<uint8_t> payload(100, 7);
+  mpcde::testing::TestLog log(path);
+  const std::vector<uint8_t> payload(100, 7);
   for (int i = 0; i < events; ++i) {
-    lcm::LogEvent e;
-    e.eventnum = i;
-    e.timestamp = 1000 * i;
-    e.channel = i % 2 ? "D1/ODOMETRY" : "WORLD/WORLD_TRUTH";
-    e.datalen = int32_t(payload.size());
-    e.data = payload.data();
-    log.writeEvent(&e);
+    log.write_bytes(1000 * i, i % 2 ? "D1/ODOMETRY" : "WORLD/WORLD_TRUTH", payload);
   }
   return path;
 }
