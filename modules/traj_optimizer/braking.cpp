@@ -7,7 +7,7 @@ namespace mpcde::traj_optimizer {
 namespace {
 
 constexpr double kShortestStop = 0.5;  // s: even from rest, settle the acceleration gently
-constexpr int kSamples = 64;
+constexpr int kSamples = 256;  // the peak between samples is at most 1e-4 higher
 
 double peak_acceleration(const trajectory::PolynomialTrajectory& trajectory) {
   double peak = 0;
@@ -20,10 +20,12 @@ double peak_acceleration(const trajectory::PolynomialTrajectory& trajectory) {
 }  // namespace
 
 trajectory::PolynomialTrajectory braking_trajectory(const BoundaryState& start,
-                                                    double max_acceleration, int64_t start_utime) {
+                                                    double max_acceleration, int64_t start_utime,
+                                                    const Eigen::Vector3d& displacement) {
   // From (p, v, 0) to (p + v T / 2, 0, 0) the minimum-jerk quintic is p + v T (s - s^3 + s^4 / 2),
   // s = t / T, whose deceleration peaks at 1.5 |v| / T: T = 1.5 |v| / a_max just meets the limit.
-  // An initial acceleration needs longer; the loop stretches T until the limit holds.
+  // An initial acceleration or a displacement needs longer; the loop stretches T until the limit
+  // holds.
   double duration = std::max(kShortestStop, 1.5 * start.velocity.norm() / max_acceleration);
   // No stop can start with less than the acceleration it starts with.
   const double limit = std::max(max_acceleration, start.acceleration.norm());
@@ -31,7 +33,7 @@ trajectory::PolynomialTrajectory braking_trajectory(const BoundaryState& start,
   trajectory::PolynomialTrajectory stop;
   for (int attempt = 0; attempt < 50; ++attempt) {
     BoundaryState rest;
-    rest.position = start.position + 0.5 * duration * start.velocity;
+    rest.position = start.position + 0.5 * duration * start.velocity + displacement;
     minco.set_boundary(start, rest, 1);
     minco.generate(Eigen::Matrix3Xd(3, 0), Eigen::VectorXd::Constant(1, duration));
     stop = minco.to_trajectory(start_utime);

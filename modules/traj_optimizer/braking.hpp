@@ -1,5 +1,5 @@
-// The fallback when no safe plan was found: stop as soon as the acceleration limit allows, along
-// the current velocity, and stay there.
+// The fallbacks when no safe plan was found: stop as soon as the acceleration limit allows, along
+// the current velocity or displaced from it (an evasive stop), and stay there.
 #pragma once
 
 #include "minco.hpp"
@@ -10,8 +10,10 @@
 namespace mpcde::traj_optimizer {
 
 // One quintic piece from START to rest (zero velocity and acceleration) whose acceleration stays
-// within MAX_ACCELERATION (> 0). At rest it is a hover in place.
-trajectory::PolynomialTrajectory braking_trajectory(const BoundaryState& start,
-                                                    double max_acceleration, int64_t start_utime);
+// within MAX_ACCELERATION (> 0), ending DISPLACEMENT (m) away from where the straight stop would.
+// At rest and with no displacement it is a hover in place.
+trajectory::PolynomialTrajectory braking_trajectory(
+    const BoundaryState& start, double max_acceleration, int64_t start_utime,
+    const Eigen::Vector3d& displacement = Eigen::Vector3d::Zero());
 
 }  // namespace mpcde::traj_optimizer

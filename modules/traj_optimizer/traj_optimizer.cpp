@@ -90,7 +90,14 @@ void Params::declare(ParamSet& p) {
            "the failed terms' penalty weights multiply by this with every retry")
       .add("limit_tolerance", o.limit_tolerance, "", 0, 0.5,
            "the check allows speed and acceleration this fraction above the mission's limits")
-      .add("check_step_s", o.check_step, "s", 0.001, 0.5, "step of the dense check");
+      .add("check_step_s", o.check_step, "s", 0.001, 0.5, "step of the dense check")
+      .add("evasion_distance_m", o.evasion_distance, "m", 0, 5,
+           "evasive stops end this far (and half as far) to the side of the straight stop; 0: brake straight")
+      .add("evasion_directions", o.evasion_directions, "", 1, 64, "horizontal directions of the evasive stops")
+      .add("evasion_horizon_s", o.evasion_horizon, "s", 0.1, 10,
+           "a stop's least distance to the predicted neighbours is judged over this long")
+      .add("evasion_gain_m", o.evasion_gain, "m", 0, 1,
+           "an evasive stop is taken only if it keeps the neighbours this much farther than braking");
 }
 
 TrajOptimizer::TrajOptimizer(ModuleContext context, Params params)
@@ -120,7 +127,7 @@ void TrajOptimizer::on_mission(const mission_t& msg) {
   if (!finite3(msg.goal) || !positive_finite(msg.max_velocity_mps) ||
       !positive_finite(msg.max_acceleration_mps2) || !(msg.goal_tolerance_m >= 0)) {
     // A valid mission already held is kept; without one, hold still rather than drift.
-    if (!mission_ && odometry_) fly(now, planner_.braking(request_at(now), "no valid mission"));
+    if (!mission_ && odometry_) fly(now, planner_.stop(request_at(now), "no valid mission"));
     throw BadInput("mission with a non-finite goal or limits that are not positive");
   }
   if (!mission_ || !same_mission(*mission_, msg)) replan_requested_ = true;
@@ -136,8 +143,8 @@ void TrajOptimizer::on_local_map(const local_map_t& msg) {
   }
   map_utime_ = msg.utime;
   const int64_t now = std::max(now_utime(), msg.utime);
-  // A braking plan may have lacked only this map: try again at once.
-  if (last_plan_ && last_plan_->outcome == PlanOutcome::kBraking) replan_requested_ = true;
+  // A stop may have lacked only this map: try again at once.
+  if (last_plan_ && is_stop(last_plan_->outcome)) replan_requested_ = true;
   check_current(now);
   update(now);
 }
@@ -179,7 +186,7 @@ void TrajOptimizer::update(int64_t now) {
 void TrajOptimizer::replan(int64_t now) {
   const PlanRequest request = request_at(now);
   if (map_ && !request.map) {
-    fly(now, planner_.braking(request, "local map older than map_timeout_s"));
+    fly(now, planner_.stop(request, "local map older than map_timeout_s"));
   } else {
     fly(now, planner_.plan(request));
   }

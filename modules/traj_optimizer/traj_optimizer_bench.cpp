@@ -89,7 +89,7 @@ void BM_Replan(benchmark::State& state) {
   for (auto _ : state) {
     const PlanResult result = planner.plan(problems[next++ % problems.size()].request);
     benchmark::DoNotOptimize(result.trajectory);
-    state.counters["braking"] = result.outcome == PlanOutcome::kBraking;
+    state.counters["stopping"] = is_stop(result.outcome);
     state.counters["iterations"] = result.iterations;
   }
 }

@@ -120,7 +120,7 @@ TEST_F(TrajOptimizerTest, PlansToTheGoalAroundThePillarAndEndsThereAtRest) {
   send(channels::kMission, mission(1000000, {5, 0, 1}));
   ASSERT_EQ(recorder.trajectories.size(), 1u);
   ASSERT_NE(module.last_plan(), nullptr);
-  EXPECT_NE(module.last_plan()->outcome, PlanOutcome::kBraking) << module.last_plan()->reason;
+  EXPECT_FALSE(is_stop(module.last_plan()->outcome)) << module.last_plan()->reason;
   EXPECT_TRUE(module.last_plan()->reaches_goal);
   const PolynomialTrajectory t = recorder.last();
   EXPECT_EQ(t.start_utime(), 1000000 + 50000);  // the start lead
@@ -170,7 +170,7 @@ TEST_F(TrajOptimizerTest, ReplansWhenAPredictedNeighbourCrossesTheTrajectory) {
   const Eigen::Vector3d in_the_way = recorder.last().at(2.0).position;
   send(channels::kTracks, one_track(1020000, in_the_way, Eigen::Vector3d::Zero()));
   ASSERT_EQ(recorder.trajectories.size(), 2u);
-  ASSERT_NE(module.last_plan()->outcome, PlanOutcome::kBraking) << module.last_plan()->reason;
+  ASSERT_FALSE(is_stop(module.last_plan()->outcome)) << module.last_plan()->reason;
   const PolynomialTrajectory t = recorder.last();
   for (double s = 0; s <= t.duration(); s += 0.01) {
     EXPECT_GE(traj_optimizer::ellipsoidal_distance(t.at(s).position, in_the_way, 4.0), 0.7);
@@ -258,7 +258,7 @@ TEST_F(SharedTrajectoriesTest, AvoidsReceivedTrajectoriesAndBroadcastsItsOwn) {
   send(channels::kMission, mission(1000000, {6, 0, 1}));
   ASSERT_EQ(recorder.shared.size(), 1u);
   EXPECT_EQ(recorder.shared.back().sender_id, 1);
-  ASSERT_NE(module.last_plan()->outcome, PlanOutcome::kBraking) << module.last_plan()->reason;
+  ASSERT_FALSE(is_stop(module.last_plan()->outcome)) << module.last_plan()->reason;
   EXPECT_TRUE(module.last_plan()->reaches_goal);
   const PolynomialTrajectory t = recorder.last();
   for (double s = 0; s <= t.duration(); s += 0.01) {

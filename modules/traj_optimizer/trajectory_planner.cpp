@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace mpcde::traj_optimizer {
@@ -30,6 +32,7 @@ const char* to_string(PlanOutcome outcome) {
     case PlanOutcome::kOptimised: return "optimised";
     case PlanOutcome::kRetried: return "optimised after a retry";
     case PlanOutcome::kBraking: return "braking";
+    case PlanOutcome::kEvading: return "evading";
   }
   return "?";
 }
@@ -102,6 +105,54 @@ PlanResult TrajectoryPlanner::braking(const PlanRequest& request, std::string re
   return result;
 }
 
+double TrajectoryPlanner::stop_neighbour_gap(const trajectory::PolynomialTrajectory& stop,
+                                             const std::vector<PredictedNeighbour>& neighbours) const {
+  double gap = std::numeric_limits<double>::infinity();
+  const int steps = std::max(1, int(std::ceil(params_.evasion_horizon / params_.check_step)));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = params_.evasion_horizon * i / steps;
+    const Eigen::Vector3d p = stop.at(std::min(t, stop.duration())).position;
+    for (const PredictedNeighbour& n : neighbours) {
+      gap = std::min(gap, ellipsoidal_distance(p, n.position_at(t, nullptr), params_.ellipsoid_c) -
+                              n.clearance);
+    }
+  }
+  return gap;
+}
+
+PlanResult TrajectoryPlanner::stop(const PlanRequest& request, std::string reason) const {
+  PlanResult best = braking(request, reason);
+  if (request.neighbours.empty() || !(params_.evasion_distance > 0) || !request.map) return best;
+  const DistanceField& map = *request.map;
+  const double braking_gap = stop_neighbour_gap(best.trajectory, request.neighbours);
+  double best_gap = braking_gap + params_.evasion_gain;
+  // An evasive stop may not take the drone nearer an obstacle than the clearance (or than it is
+  // now, if nearer), nor end in space the map has not seen.
+  const CheckLimits limits = check_limits(request);
+  for (const double reach : {0.5 * params_.evasion_distance, params_.evasion_distance}) {
+    for (int k = 0; k < params_.evasion_directions; ++k) {
+      const double angle = 2 * M_PI * k / params_.evasion_directions;
+      const Eigen::Vector3d displacement(reach * std::cos(angle), reach * std::sin(angle), 0);
+      trajectory::PolynomialTrajectory candidate = braking_trajectory(
+          request.start, request.max_acceleration, request.start_utime, displacement);
+      const double gap = stop_neighbour_gap(candidate, request.neighbours);
+      if (gap <= best_gap) continue;
+      if (map.is_unknown(candidate.at(candidate.duration()).position)) continue;
+      if (!check_trajectory(candidate, 0, &map, {}, limits).collision_free) continue;
+      best_gap = gap;
+      best.outcome = PlanOutcome::kEvading;
+      best.trajectory = std::move(candidate);
+    }
+  }
+  if (best.outcome == PlanOutcome::kEvading) {
+    char gaps[96];
+    std::snprintf(gaps, sizeof gaps, "; evading: neighbour gap %.2f m, braking %.2f m", best_gap,
+                  braking_gap);
+    best.reason += gaps;
+  }
+  return best;
+}
+
 PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   const BoundaryState& start = request.start;
   if (!start.position.allFinite() || !start.velocity.allFinite() ||
@@ -124,7 +175,9 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
                      : local_target(window, request.goal, params_.obstacle_clearance + window.resolution);
   const auto path = guide_.search(map, start.position, target, request.neighbours,
                                   request.max_velocity / params_.time_margin);
-  if (!path) return braking(request, "no guide path: the start is outside the map, in an obstacle or enclosed");
+  if (!path) {
+    return stop(request, "no guide path: the start is outside the map, in an obstacle or enclosed");
+  }
 
   const InitialGuess guess = initial_guess(*path, request);
   const int pieces = int(guess.durations.size());
@@ -162,11 +215,11 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
       weights.swarm *= params_.retry_weight_factor;
     }
   }
-  PlanResult stop = braking(request, "no feasible trajectory (" + result.reason + ")");
-  stop.check = result.check;
-  stop.iterations = result.iterations;
-  stop.evaluations = result.evaluations;
-  return stop;
+  PlanResult failed = stop(request, "no feasible trajectory (" + result.reason + ")");
+  failed.check = result.check;
+  failed.iterations = result.iterations;
+  failed.evaluations = result.evaluations;
+  return failed;
 }
 
 }  // namespace mpcde::traj_optimizer

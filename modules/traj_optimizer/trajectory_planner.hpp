@@ -1,6 +1,7 @@
 // One replan (paper Sec. IV-C): guide path through the local map, MINCO seeded from it and
 // optimised by L-BFGS on the cost of Eq. 15, a dense check of the result, a retry with heavier
-// penalties when the check fails, and a braking trajectory when that fails too. Never returns a
+// penalties when the check fails, and a stop when that fails too: straight braking, or an evasive
+// stop to the side where a neighbour is predicted to come nearer. Never returns an optimised
 // trajectory that failed the check.
 #pragma once
 
@@ -36,6 +37,12 @@ struct PlannerParams {
   double retry_weight_factor = 10;  // the failed terms' weights multiply by this with every retry
   double limit_tolerance = 0.05;    // the check allows speed and acceleration this much above limits
   double check_step = 0.02;         // s, between the check's samples
+  // Evasive stops: rest points this far (m) and half as far to the side of the straight stop, in
+  // evasion_directions horizontal directions; 0 disables them (always brake straight).
+  double evasion_distance = 1.0;
+  int evasion_directions = 8;
+  double evasion_horizon = 2.0;  // s, a stop's neighbour distance is judged over this long
+  double evasion_gain = 0.05;    // m, an evasive stop must keep neighbours this much farther
 };
 
 struct PlanRequest {
@@ -52,7 +59,13 @@ enum class PlanOutcome {
   kOptimised,  // the first optimisation passed the check
   kRetried,    // a retry with heavier penalties passed it
   kBraking,    // no plan: stopping along the current velocity
+  kEvading,    // no plan: stopping to the side, away from a neighbour's predicted path
 };
+
+// True for the fallbacks, the outcomes that stop instead of flying on.
+inline bool is_stop(PlanOutcome outcome) {
+  return outcome == PlanOutcome::kBraking || outcome == PlanOutcome::kEvading;
+}
 
 struct PlanResult {
   PlanOutcome outcome = PlanOutcome::kBraking;
@@ -75,9 +88,11 @@ class TrajectoryPlanner {
   // feasible optimum) is a braking result with its reason.
   PlanResult plan(const PlanRequest& request);
 
-  // The braking result for REQUEST with REASON: what plan() returns when it finds no plan, and
-  // what a caller flies when it has no request worth planning (e.g. a stale map).
-  PlanResult braking(const PlanRequest& request, std::string reason) const;
+  // The stop for REQUEST with REASON: what plan() returns when it finds no plan, and what a
+  // caller flies when it has no request worth planning (e.g. a stale map). Straight braking, or,
+  // with a map and neighbours, the evasive stop that keeps the neighbours farthest when that
+  // beats braking by evasion_gain, keeps the obstacle clearance and ends in seen space.
+  PlanResult stop(const PlanRequest& request, std::string reason) const;
 
  private:
   struct InitialGuess {
@@ -88,6 +103,11 @@ class TrajectoryPlanner {
   InitialGuess initial_guess(const GuidePath& path, const PlanRequest& request) const;
   CostParams cost_params(const PlanRequest& request, const CostWeights& weights) const;
   CheckLimits check_limits(const PlanRequest& request) const;
+  PlanResult braking(const PlanRequest& request, std::string reason) const;
+  // Over evasion_horizon from the stop's start (at rest after its end), the least ellipsoidal
+  // distance to a neighbour less that neighbour's clearance (m; +inf without neighbours).
+  double stop_neighbour_gap(const trajectory::PolynomialTrajectory& stop,
+                            const std::vector<PredictedNeighbour>& neighbours) const;
 
   PlannerParams params_;
   GuidePathSearch guide_;

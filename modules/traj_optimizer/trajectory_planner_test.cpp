@@ -69,7 +69,7 @@ TEST(TrajectoryPlanner, RespectsLimitsAndClearanceOnRandomForests) {
     const PillarField map = forest(seed, seed % 2 ? "dense" : "medium");
     const double v_max = seed % 3 == 0 ? 2.0 : 1.0, a_max = 2.0;
     const PlanResult result = planner.plan(request_to(goal, map, v_max, a_max));
-    ASSERT_NE(result.outcome, PlanOutcome::kBraking) << "seed " << seed << ": " << result.reason;
+    ASSERT_FALSE(is_stop(result.outcome)) << "seed " << seed << ": " << result.reason;
     EXPECT_TRUE(result.reaches_goal);
     const Measured m = measure(result.trajectory, map);
     EXPECT_LE(m.max_speed, 1.05 * v_max) << "seed " << seed;
@@ -101,7 +101,7 @@ TEST(TrajectoryPlanner, KeepsSwarmClearanceFromACrossingNeighbour) {
   PlanRequest request = request_to(goal, open, 1.5, 2.0);
   request.neighbours = crossing;
   const PlanResult avoiding = planner.plan(request);
-  ASSERT_NE(avoiding.outcome, PlanOutcome::kBraking) << avoiding.reason;
+  ASSERT_FALSE(is_stop(avoiding.outcome)) << avoiding.reason;
   const Measured m = measure(avoiding.trajectory, open, crossing);
   EXPECT_GE(m.min_neighbour, 0.7);
   EXPECT_LE(m.max_speed, 1.05 * 1.5);
@@ -140,11 +140,50 @@ TEST(TrajectoryPlanner, BrakesWithAReasonWhenThereIsNoSafePlan) {
   EXPECT_THROW(planner.plan(request_to({10, 0, 1}, map, 0, 2)), std::invalid_argument);
 }
 
+TEST(TrajectoryPlanner, StopsToTheSideOfANeighbourComingStraightAtIt) {
+  // Hovering with a pillar 0.9 m to the left while a neighbour comes straight at it at 1 m/s:
+  // the stop that plan() falls back on when it finds no plan.
+  const PillarField map(test_support::make_window({-3, -3, 0}, {3, 3, 3}, 0.1),
+                        {{Eigen::Vector2d(0, 0.9), 0.2}});
+  PlanRequest request = request_to({10, 0, 1}, map, 1.0, 2.0);
+  request.neighbours = {PredictedNeighbour::constant_velocity({-1.5, 0, 1}, {1, 0, 0}, 0.0, 2.0, 0.7)};
+  const PlanResult evading = TrajectoryPlanner{PlannerParams{}}.stop(request, "test");
+  ASSERT_EQ(evading.outcome, PlanOutcome::kEvading) << evading.reason;
+  EXPECT_EQ(evading.reason.rfind("test; evading", 0), 0u) << evading.reason;
+  EXPECT_FALSE(evading.reaches_goal);
+
+  PlannerParams straight;
+  straight.evasion_distance = 0;
+  const PlanResult braking = TrajectoryPlanner{straight}.stop(request, "test");
+  ASSERT_EQ(braking.outcome, PlanOutcome::kBraking) << braking.reason;
+  PlanRequest alone = request;
+  alone.neighbours.clear();
+  EXPECT_EQ(TrajectoryPlanner{PlannerParams{}}.stop(alone, "test").outcome, PlanOutcome::kBraking);
+
+  // Over the two seconds the neighbour needs to pass, at rest after each stop ends.
+  auto least_distance = [&](const mpcde::trajectory::PolynomialTrajectory& t) {
+    double d = 1e9;
+    for (double s = 0; s <= 2.0; s += 1e-3) {
+      d = std::min(d, ellipsoidal_distance(t.at(std::min(s, t.duration())).position,
+                                           request.neighbours[0].position_at(s, nullptr), 4.0));
+    }
+    return d;
+  };
+  EXPECT_LT(least_distance(braking.trajectory), 0.1);
+  EXPECT_GE(least_distance(evading.trajectory), 0.7);
+  const Measured m = measure(evading.trajectory, map);
+  EXPECT_GE(m.min_obstacle, kClearance);  // away from the pillar on the left, not into it
+  EXPECT_LE(m.max_accel, 2.0 * (1 + 1e-4));
+  const auto end = evading.trajectory.at(evading.trajectory.duration());
+  EXPECT_LT(end.position.y(), -0.4);
+  EXPECT_LT(end.velocity.norm(), 1e-9);
+}
+
 TEST(TrajectoryPlanner, HeadsForTheWindowEdgeWhenTheGoalLiesBeyondIt) {
   const PillarField map = forest(4, "medium");
   TrajectoryPlanner planner{PlannerParams{}};
   const PlanResult r = planner.plan(request_to({30, 2, 1}, map, 1.5, 2.0));
-  ASSERT_NE(r.outcome, PlanOutcome::kBraking) << r.reason;
+  ASSERT_FALSE(is_stop(r.outcome)) << r.reason;
   EXPECT_FALSE(r.reaches_goal);
   const auto end = r.trajectory.at(r.trajectory.duration());
   EXPECT_TRUE(map.window().contains(end.position));
@@ -159,7 +198,7 @@ TEST(TrajectoryPlanner, PassesAHeadOnNeighbourOnOneSide) {
   // Flying the same line the other way at 1 m/s, as the tracker predicts it (1.2 s, then held).
   request.neighbours = {PredictedNeighbour::constant_velocity({7, 0, 1}, {-1, 0, 0}, 0.0, 1.2, 0.7)};
   const PlanResult result = planner.plan(request);
-  ASSERT_NE(result.outcome, PlanOutcome::kBraking) << result.reason;
+  ASSERT_FALSE(is_stop(result.outcome)) << result.reason;
   const Measured m = measure(result.trajectory, map, request.neighbours);
   EXPECT_GE(m.min_neighbour, 0.7);
   EXPECT_GE(m.min_obstacle, kClearance);

@@ -72,20 +72,24 @@ std::vector<Sighting> YawPlanner::sightings(const PlannerInput& input, const Hor
 }
 
 std::vector<double> YawPlanner::observing_yaws(const PlannerInput& input, const Horizon& horizon,
-                                               const std::vector<std::size_t>& seen,
-                                               double start) const {
+                                               const std::vector<std::size_t>& seen, double start,
+                                               double envelope) const {
   std::vector<double> targets{start};
   for (int i = 1; i <= params_.horizon_steps; ++i) {
     // Where the bearings cancel out, keep turning towards the last direction that had one.
-    targets.push_back(observing_yaw(sightings(input, horizon, i, seen), params_.distance_epsilon_m)
-                          .value_or(targets.back()));
+    const double target =
+        observing_yaw(sightings(input, horizon, i, seen), params_.distance_epsilon_m)
+            .value_or(targets.back());
+    const double heading = horizon.headings[i];
+    targets.push_back(
+        wrap_yaw(heading + std::clamp(yaw_difference(target, heading), -envelope, envelope)));
   }
   return follow(start, targets);
 }
 
 std::vector<double> YawPlanner::exploring_yaws(const PlannerInput& input, const Horizon& horizon,
                                                const std::vector<std::size_t>& targets,
-                                               double start) {
+                                               double start, double envelope) {
   const int n = params_.horizon_steps;
   const YawLattice lattice{start, n, params_.candidate_yaws, params_.max_step_rad()};
   const int m = lattice.candidates;
@@ -115,16 +119,20 @@ std::vector<double> YawPlanner::exploring_yaws(const PlannerInput& input, const 
   // sweep's gains telescope, and without it a plan could put its sweep off to the end of the
   // horizon, and every next plan again.
   auto kernel = [n](int layer) { return double(n - layer + 1) / n; };
-  // V_m and H per node.
+  // V_m and H per node; outside the envelope a node costs more than any path can gain, in
+  // proportion to how far out it is, so a path that starts outside turns back at full rate.
+  constexpr double kOutsideEnvelopePerRad = 100;
   std::vector<std::vector<double>> node_reward(n + 1, std::vector<double>(m, 0.0));
   for (int i = 1; i <= n; ++i) {
     const std::vector<Sighting> seen = sightings(input, horizon, i, targets);
     for (int k = 0; k < m; ++k) {
       const double yaw = lattice.yaw(k);
+      const double off_heading = std::abs(yaw_difference(yaw, horizon.headings[i]));
       node_reward[i][k] =
           w.visibility * kernel(i) *
               visibility_share(params_.camera, seen, yaw, params_.distance_epsilon_m) +
-          w.heading * (1 - std::abs(yaw_difference(yaw, horizon.headings[i])) / M_PI);
+          w.heading * (1 - off_heading / M_PI) -
+          kOutsideEnvelopePerRad * std::max(0.0, off_heading - envelope);
     }
   }
   const LatticePath path = best_path(lattice, [&](int layer, int from, int to) {
@@ -191,18 +199,28 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
   if (plan.safety_margin_s <= params_.switching_threshold_s()) {
     plan.replan_reasons |= replan_request_t::REASON_SAFETY_MARGIN;
   }
-  const ModeSituation situation{margin_switch_.update(plan.decision_margin_s), int(active.size()),
-                                int(seen.size()), input.force_tracking};
+  ModeSituation situation{margin_switch_.update(plan.decision_margin_s), int(active.size()),
+                          int(seen.size()), input.force_tracking};
   plan.mode = choose_mode(params_.rules, situation);
-  switch (plan.mode) {
+  // Tracking for the margin alone: glance where Alg. 1 would look with a generous margin.
+  Mode looking = plan.mode;
+  double envelope = M_PI;
+  if (plan.mode == Mode::kTracking && params_.rules.kind == PlannerKind::kMpcde &&
+      params_.tight_glance_rad > 0 && !situation.margin_generous && !situation.force_tracking) {
+    situation.margin_generous = true;
+    looking = choose_mode(params_.rules, situation);
+    envelope = params_.tight_glance_rad;
+  }
+  switch (looking) {
     case Mode::kTracking:
       set_samples(plan, follow(start, horizon.headings));
       break;
     case Mode::kObserving:
-      set_samples(plan, observing_yaws(input, horizon, seen, start));
+      set_samples(plan, observing_yaws(input, horizon, seen, start, envelope));
       break;
     case Mode::kExploring:
-      set_samples(plan, exploring_yaws(input, horizon, unseen.empty() ? active : unseen, start));
+      set_samples(plan, exploring_yaws(input, horizon, unseen.empty() ? active : unseen, start,
+                                       envelope));
       break;
   }
   last_plan_ = plan;

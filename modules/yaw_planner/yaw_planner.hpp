@@ -1,7 +1,8 @@
 // The yaw planner of paper Alg. 1, pure (no I/O): each cycle it evaluates the safety margin
 // along the trajectory being flown, picks the mode and plans the yaw over the horizon, n steps of
 // t_psi, within the yaw-rate limit:
-//   tracking  - the trajectory's heading (held while slow);
+//   tracking  - the trajectory's heading (held while slow), or glances within tight_glance_rad
+//               of it where Alg. 1 would otherwise explore or observe;
 //   observing - the distance-weighted circular mean of the seen neighbours' bearings (Eq. 6);
 //   exploring - the best path through the yaw lattice for coverage (Eq. 3) and the visibility of
 //               the neighbours not seen within t_hold, or of all if every one was (Eq. 4).
@@ -51,6 +52,10 @@ struct PlannerParams {
   double swarm_clearance_m = 0.7;      // C_s (Table II)
   double distance_epsilon_m = 0.1;     // epsilon of Eqs. 4 and 6
   double heading_min_speed_mps = 0.2;  // slower, the heading is held
+  // Not in the paper: under a tight margin the camera may still explore or observe within this
+  // angle (rad) of the heading, less than half the field of view so that the way ahead stays in
+  // the image. 0: the paper's tracking, the heading alone.
+  double tight_glance_rad = 0;
 
   // tau_t = epsilon pi / yaw_rate_max (Eq. 2): 1.885 s by default.
   double switching_threshold_s() const;
@@ -107,10 +112,13 @@ class YawPlanner {
                          double start_yaw) const;
   // From START, each step turning towards TARGETS[i] (i = 1..n) within the rate limit.
   std::vector<double> follow(double start, const std::vector<double>& targets) const;
+  // Observing and exploring keep within ENVELOPE (rad) of the heading at every step (pi: free).
   std::vector<double> observing_yaws(const PlannerInput& input, const Horizon& horizon,
-                                     const std::vector<std::size_t>& seen, double start) const;
+                                     const std::vector<std::size_t>& seen, double start,
+                                     double envelope) const;
   std::vector<double> exploring_yaws(const PlannerInput& input, const Horizon& horizon,
-                                     const std::vector<std::size_t>& targets, double start);
+                                     const std::vector<std::size_t>& targets, double start,
+                                     double envelope);
   // The sightings of the neighbours TARGETS from the horizon's step I.
   std::vector<Sighting> sightings(const PlannerInput& input, const Horizon& horizon, int i,
                                   const std::vector<std::size_t>& targets) const;

@@ -87,6 +87,10 @@ void Params::declare(ParamSet& p) {
            "C_s: a neighbour nearer asks for a replan")
       .add("distance_epsilon_m", q.distance_epsilon_m, "m", 0.001, 10,
            "epsilon of the weights 1 / (d + epsilon) of Eqs. 4 and 6")
+      .add("tight_glance_deg", tight_glance_deg, "deg", 0, 90,
+           "under a tight margin the camera still explores or observes this far off the heading "
+           "(mpcde only; under half the field of view keeps the way ahead in the image); 0: the "
+           "heading alone (the paper)")
       .add("heading_min_speed_mps", q.heading_min_speed_mps, "m/s", 0, 5,
            "the trajectory slower than this: its heading is held")
       .add("prediction_horizon_s", prediction_horizon_s, "s", 0.05, 10,
@@ -117,6 +121,7 @@ PlannerParams Params::planner_params() const {
   }
   q.camera.horizontal_fov_rad = horizontal_fov_deg * kDegree;
   q.camera.vertical_fov_rad = vertical_fov_deg * kDegree;
+  q.tight_glance_rad = tight_glance_deg * kDegree;
   return q;
 }
 

@@ -25,6 +25,7 @@ struct Params {
   std::string clearance = "horizontal";  // horizontal | volumetric
   double horizontal_fov_deg = 85;
   double vertical_fov_deg = 58;
+  double tight_glance_deg = 30;
   double plan_rate_hz = 10;
   double inflation_radius_m = 0.15;  // the depth mapper's
   double map_timeout_s = 1.0;

@@ -169,6 +169,40 @@ TEST(YawPlanner, TurnsBackWhenClearanceShrinks) {
   EXPECT_NEAR(previous->yaw.front(), 0, 1e-9);  // back on the heading
 }
 
+TEST(YawPlanner, UnderATightMarginItGlancesNoFartherThanAllowed) {
+  // The narrow corridor holds the margin tight; a neighbour last seen a second ago stands 2 m
+  // away, 50 deg right of the heading: outside the 85 deg image while the camera faces ahead.
+  const LocalMap map = narrow_corridor();
+  const auto t = forward();
+  const double bearing = -50 * M_PI / 180;
+  const Eigen::Vector3d where = kStart + 2 * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0);
+  const tracker::NeighbourPredictor neighbours(track_list(
+      kNow, {track(7, track_t::STATUS_UNSEEN, where, Eigen::Vector3d::Zero(), kNow - 1000000)}));
+  auto plan_with = [&](double glance_rad, PlannerKind kind) {
+    PlannerParams params;
+    params.tight_glance_rad = glance_rad;
+    params.rules.kind = kind;
+    YawPlanner planner{params};
+    const YawPlan plan = planner.plan(input_at(kNow, &map, &t, &neighbours));
+    expect_well_formed(plan, planner.params());
+    EXPECT_EQ(plan.mode, Mode::kTracking);
+    EXPECT_LT(plan.decision_margin_s, params.switching_threshold_s());
+    return plan;
+  };
+  const double glance = 30 * M_PI / 180;
+  const YawPlan glancing = plan_with(glance, PlannerKind::kMpcde);
+  const CameraModel camera;
+  double rightmost = 0;
+  for (double yaw : glancing.yaw) {
+    EXPECT_LE(std::abs(yaw), glance + 1e-9);  // the way ahead stays in the image
+    rightmost = std::min(rightmost, yaw);
+  }
+  EXPECT_TRUE(in_view(camera, sight(camera, kStart, where), rightmost));
+  // The paper's tracking, and the heading-locked ablation whatever the glance: straight ahead.
+  for (double yaw : plan_with(0, PlannerKind::kMpcde).yaw) EXPECT_EQ(yaw, 0);
+  for (double yaw : plan_with(glance, PlannerKind::kHeading).yaw) EXPECT_EQ(yaw, 0);
+}
+
 TEST(YawPlanner, WithoutATrajectoryItHoldsTheYaw) {
   const LocalMap map = open_field();
   YawPlanner planner{PlannerParams{}};

@@ -6,7 +6,8 @@
 #                receiver's field of view and line of sight; heading-locked camera
 #   share_fov_delay   the same with 0.5 s delay (the paper's R-MADER adjustment)
 # The yaw planner's v_max of Eq. 1 (max_speed_mps) is a module parameter: set to the speed limit.
-# Time limits leave about twice the nominal flight time (18 m at the speed limit).
+# Time limits leave about twice the nominal flight time (18 m at the speed limit); at 0.5 m/s
+# more (120 s against 36 s nominal): six drones untangling in the centre took up to 71 s.
 # Run one speed: build/bin/mpcde batch sim/suites/swarm_speed.yaml --variant '*_v1.0'
 name: swarm_speed
 scenario: ../scenarios/swarm6_dense.yaml
@@ -32,13 +33,13 @@ variants:
     set: [vehicle.max_vel=2.0, duration_s=30, pilot=sharing, "latency_s={}", "modules={}",
           modules.traj_optimizer.neighbour_source=shared, modules.yaw_planner.planner=heading,
           comm.model=fov, comm.delay_s=0.5]
-  - {name: mpcde_v0.5, set: [vehicle.max_vel=0.5, modules.yaw_planner.max_speed_mps=0.5, duration_s=75]}
-  - {name: noyaw_v0.5, set: [vehicle.max_vel=0.5, duration_s=75, modules.yaw_planner.planner=heading]}
+  - {name: mpcde_v0.5, set: [vehicle.max_vel=0.5, modules.yaw_planner.max_speed_mps=0.5, duration_s=120]}
+  - {name: noyaw_v0.5, set: [vehicle.max_vel=0.5, duration_s=120, modules.yaw_planner.planner=heading]}
   - name: share_fov_v0.5
-    set: [vehicle.max_vel=0.5, duration_s=75, pilot=sharing, "latency_s={}", "modules={}",
+    set: [vehicle.max_vel=0.5, duration_s=120, pilot=sharing, "latency_s={}", "modules={}",
           modules.traj_optimizer.neighbour_source=shared, modules.yaw_planner.planner=heading,
           comm.model=fov]
   - name: share_fov_delay_v0.5
-    set: [vehicle.max_vel=0.5, duration_s=75, pilot=sharing, "latency_s={}", "modules={}",
+    set: [vehicle.max_vel=0.5, duration_s=120, pilot=sharing, "latency_s={}", "modules={}",
           modules.traj_optimizer.neighbour_source=shared, modules.yaw_planner.planner=heading,
           comm.model=fov, comm.delay_s=0.5]
