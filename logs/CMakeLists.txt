@@ -1,6 +1,8 @@
-# Log tools: reading run logs (with precise damage reports) and the `mpcde-log` command.
-add_library(mpcde_logs tools/src/log_reader.cpp)
+# Log tools: reading run logs (with precise damage reports), the simulator's truth as a
+# timeline, and the `mpcde-log` command.
+add_library(mpcde_logs tools/src/log_reader.cpp tools/src/truth_timeline.cpp)
 target_include_directories(mpcde_logs PUBLIC tools/include)
+target_link_libraries(mpcde_logs PUBLIC mpcde_lcmtypes Eigen3::Eigen)
 
 add_executable(mpcde-log tools/src/mpcde_log_main.cpp)
 target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_analysis PkgConfig::LCM CLI11::CLI11)
@@ -8,5 +10,6 @@ target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_analysis PkgConfig::LCM
 # Run analysis and plots: `mpcde-log analyze | video | bars`.
 add_subdirectory(analysis)
 
-mpcde_add_test(logs_test SOURCES tools/test/log_reader_test.cpp LIBS mpcde_logs PkgConfig::LCM)
+mpcde_add_test(logs_test SOURCES tools/test/log_reader_test.cpp tools/test/truth_timeline_test.cpp
+               LIBS mpcde_logs PkgConfig::LCM)
 add_subdirectory(replay)

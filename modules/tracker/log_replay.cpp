@@ -4,6 +4,7 @@
 
 #include "mpcde/detection_list_t.hpp"
 #include "mpcde/logs/log_reader.hpp"
+#include "mpcde/logs/truth_timeline.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/world_truth_t.hpp"
 
@@ -21,52 +22,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct DroneState {
-  int id;
-  Eigen::Vector3d position, velocity;
-};
+using DroneState = logs::DroneTruth;
 using Swarm = std::vector<DroneState>;
-
-// The simulator's truth of every drone, linearly interpolated between its samples.
-class TruthTimeline {
- public:
-  // False (and the sample is not kept) unless UTIME is later than the previous sample's.
-  bool add(int64_t utime, Swarm drones) {
-    if (!frames_.empty() && utime <= frames_.back().utime) return false;
-    frames_.push_back({utime, std::move(drones)});
-    return true;
-  }
-  bool empty() const { return frames_.empty(); }
-  double span_s() const {
-    return empty() ? 0 : double(frames_.back().utime - frames_.front().utime) * 1e-6;
-  }
-  // Every drone present at both neighbouring samples; nullopt outside the samples' span.
-  std::optional<Swarm> at(int64_t utime) const {
-    const auto after = std::lower_bound(frames_.begin(), frames_.end(), utime,
-                                        [](const Frame& f, int64_t t) { return f.utime < t; });
-    if (after == frames_.end()) return std::nullopt;
-    if (after->utime == utime) return after->drones;
-    if (after == frames_.begin()) return std::nullopt;
-    const Frame& before = *(after - 1);
-    const double w = double(utime - before.utime) / double(after->utime - before.utime);
-    Swarm swarm;
-    for (const DroneState& b : before.drones) {
-      for (const DroneState& a : after->drones) {
-        if (a.id != b.id) continue;
-        swarm.push_back({b.id, b.position + w * (a.position - b.position),
-                         b.velocity + w * (a.velocity - b.velocity)});
-      }
-    }
-    return swarm;
-  }
-
- private:
-  struct Frame {
-    int64_t utime;
-    Swarm drones;
-  };
-  std::vector<Frame> frames_;
-};
+using logs::TruthTimeline;
 
 const DroneState* find_drone(const Swarm& swarm, int id) {
   for (const DroneState& d : swarm) {
@@ -135,14 +93,7 @@ LogContents read_log(const std::string& path) {
         ++log.bad_truth;
         continue;
       }
-      Swarm swarm;
-      bool finite = true;
-      for (const drone_truth_t& d : msg.drones) {
-        swarm.push_back({d.id, Eigen::Map<const Eigen::Vector3d>(d.pose.position),
-                         Eigen::Map<const Eigen::Vector3d>(d.velocity)});
-        finite = finite && swarm.back().position.allFinite() && swarm.back().velocity.allFinite();
-      }
-      if (!finite || !log.truth.add(msg.utime, std::move(swarm))) ++log.bad_truth;
+      if (!log.truth.add(msg)) ++log.bad_truth;
     } else if (const std::optional<int> observer = detections_observer(event->channel)) {
       log.detections[*observer].push_back(std::move(event->data));
     }

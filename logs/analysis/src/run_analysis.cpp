@@ -1,6 +1,7 @@
 #include "mpcde/analysis/run_analysis.hpp"
 
 #include "mpcde/logs/log_reader.hpp"
+#include "mpcde/logs/truth_timeline.hpp"
 #include "mpcde/runtime/config.hpp"
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/runtime/params.hpp"
@@ -123,16 +124,9 @@ double swarm_clearance_m(const sim::Scenario& scenario) {
 
 // ---- run.lcmlog ----------------------------------------------------------------------------
 
-struct TruthState {
-  int64_t utime = 0;
-  Eigen::Vector3d position;
-  Eigen::Quaterniond attitude;  // body -> W
-  Eigen::Vector3d velocity;
-};
-
 struct LogData {
   std::vector<world_truth_t> truth;              // in log order
-  std::map<int, std::vector<TruthState>> states;  // the same, per drone id
+  logs::TruthTimeline timeline;                  // the same, interpolated
   std::optional<world_obstacles_t> obstacles;     // the first WORLD_OBSTACLES
   std::vector<std::pair<int, yaw_plan_t>> yaw_plans;  // (drone id, plan) in log order
   std::string damage;
@@ -170,11 +164,7 @@ LogData read_log(const std::string& path) {
     if (e->channel == "WORLD/WORLD_TRUTH") {
       world_truth_t msg;
       if (!decode(msg, *e, "world_truth_t")) continue;
-      for (const drone_truth_t& d : msg.drones) {
-        const Eigen::Isometry3d body = to_isometry(d.pose);
-        log.states[d.id].push_back({msg.utime, body.translation(), Eigen::Quaterniond(body.linear()),
-                                    Eigen::Vector3d(d.velocity[0], d.velocity[1], d.velocity[2])});
-      }
+      log.timeline.add(msg);
       log.truth.push_back(std::move(msg));
     } else if (e->channel == "WORLD/WORLD_OBSTACLES") {
       world_obstacles_t msg;
@@ -193,7 +183,7 @@ LogData read_log(const std::string& path) {
 void check_matches(const sim::Scenario& scenario, const LogData& log, const std::string& log_path) {
   std::set<int> ids;
   for (const sim::DroneSpec& d : scenario.drones) ids.insert(d.id);
-  for (const auto& [id, states] : log.states) {
+  for (const int id : log.timeline.ids()) {
     if (!ids.count(id)) {
       throw AnalysisError(log_path + ": drone " + std::to_string(id) + " is not in scenario '" +
                           scenario.source + "': is it this run's scenario?");
@@ -206,31 +196,11 @@ void check_matches(const sim::Scenario& scenario, const LogData& log, const std:
   }
 }
 
-// The body pose at UTIME: cubic Hermite in position (the truth carries velocities) and slerp in
-// attitude between the samples around it; past the last sample, constant velocity.
-Eigen::Isometry3d body_pose_at(const std::vector<TruthState>& states, int64_t utime) {
-  auto after = std::upper_bound(states.begin(), states.end(), utime,
-                                [](int64_t t, const TruthState& s) { return t < s.utime; });
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  if (after == states.begin()) {
-    pose.linear() = after->attitude.toRotationMatrix();
-    pose.translation() = after->position;
-    return pose;
-  }
-  const TruthState& a = *(after - 1);
-  if (after == states.end() || a.utime == utime) {
-    pose.linear() = a.attitude.toRotationMatrix();
-    pose.translation() = a.position + a.velocity * utime_to_seconds(utime - a.utime);
-    return pose;
-  }
-  const TruthState& b = *after;
-  const double h = utime_to_seconds(b.utime - a.utime);
-  const double u = double(utime - a.utime) / double(b.utime - a.utime);
-  const double u2 = u * u, u3 = u2 * u;
-  pose.translation() = (2 * u3 - 3 * u2 + 1) * a.position + (u3 - 2 * u2 + u) * h * a.velocity +
-                       (-2 * u3 + 3 * u2) * b.position + (u3 - u2) * h * b.velocity;
-  pose.linear() = a.attitude.slerp(u, b.attitude).toRotationMatrix();
-  return pose;
+// Drone ID's truth at UTIME; before the first or after the last sample (at 50 Hz, within 20 ms
+// of the run's ends), that sample's.
+std::optional<logs::DroneTruth> truth_near(const LogData& log, int id, int64_t utime) {
+  if (log.timeline.empty()) return std::nullopt;
+  return log.timeline.drone_at(id, std::clamp(utime, log.timeline.first_utime(), log.timeline.last_utime()));
 }
 
 // ---- tables --------------------------------------------------------------------------------
@@ -331,11 +301,10 @@ std::vector<DroneObserved> write_observed(const sim::Scenario& scenario, const R
     d.id = spec.id;
     const auto given = result.observed_area_m2.find(spec.id);
     d.result_area_m2 = given == result.observed_area_m2.end() ? NAN : given->second;
-    const auto states = log.states.find(spec.id);
-    if (states != log.states.end()) {
+    if (!log.timeline.empty()) {
       // A damaged log: no frames past the last truth read, rather than guessed ones.
       const int64_t end = log.damage.empty() ? seconds_to_utime(result.sim_time_s)
-                                             : states->second.back().utime + 1;
+                                             : log.timeline.last_utime() + 1;
       sim::ObservedArea observed(scenario.bounds, cell_m);
       std::vector<Eigen::Vector2i> seen;
       int64_t frames = 0, next = 0;
@@ -343,7 +312,9 @@ std::vector<DroneObserved> write_observed(const sim::Scenario& scenario, const R
         if (now < next) continue;
         next = std::llround(double(++frames) * 1e6 / rate_hz);
         seen.clear();
-        observed.observe(world, body_pose_at(states->second, now) * body_to_camera, intrinsics,
+        const auto body = truth_near(log, spec.id, now);
+        if (!body) continue;
+        observed.observe(world, body->pose() * body_to_camera, intrinsics,
                          scenario.camera.depth.max_range_m, &seen);
         for (const Eigen::Vector2i& c : seen) {
           cells.row("%d,%.3f,%.3f,%.3f", spec.id, scenario.bounds.min.x() + cell_m * (c.x() + 0.5),
@@ -412,9 +383,9 @@ void write_collisions(const RunResult& result, const LogData& log, const fs::pat
     int found = 0;
     for (int id : ids) {
       id_text += (id_text.empty() ? "" : " ") + std::to_string(id);
-      const auto states = log.states.find(id);
-      if (states == log.states.end()) continue;
-      sum += body_pose_at(states->second, utime).translation();
+      const auto body = truth_near(log, id, utime);
+      if (!body) continue;
+      sum += body->position;
       ++found;
     }
     const Eigen::Vector3d where = found ? Eigen::Vector3d(sum / found) : Eigen::Vector3d::Constant(NAN);
