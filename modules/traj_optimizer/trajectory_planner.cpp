@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -126,30 +125,28 @@ PlanResult TrajectoryPlanner::stop(const PlanRequest& request, std::string reaso
   const DistanceField& map = *request.map;
   const double braking_gap = stop_neighbour_gap(best.trajectory, request.neighbours);
   double best_gap = braking_gap + params_.evasion_gain;
-  // An evasive stop may not take the drone nearer an obstacle than the clearance (or than it is
-  // now, if nearer), nor end in space the map has not seen.
+  // An evasive stop must pass the check but for the neighbours (judged by the gap instead): the
+  // mission's limits, the obstacle clearance (or no nearer than now, if nearer); and it may not
+  // end in space the map has not seen.
   const CheckLimits limits = check_limits(request);
   for (const double reach : {0.5 * params_.evasion_distance, params_.evasion_distance}) {
     for (int k = 0; k < params_.evasion_directions; ++k) {
       const double angle = 2 * M_PI * k / params_.evasion_directions;
       const Eigen::Vector3d displacement(reach * std::cos(angle), reach * std::sin(angle), 0);
-      trajectory::PolynomialTrajectory candidate = braking_trajectory(
-          request.start, request.max_acceleration, request.start_utime, displacement);
+      trajectory::PolynomialTrajectory candidate =
+          braking_trajectory(request.start, request.max_acceleration, request.start_utime,
+                             displacement, request.max_velocity);
       const double gap = stop_neighbour_gap(candidate, request.neighbours);
       if (gap <= best_gap) continue;
       if (map.is_unknown(candidate.at(candidate.duration()).position)) continue;
-      if (!check_trajectory(candidate, 0, &map, {}, limits).collision_free) continue;
+      if (!check_trajectory(candidate, 0, &map, {}, limits).ok()) continue;
       best_gap = gap;
       best.outcome = PlanOutcome::kEvading;
       best.trajectory = std::move(candidate);
     }
   }
-  if (best.outcome == PlanOutcome::kEvading) {
-    char gaps[96];
-    std::snprintf(gaps, sizeof gaps, "; evading: neighbour gap %.2f m, braking %.2f m", best_gap,
-                  braking_gap);
-    best.reason += gaps;
-  }
+  // No figures in the reason: the module warns once per change of it, not at every replan.
+  if (best.outcome == PlanOutcome::kEvading) best.reason += "; stepping aside from a neighbour";
   return best;
 }
 
@@ -162,13 +159,13 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   if (!positive_finite(request.max_velocity) || !positive_finite(request.max_acceleration)) {
     throw std::invalid_argument("TrajectoryPlanner: limits must be positive and finite");
   }
-  if (!request.goal.allFinite()) return braking(request, "non-finite goal");
-  if (!request.map) return braking(request, "no local map");
+  if (!request.goal.allFinite()) return stop(request, "non-finite goal");
+  if (!request.map) return stop(request, "no local map");
   const DistanceField& map = *request.map;
   const MapWindow window = map.window();
   const bool goal_in_window = window.contains(request.goal);
   if (goal_in_window && map.distance(request.goal, nullptr) < params_.obstacle_clearance) {
-    return braking(request, "goal inside an obstacle (or nearer one than the clearance)");
+    return stop(request, "goal inside an obstacle (or nearer one than the clearance)");
   }
   const Eigen::Vector3d target =
       goal_in_window ? request.goal

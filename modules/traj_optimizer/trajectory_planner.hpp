@@ -71,7 +71,7 @@ struct PlanResult {
   PlanOutcome outcome = PlanOutcome::kBraking;
   std::string reason;  // why not kOptimised ("" when it is)
   trajectory::PolynomialTrajectory trajectory;
-  bool reaches_goal = false;  // ends at rest at the goal (else at a local target, or braking)
+  bool reaches_goal = false;  // ends at rest at the goal (else at a local target, or a stop)
   CheckReport check;          // of the optimised trajectory (empty when none was optimised)
   int iterations = 0;         // L-BFGS iterations, all attempts
   int evaluations = 0;        // cost evaluations, all attempts
@@ -85,13 +85,15 @@ class TrajectoryPlanner {
 
   // Throws std::invalid_argument on a non-finite start or limits that are not positive and
   // finite; every other problem (non-finite goal, no map, goal in an obstacle, no path, no
-  // feasible optimum) is a braking result with its reason.
+  // feasible optimum) is a stop (see stop()) with its reason.
   PlanResult plan(const PlanRequest& request);
 
   // The stop for REQUEST with REASON: what plan() returns when it finds no plan, and what a
   // caller flies when it has no request worth planning (e.g. a stale map). Straight braking, or,
   // with a map and neighbours, the evasive stop that keeps the neighbours farthest when that
-  // beats braking by evasion_gain, keeps the obstacle clearance and ends in seen space.
+  // beats braking by evasion_gain, passes the check but for the neighbours and ends in seen
+  // space. An evasive stop may still come within a neighbour's clearance: it is the better stop,
+  // not a safe plan.
   PlanResult stop(const PlanRequest& request, std::string reason) const;
 
  private:

@@ -149,7 +149,7 @@ TEST(TrajectoryPlanner, StopsToTheSideOfANeighbourComingStraightAtIt) {
   request.neighbours = {PredictedNeighbour::constant_velocity({-1.5, 0, 1}, {1, 0, 0}, 0.0, 2.0, 0.7)};
   const PlanResult evading = TrajectoryPlanner{PlannerParams{}}.stop(request, "test");
   ASSERT_EQ(evading.outcome, PlanOutcome::kEvading) << evading.reason;
-  EXPECT_EQ(evading.reason.rfind("test; evading", 0), 0u) << evading.reason;
+  EXPECT_EQ(evading.reason, "test; stepping aside from a neighbour");
   EXPECT_FALSE(evading.reaches_goal);
 
   PlannerParams straight;
@@ -174,6 +174,7 @@ TEST(TrajectoryPlanner, StopsToTheSideOfANeighbourComingStraightAtIt) {
   const Measured m = measure(evading.trajectory, map);
   EXPECT_GE(m.min_obstacle, kClearance);  // away from the pillar on the left, not into it
   EXPECT_LE(m.max_accel, 2.0 * (1 + 1e-4));
+  EXPECT_LE(m.max_speed, 1.0 * (1 + 1e-4));
   const auto end = evading.trajectory.at(evading.trajectory.duration());
   EXPECT_LT(end.position.y(), -0.4);
   EXPECT_LT(end.velocity.norm(), 1e-9);

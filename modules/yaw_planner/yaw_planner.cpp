@@ -36,6 +36,12 @@ YawPlanner::YawPlanner(PlannerParams params)
     throw std::invalid_argument(
         "yaw planner: yaw rate, step, horizon, candidates, speed and sample step must be positive");
   }
+  if (!(params.tight_glance_rad >= 0) ||
+      !(params.tight_glance_rad < 0.5 * params.camera.horizontal_fov_rad)) {
+    throw std::invalid_argument(
+        "yaw planner: the tight-margin glance must be at least 0 and under half the horizontal "
+        "field of view, or the way ahead leaves the image");
+  }
 }
 
 YawPlanner::Horizon YawPlanner::sample_horizon(const trajectory::PolynomialTrajectory& trajectory,
@@ -205,8 +211,10 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
   // Tracking for the margin alone: glance where Alg. 1 would look with a generous margin.
   Mode looking = plan.mode;
   double envelope = M_PI;
+  // Not without a map: no margin at all is not a tight one.
   if (plan.mode == Mode::kTracking && params_.rules.kind == PlannerKind::kMpcde &&
-      params_.tight_glance_rad > 0 && !situation.margin_generous && !situation.force_tracking) {
+      params_.tight_glance_rad > 0 && input.map && !situation.margin_generous &&
+      !situation.force_tracking) {
     situation.margin_generous = true;
     looking = choose_mode(params_.rules, situation);
     envelope = params_.tight_glance_rad;

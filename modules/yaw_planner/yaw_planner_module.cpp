@@ -89,8 +89,8 @@ void Params::declare(ParamSet& p) {
            "epsilon of the weights 1 / (d + epsilon) of Eqs. 4 and 6")
       .add("tight_glance_deg", tight_glance_deg, "deg", 0, 90,
            "under a tight margin the camera still explores or observes this far off the heading "
-           "(mpcde only; under half the field of view keeps the way ahead in the image); 0: the "
-           "heading alone (the paper)")
+           "(mpcde only; must be under half horizontal_fov_deg, so the way ahead stays in the "
+           "image); 0: the heading alone (the paper)")
       .add("heading_min_speed_mps", q.heading_min_speed_mps, "m/s", 0, 5,
            "the trajectory slower than this: its heading is held")
       .add("prediction_horizon_s", prediction_horizon_s, "s", 0.05, 10,

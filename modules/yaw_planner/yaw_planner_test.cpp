@@ -201,6 +201,14 @@ TEST(YawPlanner, UnderATightMarginItGlancesNoFartherThanAllowed) {
   // The paper's tracking, and the heading-locked ablation whatever the glance: straight ahead.
   for (double yaw : plan_with(0, PlannerKind::kMpcde).yaw) EXPECT_EQ(yaw, 0);
   for (double yaw : plan_with(glance, PlannerKind::kHeading).yaw) EXPECT_EQ(yaw, 0);
+  // Without a map there is no margin to judge: straight ahead too.
+  PlannerParams params;
+  params.tight_glance_rad = glance;
+  YawPlanner blind{params};
+  for (double yaw : blind.plan(input_at(kNow, nullptr, &t, &neighbours)).yaw) EXPECT_EQ(yaw, 0);
+  // A glance as wide as half the image would lose the way ahead.
+  params.tight_glance_rad = 0.5 * params.camera.horizontal_fov_rad;
+  EXPECT_THROW(YawPlanner{params}, std::invalid_argument);
 }
 
 TEST(YawPlanner, WithoutATrajectoryItHoldsTheYaw) {
