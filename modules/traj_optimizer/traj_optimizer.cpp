@@ -91,6 +91,8 @@ void Params::declare(ParamSet& p) {
       .add("limit_tolerance", o.limit_tolerance, "", 0, 0.5,
            "the check allows speed and acceleration this fraction above the mission's limits")
       .add("check_step_s", o.check_step, "s", 0.001, 0.5, "step of the dense check")
+      .add("max_time_stretch", o.max_time_stretch, "", 1, 5,
+           "an optimum failing only on speed or acceleration is flown with durations stretched by up to this; 1: stop instead")
       .add("evasion_distance_m", o.evasion_distance, "m", 0, 5,
            "evasive stops end this far (and half as far) to the side of the straight stop; 0: brake straight")
       .add("evasion_directions", o.evasion_directions, "", 1, 64, "horizontal directions of the evasive stops")

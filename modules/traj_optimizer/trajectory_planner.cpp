@@ -183,6 +183,8 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   PlanResult result;
   result.reaches_goal = goal_in_window && path->reached_target;
   Eigen::VectorXd x;
+  Eigen::Matrix3Xd inner_points;
+  Eigen::VectorXd durations;
   CostWeights weights = params_.weights;
   for (int attempt = 0; attempt <= params_.retries; ++attempt) {
     TrajectoryCost cost(start, tail, pieces, map, request.neighbours, cost_params(request, weights));
@@ -193,6 +195,7 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
     result.iterations += solve.iterations;
     result.evaluations += solve.evaluations;
     cost.evaluate(x.data(), nullptr);
+    cost.unpack(x.data(), inner_points, durations);
     trajectory::PolynomialTrajectory candidate = cost.minco().to_trajectory(request.start_utime);
     result.check = check_trajectory(candidate, 0, &map, request.neighbours, check_limits(request));
     if (result.check.ok()) {
@@ -210,6 +213,29 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
     if (!result.check.collision_free) {
       weights.obstacle *= params_.retry_weight_factor;
       weights.swarm *= params_.retry_weight_factor;
+    }
+  }
+  // Failed on speed or acceleration alone, by a little: typically a peak between the penalty's
+  // samples, which heavier weights do not move. The same waypoints, slower, rather than a stop
+  // (a drone at rest replans from rest and can fail the same way again, for good).
+  if (result.check.collision_free && !result.check.dynamics_ok && durations.allFinite()) {
+    const double stretch = 1.01 * std::max({1.0, result.check.max_speed / request.max_velocity,
+                                            std::sqrt(result.check.max_acceleration /
+                                                      request.max_acceleration)});
+    if (stretch <= params_.max_time_stretch) {
+      Minco minco;
+      minco.set_boundary(start, tail, pieces);
+      minco.generate(inner_points, durations * stretch);
+      trajectory::PolynomialTrajectory slower = minco.to_trajectory(request.start_utime);
+      const CheckReport check =
+          check_trajectory(slower, 0, &map, request.neighbours, check_limits(request));
+      if (check.ok()) {
+        result.outcome = PlanOutcome::kRetried;
+        result.reason += "; flown slower (durations stretched)";
+        result.check = check;
+        result.trajectory = std::move(slower);
+        return result;
+      }
     }
   }
   PlanResult failed = stop(request, "no feasible trajectory (" + result.reason + ")");

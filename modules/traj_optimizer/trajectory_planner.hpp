@@ -37,6 +37,9 @@ struct PlannerParams {
   double retry_weight_factor = 10;  // the failed terms' weights multiply by this with every retry
   double limit_tolerance = 0.05;    // the check allows speed and acceleration this much above limits
   double check_step = 0.02;         // s, between the check's samples
+  // A last optimum that failed on speed or acceleration alone is flown with its durations
+  // stretched, if by at most this factor, instead of stopping (1: never).
+  double max_time_stretch = 1.2;
   // Evasive stops: rest points this far (m) and half as far to the side of the straight stop, in
   // evasion_directions horizontal directions; 0 disables them (always brake straight).
   double evasion_distance = 1.0;
@@ -57,7 +60,7 @@ struct PlanRequest {
 
 enum class PlanOutcome {
   kOptimised,  // the first optimisation passed the check
-  kRetried,    // a retry with heavier penalties passed it
+  kRetried,    // a retry with heavier penalties passed it, or the last optimum slowed down
   kBraking,    // no plan: stopping along the current velocity
   kEvading,    // no plan: stopping to the side, away from a neighbour's predicted path
 };

@@ -180,6 +180,30 @@ TEST(TrajectoryPlanner, StopsToTheSideOfANeighbourComingStraightAtIt) {
   EXPECT_LT(end.velocity.norm(), 1e-9);
 }
 
+TEST(TrajectoryPlanner, FliesAnOptimumThatIsTooFastOnlyMoreSlowly) {
+  // Without the speed penalty the optimum runs over the speed limit, in open space.
+  const PillarField open(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1), {});
+  const PlanRequest request = request_to({10, 0, 1}, open, 1.0, 2.0);
+  PlannerParams params;
+  params.weights.velocity = 0;
+  params.retries = 0;
+  params.max_time_stretch = 5;  // it runs at about 3.5 m/s
+  const PlanResult slower = TrajectoryPlanner{params}.plan(request);
+  ASSERT_EQ(slower.outcome, PlanOutcome::kRetried) << slower.reason << " " << slower.check.max_speed << " " << slower.check.max_acceleration;
+  EXPECT_NE(slower.reason.find("speed"), std::string::npos) << slower.reason;
+  EXPECT_NE(slower.reason.find("flown slower"), std::string::npos) << slower.reason;
+  EXPECT_TRUE(slower.reaches_goal);
+  const Measured m = measure(slower.trajectory, open);
+  EXPECT_LE(m.max_speed, 1.05);
+  EXPECT_GT(m.max_speed, 0.9);  // slowed to the limit, not far below it
+  EXPECT_LE(m.max_accel, 1.05 * 2.0);
+  EXPECT_LT((slower.trajectory.at(slower.trajectory.duration()).position -
+             Eigen::Vector3d(10, 0, 1)).norm(), 1e-6);
+
+  params.max_time_stretch = 1;
+  EXPECT_TRUE(is_stop(TrajectoryPlanner{params}.plan(request).outcome));
+}
+
 TEST(TrajectoryPlanner, HeadsForTheWindowEdgeWhenTheGoalLiesBeyondIt) {
   const PillarField map = forest(4, "medium");
   TrajectoryPlanner planner{PlannerParams{}};

@@ -32,7 +32,7 @@ cut_log() {
 mkdir -p "$here/data"
 
 # As scenario: drone 2 detects drone 1 now and then from 3.9 s on (tentative tracks) and tracks
-# it, confirmed, from 10.8 s (unseen from 11.4 s).
+# it, confirmed, from 10.5 s (unseen from 11.7 s).
 record default 12
 cut_log default 2 12 --module tracker --out "$here/data/tracker.lcmlog"
 cut_log default 2 5 --module flight_bridge --out "$here/data/flight_bridge.lcmlog"
