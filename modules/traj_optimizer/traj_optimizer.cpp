@@ -91,6 +91,8 @@ void Params::declare(ParamSet& p) {
       .add("limit_tolerance", o.limit_tolerance, "", 0, 0.5,
            "the check allows speed and acceleration this fraction above the mission's limits")
       .add("check_step_s", o.check_step, "s", 0.001, 0.5, "step of the dense check")
+      .add("check_horizon_s", o.check_horizon, "s", 0, 100,
+           "plans (and the trajectory being flown) are checked this far ahead only; 0: to the end")
       .add("max_time_stretch", o.max_time_stretch, "", 1, 5,
            "an optimum failing only on speed or acceleration is flown with durations stretched by up to this; 1: stop instead")
       .add("evasion_distance_m", o.evasion_distance, "m", 0, 5,
@@ -222,6 +224,7 @@ void TrajOptimizer::check_current(int64_t now) {
   limits.obstacle_clearance = params_.planner.obstacle_clearance;
   limits.ellipsoid_c = params_.planner.ellipsoid_c;
   limits.step = params_.planner.check_step;
+  if (params_.planner.check_horizon > 0) limits.horizon = params_.planner.check_horizon;
   const CheckReport report =
       check_trajectory(*current_, utime_to_seconds(now - current_->start_utime()), fresh_map(now),
                        neighbours(current_->start_utime()), limits);

@@ -26,8 +26,8 @@ CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory,
     flag = false;
     if (report.violation.empty()) report.violation = std::move(what);
   };
-  const double end = trajectory.duration();
-  t_from = std::clamp(t_from, 0.0, end);
+  t_from = std::clamp(t_from, 0.0, trajectory.duration());
+  const double end = std::min(trajectory.duration(), t_from + limits.horizon);
   const trajectory::FlatState first = trajectory.at(t_from);
   const double obstacle_required =
       field ? std::min(limits.obstacle_clearance, field->distance(first.position, nullptr)) : 0.0;

@@ -18,6 +18,9 @@ struct CheckLimits {
   double obstacle_clearance = 0;  // m, the least ESDF value allowed
   double ellipsoid_c = 4.0;       // the swarm metric E = diag(1, 1, 1/c)
   double step = 0.02;             // s, between checked samples
+  // s after the first checked time beyond which nothing is checked (what lies farther is
+  // replanned before it is reached); infinity: to the end.
+  double horizon = std::numeric_limits<double>::infinity();
 };
 
 struct CheckReport {
@@ -30,7 +33,8 @@ struct CheckReport {
   bool ok() const { return dynamics_ok && collision_free; }
 };
 
-// Samples TRAJECTORY from local time T_FROM to its end, every LIMITS.step and at the end.
+// Samples TRAJECTORY from local time T_FROM to its end (or LIMITS.horizon later), every
+// LIMITS.step and at the last time.
 // Neighbour times are the trajectory's local times. FIELD may be null (no obstacle check).
 // Where a clearance is already short at T_FROM (the drone was pushed in, or a neighbour came
 // close), the check requires only that it does not shrink further.

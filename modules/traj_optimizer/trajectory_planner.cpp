@@ -61,6 +61,7 @@ CheckLimits TrajectoryPlanner::check_limits(const PlanRequest& request) const {
   limits.obstacle_clearance = params_.obstacle_clearance;
   limits.ellipsoid_c = params_.ellipsoid_c;
   limits.step = params_.check_step;
+  if (params_.check_horizon > 0) limits.horizon = params_.check_horizon;
   return limits;
 }
 

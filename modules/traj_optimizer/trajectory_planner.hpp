@@ -37,6 +37,9 @@ struct PlannerParams {
   double retry_weight_factor = 10;  // the failed terms' weights multiply by this with every retry
   double limit_tolerance = 0.05;    // the check allows speed and acceleration this much above limits
   double check_step = 0.02;         // s, between the check's samples
+  // s: the check of a plan looks this far ahead only (0: the whole trajectory); what lies beyond
+  // is replanned (every 0.5 s at least) before the drone gets there.
+  double check_horizon = 3.0;
   // A last optimum that failed on speed or acceleration alone is flown with its durations
   // stretched, if by at most this factor, instead of stopping (1: never).
   double max_time_stretch = 1.2;

@@ -63,7 +63,9 @@ Measured measure(const mpcde::trajectory::PolynomialTrajectory& t, const Distanc
 }  // namespace
 
 TEST(TrajectoryPlanner, RespectsLimitsAndClearanceOnRandomForests) {
-  TrajectoryPlanner planner{PlannerParams{}};
+  PlannerParams params;
+  params.check_horizon = 0;  // the whole plan, to compare with the independent look at all of it
+  TrajectoryPlanner planner{params};
   const Eigen::Vector3d goal(10, 0, 1);
   for (uint64_t seed = 1; seed <= 10; ++seed) {
     const PillarField map = forest(seed, seed % 2 ? "dense" : "medium");
@@ -202,6 +204,25 @@ TEST(TrajectoryPlanner, FliesAnOptimumThatIsTooFastOnlyMoreSlowly) {
 
   params.max_time_stretch = 1;
   EXPECT_TRUE(is_stop(TrajectoryPlanner{params}.plan(request).outcome));
+}
+
+TEST(TrajectoryCheck, LooksOnlyAsFarAsItsHorizon) {
+  // 1 m/s along x for 8 s, through a pillar at x = 5 m (reached at about 4.4 s).
+  const PillarField map(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1),
+                        {{Eigen::Vector2d(5, 0), 0.2}});
+  mpcde::trajectory::PolynomialTrajectory::Coefficients c =
+      mpcde::trajectory::PolynomialTrajectory::Coefficients::Zero();
+  c.col(0) = Eigen::Vector3d(0, 0, 1);
+  c.col(1) = Eigen::Vector3d(1, 0, 0);
+  const mpcde::trajectory::PolynomialTrajectory line(0, {8.0}, {c});
+  CheckLimits limits;
+  limits.obstacle_clearance = kClearance;
+  EXPECT_FALSE(check_trajectory(line, 0, &map, {}, limits).collision_free);
+  limits.horizon = 3;
+  const CheckReport near = check_trajectory(line, 0, &map, {}, limits);
+  EXPECT_TRUE(near.ok()) << near.violation;
+  EXPECT_NEAR(near.min_obstacle_distance, 5 - 3 - 0.2, 1e-9);  // at 3 s, the last sample
+  EXPECT_FALSE(check_trajectory(line, 2.0, &map, {}, limits).collision_free);  // 2 s to 5 s
 }
 
 TEST(TrajectoryPlanner, HeadsForTheWindowEdgeWhenTheGoalLiesBeyondIt) {
