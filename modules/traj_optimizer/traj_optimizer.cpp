@@ -220,14 +220,9 @@ void TrajOptimizer::fly(int64_t now, PlanResult result) {
 
 void TrajOptimizer::check_current(int64_t now) {
   if (!current_ || replan_requested_) return;
-  CheckLimits limits;
-  limits.obstacle_clearance = params_.planner.obstacle_clearance;
-  limits.ellipsoid_c = params_.planner.ellipsoid_c;
-  limits.step = params_.planner.check_step;
-  if (params_.planner.check_horizon > 0) limits.horizon = params_.planner.check_horizon;
   const CheckReport report =
       check_trajectory(*current_, utime_to_seconds(now - current_->start_utime()), fresh_map(now),
-                       neighbours(current_->start_utime()), limits);
+                       neighbours(current_->start_utime()), params_.planner.collision_limits());
   if (!report.collision_free) replan_requested_ = true;
 }
 

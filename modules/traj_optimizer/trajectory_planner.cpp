@@ -26,6 +26,15 @@ bool positive_finite(double x) { return std::isfinite(x) && x > 0; }
 
 }  // namespace
 
+CheckLimits PlannerParams::collision_limits() const {
+  CheckLimits limits;
+  limits.obstacle_clearance = obstacle_clearance;
+  limits.ellipsoid_c = ellipsoid_c;
+  limits.step = check_step;
+  if (check_horizon > 0) limits.horizon = check_horizon;
+  return limits;
+}
+
 const char* to_string(PlanOutcome outcome) {
   switch (outcome) {
     case PlanOutcome::kOptimised: return "optimised";
@@ -55,13 +64,9 @@ CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
 }
 
 CheckLimits TrajectoryPlanner::check_limits(const PlanRequest& request) const {
-  CheckLimits limits;
+  CheckLimits limits = params_.collision_limits();
   limits.max_velocity = request.max_velocity * (1 + params_.limit_tolerance);
   limits.max_acceleration = request.max_acceleration * (1 + params_.limit_tolerance);
-  limits.obstacle_clearance = params_.obstacle_clearance;
-  limits.ellipsoid_c = params_.ellipsoid_c;
-  limits.step = params_.check_step;
-  if (params_.check_horizon > 0) limits.horizon = params_.check_horizon;
   return limits;
 }
 

@@ -49,6 +49,10 @@ struct PlannerParams {
   int evasion_directions = 8;
   double evasion_horizon = 2.0;  // s, a stop's neighbour distance is judged over this long
   double evasion_gain = 0.05;    // m, an evasive stop must keep neighbours this much farther
+
+  // The check's limits on clearances alone (no speed or acceleration): what a plan and the
+  // trajectory being flown are both checked against.
+  CheckLimits collision_limits() const;
 };
 
 struct PlanRequest {
