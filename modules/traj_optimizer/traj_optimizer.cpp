@@ -91,6 +91,10 @@ void Params::declare(ParamSet& p) {
       .add("limit_tolerance", o.limit_tolerance, "", 0, 0.5,
            "the check allows speed and acceleration this fraction above the mission's limits")
       .add("check_step_s", o.check_step, "s", 0.001, 0.5, "step of the dense check")
+      .add("obstacle_slack_m", o.obstacle_slack, "m", 0, 0.1,
+           "a drone already inside the obstacle clearance may plan this much nearer than it is")
+      .add("obstacle_floor_m", o.obstacle_floor, "m", 0, 5,
+           "but never nearer an obstacle than this")
       .add("check_horizon_s", o.check_horizon, "s", 0, 100,
            "plans (and the trajectory being flown) are checked this far ahead only; 0: to the end")
       .add("max_time_stretch", o.max_time_stretch, "", 1, 5,

@@ -29,8 +29,14 @@ CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory,
   t_from = std::clamp(t_from, 0.0, trajectory.duration());
   const double end = std::min(trajectory.duration(), t_from + limits.horizon);
   const trajectory::FlatState first = trajectory.at(t_from);
-  const double obstacle_required =
-      field ? std::min(limits.obstacle_clearance, field->distance(first.position, nullptr)) : 0.0;
+  double obstacle_required = 0;
+  if (field) {
+    const double start = field->distance(first.position, nullptr);
+    obstacle_required =
+        start >= limits.obstacle_clearance
+            ? limits.obstacle_clearance
+            : std::min(start, std::max(limits.obstacle_floor, start - limits.obstacle_slack));
+  }
   std::vector<double> neighbour_required;
   for (const PredictedNeighbour& n : neighbours) {
     neighbour_required.push_back(std::min(

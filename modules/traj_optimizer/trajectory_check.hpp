@@ -16,6 +16,11 @@ struct CheckLimits {
   double max_velocity = std::numeric_limits<double>::infinity();      // m/s
   double max_acceleration = std::numeric_limits<double>::infinity();  // m/s^2
   double obstacle_clearance = 0;  // m, the least ESDF value allowed
+  // m: where the start is already inside the obstacle clearance, the trajectory may come this
+  // much nearer than the start (the map's grid makes even a move away dip by a hair), but never
+  // nearer than obstacle_floor (nor nearer than the start, if that is nearer still).
+  double obstacle_slack = 0;
+  double obstacle_floor = 0;  // m
   double ellipsoid_c = 4.0;       // the swarm metric E = diag(1, 1, 1/c)
   double step = 0.02;             // s, between checked samples
   // s after the first checked time beyond which nothing is checked (what lies farther is
@@ -37,7 +42,8 @@ struct CheckReport {
 // LIMITS.step and at the last time.
 // Neighbour times are the trajectory's local times. FIELD may be null (no obstacle check).
 // Where a clearance is already short at T_FROM (the drone was pushed in, or a neighbour came
-// close), the check requires only that it does not shrink further.
+// close), the check requires only that it does not shrink further (by more than the obstacle
+// slack, for obstacles).
 CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory, double t_from,
                              const DistanceField* field,
                              const std::vector<PredictedNeighbour>& neighbours,

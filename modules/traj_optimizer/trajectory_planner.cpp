@@ -29,6 +29,8 @@ bool positive_finite(double x) { return std::isfinite(x) && x > 0; }
 CheckLimits PlannerParams::collision_limits() const {
   CheckLimits limits;
   limits.obstacle_clearance = obstacle_clearance;
+  limits.obstacle_slack = obstacle_slack;
+  limits.obstacle_floor = obstacle_floor;
   limits.ellipsoid_c = ellipsoid_c;
   limits.step = check_step;
   if (check_horizon > 0) limits.horizon = check_horizon;

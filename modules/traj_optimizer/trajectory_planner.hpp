@@ -37,6 +37,11 @@ struct PlannerParams {
   double retry_weight_factor = 10;  // the failed terms' weights multiply by this with every retry
   double limit_tolerance = 0.05;    // the check allows speed and acceleration this much above limits
   double check_step = 0.02;         // s, between the check's samples
+  // m: a drone already inside the obstacle clearance may have its plans come this much nearer
+  // than it is (a hair, which the map's grid costs even a move away), but never nearer than the
+  // floor. Without the slack such a drone can fail every plan and hover for good.
+  double obstacle_slack = 0.02;
+  double obstacle_floor = 0.25;  // m: the 0.15 m frame plus one map cell
   // s: the check of a plan looks this far ahead only (0: the whole trajectory); what lies beyond
   // is replanned (every 0.5 s at least) before the drone gets there.
   double check_horizon = 3.0;
