@@ -71,6 +71,11 @@ Innovation ConstantVelocityFilter::innovation(const Eigen::Vector3d& z,
   return in;
 }
 
+void ConstantVelocityFilter::limit_speed(double max_speed) {
+  const double speed = x_.tail<3>().norm();
+  if (speed > max_speed) x_.tail<3>() *= max_speed / speed;
+}
+
 void ConstantVelocityFilter::update(const Eigen::Vector3d& z, const Eigen::Matrix3d& r) {
   const Eigen::Vector3d residual = z - x_.head<3>();
   // K = P H^T S^-1, with H = [I 0] selecting the position columns.

@@ -49,6 +49,9 @@ class ConstantVelocityFilter {
   Innovation innovation(const Eigen::Vector3d& z, const Eigen::Matrix3d& r) const;
   // Measurement update (Eq. 10); the AKF then re-estimates its process noise from it.
   void update(const Eigen::Vector3d& z, const Eigen::Matrix3d& r);
+  // Scales the velocity down to MAX_SPEED if it is faster (the estimate projected onto what the
+  // target can do); the covariance is kept.
+  void limit_speed(double max_speed);
 
   const Vector6d& state() const { return x_; }
   const Matrix6d& covariance() const { return p_; }

@@ -3,6 +3,7 @@
 #include "hungarian.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace mpcde::tracker {
@@ -57,7 +58,7 @@ void NeighbourTracker::associate_and_update(bool want_confirmed,
       // Mahalanobis distance plus ln det S, i.e. the innovation's negative log-likelihood: with
       // d^2 alone a track coasting through an occlusion, its covariance inflated, would take a
       // neighbour's detection that its own track finds only a little farther.
-      cost(r, c) = in.squared_mahalanobis <= config_.gate_chi2
+      cost(r, c) = in.squared_mahalanobis <= config_.gate_chi2 && reachable(*rows[r], m)
                        ? in.squared_mahalanobis + in.log_determinant
                        : kForbidden;
     }
@@ -68,8 +69,9 @@ void NeighbourTracker::associate_and_update(bool want_confirmed,
     const Measurement& m = measurements[cols[assigned[r]]];
     Track& t = *rows[r];
     t.filter.update(m.position, m.covariance);
-    t.last_seen_utime = utime_;
     ++t.hits;
+    t.filter.limit_speed(config_.max_target_speed_mps);
+    mark_seen(t);
     if (t.confirmed() || t.hits >= config_.confirm_hits) t.status = TrackStatus::kActive;
     taken[cols[assigned[r]]] = true;
   }
@@ -81,12 +83,27 @@ void NeighbourTracker::start_tracks(const std::vector<Measurement>& measurements
     if (taken[m]) continue;
     const TrackStatus status =
         config_.confirm_hits <= 1 ? TrackStatus::kActive : TrackStatus::kTentative;
-    tracks_.push_back(
-        Track{next_id_++, status,
-              ConstantVelocityFilter(measurements[m].position, measurements[m].covariance,
-                                     config_.initial_speed_std_mps, config_.filter),
-              utime_, 1});
+    Track t{next_id_++, status,
+            ConstantVelocityFilter(measurements[m].position, measurements[m].covariance,
+                                   config_.initial_speed_std_mps, config_.filter),
+            utime_, 1, {}, 0};
+    mark_seen(t);
+    tracks_.push_back(std::move(t));
   }
+}
+
+void NeighbourTracker::mark_seen(Track& t) const {
+  t.last_seen_utime = utime_;
+  t.last_seen_position = t.filter.position();
+  t.last_seen_std = std::sqrt(t.filter.covariance().topLeftCorner<3, 3>().trace());
+}
+
+bool NeighbourTracker::reachable(const Track& t, const Measurement& m) const {
+  // Conservative: the traces bound each position's largest standard deviation.
+  const double reach = config_.max_target_speed_mps * seconds_between(t.last_seen_utime, utime_) +
+                       std::sqrt(config_.gate_chi2) *
+                           (t.last_seen_std + std::sqrt(m.covariance.trace()));
+  return (m.position - t.last_seen_position).norm() <= reach;
 }
 
 void NeighbourTracker::flag_and_prune() {

@@ -1,6 +1,7 @@
 // Multi-target tracking of neighbouring drones (paper Sec. IV-B): one constant-velocity filter per
 // neighbour, Hungarian association on Mahalanobis costs (d^2 + ln det S) inside a chi-square gate
-// on d^2, tentative tracks confirmed by repeated hits, occlusion hold and pruning.
+// on d^2 and on the distance a neighbour can fly, tentative tracks confirmed by repeated hits,
+// occlusion hold and pruning.
 #pragma once
 
 #include "cv_filter.hpp"
@@ -18,6 +19,10 @@ struct TrackerConfig {
   double hold_s = 0.6;                 // t_hold: a confirmed track unseen this long is UNSEEN
   double drop_s = 1.0;                 // t_drop: ... and this long is pruned
   double initial_speed_std_mps = 3.0;  // velocity uncertainty of a new track
+  // m/s: no neighbour flies faster. A detection farther from where a track was last seen than
+  // this speed could carry it (plus both positions' uncertainty) is outside that track's gate,
+  // however much the track's covariance grew while it coasted; no track's speed exceeds it.
+  double max_target_speed_mps = 4.0;
 };
 
 enum class TrackStatus { kTentative, kActive, kUnseen };
@@ -33,6 +38,8 @@ struct Track {
   ConstantVelocityFilter filter;  // state at the tracker's time
   int64_t last_seen_utime;        // us, time of the last associated measurement
   int hits;                       // associated measurements so far
+  Eigen::Vector3d last_seen_position;  // m, the filter's position after that measurement
+  double last_seen_std;                // m, sqrt of the trace of its position covariance
 
   bool confirmed() const { return status != TrackStatus::kTentative; }
 };
@@ -59,6 +66,10 @@ class NeighbourTracker {
                             std::vector<bool>& taken);
   void start_tracks(const std::vector<Measurement>& measurements, const std::vector<bool>& taken);
   void flag_and_prune();
+  // Records T as seen now, where its filter is.
+  void mark_seen(Track& t) const;
+  // Whether M lies within the distance track T's neighbour can have flown since it was seen.
+  bool reachable(const Track& t, const Measurement& m) const;
 
   TrackerConfig config_;
   std::vector<Track> tracks_;

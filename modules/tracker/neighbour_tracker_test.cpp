@@ -108,3 +108,41 @@ TEST(NeighbourTracker, RejectsTimeThatDoesNotAdvance) {
   EXPECT_EQ(tracker.utime(), 1000);
   EXPECT_EQ(tracker.tracks().size(), 1u);
 }
+
+TEST(NeighbourTracker, ACoastingTrackDoesNotTakeADetectionFartherThanItsDroneCouldFly) {
+  // Drone A is tracked for 1 s, then unseen for 0.8 s; then drone B is detected 5.1 m from where
+  // A was last seen. The process noise is large (as the AKF's gets after manoeuvres), so B's
+  // detection is inside A's Mahalanobis gate.
+  auto track_of_b = [](double max_target_speed) {
+    TrackerConfig config;
+    config.filter.adaptive = false;
+    config.filter.spectral_density = 40;
+    config.max_target_speed_mps = max_target_speed;
+    NeighbourTracker tracker(config);
+    const StraightFlight a{{0, 0, 1}, {0.5, 0, 0}};
+    const StraightFlight b{{0.9, 6.0, 1}, {0, -0.5, 0}};  // 5.1 m away at 1.8 s
+    int k = 0;
+    for (; k < 25; ++k) tracker.update(k * kFrameUs, {at(a.at(k * kFrameUs * 1e-6).position)});
+    for (; k < 45; ++k) tracker.update(k * kFrameUs, {});
+    const int a_id = tracker.tracks().at(0).id;
+    double fastest = 0;
+    for (const int end = k + 10; k < end; ++k) {
+      tracker.update(k * kFrameUs, {at(b.at(k * kFrameUs * 1e-6).position)});
+      for (const Track& t : tracker.tracks()) {
+        fastest = std::max(fastest, t.filter.velocity().norm());
+      }
+    }
+    EXPECT_LE(fastest, max_target_speed + 1e-9);
+    const Track& b_track = tracker.tracks().back();
+    EXPECT_LT((b_track.filter.position() - b.at((k - 1) * kFrameUs * 1e-6).position).norm(), 0.1);
+    return std::pair{b_track.id != a_id, fastest};
+  };
+  // Without the limit A's track takes B, at several metres per second at first.
+  const auto [new_track_unlimited, speed_unlimited] =
+      track_of_b(std::numeric_limits<double>::infinity());
+  ASSERT_FALSE(new_track_unlimited);
+  ASSERT_GT(speed_unlimited, 4.0);
+  const auto [new_track, fastest] = track_of_b(4.0);
+  EXPECT_TRUE(new_track);
+  EXPECT_LT(fastest, 2.0);  // B's new track, from rest with the initial speed uncertainty
+}

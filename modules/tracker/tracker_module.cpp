@@ -67,6 +67,9 @@ void Params::declare(ParamSet& p) {
         "t_drop: a confirmed track unseen for longer is pruned");
   p.add("initial_speed_std_mps", tracker.initial_speed_std_mps, "m/s", 0.01, 100,
         "velocity standard deviation of a new track");
+  p.add("max_target_speed_mps", tracker.max_target_speed_mps, "m/s", 0.1, 100,
+        "no neighbour is faster: a tentative track faster at confirmation starts again, a "
+        "confirmed one's speed is held to it");
 }
 
 TrackerModule::TrackerModule(ModuleContext context, Params params)
