@@ -164,3 +164,20 @@ TEST(ConstantVelocityFilter, AdaptiveNoiseGrowsWhenTheTargetManoeuvres) {
   });
   EXPECT_GT(speed_trace(), 10 * cruising);
 }
+
+TEST(ConstantVelocityFilter, LimitSpeedScalesOnlyAFasterVelocityAndKeepsTheCovariance) {
+  ConstantVelocityFilter filter(Eigen::Vector3d(1, 2, 1), Eigen::Matrix3d::Identity() * 0.01, 3.0,
+                                FilterConfig{});
+  filter.predict(0.04);
+  filter.update(Eigen::Vector3d(1.3, 2.4, 1), Eigen::Matrix3d::Identity() * 0.01);
+  const Eigen::Vector3d velocity = filter.velocity();
+  const Matrix6d covariance = filter.covariance();
+  ASSERT_GT(velocity.norm(), 4.0);
+  filter.limit_speed(velocity.norm() + 1);  // slower than the limit: unchanged
+  EXPECT_EQ(filter.velocity(), velocity);
+  filter.limit_speed(4.0);
+  EXPECT_NEAR(filter.velocity().norm(), 4.0, 1e-12);
+  EXPECT_NEAR(filter.velocity().normalized().dot(velocity.normalized()), 1.0, 1e-12);
+  EXPECT_EQ(filter.covariance(), covariance);
+  EXPECT_EQ(filter.position(), filter.state().head<3>());
+}

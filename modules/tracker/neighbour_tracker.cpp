@@ -95,14 +95,14 @@ void NeighbourTracker::start_tracks(const std::vector<Measurement>& measurements
 void NeighbourTracker::mark_seen(Track& t) const {
   t.last_seen_utime = utime_;
   t.last_seen_position = t.filter.position();
-  t.last_seen_std = std::sqrt(t.filter.covariance().topLeftCorner<3, 3>().trace());
+  t.last_seen_spread = std::sqrt(t.filter.covariance().topLeftCorner<3, 3>().trace());
 }
 
 bool NeighbourTracker::reachable(const Track& t, const Measurement& m) const {
   // Conservative: the traces bound each position's largest standard deviation.
   const double reach = config_.max_target_speed_mps * seconds_between(t.last_seen_utime, utime_) +
                        std::sqrt(config_.gate_chi2) *
-                           (t.last_seen_std + std::sqrt(m.covariance.trace()));
+                           (t.last_seen_spread + std::sqrt(m.covariance.trace()));
   return (m.position - t.last_seen_position).norm() <= reach;
 }
 

@@ -38,8 +38,8 @@ struct Track {
   ConstantVelocityFilter filter;  // state at the tracker's time
   int64_t last_seen_utime;        // us, time of the last associated measurement
   int hits;                       // associated measurements so far
-  Eigen::Vector3d last_seen_position;  // m, the filter's position after that measurement
-  double last_seen_std;                // m, sqrt of the trace of its position covariance
+  Eigen::Vector3d last_seen_position = Eigen::Vector3d::Zero();  // m, the filter's, after it
+  double last_seen_spread = 0;  // m, sqrt of the trace of its position covariance then
 
   bool confirmed() const { return status != TrackStatus::kTentative; }
 };

@@ -112,7 +112,8 @@ TEST(NeighbourTracker, RejectsTimeThatDoesNotAdvance) {
 TEST(NeighbourTracker, ACoastingTrackDoesNotTakeADetectionFartherThanItsDroneCouldFly) {
   // Drone A is tracked for 1 s, then unseen for 0.8 s; then drone B is detected 5.1 m from where
   // A was last seen. The process noise is large (as the AKF's gets after manoeuvres), so B's
-  // detection is inside A's Mahalanobis gate.
+  // detection is inside A's Mahalanobis gate. The reach grows at 4 m/s: it would take B's
+  // detections about 0.3 s later, but A's track is pruned at t_drop (1 s unseen) before that.
   auto track_of_b = [](double max_target_speed) {
     TrackerConfig config;
     config.filter.adaptive = false;

@@ -1,6 +1,7 @@
 // mpcde-tracker-eval: the AKF-versus-KF comparison (paper Sec. V) as one deterministic command.
-// Every filter sees the same detections of each scenario and runs as the tracker runs it: only
-// detections inside the chi-square gate update it, and it restarts after t_drop without one.
+// Every filter sees the same detections of each scenario, one target at a time: only detections
+// inside the chi-square gate update it, and it restarts after t_drop without one (the tracker's
+// reach gate and speed limit are not applied: the high-speed targets fly 3-5 m/s).
 // --from-logs adds the same filters on the real detector's output in simulator logs.
 #include "log_replay.hpp"
 #include "rmse.hpp"

@@ -68,8 +68,8 @@ void Params::declare(ParamSet& p) {
   p.add("initial_speed_std_mps", tracker.initial_speed_std_mps, "m/s", 0.01, 100,
         "velocity standard deviation of a new track");
   p.add("max_target_speed_mps", tracker.max_target_speed_mps, "m/s", 0.1, 100,
-        "no neighbour is faster: a tentative track faster at confirmation starts again, a "
-        "confirmed one's speed is held to it");
+        "no neighbour is faster: a detection farther from where a track was last seen than "
+        "this speed could carry it is outside the gate; every track's speed is held to it");
 }
 
 TrackerModule::TrackerModule(ModuleContext context, Params params)

@@ -94,7 +94,8 @@ void Params::declare(ParamSet& p) {
       .add("obstacle_slack_m", o.obstacle_slack, "m", 0, 0.1,
            "a drone already inside the obstacle clearance may plan this much nearer than it is")
       .add("obstacle_floor_m", o.obstacle_floor, "m", 0, 5,
-           "but never nearer an obstacle than this")
+           "the slack never takes the required obstacle distance below this (a drone already "
+           "nearer must get no nearer)")
       .add("check_horizon_s", o.check_horizon, "s", 0, 100,
            "plans (and the trajectory being flown) are checked this far ahead only; 0: to the end")
       .add("max_time_stretch", o.max_time_stretch, "", 1, 5,

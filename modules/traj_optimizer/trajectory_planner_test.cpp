@@ -226,27 +226,29 @@ TEST(TrajectoryCheck, LooksOnlyAsFarAsItsHorizon) {
 }
 
 TEST(TrajectoryCheck, InsideTheClearanceAllowsOnlyTheSlackNearerAndNeverBelowTheFloor) {
-  // A drone START_DISTANCE from a pillar's surface flies straight at it at 0.1 m/s for T s.
-  auto report = [](double start_distance, double t, const CheckLimits& limits) {
+  // A drone START_DISTANCE from a pillar's surface flies straight at it (SPEED > 0, m/s) or away
+  // from it for T s.
+  auto report = [](double start_distance, double t, const CheckLimits& limits,
+                   double speed = 0.1) {
     const PillarField map(test_support::make_window({-2, -2, 0}, {2, 2, 3}, 0.1),
                           {{Eigen::Vector2d(0, start_distance + 0.2), 0.2}});
     mpcde::trajectory::PolynomialTrajectory::Coefficients c =
         mpcde::trajectory::PolynomialTrajectory::Coefficients::Zero();
     c.col(0) = Eigen::Vector3d(0, 0, 1);
-    c.col(1) = Eigen::Vector3d(0, 0.1, 0);
+    c.col(1) = Eigen::Vector3d(0, speed, 0);
     return check_trajectory(mpcde::trajectory::PolynomialTrajectory(0, {t}, {c}), 0, &map, {},
                             limits);
   };
-  CheckLimits limits;
-  limits.obstacle_clearance = kClearance;
-  EXPECT_FALSE(report(0.35, 0.1, limits).collision_free);  // no slack: not even 1 cm nearer
-  limits.obstacle_slack = 0.02;
-  limits.obstacle_floor = 0.25;
+  CheckLimits limits = PlannerParams{}.collision_limits();  // the planner's: slack 2 cm, floor 0.25 m
+  ASSERT_EQ(limits.obstacle_clearance, kClearance);
   EXPECT_TRUE(report(0.35, 0.1, limits).ok());             // 1 cm nearer
   EXPECT_FALSE(report(0.35, 0.3, limits).collision_free);  // 3 cm nearer
   EXPECT_FALSE(report(0.26, 0.15, limits).collision_free); // 1.5 cm, but below the floor
   EXPECT_FALSE(report(0.2, 0.05, limits).collision_free);  // under the floor: no nearer at all
-  EXPECT_FALSE(report(0.45, 0.7, limits).collision_free);  // outside it: the full clearance
+  EXPECT_TRUE(report(0.2, 0.5, limits, -0.1).ok());        // ... but it may move away
+  EXPECT_FALSE(report(0.45, 0.6, limits).collision_free);  // outside it: the full clearance
+  limits.obstacle_slack = 0;
+  EXPECT_FALSE(report(0.35, 0.1, limits).collision_free);  // no slack: not even 1 cm nearer
 }
 
 TEST(TrajectoryPlanner, HeadsForTheWindowEdgeWhenTheGoalLiesBeyondIt) {
