@@ -92,7 +92,8 @@ void Params::declare(ParamSet& p) {
            "the check allows speed and acceleration this fraction above the mission's limits")
       .add("check_step_s", o.check_step, "s", 0.001, 0.5, "step of the dense check")
       .add("obstacle_slack_m", o.obstacle_slack, "m", 0, 0.1,
-           "a drone already inside the obstacle clearance may plan this much nearer than it is")
+           "the check lets plans come this much nearer an obstacle than the clearance (or than "
+           "the drone is, if nearer)")
       .add("obstacle_floor_m", o.obstacle_floor, "m", 0, 5,
            "the slack never takes the required obstacle distance below this (a drone already "
            "nearer must get no nearer)")

@@ -33,9 +33,8 @@ CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory,
   if (field) {
     const double start = field->distance(first.position, nullptr);
     obstacle_required =
-        start >= limits.obstacle_clearance
-            ? limits.obstacle_clearance
-            : std::min(start, std::max(limits.obstacle_floor, start - limits.obstacle_slack));
+        std::max(std::min(start, limits.obstacle_floor),
+                 std::min(start, limits.obstacle_clearance) - limits.obstacle_slack);
   }
   std::vector<double> neighbour_required;
   for (const PredictedNeighbour& n : neighbours) {

@@ -16,9 +16,10 @@ struct CheckLimits {
   double max_velocity = std::numeric_limits<double>::infinity();      // m/s
   double max_acceleration = std::numeric_limits<double>::infinity();  // m/s^2
   double obstacle_clearance = 0;  // m, the least ESDF value allowed
-  // m: where the start is already inside the obstacle clearance, the trajectory may come this
-  // much nearer than the start (the map's grid makes even a move away dip by a hair), but never
-  // nearer than obstacle_floor (nor nearer than the start, if that is nearer still).
+  // m: the trajectory may come this much nearer an obstacle than the clearance, or than the
+  // start where the start is nearer (the penalty's optimum lands on the clearance, and the map's
+  // grid makes even a move away dip by a hair), but the slack never takes it below
+  // obstacle_floor (a start already nearer may get no nearer).
   double obstacle_slack = 0;
   double obstacle_floor = 0;  // m
   double ellipsoid_c = 4.0;       // the swarm metric E = diag(1, 1, 1/c)
@@ -43,7 +44,7 @@ struct CheckReport {
 // Neighbour times are the trajectory's local times. FIELD may be null (no obstacle check).
 // Where a clearance is already short at T_FROM (the drone was pushed in, or a neighbour came
 // close), the check requires only that it does not shrink further (by more than the obstacle
-// slack, for obstacles).
+// slack, for obstacles; see CheckLimits).
 CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory, double t_from,
                              const DistanceField* field,
                              const std::vector<PredictedNeighbour>& neighbours,

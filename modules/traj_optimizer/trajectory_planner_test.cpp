@@ -225,7 +225,7 @@ TEST(TrajectoryCheck, LooksOnlyAsFarAsItsHorizon) {
   EXPECT_FALSE(check_trajectory(line, 2.0, &map, {}, limits).collision_free);  // 2 s to 5 s
 }
 
-TEST(TrajectoryCheck, InsideTheClearanceAllowsOnlyTheSlackNearerAndNeverBelowTheFloor) {
+TEST(TrajectoryCheck, AllowsOnlyTheSlackNearerThanTheClearanceOrTheStartNeverBelowTheFloor) {
   // A drone START_DISTANCE from a pillar's surface flies straight at it (SPEED > 0, m/s) or away
   // from it for T s.
   auto report = [](double start_distance, double t, const CheckLimits& limits,
@@ -246,7 +246,8 @@ TEST(TrajectoryCheck, InsideTheClearanceAllowsOnlyTheSlackNearerAndNeverBelowThe
   EXPECT_FALSE(report(0.26, 0.15, limits).collision_free); // 1.5 cm, but below the floor
   EXPECT_FALSE(report(0.2, 0.05, limits).collision_free);  // under the floor: no nearer at all
   EXPECT_TRUE(report(0.2, 0.5, limits, -0.1).ok());        // ... but it may move away
-  EXPECT_FALSE(report(0.45, 0.6, limits).collision_free);  // outside it: the full clearance
+  EXPECT_TRUE(report(0.45, 0.6, limits).ok());             // 0.39 m: within the slack of 0.4
+  EXPECT_FALSE(report(0.45, 0.8, limits).collision_free);  // 0.37 m: beyond it
   limits.obstacle_slack = 0;
   EXPECT_FALSE(report(0.35, 0.1, limits).collision_free);  // no slack: not even 1 cm nearer
 }
