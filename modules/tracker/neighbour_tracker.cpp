@@ -86,7 +86,7 @@ void NeighbourTracker::start_tracks(const std::vector<Measurement>& measurements
     Track t{next_id_++, status,
             ConstantVelocityFilter(measurements[m].position, measurements[m].covariance,
                                    config_.initial_speed_std_mps, config_.filter),
-            utime_, 1, {}, 0};
+            utime_, 1};
     mark_seen(t);
     tracks_.push_back(std::move(t));
   }
