@@ -37,10 +37,8 @@ struct PlannerParams {
   double retry_weight_factor = 10;  // the failed terms' weights multiply by this with every retry
   double limit_tolerance = 0.05;    // the check allows speed and acceleration this much above limits
   double check_step = 0.02;         // s, between the check's samples
-  // m: the check lets plans come this much nearer an obstacle than the clearance (or than the
-  // drone is, if it is nearer), never below the floor. The optimum of the clearance penalty
-  // lands on the clearance through a tight gap, and the map's grid makes even a move away dip by
-  // a hair: without the slack such a drone failed every plan and hovered for good.
+  // m: the check's obstacle slack and floor (CheckLimits); without the slack a drone before a
+  // tight gap failed every plan by a millimetre and hovered for good.
   double obstacle_slack = 0.02;
   double obstacle_floor = 0.25;  // m: the 0.15 m frame plus one map cell
   // s: the check of a plan looks this far ahead only (0: the whole trajectory); what lies beyond
