@@ -152,9 +152,21 @@ std::optional<GuidePath> GuidePathSearch::search(const DistanceField& field,
   if (!window_.contains(start)) return std::nullopt;
   const double start_distance = field.distance(start, nullptr);
   if (start_distance <= 0) return std::nullopt;
-  threshold_ = std::min(params_.clearance, start_distance);
   speed_ = speed;
   schedule(neighbours, start);
+  const double least = std::min(params_.clearance, start_distance);
+  const double preferred = std::min(params_.clearance + params_.gap_margin, start_distance);
+  if (preferred > least) {
+    auto wide = search_at(preferred, start, target);
+    if (wide && wide->reached_target) return wide;
+  }
+  return search_at(least, start, target);
+}
+
+std::optional<GuidePath> GuidePathSearch::search_at(double threshold, const Eigen::Vector3d& start,
+                                                    const Eigen::Vector3d& target) {
+  const DistanceField& field = *field_;
+  threshold_ = threshold;
 
   const std::size_t cells = std::size_t(window_.size.prod());
   if (nodes_.size() != cells || ++search_id_ == 0) {

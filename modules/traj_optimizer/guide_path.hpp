@@ -19,6 +19,10 @@ namespace mpcde::traj_optimizer {
 
 struct GuidePathParams {
   double clearance = 0.4;         // m, cells whose centre is nearer an obstacle are blocked
+  // m: the search first keeps this much farther from obstacles, and passes gaps only the
+  // clearance leaves open when that finds no path to the target. Through a gap barely wider than
+  // two clearances every smooth trajectory comes nearer than the clearance, so its plans fail.
+  double gap_margin = 0.05;
   double unknown_cost = 1.0;      // extra cost per metre through unknown space (0: as free)
   double heuristic_weight = 2.0;  // A* heuristic inflation: path cost within this factor of best
   int max_expansions = 200000;    // nodes expanded before the search gives up on the target
@@ -39,7 +43,8 @@ class GuidePathSearch {
   // to the nearest open cell within two clearances; an unreachable one is replaced by the
   // reached node nearest to it. Nullopt when the start lies outside the window or in an
   // obstacle, or no other node can be reached. When the start is nearer an obstacle than the
-  // clearance, cells at least as clear as the start count as open, so the path can lead out.
+  // clearance (or the clearance plus the gap margin), cells at least as clear as the start count
+  // as open, so the path can lead out.
   // NEIGHBOURS are looked up at the time the drone reaches a cell at SPEED (m/s, > 0) along the
   // path; one already nearer the start than its clearance blocks only what is nearer still.
   std::optional<GuidePath> search(const DistanceField& field, const Eigen::Vector3d& start,
@@ -54,6 +59,10 @@ class GuidePathSearch {
     uint32_t search_id = 0;  // the search that last touched the node; older values are stale
     uint8_t state = 0;       // one of the kState constants of guide_path.cpp
   };
+  // The search proper, with cells nearer an obstacle than THRESHOLD (m) blocked; FIELD_, WINDOW_,
+  // SPEED_ and SCHEDULES_ are set.
+  std::optional<GuidePath> search_at(double threshold, const Eigen::Vector3d& start,
+                                     const Eigen::Vector3d& target);
   Node& touch(int64_t index);
   // A neighbour's positions at the schedule's steps, and the distance to keep from them.
   struct Schedule {
@@ -83,7 +92,7 @@ class GuidePathSearch {
   // The search in progress.
   const DistanceField* field_ = nullptr;
   MapWindow window_;
-  double threshold_ = 0;  // the clearance, or less when the start is nearer an obstacle
+  double threshold_ = 0;  // m, cells nearer an obstacle are blocked
   double speed_ = 1;
   std::vector<Schedule> schedules_;
   uint32_t search_id_ = 0;

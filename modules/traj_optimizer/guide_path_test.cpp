@@ -120,3 +120,41 @@ TEST(GuidePath, PassesNeighboursWhereTheyWillBe) {
   ASSERT_TRUE(straight);
   EXPECT_EQ(straight->points.size(), 2u);
 }
+
+TEST(GuidePath, TakesAWideGapOverOneBarelyWiderThanTwoClearances) {
+  // A closed wall of pillars at x = 4 with two gaps: a narrow one whose middle row of cells
+  // (y = 0.05) is 0.42 m from its pillars, and a wide one (y = 1.67 to 2.67) farther off the line.
+  const std::vector<double> lower = {-0.67, -1.27, -1.87, -2.47, -3.07};
+  auto wall = [&](const std::vector<double>& upper) {
+    std::vector<test_support::Pillar> pillars;
+    for (double y : lower) pillars.push_back({Eigen::Vector2d(4, y), 0.3});
+    for (double y : upper) pillars.push_back({Eigen::Vector2d(4, y), 0.3});
+    return PillarField(kWindow, pillars);
+  };
+  // Where the path crosses the wall's line x = 4.
+  auto crossing_y = [](const GuidePath& path) {
+    for (std::size_t i = 1; i < path.points.size(); ++i) {
+      const Eigen::Vector3d &a = path.points[i - 1], &b = path.points[i];
+      if (a.x() <= 4 && b.x() > 4) return a.y() + (b.y() - a.y()) * (4 - a.x()) / (b.x() - a.x());
+    }
+    return std::nan("");
+  };
+  const PillarField two_gaps = wall({0.77, 1.37, 2.97});
+  GuidePathSearch search(GuidePathParams{});
+  const auto wide = search.search(two_gaps, kStart, kTarget);
+  ASSERT_TRUE(wide);
+  EXPECT_TRUE(wide->reached_target);
+  EXPECT_NEAR(crossing_y(*wide), 2.17, 0.3);
+
+  GuidePathParams no_margin;
+  no_margin.gap_margin = 0;
+  const auto straight = GuidePathSearch(no_margin).search(two_gaps, kStart, kTarget);
+  ASSERT_TRUE(straight);
+  EXPECT_NEAR(crossing_y(*straight), 0.05, 0.06);
+
+  // With the narrow gap the only way through, the search takes it.
+  const auto through = search.search(wall({0.77, 1.37, 1.97, 2.57, 2.97}), kStart, kTarget);
+  ASSERT_TRUE(through);
+  EXPECT_TRUE(through->reached_target);
+  EXPECT_NEAR(crossing_y(*through), 0.05, 0.06);
+}

@@ -66,6 +66,9 @@ void Params::declare(ParamSet& p) {
       .add("clearance_margin_m", o.clearance_margin, "m", 0, 2,
            "obstacle and swarm penalties act this far outside the clearances")
       .add("ellipsoid_c", o.ellipsoid_c, "", 1, 100, "swarm metric E = diag(1, 1, 1/c) (NOTES 12)")
+      .add("gap_margin_m", o.gap_margin, "m", 0, 1,
+           "front end: keeps this much more than the clearance from obstacles first, and passes "
+           "narrower gaps only when that finds no path to the target")
       .add("unknown_cost", o.unknown_cost, "", 0, 100,
            "front end: extra cost per metre through unknown space")
       .add("heuristic_weight", o.heuristic_weight, "", 1, 10, "front end: A* heuristic inflation")

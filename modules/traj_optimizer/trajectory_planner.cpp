@@ -24,6 +24,18 @@ Eigen::Vector3d local_target(const MapWindow& window, const Eigen::Vector3d& goa
 
 bool positive_finite(double x) { return std::isfinite(x) && x > 0; }
 
+GuidePathParams guide_params(const PlannerParams& params) {
+  GuidePathParams guide;
+  guide.clearance = params.obstacle_clearance;
+  guide.gap_margin = params.gap_margin;
+  guide.unknown_cost = params.unknown_cost;
+  guide.heuristic_weight = params.heuristic_weight;
+  guide.max_expansions = params.max_expansions;
+  guide.neighbour_margin = params.clearance_margin;
+  guide.ellipsoid_c = params.ellipsoid_c;
+  return guide;
+}
+
 }  // namespace
 
 CheckLimits PlannerParams::collision_limits() const {
@@ -49,8 +61,7 @@ const char* to_string(PlanOutcome outcome) {
 
 TrajectoryPlanner::TrajectoryPlanner(PlannerParams params)
     : params_(params),
-      guide_(GuidePathParams{params.obstacle_clearance, params.unknown_cost, params.heuristic_weight,
-                             params.max_expansions, params.clearance_margin, params.ellipsoid_c}) {}
+      guide_(guide_params(params)) {}
 
 CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
                                           const CostWeights& weights) const {
