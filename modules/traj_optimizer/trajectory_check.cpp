@@ -3,17 +3,38 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace mpcde::traj_optimizer {
 namespace {
 
-std::string describe(const char* what, double value, const char* relation, double bound,
-                     const char* unit, double t) {
-  char text[160];
-  std::snprintf(text, sizeof text, "%s %.2f %s %s %.2f %s at t = %.2f s", what, value, unit,
-                relation, bound, unit, t);
-  return text;
-}
+// One kind of violation over the samples: where it began and where it was worst.
+struct Violation {
+  const char* what;
+  const char* relation;
+  const char* unit;
+  double first_t = std::numeric_limits<double>::infinity();
+  double worst_excess = 0, worst_value = 0, worst_bound = 0, worst_t = 0;
+
+  void add(double value, double bound, double excess, double t) {
+    if (excess <= 0) return;
+    first_t = std::min(first_t, t);
+    if (excess > worst_excess) {
+      worst_excess = excess;
+      worst_value = value;
+      worst_bound = bound;
+      worst_t = t;
+    }
+  }
+  bool happened() const { return std::isfinite(first_t); }
+  // The worst sample: a first crossing alone always reads as a hair over the bound.
+  std::string describe() const {
+    char text[200];
+    std::snprintf(text, sizeof text, "%s %.2f %s %s %.2f %s at t = %.2f s (from t = %.2f s)", what,
+                  worst_value, unit, relation, worst_bound, unit, worst_t, first_t);
+    return text;
+  }
+};
 
 }  // namespace
 
@@ -22,10 +43,6 @@ CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory,
                              const std::vector<PredictedNeighbour>& neighbours,
                              const CheckLimits& limits) {
   CheckReport report;
-  auto fail = [&](bool& flag, std::string what) {
-    flag = false;
-    if (report.violation.empty()) report.violation = std::move(what);
-  };
   t_from = std::clamp(t_from, 0.0, trajectory.duration());
   const double end = std::min(trajectory.duration(), t_from + limits.horizon);
   const trajectory::FlatState first = trajectory.at(t_from);
@@ -43,36 +60,36 @@ CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory,
         ellipsoidal_distance(first.position, n.position_at(t_from, nullptr), limits.ellipsoid_c)));
   }
 
+  Violation speed{"speed", ">", "m/s"}, acceleration{"acceleration", ">", "m/s^2"},
+      obstacle{"obstacle distance", "<", "m"}, neighbour{"neighbour distance", "<", "m"};
   const int steps = std::max(1, int(std::ceil((end - t_from) / limits.step)));
   for (int i = 0; i <= steps; ++i) {
     const double t = t_from + (end - t_from) * double(i) / steps;
     const trajectory::FlatState s = trajectory.at(t);
-    const double speed = s.velocity.norm(), accel = s.acceleration.norm();
-    report.max_speed = std::max(report.max_speed, speed);
-    report.max_acceleration = std::max(report.max_acceleration, accel);
-    if (speed > limits.max_velocity) {
-      fail(report.dynamics_ok, describe("speed", speed, ">", limits.max_velocity, "m/s", t));
-    }
-    if (accel > limits.max_acceleration) {
-      fail(report.dynamics_ok,
-           describe("acceleration", accel, ">", limits.max_acceleration, "m/s^2", t));
-    }
+    const double v = s.velocity.norm(), a = s.acceleration.norm();
+    report.max_speed = std::max(report.max_speed, v);
+    report.max_acceleration = std::max(report.max_acceleration, a);
+    speed.add(v, limits.max_velocity, v - limits.max_velocity, t);
+    acceleration.add(a, limits.max_acceleration, a - limits.max_acceleration, t);
     if (field) {
       const double d = field->distance(s.position, nullptr);
       report.min_obstacle_distance = std::min(report.min_obstacle_distance, d);
-      if (d < obstacle_required) {
-        fail(report.collision_free, describe("obstacle distance", d, "<", obstacle_required, "m", t));
-      }
+      obstacle.add(d, obstacle_required, obstacle_required - d, t);
     }
     for (std::size_t k = 0; k < neighbours.size(); ++k) {
       const double d = ellipsoidal_distance(s.position, neighbours[k].position_at(t, nullptr),
                                             limits.ellipsoid_c);
       report.min_swarm_distance = std::min(report.min_swarm_distance, d);
-      if (d < neighbour_required[k]) {
-        fail(report.collision_free, describe("neighbour distance", d, "<", neighbour_required[k], "m", t));
-      }
+      neighbour.add(d, neighbour_required[k], neighbour_required[k] - d, t);
     }
   }
+  report.dynamics_ok = !speed.happened() && !acceleration.happened();
+  report.collision_free = !obstacle.happened() && !neighbour.happened();
+  const Violation* earliest = nullptr;
+  for (const Violation* kind : {&speed, &acceleration, &obstacle, &neighbour}) {
+    if (kind->happened() && (!earliest || kind->first_t < earliest->first_t)) earliest = kind;
+  }
+  if (earliest) report.violation = earliest->describe();
   return report;
 }
 

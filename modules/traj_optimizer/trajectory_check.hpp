@@ -35,7 +35,8 @@ struct CheckReport {
   double min_swarm_distance = std::numeric_limits<double>::infinity();     // m, ellipsoidal
   bool dynamics_ok = true;
   bool collision_free = true;
-  std::string violation;  // the first violation, with its time ("" when none)
+  // The kind of violation that begins first, at its worst sample ("" when none).
+  std::string violation;
   bool ok() const { return dynamics_ok && collision_free; }
 };
 

@@ -225,6 +225,31 @@ TEST(TrajectoryCheck, LooksOnlyAsFarAsItsHorizon) {
   EXPECT_FALSE(check_trajectory(line, 2.0, &map, {}, limits).collision_free);  // 2 s to 5 s
 }
 
+TEST(TrajectoryCheck, ReportsTheWorstSampleOfTheFirstViolation) {
+  // 1 m/s along x past a pillar 0.3 m to the side (surface at y = 0.1 m, 0.1 m from the line).
+  const PillarField map(test_support::make_window({-1, -2, 0}, {6, 2, 3}, 0.1),
+                        {{Eigen::Vector2d(3, 0.3), 0.2}});
+  mpcde::trajectory::PolynomialTrajectory::Coefficients c =
+      mpcde::trajectory::PolynomialTrajectory::Coefficients::Zero();
+  c.col(0) = Eigen::Vector3d(0, 0, 1);
+  c.col(1) = Eigen::Vector3d(1, 0, 0);
+  CheckLimits limits;
+  limits.obstacle_clearance = kClearance;
+  limits.max_velocity = 2;
+  const CheckReport report =
+      check_trajectory(mpcde::trajectory::PolynomialTrajectory(0, {5.0}, {c}), 0, &map, {}, limits);
+  EXPECT_FALSE(report.collision_free);
+  EXPECT_TRUE(report.dynamics_ok);
+  // Nearest at x = 3 (0.1 m); the clearance is first crossed where 0.4 m remain, at x = 2.48.
+  EXPECT_NEAR(report.min_obstacle_distance, 0.1, 0.01);
+  EXPECT_NE(report.violation.find("obstacle distance 0.10 m < 0.40 m at t = 3.00 s (from t = 2.50 s)"),
+            std::string::npos)
+      << report.violation;
+  limits.max_velocity = 0.5;  // now the speed is violated first, from t = 0
+  EXPECT_EQ(check_trajectory(mpcde::trajectory::PolynomialTrajectory(0, {5.0}, {c}), 0, &map, {},
+                             limits).violation.rfind("speed 1.00 m/s > 0.50 m/s", 0), 0u);
+}
+
 TEST(TrajectoryCheck, AllowsOnlyTheSlackNearerThanTheClearanceOrTheStartNeverBelowTheFloor) {
   // A drone START_DISTANCE from a pillar's surface flies straight at it (SPEED > 0, m/s) or away
   // from it for T s.
