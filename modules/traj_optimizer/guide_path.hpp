@@ -39,7 +39,8 @@ class GuidePathSearch {
  public:
   explicit GuidePathSearch(GuidePathParams params) : params_(params) {}
 
-  // A path from START towards TARGET inside FIELD's window. A target on a blocked cell is moved
+  // A path from START towards TARGET inside FIELD's window: the first search keeps the clearance
+  // plus the gap margin; if it does not reach the target, a second keeps the clearance alone. A target on a blocked cell is moved
   // to the nearest open cell within two clearances; an unreachable one is replaced by the
   // reached node nearest to it. Nullopt when the start lies outside the window or in an
   // obstacle, or no other node can be reached. When the start is nearer an obstacle than the

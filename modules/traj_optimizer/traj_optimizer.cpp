@@ -72,7 +72,8 @@ void Params::declare(ParamSet& p) {
       .add("unknown_cost", o.unknown_cost, "", 0, 100,
            "front end: extra cost per metre through unknown space")
       .add("heuristic_weight", o.heuristic_weight, "", 1, 10, "front end: A* heuristic inflation")
-      .add("max_expansions", o.max_expansions, "nodes", 100, 100000000, "front end: A* budget")
+      .add("max_expansions", o.max_expansions, "nodes", 100, 100000000,
+           "front end: A* budget, per search")
       .add("waypoint_spacing_m", o.waypoint_spacing, "m", 0.2, 10,
            "MINCO waypoints along the guide path at most this far apart")
       .add("time_margin", o.time_margin, "", 1, 5, "initial durations: length / v_max times this")

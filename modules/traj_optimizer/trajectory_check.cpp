@@ -17,7 +17,7 @@ struct Violation {
   double worst_excess = 0, worst_value = 0, worst_bound = 0, worst_t = 0;
 
   void add(double value, double bound, double excess, double t) {
-    if (excess <= 0) return;
+    if (!(excess > 0)) return;  // NaN too, as the comparisons before did
     first_t = std::min(first_t, t);
     if (excess > worst_excess) {
       worst_excess = excess;
