@@ -157,13 +157,14 @@ std::optional<GuidePath> GuidePathSearch::search(const DistanceField& field,
   const double least = std::min(params_.clearance, start_distance);
   const double preferred = std::min(params_.clearance + params_.gap_margin, start_distance);
   if (preferred > least) {
-    auto wide = search_at(preferred, start, target);
+    auto wide = search_at(preferred, least, start, target);
     if (wide && wide->reached_target) return wide;
   }
-  return search_at(least, start, target);
+  return search_at(least, least, start, target);
 }
 
-std::optional<GuidePath> GuidePathSearch::search_at(double threshold, const Eigen::Vector3d& start,
+std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double target_threshold,
+                                                    const Eigen::Vector3d& start,
                                                     const Eigen::Vector3d& target) {
   const DistanceField& field = *field_;
   threshold_ = threshold;
@@ -180,8 +181,15 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, const Eige
   };
   const Eigen::Vector3i start_cell = cell_at(start);
   Eigen::Vector3i goal_cell = cell_at(target);
-  // The target itself must be clear, not only its cell's centre: the path ends on it.
-  bool goal_is_target = open_cell(goal_cell) && field.distance(target, nullptr) >= threshold_;
+  // The target itself must be clear, not only its cell's centre: the path ends on it. Its cell
+  // is open by the target's threshold, so the gap margin does not move a target near a pillar.
+  bool goal_is_target =
+      field.distance(target, nullptr) >= target_threshold &&
+      field.distance(window_.cell_center(goal_cell), nullptr) >= target_threshold;
+  if (goal_is_target) {
+    open_cell(goal_cell);  // evaluates the unknown flag
+    touch(index_of(goal_cell)).state |= kOpen;
+  }
   if (!goal_is_target) {
     if (auto moved = nearest_open_cell(goal_cell, int(std::ceil(2 * params_.clearance / res)))) {
       goal_cell = *moved;

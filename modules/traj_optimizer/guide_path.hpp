@@ -60,10 +60,11 @@ class GuidePathSearch {
     uint32_t search_id = 0;  // the search that last touched the node; older values are stale
     uint8_t state = 0;       // one of the kState constants of guide_path.cpp
   };
-  // The search proper, with cells nearer an obstacle than THRESHOLD (m) blocked; FIELD_, WINDOW_,
-  // SPEED_ and SCHEDULES_ are set.
-  std::optional<GuidePath> search_at(double threshold, const Eigen::Vector3d& start,
-                                     const Eigen::Vector3d& target);
+  // The search proper, with cells nearer an obstacle than THRESHOLD (m) blocked, but the target
+  // and its cell only when nearer than TARGET_THRESHOLD; FIELD_, WINDOW_, SPEED_ and SCHEDULES_
+  // are set.
+  std::optional<GuidePath> search_at(double threshold, double target_threshold,
+                                     const Eigen::Vector3d& start, const Eigen::Vector3d& target);
   Node& touch(int64_t index);
   // A neighbour's positions at the schedule's steps, and the distance to keep from them.
   struct Schedule {

@@ -152,6 +152,19 @@ TEST(GuidePath, TakesAWideGapOverOneBarelyWiderThanTwoClearances) {
   ASSERT_TRUE(straight);
   EXPECT_NEAR(crossing_y(*straight), 0.05, 0.06);
 
+  // A target 0.42 m from a pillar (inside the margin, outside the clearance) is still reached
+  // through the wide gap.
+  std::vector<test_support::Pillar> with_target_pillar = {{Eigen::Vector2d(8, -0.72), 0.3}};
+  for (double y : lower) with_target_pillar.push_back({Eigen::Vector2d(4, y), 0.3});
+  for (double y : {0.77, 1.37, 2.97}) with_target_pillar.push_back({Eigen::Vector2d(4, y), 0.3});
+  const PillarField near_target(kWindow, with_target_pillar);
+  ASSERT_NEAR(near_target.distance(kTarget, nullptr), 0.42, 0.01);
+  const auto to_near_target = search.search(near_target, kStart, kTarget);
+  ASSERT_TRUE(to_near_target);
+  EXPECT_TRUE(to_near_target->reached_target);
+  EXPECT_EQ(to_near_target->points.back(), kTarget);
+  EXPECT_NEAR(crossing_y(*to_near_target), 2.17, 0.3);
+
   // With the narrow gap the only way through, the search takes it.
   const auto through = search.search(wall({0.77, 1.37, 1.97, 2.57, 2.97}), kStart, kTarget);
   ASSERT_TRUE(through);
