@@ -31,8 +31,12 @@ Entry entry(const std::string& channel, const Msg& msg) {
   return {channel, bytes};
 }
 
+// NAME is prefixed with the test's: ctest runs the test cases as parallel processes, and a
+// file shared between them was overwritten under a test reading it.
 std::string write_log(const std::string& name, const std::vector<Entry>& entries) {
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  const std::string unique =
+      std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" + name;
+  const std::string path = (std::filesystem::temp_directory_path() / unique).string();
   mpcde::testing::TestLog log(path);
   int64_t n = 0;
   for (const Entry& e : entries) log.write_bytes(1000 * n++, e.channel, e.bytes);
