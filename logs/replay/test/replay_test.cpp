@@ -21,8 +21,10 @@ namespace {
 
 constexpr int64_t kFrameUs = 40000;
 
+// NAME prefixed with the test's: ctest runs the test cases as parallel processes.
 std::string temp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / name).string();
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  return (std::filesystem::temp_directory_path() / (test + "_" + name)).string();
 }
 
 // Detections of one neighbour at x = 2 m, every 40 ms, on CHANNEL (for each frame), plus the
