@@ -60,6 +60,16 @@ Measured measure(const mpcde::trajectory::PolynomialTrajectory& t, const Distanc
   return m;
 }
 
+// Straight flight from (0, 0, 1) at VELOCITY (m/s) for DURATION s, one piece.
+mpcde::trajectory::PolynomialTrajectory straight_flight(const Eigen::Vector3d& velocity,
+                                                        double duration) {
+  mpcde::trajectory::PolynomialTrajectory::Coefficients c =
+      mpcde::trajectory::PolynomialTrajectory::Coefficients::Zero();
+  c.col(0) = Eigen::Vector3d(0, 0, 1);
+  c.col(1) = velocity;
+  return mpcde::trajectory::PolynomialTrajectory(0, {duration}, {c});
+}
+
 }  // namespace
 
 TEST(TrajectoryPlanner, RespectsLimitsAndClearanceOnRandomForests) {
@@ -210,11 +220,7 @@ TEST(TrajectoryCheck, LooksOnlyAsFarAsItsHorizon) {
   // 1 m/s along x for 8 s, through a pillar at x = 5 m (reached at about 4.4 s).
   const PillarField map(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1),
                         {{Eigen::Vector2d(5, 0), 0.2}});
-  mpcde::trajectory::PolynomialTrajectory::Coefficients c =
-      mpcde::trajectory::PolynomialTrajectory::Coefficients::Zero();
-  c.col(0) = Eigen::Vector3d(0, 0, 1);
-  c.col(1) = Eigen::Vector3d(1, 0, 0);
-  const mpcde::trajectory::PolynomialTrajectory line(0, {8.0}, {c});
+  const mpcde::trajectory::PolynomialTrajectory line = straight_flight({1, 0, 0}, 8.0);
   CheckLimits limits;
   limits.obstacle_clearance = kClearance;
   EXPECT_FALSE(check_trajectory(line, 0, &map, {}, limits).collision_free);
@@ -229,15 +235,11 @@ TEST(TrajectoryCheck, ReportsTheWorstSampleOfTheFirstViolation) {
   // 1 m/s along x past a pillar 0.3 m to the side (surface at y = 0.1 m, 0.1 m from the line).
   const PillarField map(test_support::make_window({-1, -2, 0}, {6, 2, 3}, 0.1),
                         {{Eigen::Vector2d(3, 0.3), 0.2}});
-  mpcde::trajectory::PolynomialTrajectory::Coefficients c =
-      mpcde::trajectory::PolynomialTrajectory::Coefficients::Zero();
-  c.col(0) = Eigen::Vector3d(0, 0, 1);
-  c.col(1) = Eigen::Vector3d(1, 0, 0);
+  const mpcde::trajectory::PolynomialTrajectory line = straight_flight({1, 0, 0}, 5.0);
   CheckLimits limits;
   limits.obstacle_clearance = kClearance;
   limits.max_velocity = 2;
-  const CheckReport report =
-      check_trajectory(mpcde::trajectory::PolynomialTrajectory(0, {5.0}, {c}), 0, &map, {}, limits);
+  const CheckReport report = check_trajectory(line, 0, &map, {}, limits);
   EXPECT_FALSE(report.collision_free);
   EXPECT_TRUE(report.dynamics_ok);
   // Nearest at x = 3 (0.1 m); the clearance is first crossed where 0.4 m remain, at x = 2.48.
@@ -246,8 +248,8 @@ TEST(TrajectoryCheck, ReportsTheWorstSampleOfTheFirstViolation) {
             std::string::npos)
       << report.violation;
   limits.max_velocity = 0.5;  // now the speed is violated first, from t = 0
-  EXPECT_EQ(check_trajectory(mpcde::trajectory::PolynomialTrajectory(0, {5.0}, {c}), 0, &map, {},
-                             limits).violation.rfind("speed 1.00 m/s > 0.50 m/s", 0), 0u);
+  EXPECT_EQ(check_trajectory(line, 0, &map, {}, limits).violation.rfind("speed 1.00 m/s > 0.50 m/s", 0),
+            0u);
 }
 
 TEST(TrajectoryCheck, AllowsOnlyTheSlackNearerThanTheClearanceOrTheStartNeverBelowTheFloor) {
@@ -257,12 +259,7 @@ TEST(TrajectoryCheck, AllowsOnlyTheSlackNearerThanTheClearanceOrTheStartNeverBel
                    double speed = 0.1) {
     const PillarField map(test_support::make_window({-2, -2, 0}, {2, 2, 3}, 0.1),
                           {{Eigen::Vector2d(0, start_distance + 0.2), 0.2}});
-    mpcde::trajectory::PolynomialTrajectory::Coefficients c =
-        mpcde::trajectory::PolynomialTrajectory::Coefficients::Zero();
-    c.col(0) = Eigen::Vector3d(0, 0, 1);
-    c.col(1) = Eigen::Vector3d(0, speed, 0);
-    return check_trajectory(mpcde::trajectory::PolynomialTrajectory(0, {t}, {c}), 0, &map, {},
-                            limits);
+    return check_trajectory(straight_flight({0, speed, 0}, t), 0, &map, {}, limits);
   };
   CheckLimits limits = PlannerParams{}.collision_limits();  // the planner's: slack 2 cm, floor 0.25 m
   ASSERT_EQ(limits.obstacle_clearance, kClearance);
