@@ -189,8 +189,7 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
   if (goal_is_target) {
     open_cell(goal_cell);  // evaluates the unknown flag
     touch(index_of(goal_cell)).state |= kOpen;
-  }
-  if (!goal_is_target) {
+  } else {
     if (auto moved = nearest_open_cell(goal_cell, int(std::ceil(2 * params_.clearance / res)))) {
       goal_cell = *moved;
     }

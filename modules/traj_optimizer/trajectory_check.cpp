@@ -16,7 +16,8 @@ struct Violation {
   double first_t = std::numeric_limits<double>::infinity();
   double worst_excess = 0, worst_value = 0, worst_bound = 0, worst_t = 0;
 
-  void add(double value, double bound, double excess, double t) {
+  void add(double value, double bound, double t) {
+    const double excess = relation[0] == '>' ? value - bound : bound - value;
     if (!(excess > 0)) return;  // NaN too, as the comparisons before did
     first_t = std::min(first_t, t);
     if (excess > worst_excess) {
@@ -69,18 +70,18 @@ CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory,
     const double v = s.velocity.norm(), a = s.acceleration.norm();
     report.max_speed = std::max(report.max_speed, v);
     report.max_acceleration = std::max(report.max_acceleration, a);
-    speed.add(v, limits.max_velocity, v - limits.max_velocity, t);
-    acceleration.add(a, limits.max_acceleration, a - limits.max_acceleration, t);
+    speed.add(v, limits.max_velocity, t);
+    acceleration.add(a, limits.max_acceleration, t);
     if (field) {
       const double d = field->distance(s.position, nullptr);
       report.min_obstacle_distance = std::min(report.min_obstacle_distance, d);
-      obstacle.add(d, obstacle_required, obstacle_required - d, t);
+      obstacle.add(d, obstacle_required, t);
     }
     for (std::size_t k = 0; k < neighbours.size(); ++k) {
       const double d = ellipsoidal_distance(s.position, neighbours[k].position_at(t, nullptr),
                                             limits.ellipsoid_c);
       report.min_swarm_distance = std::min(report.min_swarm_distance, d);
-      neighbour.add(d, neighbour_required[k], neighbour_required[k] - d, t);
+      neighbour.add(d, neighbour_required[k], t);
     }
   }
   report.dynamics_ok = !speed.happened() && !acceleration.happened();
