@@ -8,6 +8,7 @@
 #include "mpcde/sim/observed_area.hpp"
 #include "mpcde/sim/scenario.hpp"
 #include "mpcde/world_obstacles_t.hpp"
+#include "mpcde/track_list_t.hpp"
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/yaw_plan_t.hpp"
 #include "traj_optimizer.hpp"
@@ -129,6 +130,7 @@ struct LogData {
   logs::TruthTimeline timeline;                  // the same, interpolated
   std::optional<world_obstacles_t> obstacles;     // the first WORLD_OBSTACLES
   std::vector<std::pair<int, yaw_plan_t>> yaw_plans;  // (drone id, plan) in log order
+  std::map<int, std::vector<track_list_t>> tracks;     // by drone id, in time order
   std::string damage;
 };
 
@@ -172,7 +174,14 @@ LogData read_log(const std::string& path) {
     } else if (const auto id = drone_of(e->channel, "YAW_PLAN")) {
       yaw_plan_t msg;
       if (decode(msg, *e, "yaw_plan_t")) log.yaw_plans.emplace_back(*id, std::move(msg));
+    } else if (const auto id = drone_of(e->channel, "TRACKS")) {
+      track_list_t msg;
+      if (decode(msg, *e, "track_list_t")) log.tracks[*id].push_back(std::move(msg));
     }
+  }
+  for (auto& [id, lists] : log.tracks) {
+    std::stable_sort(lists.begin(), lists.end(),
+                     [](const track_list_t& a, const track_list_t& b) { return a.utime < b.utime; });
   }
   log.damage = reader.problem();
   if (!undecodable.empty()) log.damage += (log.damage.empty() ? "" : "; ") + undecodable;
@@ -428,12 +437,68 @@ void write_facts(const sim::Scenario& scenario, const RunResult& result, const L
   written.push_back(path);
 }
 
-}  // namespace
+// Distance from the nearest confirmed track in LISTS' latest list at UTIME, predicted to UTIME,
+// to POSITION; NaN without one.
+double track_error_m(const std::vector<track_list_t>& lists, int64_t utime, const Eigen::Vector3d& position) {
+  const auto after = std::upper_bound(lists.begin(), lists.end(), utime,
+                                      [](int64_t t, const track_list_t& list) { return t < list.utime; });
+  if (after == lists.begin()) return NAN;
+  const track_list_t& list = *std::prev(after);
+  if (utime - list.utime > kTrackListMaxAgeUs) return NAN;
+  const double dt = seconds(utime - list.utime);
+  double best = NAN;
+  for (const track_t& track : list.tracks) {
+    if (track.status != track_t::STATUS_ACTIVE && track.status != track_t::STATUS_UNSEEN) continue;
+    const Eigen::Vector3d predicted =
+        Eigen::Vector3d(track.position) + dt * Eigen::Vector3d(track.velocity);
+    const double error = (predicted - position).norm();
+    if (std::isfinite(error) && !(error >= best)) best = error;
+  }
+  return best;
+}
 
-AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& options) {
-  const RunResult result = read_result(run_dir);
-  const sim::Scenario scenario = rebuild_scenario(result, options.scenario_file);
-  const std::string log_path = (fs::path(run_dir) / "run.lcmlog").string();
+std::vector<Encounter> find_encounters(const LogData& log) {
+  static const std::vector<track_list_t> kNoLists;
+  auto lists_of = [&](int id) -> const std::vector<track_list_t>& {
+    const auto found = log.tracks.find(id);
+    return found == log.tracks.end() ? kNoLists : found->second;
+  };
+  std::vector<Encounter> encounters;
+  std::set<std::pair<int, int>> met;
+  for (const world_truth_t& msg : log.truth) {
+    for (const drone_truth_t& a : msg.drones) {
+      for (const drone_truth_t& b : msg.drones) {
+        if (a.id >= b.id || met.count({a.id, b.id})) continue;
+        const Eigen::Vector3d pa(a.pose.position), pb(b.pose.position);
+        const double distance = (pa - pb).norm();
+        if (!(distance < kEncounterDistanceM)) continue;
+        met.insert({a.id, b.id});
+        Encounter e;
+        e.t_s = seconds(msg.utime);
+        e.id = a.id;
+        e.other_id = b.id;
+        e.distance_m = distance;
+        e.id_track_error_m = track_error_m(lists_of(a.id), msg.utime, pb);
+        e.other_track_error_m = track_error_m(lists_of(b.id), msg.utime, pa);
+        encounters.push_back(e);
+      }
+    }
+  }
+  return encounters;
+}
+
+void write_encounters(const std::vector<Encounter>& encounters, const fs::path& out,
+                      std::vector<std::string>& written) {
+  Table t(out / "encounters.csv", "t_s,id,other_id,distance_m,id_track_error_m,other_track_error_m,awareness",
+          written);
+  for (const Encounter& e : encounters) {
+    t.row("%.3f,%d,%d,%.4f,%.4f,%.4f,%s", e.t_s, e.id, e.other_id, e.distance_m, e.id_track_error_m,
+          e.other_track_error_m, to_string(e.awareness()));
+  }
+  t.close();
+}
+
+LogData read_run_log(const std::string& log_path) {
   LogData log;
   try {
     log = read_log(log_path);
@@ -444,6 +509,50 @@ AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& op
     throw AnalysisError(log_path + ": no WORLD/WORLD_TRUTH event" +
                         (log.damage.empty() ? ": nothing to analyse" : " before the damage: " + log.damage));
   }
+  return log;
+}
+
+}  // namespace
+
+const char* to_string(Awareness awareness) {
+  switch (awareness) {
+    case Awareness::mutual: return "mutual";
+    case Awareness::one_sided: return "one-sided";
+    case Awareness::neither: return "neither";
+  }
+  return "?";
+}
+
+Awareness Encounter::awareness() const {
+  if (id_saw_other() && other_saw_id()) return Awareness::mutual;
+  return id_saw_other() || other_saw_id() ? Awareness::one_sided : Awareness::neither;
+}
+
+void EncounterCounts::add(const Encounter& e) {
+  switch (e.awareness()) {
+    case Awareness::mutual: ++mutual; break;
+    case Awareness::one_sided: ++one_sided; break;
+    case Awareness::neither: ++neither; break;
+  }
+}
+
+EncounterCounts& EncounterCounts::operator+=(const EncounterCounts& other) {
+  mutual += other.mutual;
+  one_sided += other.one_sided;
+  neither += other.neither;
+  return *this;
+}
+
+EncounterReport encounters_of_run(const std::string& run_dir) {
+  const LogData log = read_run_log((fs::path(run_dir) / "run.lcmlog").string());
+  return {find_encounters(log), log.damage};
+}
+
+AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& options) {
+  const RunResult result = read_result(run_dir);
+  const sim::Scenario scenario = rebuild_scenario(result, options.scenario_file);
+  const std::string log_path = (fs::path(run_dir) / "run.lcmlog").string();
+  const LogData log = read_run_log(log_path);
   check_matches(scenario, log, log_path);
 
   const fs::path out = options.out_dir.empty() ? fs::path(run_dir) : fs::path(options.out_dir);
@@ -459,6 +568,8 @@ AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& op
   write_obstacles(log, out, report.files);
   write_yaw_modes(log, out, report.files);
   write_collisions(result, log, out, report.files);
+  report.encounters = find_encounters(log);
+  write_encounters(report.encounters, out, report.files);
   write_facts(scenario, result, log, out, report.files);
   return report;
 }

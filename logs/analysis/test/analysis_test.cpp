@@ -1,5 +1,6 @@
 // `mpcde-log analyze | video | bars` as a user runs them: on a synthetic run folder whose answers
 // are known (two drones on straight lines), on a damaged one, on bad input, and on one real run.
+#include "mpcde/track_list_t.hpp"
 #include "mpcde/world_obstacles_t.hpp"
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/yaw_plan_t.hpp"
@@ -12,6 +13,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -68,8 +70,8 @@ double num(const std::map<std::string, std::string>& row, const std::string& col
   return std::stod(row.at(column));
 }
 
-// Two drones for 4 s: drone 1 along y = -1 from x = -4 at +1 m/s facing +x, drone 2 along y = 1
-// from x = 4 at -1 m/s facing -x; their distance is sqrt((8 - 2t)^2 + 4). A pillar at (0, 3)
+// Two drones for 4 s: drone 1 along y = -g from x = -4 at +1 m/s facing +x, drone 2 along y = g
+// from x = 4 at -1 m/s facing -x, g = 1 m unless given; their distance is sqrt((8 - 2t)^2 + 4g^2). A pillar at (0, 3)
 // and a wall at (0, -3.5). Drone 1 plans in mode EXPLORING before 2 s and OBSERVING after, and
 // result.json says it hit the wall at 2 s.
 constexpr int64_t kTruthPeriodUs = 20000;  // the simulator's 50 Hz
@@ -123,8 +125,12 @@ mpcde::world_obstacles_t obstacles_message(int64_t utime) {
   return w;
 }
 
+// Writes more events into the synthetic log at each truth sample's time.
+using ExtraEvents = std::function<void(mpcde::testing::TestLog&, int64_t utime)>;
+
 // Writes the synthetic run folder; EXTRA_DRONE adds a drone the scenario does not have.
-fs::path synthetic_run(const std::string& name, bool extra_drone = false) {
+fs::path synthetic_run(const std::string& name, bool extra_drone = false, double half_gap_m = 1.0,
+                       const ExtraEvents& extra = {}) {
   const fs::path dir = fresh_dir(name);
   std::ofstream(dir / "scenario.yaml") << kScenario;
   const nlohmann::json result = {
@@ -140,7 +146,7 @@ fs::path synthetic_run(const std::string& name, bool extra_drone = false) {
     if (utime % 1000000 == 0) log.write(utime, "WORLD/WORLD_OBSTACLES", obstacles_message(utime));
     mpcde::world_truth_t truth{};
     truth.utime = utime;
-    truth.drones = {truth_of(1, -4 + t, -1, 0, 1), truth_of(2, 4 - t, 1, M_PI, -1)};
+    truth.drones = {truth_of(1, -4 + t, -half_gap_m, 0, 1), truth_of(2, 4 - t, half_gap_m, M_PI, -1)};
     if (extra_drone) truth.drones.push_back(truth_of(3, 0, 0, 0, 0));
     truth.num_drones = int32_t(truth.drones.size());
     log.write(utime, "WORLD/WORLD_TRUTH", truth);
@@ -155,6 +161,7 @@ fs::path synthetic_run(const std::string& name, bool extra_drone = false) {
       plan.num_steps = 1;
       log.write(utime, "D1/YAW_PLAN", plan);
     }
+    if (extra) extra(log, utime);
   }
   return dir;
 }
@@ -261,6 +268,101 @@ TEST(AnalysisTables, ObservedCellsAndWhenTheyWereFirstSeen) {
   EXPECT_EQ(num(area[0], "cells"), double(first_seen.size()));
   EXPECT_NEAR(num(area[0], "observed_area_m2"), 0.01 * first_seen.size(), 1e-9);
   EXPECT_EQ(num(area[1], "cells"), double(cells_of_two));
+}
+
+// One track in a list at UTIME: of the drone whose true position at UTIME is (x, y, 1) and
+// velocity (vx, 0, 0), placed DY off it.
+mpcde::track_t track_at(int8_t status, double x, double y, double vx, double dy) {
+  mpcde::track_t track{};
+  track.id = 7;
+  track.status = status;
+  track.position[0] = x;
+  track.position[1] = y + dy;
+  track.position[2] = 1.0;
+  track.velocity[0] = vx;
+  track.hits = 10;
+  return track;
+}
+
+// The synthetic lines 0.5 m apart (first within 1.5 m at 3.30 s, 1.4866 m apart) with track
+// lists at 5 Hz: drone 1's hold TRACK_OF_2 (until LISTS_UNTIL_S), drone 2's TRACKS_OF_1.
+using TracksAt = std::function<std::vector<mpcde::track_t>(double t)>;
+fs::path encounter_run(const std::string& name, const TracksAt& track_of_2, const TracksAt& tracks_of_1,
+                       double lists_until_s = 4.0) {
+  constexpr double kHalfGap = 0.25;
+  return synthetic_run(name, false, kHalfGap, [&](mpcde::testing::TestLog& log, int64_t utime) {
+    const double t = utime * 1e-6;
+    if (utime % 200000 != 0 || t > lists_until_s) return;
+    for (const auto& [channel, tracks] : {std::pair{"D1/TRACKS", track_of_2(t)}, std::pair{"D2/TRACKS", tracks_of_1(t)}}) {
+      mpcde::track_list_t list{};
+      list.utime = utime;
+      list.tracks = tracks;
+      list.num_tracks = int32_t(tracks.size());
+      if (list.num_tracks > 0) log.write(utime, channel, list);
+    }
+  });
+}
+
+TEST(AnalysisEncounters, EachPairsFirstCloseApproachSaysWhoHeldATrackOfWhom) {
+  using mpcde::track_t;
+  constexpr double kHalfGap = 0.25;
+  auto of_2 = [](int8_t status, double dy) {
+    return [=](double t) { return std::vector{track_at(status, 4 - t, kHalfGap, -1, dy)}; };
+  };
+  auto of_1 = [](int8_t status, double dy) {
+    return [=](double t) { return std::vector{track_at(status, -4 + t, -kHalfGap, 1, dy)}; };
+  };
+  auto none = [](double) { return std::vector<track_t>{}; };
+  // Both see: an active track on the spot, an unseen one 0.2 m off.
+  const fs::path mutual = encounter_run("encounter_mutual", of_2(track_t::STATUS_ACTIVE, 0),
+                                        of_1(track_t::STATUS_UNSEEN, 0.2));
+  // Drone 2's confirmed track is 1 m off (another drone's, say) and its track on the spot is tentative.
+  const fs::path one_sided = encounter_run("encounter_one_sided", of_2(track_t::STATUS_ACTIVE, 0), [&](double t) {
+    return std::vector{track_at(track_t::STATUS_ACTIVE, -4 + t, -kHalfGap, 1, 1.0),
+                       track_at(track_t::STATUS_TENTATIVE, -4 + t, -kHalfGap, 1, 0)};
+  });
+  // Drone 1's tracker fell silent at 2 s: its last list is too old at 3.3 s; drone 2 has none.
+  const fs::path neither = encounter_run("encounter_neither", of_2(track_t::STATUS_ACTIVE, 0), none, 2.0);
+
+  const Outcome total = mpcde_log("encounters " + mutual.string() + " " + one_sided.string() + " " + neither.string());
+  ASSERT_EQ(total.exit_code, 0) << total.output;
+  EXPECT_NE(total.output.find(one_sided.string() + ": mutual 0 (0 %), one-sided 1 (100 %), neither 0 (0 %) of 1"),
+            std::string::npos) << total.output;
+  EXPECT_NE(total.output.find("total, 3 runs: mutual 1 (33 %), one-sided 1 (33 %), neither 1 (33 %) of 3"),
+            std::string::npos) << total.output;
+
+  const Outcome analyzed = mpcde_log("analyze " + one_sided.string() + " --no-plots");
+  ASSERT_EQ(analyzed.exit_code, 0) << analyzed.output;
+  EXPECT_NE(analyzed.output.find("encounters within 1.5 m: mutual 0 (0 %), one-sided 1"), std::string::npos)
+      << analyzed.output;
+  const auto rows = read_csv(one_sided / "encounters.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(num(rows[0], "t_s"), 3.3, 1e-9);
+  EXPECT_EQ(rows[0].at("id"), "1");
+  EXPECT_EQ(rows[0].at("other_id"), "2");
+  EXPECT_NEAR(num(rows[0], "distance_m"), std::hypot(1.4, 0.5), 1e-4);
+  // The 3.2 s list predicted to 3.3 s: on the spot, not 0.1 m behind.
+  EXPECT_NEAR(num(rows[0], "id_track_error_m"), 0.0, 1e-3);
+  EXPECT_NEAR(num(rows[0], "other_track_error_m"), 1.0, 1e-3);
+  EXPECT_EQ(rows[0].at("awareness"), "one-sided");
+
+  // Lines 2 m apart never come within 1.5 m.
+  const fs::path apart = synthetic_run("encounter_apart");
+  ASSERT_EQ(mpcde_log("analyze " + apart.string() + " --no-plots").exit_code, 0);
+  EXPECT_TRUE(read_csv(apart / "encounters.csv").empty());
+}
+
+TEST(AnalysisEncounters, BadFoldersAreNamedAndExitTwo) {
+  const Outcome missing = mpcde_log("encounters /nonexistent/run");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("/nonexistent/run/run.lcmlog"), std::string::npos) << missing.output;
+
+  const fs::path dir = synthetic_run("encounter_truncated");
+  fs::resize_file(dir / "run.lcmlog", fs::file_size(dir / "run.lcmlog") / 2 + 7);
+  const Outcome truncated = mpcde_log("encounters " + dir.string());
+  EXPECT_EQ(truncated.exit_code, 2);
+  EXPECT_NE(truncated.output.find((dir / "run.lcmlog").string() + ": truncated"), std::string::npos) << truncated.output;
+  EXPECT_NE(truncated.output.find("total, 1 run: mutual 0"), std::string::npos) << truncated.output;
 }
 
 TEST(AnalysisDamage, TruncatedLogGivesPartialTablesAndExitTwo) {

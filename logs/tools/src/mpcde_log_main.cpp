@@ -6,6 +6,7 @@
 //   mpcde-log analyze RUN_DIR [--out DIR]    CSV tables and plots of a run folder
 //   mpcde-log video RUN_DIR                  RUN_DIR/run.mp4, the animated top view
 //   mpcde-log bars TABLE.csv... --out PNG    success rates of `mpcde batch` tables
+//   mpcde-log encounters RUN_DIR...          mutual awareness at the drones' close approaches
 // A damaged or truncated log: every good event before the damage is used, the damage is
 // reported with its byte offset, and the exit code is 2.
 #include "mpcde/analysis/plot_scripts.hpp"
@@ -78,6 +79,41 @@ int extract(const std::string& path, const std::string& prefix, const std::strin
 // that went wrong there is a plain failure.
 int script_status(int code) { return code == 0 || code == 2 ? code : 1; }
 
+std::string counts_text(const mpcde::analysis::EncounterCounts& c) {
+  auto share = [&](int n) { return c.total() ? 100.0 * n / c.total() : 0.0; };
+  char text[160];
+  std::snprintf(text, sizeof text, "mutual %d (%.0f %%), one-sided %d (%.0f %%), neither %d (%.0f %%) of %d",
+                c.mutual, share(c.mutual), c.one_sided, share(c.one_sided), c.neither, share(c.neither), c.total());
+  return text;
+}
+
+mpcde::analysis::EncounterCounts counts_of(const std::vector<mpcde::analysis::Encounter>& encounters) {
+  mpcde::analysis::EncounterCounts counts;
+  for (const auto& e : encounters) counts.add(e);
+  return counts;
+}
+
+// One line per run folder and the total over them. A damaged log counts what was read before
+// the damage, is reported, and the exit code is 2 after the total.
+int encounters(const std::vector<std::string>& run_dirs) {
+  mpcde::analysis::EncounterCounts total;
+  int damaged = 0;
+  for (const std::string& dir : run_dirs) {
+    const mpcde::analysis::EncounterReport report = mpcde::analysis::encounters_of_run(dir);
+    const mpcde::analysis::EncounterCounts counts = counts_of(report.encounters);
+    std::printf("%s: %s\n", dir.c_str(), counts_text(counts).c_str());
+    if (!report.damage.empty()) {
+      std::fflush(stdout);
+      std::cerr << "mpcde-log: " << report.damage << " (counted what was read before it)\n";
+      ++damaged;
+    }
+    total += counts;
+  }
+  std::printf("total, %zu run%s: %s encounters within %.1f m\n", run_dirs.size(), run_dirs.size() == 1 ? "" : "s",
+              counts_text(total).c_str(), mpcde::analysis::kEncounterDistanceM);
+  return damaged ? 2 : 0;
+}
+
 // Writes RUN_DIR's tables (and lists them), then runs plot_run.py with PLOT_ARGS unless there
 // are none. A damaged log is analysed as far as it was read, and then exits 2.
 int analyze(const std::string& run_dir, const mpcde::analysis::AnalysisOptions& options,
@@ -88,6 +124,8 @@ int analyze(const std::string& run_dir, const mpcde::analysis::AnalysisOptions& 
     std::printf("S_obs of drone %d: %.2f m2 recomputed, %.2f m2 in result.json\n", d.id, d.area_m2,
                 d.result_area_m2);
   }
+  std::printf("encounters within %.1f m: %s\n", mpcde::analysis::kEncounterDistanceM,
+              counts_text(counts_of(report.encounters)).c_str());
   std::fflush(stdout);  // before the script's own lines
   if (!plot_args.empty()) {
     const int code = script_status(mpcde::analysis::run_plot_script("plot_run.py", plot_args));
@@ -138,6 +176,10 @@ int main(int argc, char** argv) {
   bars_cmd->add_option("tables", tables, "table.csv files")->required();
   bars_cmd->add_option("--out", out_path, "PNG to write")->required();
   bars_cmd->add_option("--title", title, "title of the figure");
+  std::vector<std::string> run_dirs;
+  auto* encounters_cmd = app.add_subcommand(
+      "encounters", "at each pair of drones' first close approach: did each hold a track of the other");
+  encounters_cmd->add_option("run_dirs", run_dirs, "run folders (run.lcmlog)")->required();
   CLI11_PARSE(app, argc, argv);
   try {
     if (app.got_subcommand(info_cmd)) return info(path);
@@ -147,6 +189,7 @@ int main(int argc, char** argv) {
     }
     if (app.got_subcommand(video_cmd)) return analyze(path, analysis, {path, "--video"});
     if (app.got_subcommand(bars_cmd)) return bars(tables, out_path, title);
+    if (app.got_subcommand(encounters_cmd)) return encounters(run_dirs);
     if (drone == 0 && !world) {
       std::cerr << "mpcde-log extract: give --drone N or --world\n";
       return 2;

@@ -3,6 +3,8 @@
 // the yaw planner's modes and the collisions, for plot_run.py and for anyone's own plots.
 #pragma once
 
+#include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,9 +30,41 @@ struct DroneObserved {
   double result_area_m2 = 0;  // result.json's observed_area_m2
 };
 
+// Mutual awareness: at the first time two drones come within kEncounterDistanceM of each other,
+// whether each held a confirmed track (ACTIVE or UNSEEN) of the other. "Of the other" means its
+// prediction (Eq. 12) to that time lies within kTrackMatchM of the other's true position; the
+// track list read is the drone's latest D<id>/TRACKS, and one older than kTrackListMaxAgeUs holds
+// nothing (a tracker that stopped publishing sees nothing).
+constexpr double kEncounterDistanceM = 1.5;  // about twice C_s: close enough to need avoiding
+constexpr double kTrackMatchM = 0.5;         // well under the 1.5 m: a track of that drone, not another
+constexpr int64_t kTrackListMaxAgeUs = 1000000;
+
+enum class Awareness { mutual, one_sided, neither };
+const char* to_string(Awareness awareness);  // "mutual", "one-sided", "neither"
+
+struct Encounter {
+  double t_s = 0;
+  int id = 0, other_id = 0;  // id < other_id
+  double distance_m = 0;
+  // Distance from the prediction of the nearest confirmed track to the other's true position;
+  // NaN when there is no confirmed track (or no track list).
+  double id_track_error_m = NAN, other_track_error_m = NAN;
+  bool id_saw_other() const { return id_track_error_m <= kTrackMatchM; }
+  bool other_saw_id() const { return other_track_error_m <= kTrackMatchM; }
+  Awareness awareness() const;
+};
+
+struct EncounterCounts {
+  int mutual = 0, one_sided = 0, neither = 0;
+  int total() const { return mutual + one_sided + neither; }
+  void add(const Encounter& e);
+  EncounterCounts& operator+=(const EncounterCounts& other);
+};
+
 struct AnalysisReport {
   std::vector<std::string> files;  // tables written, in order
   std::vector<DroneObserved> observed;
+  std::vector<Encounter> encounters;  // in time order
   // Where the log stops making sense ("" when it was read to a clean end): the tables then hold
   // what was read before it.
   std::string damage;
@@ -38,8 +72,17 @@ struct AnalysisReport {
 
 // Reads RUN_DIR/result.json, rebuilds its scenario, reads RUN_DIR/run.lcmlog and writes into the
 // output folder: paths.csv, nearest.csv, observed.csv, observed_area.csv, obstacles.csv,
-// yaw_modes.csv, collisions.csv and analysis.json (the scenario facts the plots need).
-// Throws AnalysisError on bad input.
+// yaw_modes.csv, collisions.csv, encounters.csv and analysis.json (the scenario facts the plots
+// need). Throws AnalysisError on bad input.
 AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& options = {});
+
+struct EncounterReport {
+  std::vector<Encounter> encounters;  // in time order
+  std::string damage;                 // as AnalysisReport's
+};
+
+// The encounters of RUN_DIR/run.lcmlog alone: no scenario, no tables. Throws AnalysisError when
+// the log cannot be opened or holds no WORLD/WORLD_TRUTH event.
+EncounterReport encounters_of_run(const std::string& run_dir);
 
 }  // namespace mpcde::analysis
