@@ -14,14 +14,14 @@ target_link_libraries(mpcde_sim PUBLIC
   mpcde_flight_bridge)
 
 add_executable(mpcde app/mpcde_main.cpp app/batch.cpp app/child_process.cpp app/live_launcher.cpp)
-target_link_libraries(mpcde PRIVATE mpcde_sim)
+target_link_libraries(mpcde PRIVATE mpcde_sim mpcde_analysis)  # batch tables count encounters from the logs
 
 mpcde_add_test(sim_core_test
   SOURCES test/scenario_test.cpp test/comm_model_test.cpp test/simulator_test.cpp
   LIBS mpcde_sim)
 target_compile_definitions(sim_core_test PRIVATE MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 
-mpcde_add_test(mpcde_cli_test SOURCES test/cli_test.cpp LIBS)
+mpcde_add_test(mpcde_cli_test SOURCES test/cli_test.cpp LIBS mpcde_lcmtypes nlohmann_json::nlohmann_json)
 target_compile_definitions(mpcde_cli_test PRIVATE
   MPCDE_BIN="$<TARGET_FILE:mpcde>" MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 add_dependencies(mpcde_cli_test mpcde)

@@ -528,6 +528,12 @@ Awareness Encounter::awareness() const {
   return id_saw_other() || other_saw_id() ? Awareness::one_sided : Awareness::neither;
 }
 
+EncounterCounts EncounterCounts::of(const std::vector<Encounter>& encounters) {
+  EncounterCounts counts;
+  for (const Encounter& e : encounters) counts.add(e);
+  return counts;
+}
+
 void EncounterCounts::add(const Encounter& e) {
   switch (e.awareness()) {
     case Awareness::mutual: ++mutual; break;
@@ -545,7 +551,7 @@ EncounterCounts& EncounterCounts::operator+=(const EncounterCounts& other) {
 
 EncounterReport encounters_of_run(const std::string& run_dir) {
   const LogData log = read_run_log((fs::path(run_dir) / "run.lcmlog").string());
-  return {find_encounters(log), log.damage};
+  return {find_encounters(log), !log.tracks.empty(), log.damage};
 }
 
 AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& options) {

@@ -87,12 +87,6 @@ std::string counts_text(const mpcde::analysis::EncounterCounts& c) {
   return text;
 }
 
-mpcde::analysis::EncounterCounts counts_of(const std::vector<mpcde::analysis::Encounter>& encounters) {
-  mpcde::analysis::EncounterCounts counts;
-  for (const auto& e : encounters) counts.add(e);
-  return counts;
-}
-
 // One line per run folder and the total over them. A damaged log counts what was read before
 // the damage, is reported, and the exit code is 2 after the total.
 int encounters(const std::vector<std::string>& run_dirs) {
@@ -100,7 +94,7 @@ int encounters(const std::vector<std::string>& run_dirs) {
   int damaged = 0;
   for (const std::string& dir : run_dirs) {
     const mpcde::analysis::EncounterReport report = mpcde::analysis::encounters_of_run(dir);
-    const mpcde::analysis::EncounterCounts counts = counts_of(report.encounters);
+    const mpcde::analysis::EncounterCounts counts = mpcde::analysis::EncounterCounts::of(report.encounters);
     std::printf("%s: %s\n", dir.c_str(), counts_text(counts).c_str());
     if (!report.damage.empty()) {
       std::fflush(stdout);
@@ -125,7 +119,7 @@ int analyze(const std::string& run_dir, const mpcde::analysis::AnalysisOptions& 
                 d.result_area_m2);
   }
   std::printf("encounters within %.1f m: %s\n", mpcde::analysis::kEncounterDistanceM,
-              counts_text(counts_of(report.encounters)).c_str());
+              counts_text(mpcde::analysis::EncounterCounts::of(report.encounters)).c_str());
   std::fflush(stdout);  // before the script's own lines
   if (!plot_args.empty()) {
     const int code = script_status(mpcde::analysis::run_plot_script("plot_run.py", plot_args));

@@ -2,6 +2,7 @@
 
 #include "child_process.hpp"
 
+#include "mpcde/analysis/run_analysis.hpp"
 #include "mpcde/runtime/config.hpp"
 
 #include <nlohmann/json.hpp>
@@ -45,7 +46,32 @@ struct Summary {
   int runs = 0, successes = 0, runs_with_collision = 0, drone_collisions = 0;
   int drones = 0, drones_arrived = 0;
   std::vector<double> min_distances, times_to_goal, observed_areas;
+  analysis::EncounterCounts encounters;
+  bool tracks_logged = false;  // by any of its runs
 };
+
+// A run's encounters (mpcde-log encounters), from its run.lcmlog; none, with a warning, when the
+// log cannot be read, and those read before the damage of a damaged one.
+analysis::EncounterReport encounters_of(const fs::path& dir) {
+  try {
+    analysis::EncounterReport report = analysis::encounters_of_run(dir.string());
+    if (!report.damage.empty()) {
+      std::fprintf(stderr, "batch: %s (encounters counted up to it)\n", report.damage.c_str());
+    }
+    return report;
+  } catch (const analysis::AnalysisError& e) {
+    std::fprintf(stderr, "batch: %s (no encounters counted)\n", e.what());
+    return {};
+  }
+}
+
+// The shares of S's encounters that were mutual and that neither drone saw; NaN (printed "-")
+// when none of its drones logged a track (the sharing baselines have no tracker) or it had none.
+std::pair<double, double> encounter_rates(const Summary& s) {
+  const int n = s.encounters.total();
+  if (!s.tracks_logged || n == 0) return {std::nan(""), std::nan("")};
+  return {double(s.encounters.mutual) / n, double(s.encounters.neither) / n};
+}
 
 double mean(const std::vector<double>& v) {
   if (v.empty()) return std::nan("");
@@ -68,8 +94,10 @@ std::string number(double v, int digits = 2) {
   return text;
 }
 
-void add_run(Summary& s, const nlohmann::json& r) {
+void add_run(Summary& s, const nlohmann::json& r, const analysis::EncounterReport& encounters) {
   ++s.runs;
+  s.encounters += analysis::EncounterCounts::of(encounters.encounters);
+  s.tracks_logged = s.tracks_logged || encounters.tracks_logged;
   s.successes += r["success"].get<bool>();
   s.runs_with_collision += !r["collisions"].empty();
   for (const auto& c : r["collisions"]) s.drone_collisions += c["kind"] == "drone";
@@ -87,40 +115,48 @@ void add_run(Summary& s, const nlohmann::json& r) {
 void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::path& out) {
   std::map<std::string, Summary> summaries;
   std::ofstream runs(out / "runs.csv");
-  runs << "variant,seed,success,collisions,min_interdrone_distance_m,sim_time_s\n";
+  runs << "variant,seed,success,collisions,min_interdrone_distance_m,sim_time_s,"
+          "encounters,mutual_encounters,neither_encounters\n";
   for (const Job& job : jobs) {
     const auto r = read_result(job.dir);
     if (!r) continue;
-    add_run(summaries[job.variant->name], *r);
+    const analysis::EncounterReport encounters = encounters_of(job.dir);
+    add_run(summaries[job.variant->name], *r, encounters);
+    const analysis::EncounterCounts counts = analysis::EncounterCounts::of(encounters.encounters);
     runs << job.variant->name << "," << job.seed << "," << (*r)["success"].get<bool>() << ","
          << (*r)["collisions"].size() << ","
          << ((*r)["min_interdrone_distance_m"].is_null() ? "" : (*r)["min_interdrone_distance_m"].dump())
-         << "," << (*r)["sim_time_s"].dump() << "\n";
+         << "," << (*r)["sim_time_s"].dump() << "," << counts.total() << ","
+         << (encounters.tracks_logged ? std::to_string(counts.mutual) + "," + std::to_string(counts.neither) : ",")
+         << "\n";
   }
   std::ofstream csv(out / "table.csv");
   std::ofstream md(out / "table.md");
   csv << "variant,runs,success_rate,drones_arrived_rate,runs_with_collision,drone_collisions,"
          "min_interdrone_distance_m_min,min_interdrone_distance_m_median,"
-         "time_to_goal_s_mean,observed_area_m2_mean\n";
+         "time_to_goal_s_mean,observed_area_m2_mean,encounters,mutual_encounter_rate,neither_encounter_rate\n";
   md << "# " << suite.name << "\n\n"
      << "`mpcde batch` on `" << suite.scenario_path << "`, seeds " << suite.first_seed << " to "
      << suite.first_seed + suite.seed_count - 1 << ".\n\n"
-     << "| variant | runs | success | drones arrived | runs with collision | drone collisions | min distance (min / median) [m] | time to goal [s] | S_obs per drone [m2] |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+     << "| variant | runs | success | drones arrived | runs with collision | drone collisions | min distance (min / median) [m] | time to goal [s] | S_obs per drone [m2] | encounters: mutual / neither |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SuiteVariant& v : suite.variants) {
     const Summary& s = summaries[v.name];
     const double rate = s.runs ? double(s.successes) / s.runs : std::nan("");
     const double arrived = s.drones ? double(s.drones_arrived) / s.drones : std::nan("");
+    const auto [mutual, neither] = encounter_rates(s);
     const double dmin = s.min_distances.empty() ? std::nan("")
                                                 : *std::min_element(s.min_distances.begin(), s.min_distances.end());
     csv << v.name << "," << s.runs << "," << number(rate, 3) << "," << number(arrived, 3) << "," << s.runs_with_collision << ","
         << s.drone_collisions << "," << number(dmin, 3) << "," << number(median(s.min_distances), 3)
-        << "," << number(mean(s.times_to_goal), 2) << "," << number(mean(s.observed_areas), 1) << "\n";
+        << "," << number(mean(s.times_to_goal), 2) << "," << number(mean(s.observed_areas), 1) << ","
+        << s.encounters.total() << "," << number(mutual, 3) << "," << number(neither, 3) << "\n";
     md << "| " << v.name << " | " << s.runs << " | " << number(100 * rate, 0) << " % | "
        << number(100 * arrived, 0) << " % | "
        << s.runs_with_collision << " | " << s.drone_collisions << " | " << number(dmin) << " / "
        << number(median(s.min_distances)) << " | " << number(mean(s.times_to_goal), 1) << " | "
-       << number(mean(s.observed_areas), 1) << " |\n";
+       << number(mean(s.observed_areas), 1) << " | " << s.encounters.total() << ": "
+       << number(100 * mutual, 0) << " % / " << number(100 * neither, 0) << " % |\n";
   }
 }
 

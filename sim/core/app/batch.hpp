@@ -1,6 +1,8 @@
 // `mpcde batch SUITE.yaml`: runs a suite of scenario variants over seeds, each run its own
 // `mpcde run` process, several at a time; resumes after an interruption (runs with a result are
-// kept); writes one table per suite (CSV and Markdown) plus every run's row.
+// kept); writes one table per suite (CSV and Markdown) plus every run's row. The tables also
+// count the drones' encounters from each run's log (`mpcde-log encounters`): how often two drones
+// first within 1.5 m of each other both held a track of the other, and how often neither did.
 //
 // Suite format:
 //   name: swarm_speed

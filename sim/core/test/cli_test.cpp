@@ -1,11 +1,18 @@
 // The `mpcde` command's contract: exit 2 with a precise message on bad input, 0 on a completed run.
+#include "mpcde/track_list_t.hpp"
+#include "mpcde/world_truth_t.hpp"
+
 #include "mpcde_test_command.hpp"
+#include "mpcde_test_log.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
+#include <vector>
 
 namespace {
 
@@ -110,6 +117,93 @@ variants:
   EXPECT_NE(o.output.find("4 runs, 2 done before, 1 to run"), std::string::npos) << o.output;
   EXPECT_FALSE(std::filesystem::exists("/tmp/mpcde_batch/runs/slow/seed2/result.json"));
   EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_batch/runs/fast/seed2/result.json"));
+}
+
+// A finished run's folder, written by hand: two drones 0.5 m apart passing head-on at 1 m/s
+// (within 1.5 m from 3.30 s on); with TRACKS, drone 1 holds a track of drone 2 on the spot and
+// drone 2 an empty list.
+void write_passing_run(const std::filesystem::path& dir, bool tracks) {
+  std::filesystem::create_directories(dir);
+  const nlohmann::json drone = {{"reached_goal", false}, {"time_to_goal_s", nullptr}, {"observed_area_m2", 0.0}};
+  std::ofstream(dir / "result.json") << nlohmann::json{{"success", false},
+                                                       {"collisions", nlohmann::json::array()},
+                                                       {"min_interdrone_distance_m", 0.5},
+                                                       {"sim_time_s", 4.0},
+                                                       {"drones", {drone, drone}}}
+                                            .dump();
+  mpcde::testing::TestLog log((dir / "run.lcmlog").string());
+  for (int64_t utime = 0; utime < 4000000; utime += 20000) {
+    const double t = utime * 1e-6;
+    mpcde::world_truth_t truth{};
+    truth.utime = utime;
+    for (const auto& [id, x, y] : {std::tuple{1, -4 + t, -0.25}, std::tuple{2, 4 - t, 0.25}}) {
+      mpcde::drone_truth_t d{};
+      d.id = id;
+      d.pose.position[0] = x;
+      d.pose.position[1] = y;
+      d.pose.position[2] = 1.0;
+      d.pose.orientation[0] = 1.0;
+      truth.drones.push_back(d);
+    }
+    truth.num_drones = 2;
+    log.write(utime, "WORLD/WORLD_TRUTH", truth);
+    if (!tracks || utime % 200000 != 0) continue;
+    mpcde::track_list_t of_2{};
+    of_2.utime = utime;
+    mpcde::track_t track{};
+    track.status = mpcde::track_t::STATUS_ACTIVE;
+    track.position[0] = 4 - t;
+    track.position[1] = 0.25;
+    track.position[2] = 1.0;
+    track.velocity[0] = -1.0;
+    of_2.tracks = {track};
+    of_2.num_tracks = 1;
+    log.write(utime, "D1/TRACKS", of_2);
+    mpcde::track_list_t empty{};
+    empty.utime = utime;
+    log.write(utime, "D2/TRACKS", empty);
+  }
+}
+
+TEST(MpcdeCli, BatchTablesCountTheEncountersInTheRunLogs) {
+  const std::string suite = write_scenario("mpcde_encounter_suite.yaml", std::string(R"(name: encounters
+scenario: )") + MPCDE_SCENARIO_DIR + R"(/single_open.yaml
+seeds: {first: 1, count: 1}
+variants: [{name: tracked}, {name: untracked}]
+)");
+  const std::filesystem::path out = "/tmp/mpcde_batch_encounters";
+  std::filesystem::remove_all(out);
+  write_passing_run(out / "runs" / "tracked" / "seed1", true);
+  write_passing_run(out / "runs" / "untracked" / "seed1", false);
+  const Outcome o = run("batch " + suite + " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("2 runs, 2 done before, 0 to run"), std::string::npos) << o.output;
+  auto lines_of = [](const std::filesystem::path& path) {
+    std::ifstream in(path);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    return lines;
+  };
+  const auto table = lines_of(out / "table.csv");
+  ASSERT_EQ(table.size(), 3u);
+  EXPECT_NE(table[0].find(",encounters,mutual_encounter_rate,neither_encounter_rate"), std::string::npos) << table[0];
+  // One encounter, seen by drone 1 only: neither mutual nor unseen.
+  EXPECT_EQ(table[1].substr(table[1].size() - 14), ",1,0.000,0.000") << table[1];
+  // No tracker logged: the shares are unknown, not zero.
+  EXPECT_EQ(table[2].substr(table[2].size() - 6), ",1,-,-") << table[2];
+  const auto runs = lines_of(out / "runs.csv");
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[1].substr(runs[1].size() - 6), ",1,0,0") << runs[1];
+  const auto md = lines_of(out / "table.md");
+  EXPECT_NE(md.back().find("| 1: - % / - % |"), std::string::npos) << md.back();
+  EXPECT_NE(md[md.size() - 2].find("| 1: 0 % / 0 % |"), std::string::npos) << md[md.size() - 2];
+
+  // A run whose log is gone still counts in the table, with a warning and no encounters.
+  std::filesystem::remove(out / "runs" / "untracked" / "seed1" / "run.lcmlog");
+  const Outcome without_log = run("batch " + suite + " --out " + out.string());
+  ASSERT_EQ(without_log.exit_code, 0) << without_log.output;
+  EXPECT_NE(without_log.output.find("untracked/seed1/run.lcmlog"), std::string::npos) << without_log.output;
+  EXPECT_EQ(lines_of(out / "table.csv")[2].rfind("untracked,1,", 0), 0u);
 }
 
 TEST(MpcdeCli, BadSuiteExitsTwo) {

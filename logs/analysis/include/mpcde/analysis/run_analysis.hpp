@@ -56,6 +56,7 @@ struct Encounter {
 
 struct EncounterCounts {
   int mutual = 0, one_sided = 0, neither = 0;
+  static EncounterCounts of(const std::vector<Encounter>& encounters);
   int total() const { return mutual + one_sided + neither; }
   void add(const Encounter& e);
   EncounterCounts& operator+=(const EncounterCounts& other);
@@ -78,6 +79,7 @@ AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& op
 
 struct EncounterReport {
   std::vector<Encounter> encounters;  // in time order
+  bool tracks_logged = false;         // any D<id>/TRACKS: false for drones without a tracker
   std::string damage;                 // as AnalysisReport's
 };
 
