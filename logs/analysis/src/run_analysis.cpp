@@ -11,6 +11,7 @@
 #include "mpcde/track_list_t.hpp"
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/yaw_plan_t.hpp"
+#include "neighbour_predictor.hpp"
 #include "traj_optimizer.hpp"
 
 #include <nlohmann/json.hpp>
@@ -125,12 +126,17 @@ double swarm_clearance_m(const sim::Scenario& scenario) {
 
 // ---- run.lcmlog ----------------------------------------------------------------------------
 
+struct LoggedTracks {
+  int64_t logged_utime;  // when it was on the bus
+  track_list_t list;
+};
+
 struct LogData {
   std::vector<world_truth_t> truth;              // in log order
   logs::TruthTimeline timeline;                  // the same, interpolated
   std::optional<world_obstacles_t> obstacles;     // the first WORLD_OBSTACLES
   std::vector<std::pair<int, yaw_plan_t>> yaw_plans;  // (drone id, plan) in log order
-  std::map<int, std::vector<track_list_t>> tracks;     // by drone id, in time order
+  std::map<int, std::vector<LoggedTracks>> tracks;    // by drone id, in log order
   std::string damage;
 };
 
@@ -176,12 +182,13 @@ LogData read_log(const std::string& path) {
       if (decode(msg, *e, "yaw_plan_t")) log.yaw_plans.emplace_back(*id, std::move(msg));
     } else if (const auto id = drone_of(e->channel, "TRACKS")) {
       track_list_t msg;
-      if (decode(msg, *e, "track_list_t")) log.tracks[*id].push_back(std::move(msg));
+      if (decode(msg, *e, "track_list_t")) log.tracks[*id].push_back({e->utime, std::move(msg)});
     }
   }
   for (auto& [id, lists] : log.tracks) {
-    std::stable_sort(lists.begin(), lists.end(),
-                     [](const track_list_t& a, const track_list_t& b) { return a.utime < b.utime; });
+    std::stable_sort(lists.begin(), lists.end(), [](const LoggedTracks& a, const LoggedTracks& b) {
+      return a.logged_utime < b.logged_utime;
+    });
   }
   log.damage = reader.problem();
   if (!undecodable.empty()) log.damage += (log.damage.empty() ? "" : "; ") + undecodable;
@@ -437,29 +444,32 @@ void write_facts(const sim::Scenario& scenario, const RunResult& result, const L
   written.push_back(path);
 }
 
-// Distance from the nearest confirmed track in LISTS' latest list at UTIME, predicted to UTIME,
-// to POSITION; NaN without one.
-double track_error_m(const std::vector<track_list_t>& lists, int64_t utime, const Eigen::Vector3d& position) {
-  const auto after = std::upper_bound(lists.begin(), lists.end(), utime,
-                                      [](int64_t t, const track_list_t& list) { return t < list.utime; });
-  if (after == lists.begin()) return NAN;
-  const track_list_t& list = *std::prev(after);
-  if (utime - list.utime > kTrackListMaxAgeUs) return NAN;
-  const double dt = seconds(utime - list.utime);
-  double best = NAN;
-  for (const track_t& track : list.tracks) {
-    if (track.status != track_t::STATUS_ACTIVE && track.status != track_t::STATUS_UNSEEN) continue;
-    const Eigen::Vector3d predicted =
-        Eigen::Vector3d(track.position) + dt * Eigen::Vector3d(track.velocity);
-    const double error = (predicted - position).norm();
-    if (std::isfinite(error) && !(error >= best)) best = error;
+// What LISTS, one drone's TRACKS, held at UTIME of the drone now at POSITION.
+Sighting sighting(const std::vector<LoggedTracks>& lists, int64_t utime, const Eigen::Vector3d& position) {
+  const auto after = std::upper_bound(lists.begin(), lists.end(), utime, [](int64_t t, const LoggedTracks& l) {
+    return t < l.logged_utime;
+  });
+  Sighting best;
+  if (after == lists.begin()) return best;
+  const track_list_t& list = std::prev(after)->list;
+  // In double: a garbled utime must not overflow.
+  if (double(utime) - double(list.utime) > double(kTrackListMaxAgeUs)) return best;
+  std::optional<tracker::NeighbourPredictor> predictor;
+  try {
+    predictor.emplace(list);
+  } catch (const std::invalid_argument&) {
+    return best;  // a non-finite state: the planners refuse the whole list too
+  }
+  for (std::size_t i = 0; i < predictor->neighbours().size(); ++i) {
+    const double error = (predictor->position_at(i, utime) - position).norm();
+    if (!(error >= best.error_m)) best = {error, predictor->neighbours()[i].unseen};
   }
   return best;
 }
 
 std::vector<Encounter> find_encounters(const LogData& log) {
-  static const std::vector<track_list_t> kNoLists;
-  auto lists_of = [&](int id) -> const std::vector<track_list_t>& {
+  static const std::vector<LoggedTracks> kNoLists;
+  auto lists_of = [&](int id) -> const std::vector<LoggedTracks>& {
     const auto found = log.tracks.find(id);
     return found == log.tracks.end() ? kNoLists : found->second;
   };
@@ -473,27 +483,24 @@ std::vector<Encounter> find_encounters(const LogData& log) {
         const double distance = (pa - pb).norm();
         if (!(distance < kEncounterDistanceM)) continue;
         met.insert({a.id, b.id});
-        Encounter e;
-        e.t_s = seconds(msg.utime);
-        e.id = a.id;
-        e.other_id = b.id;
-        e.distance_m = distance;
-        e.id_track_error_m = track_error_m(lists_of(a.id), msg.utime, pb);
-        e.other_track_error_m = track_error_m(lists_of(b.id), msg.utime, pa);
-        encounters.push_back(e);
+        encounters.push_back({seconds(msg.utime), a.id, b.id, distance, sighting(lists_of(a.id), msg.utime, pb),
+                              sighting(lists_of(b.id), msg.utime, pa)});
       }
     }
   }
   return encounters;
 }
 
-void write_encounters(const std::vector<Encounter>& encounters, const fs::path& out,
-                      std::vector<std::string>& written) {
-  Table t(out / "encounters.csv", "t_s,id,other_id,distance_m,id_track_error_m,other_track_error_m,awareness",
+// Without any TRACKS the awareness column is "-": there was no tracker to be aware with.
+void write_encounters(const EncounterReport& report, const fs::path& out, std::vector<std::string>& written) {
+  Table t(out / "encounters.csv",
+          "t_s,id,other_id,distance_m,id_track_error_m,id_track_unseen,other_track_error_m,other_track_unseen,"
+          "awareness",
           written);
-  for (const Encounter& e : encounters) {
-    t.row("%.3f,%d,%d,%.4f,%.4f,%.4f,%s", e.t_s, e.id, e.other_id, e.distance_m, e.id_track_error_m,
-          e.other_track_error_m, to_string(e.awareness()));
+  for (const Encounter& e : report.encounters) {
+    t.row("%.3f,%d,%d,%.4f,%.4f,%d,%.4f,%d,%s", e.t_s, e.id, e.other_id, e.distance_m, e.by_id.error_m,
+          int(e.by_id.unseen), e.by_other.error_m, int(e.by_other.unseen),
+          report.tracks_logged ? to_string(e.awareness()) : "-");
   }
   t.close();
 }
@@ -524,8 +531,8 @@ const char* to_string(Awareness awareness) {
 }
 
 Awareness Encounter::awareness() const {
-  if (id_saw_other() && other_saw_id()) return Awareness::mutual;
-  return id_saw_other() || other_saw_id() ? Awareness::one_sided : Awareness::neither;
+  if (by_id.saw() && by_other.saw()) return Awareness::mutual;
+  return by_id.saw() || by_other.saw() ? Awareness::one_sided : Awareness::neither;
 }
 
 EncounterCounts EncounterCounts::of(const std::vector<Encounter>& encounters) {
@@ -549,9 +556,10 @@ EncounterCounts& EncounterCounts::operator+=(const EncounterCounts& other) {
   return *this;
 }
 
-EncounterReport encounters_of_run(const std::string& run_dir) {
+EncounterReport encounters_of_run(const std::string& run_dir, std::string* damage) {
   const LogData log = read_run_log((fs::path(run_dir) / "run.lcmlog").string());
-  return {find_encounters(log), !log.tracks.empty(), log.damage};
+  if (damage) *damage = log.damage;
+  return {find_encounters(log), !log.tracks.empty()};
 }
 
 AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& options) {
@@ -574,7 +582,7 @@ AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& op
   write_obstacles(log, out, report.files);
   write_yaw_modes(log, out, report.files);
   write_collisions(result, log, out, report.files);
-  report.encounters = find_encounters(log);
+  report.encounters = {find_encounters(log), !log.tracks.empty()};
   write_encounters(report.encounters, out, report.files);
   write_facts(scenario, result, log, out, report.files);
   return report;

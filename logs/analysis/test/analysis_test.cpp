@@ -284,45 +284,53 @@ mpcde::track_t track_at(int8_t status, double x, double y, double vx, double dy)
   return track;
 }
 
-// The synthetic lines 0.5 m apart (first within 1.5 m at 3.30 s, 1.4866 m apart) with track
-// lists at 5 Hz: drone 1's hold TRACK_OF_2 (until LISTS_UNTIL_S), drone 2's TRACKS_OF_1.
+// Track lists of the synthetic lines 0.5 m apart (first within 1.5 m at 3.30 s, 1.4866 m apart).
 using TracksAt = std::function<std::vector<mpcde::track_t>(double t)>;
-fs::path encounter_run(const std::string& name, const TracksAt& track_of_2, const TracksAt& tracks_of_1,
-                       double lists_until_s = 4.0) {
+struct TrackLists {
+  TracksAt by_1, by_2;        // drone 1's tracks (of drone 2) and drone 2's, for a list at t
+  double until_s = 4.0;       // no lists after
+  int64_t period_us = 200000;
+  int64_t delay_us = 0;       // logged this long after their utime (a multiple of 20 ms)
+  bool extra_drone = false;   // a drone 3 standing at (0, 0, 1)
+};
+
+fs::path encounter_run(const std::string& name, const TrackLists& lists) {
   constexpr double kHalfGap = 0.25;
-  return synthetic_run(name, false, kHalfGap, [&](mpcde::testing::TestLog& log, int64_t utime) {
-    const double t = utime * 1e-6;
-    if (utime % 200000 != 0 || t > lists_until_s) return;
-    for (const auto& [channel, tracks] : {std::pair{"D1/TRACKS", track_of_2(t)}, std::pair{"D2/TRACKS", tracks_of_1(t)}}) {
+  return synthetic_run(name, lists.extra_drone, kHalfGap, [&](mpcde::testing::TestLog& log, int64_t now) {
+    const int64_t utime = now - lists.delay_us;
+    if (utime < 0 || utime % lists.period_us != 0 || utime * 1e-6 > lists.until_s) return;
+    for (const auto& [channel, of] : {std::pair{"D1/TRACKS", &lists.by_1}, std::pair{"D2/TRACKS", &lists.by_2}}) {
       mpcde::track_list_t list{};
       list.utime = utime;
-      list.tracks = tracks;
-      list.num_tracks = int32_t(tracks.size());
-      if (list.num_tracks > 0) log.write(utime, channel, list);
+      list.tracks = (*of)(utime * 1e-6);
+      list.num_tracks = int32_t(list.tracks.size());
+      if (list.num_tracks > 0) log.write(now, channel, list);
     }
   });
 }
 
+using mpcde::track_t;
+constexpr double kHalfGap = 0.25;
+TracksAt of_2(int8_t status, double dy) {
+  return [=](double t) { return std::vector{track_at(status, 4 - t, kHalfGap, -1, dy)}; };
+}
+TracksAt of_1(int8_t status, double dy) {
+  return [=](double t) { return std::vector{track_at(status, -4 + t, -kHalfGap, 1, dy)}; };
+}
+std::vector<track_t> no_tracks(double) { return {}; }
+
 TEST(AnalysisEncounters, EachPairsFirstCloseApproachSaysWhoHeldATrackOfWhom) {
-  using mpcde::track_t;
-  constexpr double kHalfGap = 0.25;
-  auto of_2 = [](int8_t status, double dy) {
-    return [=](double t) { return std::vector{track_at(status, 4 - t, kHalfGap, -1, dy)}; };
-  };
-  auto of_1 = [](int8_t status, double dy) {
-    return [=](double t) { return std::vector{track_at(status, -4 + t, -kHalfGap, 1, dy)}; };
-  };
-  auto none = [](double) { return std::vector<track_t>{}; };
   // Both see: an active track on the spot, an unseen one 0.2 m off.
-  const fs::path mutual = encounter_run("encounter_mutual", of_2(track_t::STATUS_ACTIVE, 0),
-                                        of_1(track_t::STATUS_UNSEEN, 0.2));
+  const fs::path mutual = encounter_run("encounter_mutual", {of_2(track_t::STATUS_ACTIVE, 0), of_1(track_t::STATUS_UNSEEN, 0.2)});
   // Drone 2's confirmed track is 1 m off (another drone's, say) and its track on the spot is tentative.
-  const fs::path one_sided = encounter_run("encounter_one_sided", of_2(track_t::STATUS_ACTIVE, 0), [&](double t) {
+  const fs::path one_sided = encounter_run("encounter_one_sided", {of_2(track_t::STATUS_ACTIVE, 0), [](double t) {
     return std::vector{track_at(track_t::STATUS_ACTIVE, -4 + t, -kHalfGap, 1, 1.0),
                        track_at(track_t::STATUS_TENTATIVE, -4 + t, -kHalfGap, 1, 0)};
-  });
+  }});
   // Drone 1's tracker fell silent at 2 s: its last list is too old at 3.3 s; drone 2 has none.
-  const fs::path neither = encounter_run("encounter_neither", of_2(track_t::STATUS_ACTIVE, 0), none, 2.0);
+  TrackLists silent{of_2(track_t::STATUS_ACTIVE, 0), no_tracks};
+  silent.until_s = 2.0;
+  const fs::path neither = encounter_run("encounter_neither", silent);
 
   const Outcome total = mpcde_log("encounters " + mutual.string() + " " + one_sided.string() + " " + neither.string());
   ASSERT_EQ(total.exit_code, 0) << total.output;
@@ -346,23 +354,70 @@ TEST(AnalysisEncounters, EachPairsFirstCloseApproachSaysWhoHeldATrackOfWhom) {
   EXPECT_NEAR(num(rows[0], "other_track_error_m"), 1.0, 1e-3);
   EXPECT_EQ(rows[0].at("awareness"), "one-sided");
 
+  ASSERT_EQ(mpcde_log("analyze " + mutual.string() + " --no-plots").exit_code, 0);
+  const auto both = read_csv(mutual / "encounters.csv");
+  ASSERT_EQ(both.size(), 1u);
+  EXPECT_EQ(both[0].at("id_track_unseen"), "0");
+  EXPECT_EQ(both[0].at("other_track_unseen"), "1");
+  EXPECT_NEAR(num(both[0], "other_track_error_m"), 0.2, 1e-3);
+
   // Lines 2 m apart never come within 1.5 m.
   const fs::path apart = synthetic_run("encounter_apart");
   ASSERT_EQ(mpcde_log("analyze " + apart.string() + " --no-plots").exit_code, 0);
   EXPECT_TRUE(read_csv(apart / "encounters.csv").empty());
 }
 
-TEST(AnalysisEncounters, BadFoldersAreNamedAndExitTwo) {
-  const Outcome missing = mpcde_log("encounters /nonexistent/run");
-  EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.output.find("/nonexistent/run/run.lcmlog"), std::string::npos) << missing.output;
+TEST(AnalysisEncounters, EveryPairCountsOnce) {
+  // Drone 3 stands between the lines: drones 1 and 2 each pass within 1.5 m of it at 2.54 s,
+  // before they pass each other. Drone 1's track of drone 2 is 1.48 m from drone 3: not of it.
+  TrackLists lists{of_2(track_t::STATUS_ACTIVE, 0), no_tracks};
+  lists.extra_drone = true;
+  const fs::path dir = encounter_run("encounter_three", lists);
+  const Outcome out = mpcde_log("encounters " + dir.string());
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  EXPECT_NE(out.output.find("mutual 0 (0 %), one-sided 1 (33 %), neither 2 (67 %) of 3"), std::string::npos)
+      << out.output;
+}
 
-  const fs::path dir = synthetic_run("encounter_truncated");
-  fs::resize_file(dir / "run.lcmlog", fs::file_size(dir / "run.lcmlog") / 2 + 7);
-  const Outcome truncated = mpcde_log("encounters " + dir.string());
-  EXPECT_EQ(truncated.exit_code, 2);
-  EXPECT_NE(truncated.output.find((dir / "run.lcmlog").string() + ": truncated"), std::string::npos) << truncated.output;
-  EXPECT_NE(truncated.output.find("total, 1 run: mutual 0"), std::string::npos) << truncated.output;
+TEST(AnalysisEncounters, AListCountsFromWhenItWasOnTheBus) {
+  // Lists at 10 Hz, logged 40 ms after their states' time. The 3.3 s list, still on its way at
+  // the encounter, holds a track 1 m off; the 3.2 s one, on the bus, the right one.
+  TrackLists late{[](double t) { return of_2(track_t::STATUS_ACTIVE, t >= 3.25 ? 1.0 : 0.0)(t); }, no_tracks};
+  late.period_us = 100000;
+  late.delay_us = 40000;
+  const fs::path dir = encounter_run("encounter_late", late);
+  ASSERT_EQ(mpcde_log("analyze " + dir.string() + " --no-plots").exit_code, 0);
+  const auto rows = read_csv(dir / "encounters.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(num(rows[0], "id_track_error_m"), 0.0, 1e-3);
+}
+
+TEST(AnalysisEncounters, RunsWithoutTracksAreLeftOutOfTheShares) {
+  const fs::path tracked = encounter_run("encounter_tracked", {of_2(track_t::STATUS_ACTIVE, 0), of_1(track_t::STATUS_ACTIVE, 0)});
+  const fs::path untracked = encounter_run("encounter_untracked", {no_tracks, no_tracks});
+  const Outcome out = mpcde_log("encounters " + tracked.string() + " " + untracked.string());
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  EXPECT_NE(out.output.find(untracked.string() + ": 1, no tracks logged"), std::string::npos) << out.output;
+  EXPECT_NE(out.output.find("total, 1 run: mutual 1 (100 %), one-sided 0 (0 %), neither 0 (0 %) of 1"),
+            std::string::npos) << out.output;
+  EXPECT_NE(out.output.find("left out or partial: 1 without tracks"), std::string::npos) << out.output;
+  ASSERT_EQ(mpcde_log("analyze " + untracked.string() + " --no-plots").exit_code, 0);
+  EXPECT_EQ(read_csv(untracked / "encounters.csv").at(0).at("awareness"), "-");
+}
+
+TEST(AnalysisEncounters, BadFoldersAreNamedAndTheRestCounted) {
+  const fs::path good = encounter_run("encounter_good", {of_2(track_t::STATUS_ACTIVE, 0), of_1(track_t::STATUS_ACTIVE, 0)});
+  // Cut at 90 %, after the encounter at 3.3 s of 4 s: it still counts.
+  const fs::path cut = encounter_run("encounter_cut", {of_2(track_t::STATUS_ACTIVE, 0), no_tracks});
+  fs::resize_file(cut / "run.lcmlog", fs::file_size(cut / "run.lcmlog") * 9 / 10);
+  const Outcome out = mpcde_log("encounters " + good.string() + " /nonexistent/run " + cut.string());
+  EXPECT_EQ(out.exit_code, 2);
+  EXPECT_NE(out.output.find("/nonexistent/run/run.lcmlog"), std::string::npos) << out.output;
+  EXPECT_NE(out.output.find((cut / "run.lcmlog").string() + ": truncated"), std::string::npos) << out.output;
+  EXPECT_NE(out.output.find(cut.string() + ": mutual 0 (0 %), one-sided 1"), std::string::npos) << out.output;
+  EXPECT_NE(out.output.find("total, 2 runs: mutual 1 (50 %), one-sided 1 (50 %), neither 0 (0 %) of 2"),
+            std::string::npos) << out.output;
+  EXPECT_NE(out.output.find("2 damaged or unreadable"), std::string::npos) << out.output;
 }
 
 TEST(AnalysisDamage, TruncatedLogGivesPartialTablesAndExitTwo) {

@@ -87,25 +87,48 @@ std::string counts_text(const mpcde::analysis::EncounterCounts& c) {
   return text;
 }
 
-// One line per run folder and the total over them. A damaged log counts what was read before
-// the damage, is reported, and the exit code is 2 after the total.
+std::string encounters_text(const mpcde::analysis::EncounterReport& report) {
+  if (report.tracks_logged) return counts_text(mpcde::analysis::EncounterCounts::of(report.encounters));
+  return std::to_string(report.encounters.size()) + ", no tracks logged";
+}
+
+// One line per run folder and the total over those with tracks. A damaged log counts what was
+// read before the damage; a folder without a readable log is named and left out. Either makes the
+// exit code 2, after the total.
 int encounters(const std::vector<std::string>& run_dirs) {
   mpcde::analysis::EncounterCounts total;
-  int damaged = 0;
+  int counted = 0, untracked = 0, bad = 0;
   for (const std::string& dir : run_dirs) {
-    const mpcde::analysis::EncounterReport report = mpcde::analysis::encounters_of_run(dir);
-    const mpcde::analysis::EncounterCounts counts = mpcde::analysis::EncounterCounts::of(report.encounters);
-    std::printf("%s: %s\n", dir.c_str(), counts_text(counts).c_str());
-    if (!report.damage.empty()) {
+    std::string damage;
+    mpcde::analysis::EncounterReport report;
+    try {
+      report = mpcde::analysis::encounters_of_run(dir, &damage);
+    } catch (const mpcde::analysis::AnalysisError& e) {
       std::fflush(stdout);
-      std::cerr << "mpcde-log: " << report.damage << " (counted what was read before it)\n";
-      ++damaged;
+      std::cerr << "mpcde-log: " << e.what() << " (left out)\n";
+      ++bad;
+      continue;
     }
-    total += counts;
+    std::printf("%s: %s\n", dir.c_str(), encounters_text(report).c_str());
+    if (!damage.empty()) {
+      std::fflush(stdout);
+      std::cerr << "mpcde-log: " << damage << " (counted what was read before it)\n";
+      ++bad;
+    }
+    if (report.tracks_logged) {
+      total += mpcde::analysis::EncounterCounts::of(report.encounters);
+      ++counted;
+    } else {
+      ++untracked;
+    }
   }
-  std::printf("total, %zu run%s: %s encounters within %.1f m\n", run_dirs.size(), run_dirs.size() == 1 ? "" : "s",
-              counts_text(total).c_str(), mpcde::analysis::kEncounterDistanceM);
-  return damaged ? 2 : 0;
+  std::string left_out;
+  if (untracked) left_out += std::to_string(untracked) + " without tracks";
+  if (bad) left_out += (left_out.empty() ? "" : ", ") + std::to_string(bad) + " damaged or unreadable";
+  std::printf("total, %d run%s: %s encounters within %.1f m%s\n", counted, counted == 1 ? "" : "s",
+              counts_text(total).c_str(), mpcde::analysis::kEncounterDistanceM,
+              left_out.empty() ? "" : (" (runs left out or partial: " + left_out + ")").c_str());
+  return bad ? 2 : 0;
 }
 
 // Writes RUN_DIR's tables (and lists them), then runs plot_run.py with PLOT_ARGS unless there
@@ -119,7 +142,7 @@ int analyze(const std::string& run_dir, const mpcde::analysis::AnalysisOptions& 
                 d.result_area_m2);
   }
   std::printf("encounters within %.1f m: %s\n", mpcde::analysis::kEncounterDistanceM,
-              counts_text(mpcde::analysis::EncounterCounts::of(report.encounters)).c_str());
+              encounters_text(report.encounters).c_str());
   std::fflush(stdout);  // before the script's own lines
   if (!plot_args.empty()) {
     const int code = script_status(mpcde::analysis::run_plot_script("plot_run.py", plot_args));

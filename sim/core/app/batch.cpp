@@ -46,31 +46,31 @@ struct Summary {
   int runs = 0, successes = 0, runs_with_collision = 0, drone_collisions = 0;
   int drones = 0, drones_arrived = 0;
   std::vector<double> min_distances, times_to_goal, observed_areas;
-  analysis::EncounterCounts encounters;
-  bool tracks_logged = false;  // by any of its runs
+  int encounters = 0;                  // in every run with a readable log
+  analysis::EncounterCounts awareness;  // in the runs that logged tracks
+  bool tracks_logged = false;           // by any of its runs
 };
 
-// A run's encounters (mpcde-log encounters), from its run.lcmlog; none, with a warning, when the
-// log cannot be read, and those read before the damage of a damaged one.
-analysis::EncounterReport encounters_of(const fs::path& dir) {
+// A run's encounters (mpcde-log encounters), from its run.lcmlog: those read before the damage
+// of a damaged log, and none when the log cannot be read; either with a warning.
+std::optional<analysis::EncounterReport> encounters_of(const fs::path& dir) {
   try {
-    analysis::EncounterReport report = analysis::encounters_of_run(dir.string());
-    if (!report.damage.empty()) {
-      std::fprintf(stderr, "batch: %s (encounters counted up to it)\n", report.damage.c_str());
-    }
+    std::string damage;
+    analysis::EncounterReport report = analysis::encounters_of_run(dir.string(), &damage);
+    if (!damage.empty()) std::fprintf(stderr, "batch: %s (encounters counted up to it)\n", damage.c_str());
     return report;
   } catch (const analysis::AnalysisError& e) {
     std::fprintf(stderr, "batch: %s (no encounters counted)\n", e.what());
-    return {};
+    return std::nullopt;
   }
 }
 
 // The shares of S's encounters that were mutual and that neither drone saw; NaN (printed "-")
-// when none of its drones logged a track (the sharing baselines have no tracker) or it had none.
+// when none of its runs logged a track (the sharing baselines have no tracker) or it had none.
 std::pair<double, double> encounter_rates(const Summary& s) {
-  const int n = s.encounters.total();
+  const int n = s.awareness.total();
   if (!s.tracks_logged || n == 0) return {std::nan(""), std::nan("")};
-  return {double(s.encounters.mutual) / n, double(s.encounters.neither) / n};
+  return {double(s.awareness.mutual) / n, double(s.awareness.neither) / n};
 }
 
 double mean(const std::vector<double>& v) {
@@ -94,10 +94,16 @@ std::string number(double v, int digits = 2) {
   return text;
 }
 
-void add_run(Summary& s, const nlohmann::json& r, const analysis::EncounterReport& encounters) {
+// "53 %", or "-" for NaN.
+std::string percent(double share) { return std::isfinite(share) ? number(100 * share, 0) + " %" : "-"; }
+
+void add_run(Summary& s, const nlohmann::json& r, const std::optional<analysis::EncounterReport>& encounters) {
   ++s.runs;
-  s.encounters += analysis::EncounterCounts::of(encounters.encounters);
-  s.tracks_logged = s.tracks_logged || encounters.tracks_logged;
+  if (encounters) s.encounters += int(encounters->encounters.size());
+  if (encounters && encounters->tracks_logged) {
+    s.awareness += analysis::EncounterCounts::of(encounters->encounters);
+    s.tracks_logged = true;
+  }
   s.successes += r["success"].get<bool>();
   s.runs_with_collision += !r["collisions"].empty();
   for (const auto& c : r["collisions"]) s.drone_collisions += c["kind"] == "drone";
@@ -120,15 +126,21 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
   for (const Job& job : jobs) {
     const auto r = read_result(job.dir);
     if (!r) continue;
-    const analysis::EncounterReport encounters = encounters_of(job.dir);
+    const auto encounters = encounters_of(job.dir);
     add_run(summaries[job.variant->name], *r, encounters);
-    const analysis::EncounterCounts counts = analysis::EncounterCounts::of(encounters.encounters);
+    // Empty: no readable log; the shares also without a tracker.
+    std::string encounter_columns = ",,";
+    if (encounters) {
+      const analysis::EncounterCounts counts = analysis::EncounterCounts::of(encounters->encounters);
+      encounter_columns = std::to_string(encounters->encounters.size()) + "," +
+                          (encounters->tracks_logged
+                               ? std::to_string(counts.mutual) + "," + std::to_string(counts.neither)
+                               : ",");
+    }
     runs << job.variant->name << "," << job.seed << "," << (*r)["success"].get<bool>() << ","
          << (*r)["collisions"].size() << ","
          << ((*r)["min_interdrone_distance_m"].is_null() ? "" : (*r)["min_interdrone_distance_m"].dump())
-         << "," << (*r)["sim_time_s"].dump() << "," << counts.total() << ","
-         << (encounters.tracks_logged ? std::to_string(counts.mutual) + "," + std::to_string(counts.neither) : ",")
-         << "\n";
+         << "," << (*r)["sim_time_s"].dump() << "," << encounter_columns << "\n";
   }
   std::ofstream csv(out / "table.csv");
   std::ofstream md(out / "table.md");
@@ -150,13 +162,13 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
     csv << v.name << "," << s.runs << "," << number(rate, 3) << "," << number(arrived, 3) << "," << s.runs_with_collision << ","
         << s.drone_collisions << "," << number(dmin, 3) << "," << number(median(s.min_distances), 3)
         << "," << number(mean(s.times_to_goal), 2) << "," << number(mean(s.observed_areas), 1) << ","
-        << s.encounters.total() << "," << number(mutual, 3) << "," << number(neither, 3) << "\n";
+        << s.encounters << "," << number(mutual, 3) << "," << number(neither, 3) << "\n";
     md << "| " << v.name << " | " << s.runs << " | " << number(100 * rate, 0) << " % | "
        << number(100 * arrived, 0) << " % | "
        << s.runs_with_collision << " | " << s.drone_collisions << " | " << number(dmin) << " / "
        << number(median(s.min_distances)) << " | " << number(mean(s.times_to_goal), 1) << " | "
-       << number(mean(s.observed_areas), 1) << " | " << s.encounters.total() << ": "
-       << number(100 * mutual, 0) << " % / " << number(100 * neither, 0) << " % |\n";
+       << number(mean(s.observed_areas), 1) << " | " << s.encounters << ": " << percent(mutual) << " / "
+       << percent(neither) << " |\n";
   }
 }
 

@@ -195,7 +195,7 @@ variants: [{name: tracked}, {name: untracked}]
   ASSERT_EQ(runs.size(), 3u);
   EXPECT_EQ(runs[1].substr(runs[1].size() - 6), ",1,0,0") << runs[1];
   const auto md = lines_of(out / "table.md");
-  EXPECT_NE(md.back().find("| 1: - % / - % |"), std::string::npos) << md.back();
+  EXPECT_NE(md.back().find("| 1: - / - |"), std::string::npos) << md.back();
   EXPECT_NE(md[md.size() - 2].find("| 1: 0 % / 0 % |"), std::string::npos) << md[md.size() - 2];
 
   // A run whose log is gone still counts in the table, with a warning and no encounters.
@@ -203,7 +203,12 @@ variants: [{name: tracked}, {name: untracked}]
   const Outcome without_log = run("batch " + suite + " --out " + out.string());
   ASSERT_EQ(without_log.exit_code, 0) << without_log.output;
   EXPECT_NE(without_log.output.find("untracked/seed1/run.lcmlog"), std::string::npos) << without_log.output;
-  EXPECT_EQ(lines_of(out / "table.csv")[2].rfind("untracked,1,", 0), 0u);
+  EXPECT_NE(without_log.output.find("(no encounters counted)"), std::string::npos) << without_log.output;
+  const std::string row = lines_of(out / "table.csv")[2];
+  EXPECT_EQ(row.rfind("untracked,1,", 0), 0u) << row;
+  EXPECT_EQ(row.substr(row.size() - 6), ",0,-,-") << row;
+  const std::string run_row = lines_of(out / "runs.csv")[2];
+  EXPECT_EQ(run_row.substr(run_row.size() - 6), "4.0,,,") << run_row;  // unknown, not zero
 }
 
 TEST(MpcdeCli, BadSuiteExitsTwo) {

@@ -32,8 +32,9 @@ struct DroneObserved {
 
 // Mutual awareness: at the first time two drones come within kEncounterDistanceM of each other,
 // whether each held a confirmed track (ACTIVE or UNSEEN) of the other. "Of the other" means its
-// prediction (Eq. 12) to that time lies within kTrackMatchM of the other's true position; the
-// track list read is the drone's latest D<id>/TRACKS, and one older than kTrackListMaxAgeUs holds
+// prediction as the planners make it (NeighbourPredictor, Eq. 12) lies within kTrackMatchM of the
+// other's true position. The list read is the drone's latest D<id>/TRACKS on its bus (by the log
+// time, when the planners had it); one whose states are older than kTrackListMaxAgeUs holds
 // nothing (a tracker that stopped publishing sees nothing).
 constexpr double kEncounterDistanceM = 1.5;  // about twice C_s: close enough to need avoiding
 constexpr double kTrackMatchM = 0.5;         // well under the 1.5 m: a track of that drone, not another
@@ -42,15 +43,20 @@ constexpr int64_t kTrackListMaxAgeUs = 1000000;
 enum class Awareness { mutual, one_sided, neither };
 const char* to_string(Awareness awareness);  // "mutual", "one-sided", "neither"
 
+// What one drone's tracker held of the other at an encounter.
+struct Sighting {
+  // From the nearest confirmed track's prediction to the other's true position; NaN when there
+  // was no confirmed track (or no usable list).
+  double error_m = NAN;
+  bool unseen = false;  // that track was UNSEEN: coasting, not detected for more than t_hold
+  bool saw() const { return error_m <= kTrackMatchM; }
+};
+
 struct Encounter {
   double t_s = 0;
   int id = 0, other_id = 0;  // id < other_id
   double distance_m = 0;
-  // Distance from the prediction of the nearest confirmed track to the other's true position;
-  // NaN when there is no confirmed track (or no track list).
-  double id_track_error_m = NAN, other_track_error_m = NAN;
-  bool id_saw_other() const { return id_track_error_m <= kTrackMatchM; }
-  bool other_saw_id() const { return other_track_error_m <= kTrackMatchM; }
+  Sighting by_id, by_other;  // id's track of other_id, other_id's of id
   Awareness awareness() const;
 };
 
@@ -62,10 +68,17 @@ struct EncounterCounts {
   EncounterCounts& operator+=(const EncounterCounts& other);
 };
 
+struct EncounterReport {
+  std::vector<Encounter> encounters;  // in time order
+  // Whether any drone of the run logged TRACKS; without (the sharing baselines have no tracker)
+  // every encounter reads "neither", which says nothing about awareness.
+  bool tracks_logged = false;
+};
+
 struct AnalysisReport {
   std::vector<std::string> files;  // tables written, in order
   std::vector<DroneObserved> observed;
-  std::vector<Encounter> encounters;  // in time order
+  EncounterReport encounters;
   // Where the log stops making sense ("" when it was read to a clean end): the tables then hold
   // what was read before it.
   std::string damage;
@@ -77,14 +90,9 @@ struct AnalysisReport {
 // need). Throws AnalysisError on bad input.
 AnalysisReport analyze_run(const std::string& run_dir, const AnalysisOptions& options = {});
 
-struct EncounterReport {
-  std::vector<Encounter> encounters;  // in time order
-  bool tracks_logged = false;         // any D<id>/TRACKS: false for drones without a tracker
-  std::string damage;                 // as AnalysisReport's
-};
-
-// The encounters of RUN_DIR/run.lcmlog alone: no scenario, no tables. Throws AnalysisError when
-// the log cannot be opened or holds no WORLD/WORLD_TRUTH event.
-EncounterReport encounters_of_run(const std::string& run_dir);
+// The encounters of RUN_DIR/run.lcmlog alone: no scenario, no tables. DAMAGE (if given) receives
+// where a damaged log stops making sense ("" at a clean end); the encounters are those before it.
+// Throws AnalysisError when the log cannot be opened or holds no WORLD/WORLD_TRUTH event.
+EncounterReport encounters_of_run(const std::string& run_dir, std::string* damage = nullptr);
 
 }  // namespace mpcde::analysis
