@@ -51,14 +51,23 @@ struct Summary {
   bool tracks_logged = false;           // by any of its runs
 };
 
+// A run's encounters as the tables count them: how many, and how aware the drones were when
+// they logged tracks.
+struct RunEncounters {
+  int count = 0;
+  std::optional<analysis::EncounterCounts> awareness;
+};
+
 // A run's encounters (mpcde-log encounters), from its run.lcmlog: those read before the damage
 // of a damaged log, and none when the log cannot be read; either with a warning.
-std::optional<analysis::EncounterReport> encounters_of(const fs::path& dir) {
+std::optional<RunEncounters> encounters_of(const fs::path& dir) {
   try {
     std::string damage;
-    analysis::EncounterReport report = analysis::encounters_of_run(dir.string(), &damage);
+    const analysis::EncounterReport report = analysis::encounters_of_run(dir.string(), &damage);
     if (!damage.empty()) std::fprintf(stderr, "batch: %s (encounters counted up to it)\n", damage.c_str());
-    return report;
+    RunEncounters run{int(report.encounters.size()), std::nullopt};
+    if (report.tracks_logged) run.awareness = analysis::EncounterCounts::of(report.encounters);
+    return run;
   } catch (const analysis::AnalysisError& e) {
     std::fprintf(stderr, "batch: %s (no encounters counted)\n", e.what());
     return std::nullopt;
@@ -97,11 +106,11 @@ std::string number(double v, int digits = 2) {
 // "53 %", or "-" for NaN.
 std::string percent(double share) { return std::isfinite(share) ? number(100 * share, 0) + " %" : "-"; }
 
-void add_run(Summary& s, const nlohmann::json& r, const std::optional<analysis::EncounterReport>& encounters) {
+void add_run(Summary& s, const nlohmann::json& r, const std::optional<RunEncounters>& encounters) {
   ++s.runs;
-  if (encounters) s.encounters += int(encounters->encounters.size());
-  if (encounters && encounters->tracks_logged) {
-    s.awareness += analysis::EncounterCounts::of(encounters->encounters);
+  if (encounters) s.encounters += encounters->count;
+  if (encounters && encounters->awareness) {
+    s.awareness += *encounters->awareness;
     s.tracks_logged = true;
   }
   s.successes += r["success"].get<bool>();
@@ -131,11 +140,9 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
     // Empty: no readable log; the shares also without a tracker.
     std::string encounter_columns = ",,";
     if (encounters) {
-      const analysis::EncounterCounts counts = analysis::EncounterCounts::of(encounters->encounters);
-      encounter_columns = std::to_string(encounters->encounters.size()) + "," +
-                          (encounters->tracks_logged
-                               ? std::to_string(counts.mutual) + "," + std::to_string(counts.neither)
-                               : ",");
+      const auto& aware = encounters->awareness;
+      encounter_columns = std::to_string(encounters->count) + "," +
+                          (aware ? std::to_string(aware->mutual) + "," + std::to_string(aware->neither) : ",");
     }
     runs << job.variant->name << "," << job.seed << "," << (*r)["success"].get<bool>() << ","
          << (*r)["collisions"].size() << ","
