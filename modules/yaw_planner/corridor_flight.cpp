@@ -101,6 +101,7 @@ FlightResult fly_corridor(const CorridorCourse& course, const sim::World& world,
     input.measured_yaw = yaw;
     input.map = &*map;
     input.trajectory = &trajectory;
+    input.speed_limit_mps = kSpeed;
     plan = planner.plan(input);
     FlightPart& part = position.x() < course.narrow_from_x ? result.clearing : result.corridor;
     ++part.cycles;

@@ -58,7 +58,7 @@ double FreeDistance::at(const Eigen::Vector3d& p) const {
 
 SafetyProfile evaluate_safety(const LocalMap& map,
                               const trajectory::PolynomialTrajectory& trajectory, int64_t now_utime,
-                              const SafetyParams& params) {
+                              double speed_limit_mps, const SafetyParams& params) {
   SafetyProfile profile;
   profile.step_s = params.sample_step_s;
   const double elapsed = utime_to_seconds(now_utime - trajectory.start_utime());
@@ -81,7 +81,7 @@ SafetyProfile evaluate_safety(const LocalMap& map,
   }
   profile.safe_time_s = double(points.size() - 1) * params.sample_step_s;
   profile.safe_point = points.back();
-  profile.speed_mps = std::max(params.max_speed_mps, peak_speed);
+  profile.speed_mps = std::max(speed_limit_mps, peak_speed);
 
   const FreeDistance free_distance(map, params.clearance);
   profile.decision_margin_s = std::numeric_limits<double>::infinity();

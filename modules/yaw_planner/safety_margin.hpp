@@ -51,7 +51,6 @@ class FreeDistance {
 };
 
 struct SafetyParams {
-  double max_speed_mps = 1.0;  // v_max; the trajectory's own peak speed if that is higher
   Clearance clearance = Clearance::kHorizontal;
   double sample_step_s = 0.05;   // s, spacing of the samples of P(tau)
   double max_safe_time_s = 5.0;  // s, tau_s is looked for up to this far ahead
@@ -75,8 +74,10 @@ struct SafetyProfile {
 // confirmed when LocalMap::segment_free holds for it (every cell crossed free, the inflated
 // vehicle fits). Past the trajectory's end the drone stays at its end point if the trajectory
 // ends at rest; a trajectory that ends in motion is confirmed only up to its end.
+// SPEED_LIMIT_MPS (> 0) is v_max of Eq. 1, the mission's speed limit; the trajectory's own peak
+// speed on the confirmed stretch is used where it is higher.
 SafetyProfile evaluate_safety(const depth_mapper::LocalMap& map,
                               const trajectory::PolynomialTrajectory& trajectory, int64_t now_utime,
-                              const SafetyParams& params);
+                              double speed_limit_mps, const SafetyParams& params);
 
 }  // namespace mpcde::yaw_planner

@@ -31,10 +31,9 @@ YawPlanner::YawPlanner(PlannerParams params)
       margin_switch_(params.switching_threshold_s(), params.hysteresis_s),
       coverage_(params.camera.horizontal_fov_rad, params.coverage) {
   if (!(params.max_yaw_rate_rps > 0) || !(params.step_s > 0) || params.horizon_steps < 1 ||
-      params.candidate_yaws < 1 || !(params.safety.max_speed_mps > 0) ||
-      !(params.safety.sample_step_s > 0)) {
+      params.candidate_yaws < 1 || !(params.safety.sample_step_s > 0)) {
     throw std::invalid_argument(
-        "yaw planner: yaw rate, step, horizon, candidates, speed and sample step must be positive");
+        "yaw planner: yaw rate, step, horizon, candidates and sample step must be positive");
   }
   if (!(params.tight_glance_rad >= 0) ||
       !(params.tight_glance_rad < 0.5 * params.camera.horizontal_fov_rad)) {
@@ -195,9 +194,10 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
     return plan;
   }
   const Horizon horizon = sample_horizon(*input.trajectory, now, start);
-  if (input.map) {
-    const SafetyProfile safety =
-        evaluate_safety(*input.map, *input.trajectory, now, params_.safety);
+  const bool has_margin = input.map && input.speed_limit_mps > 0;
+  if (has_margin) {
+    const SafetyProfile safety = evaluate_safety(*input.map, *input.trajectory, now,
+                                                 input.speed_limit_mps, params_.safety);
     plan.safety_margin_s = safety.margin_now_s();
     plan.safe_time_s = safety.safe_time_s;
     plan.decision_margin_s = safety.decision_margin_s;
@@ -211,9 +211,9 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
   // Tracking for the margin alone: glance where Alg. 1 would look with a generous margin.
   Mode looking = plan.mode;
   double envelope = M_PI;
-  // Not without a map: no margin at all is not a tight one.
+  // Not without a map or a mission: no margin at all is not a tight one.
   if (plan.mode == Mode::kTracking && params_.rules.kind == PlannerKind::kMpcde &&
-      params_.tight_glance_rad > 0 && input.map && !situation.margin_generous &&
+      params_.tight_glance_rad > 0 && has_margin && !situation.margin_generous &&
       !situation.force_tracking) {
     situation.margin_generous = true;
     looking = choose_mode(params_.rules, situation);

@@ -71,6 +71,9 @@ struct PlannerInput {
   const depth_mapper::LocalMap* map = nullptr;
   const trajectory::PolynomialTrajectory* trajectory = nullptr;
   const tracker::NeighbourPredictor* neighbours = nullptr;
+  // m/s, v_max of Eq. 1: the mission's speed limit. 0 (no mission yet): no margin, as without a
+  // map.
+  double speed_limit_mps = 0;
   bool force_tracking = false;  // input the planner cannot trust: fly the heading
 };
 

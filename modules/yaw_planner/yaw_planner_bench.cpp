@@ -64,6 +64,7 @@ void run_cycles(benchmark::State& state, const LocalMap& map, Mode expected) {
     input.measured_yaw = yaw;
     input.map = &map;
     input.trajectory = &trajectory;
+    input.speed_limit_mps = 1.0;  // m/s, the trajectory's speed
     input.neighbours = &neighbours;
     const YawPlan plan = planner.plan(input);
     off_mode += plan.mode != expected;

@@ -54,8 +54,6 @@ void Params::declare(ParamSet& p) {
            "epsilon of tau_t = epsilon pi / yaw_rate_max (Eq. 2)")
       .add("hysteresis_s", q.hysteresis_s, "s", 0, 5,
            "look away at margin >= tau_t + this, back to the heading at <= tau_t")
-      .add("max_speed_mps", q.safety.max_speed_mps, "m/s", 0.01, 20,
-           "v_max of Eq. 1 (the trajectory's peak speed where higher)")
       .add("clearance", clearance, {"esdf", "horizontal", "volumetric"},
            "d_free of Eq. 1: esdf, to occupied cells in the point's layer of cells (the paper's "
            "ESDF); horizontal, to occupied-or-unknown cells in that layer (NOTES 8); volumetric, "
@@ -131,6 +129,15 @@ YawPlannerModule::YawPlannerModule(ModuleContext context, Params params)
   subscribe(channels::kLocalMap, &YawPlannerModule::on_local_map);
   subscribe(channels::kTracks, &YawPlannerModule::on_tracks);
   subscribe(channels::kTrajectory, &YawPlannerModule::on_trajectory);
+  subscribe(channels::kMission, &YawPlannerModule::on_mission);
+}
+
+void YawPlannerModule::on_mission(const mission_t& msg) {
+  // v_max of Eq. 1 is the speed limit the drone is flying under, whatever mission it is.
+  if (!(msg.max_velocity_mps > 0) || !std::isfinite(msg.max_velocity_mps)) {
+    throw BadInput("mission speed limit must be positive and finite");  // the previous one stays
+  }
+  speed_limit_mps_ = msg.max_velocity_mps;
 }
 
 void YawPlannerModule::on_local_map(const local_map_t& msg) {
@@ -177,6 +184,7 @@ std::string YawPlannerModule::shortcomings(bool map_fresh, bool tracks_fresh) co
   std::string out;
   auto add = [&out](const std::string& what) { out += (out.empty() ? "" : "; ") + what; };
   if (!trajectory_) add("no trajectory: holding the yaw");
+  if (speed_limit_mps_ == 0) add("no mission: tracking");
   if (!map_) add("no local map: tracking");
   if (map_ && !map_fresh) add("local map older than map_timeout_s: tracking");
   if (tracks_rejected_) add("tracks rejected: tracking");
@@ -195,6 +203,7 @@ void YawPlannerModule::plan(int64_t now, const odometry_t& odometry) {
   input.map = map_fresh ? &*map_ : nullptr;
   input.trajectory = trajectory_ ? &*trajectory_ : nullptr;
   input.neighbours = tracks_fresh ? &*tracks_ : nullptr;
+  input.speed_limit_mps = speed_limit_mps_;
   input.force_tracking = tracks_rejected_;
   last_plan_ = planner_.plan(input);
 

@@ -1,4 +1,4 @@
-// The yaw planner's LCM shell: ODOMETRY, LOCAL_MAP, TRACKS and TRAJECTORY in; YAW_PLAN (every
+// The yaw planner's LCM shell: ODOMETRY, LOCAL_MAP, TRACKS, TRAJECTORY and MISSION in; YAW_PLAN (every
 // planning period of module time, on odometry) and REPLAN_REQUEST (when Alg. 1 line 13 holds)
 // out.
 #pragma once
@@ -6,6 +6,7 @@
 #include "yaw_planner.hpp"
 
 #include "mpcde/local_map_t.hpp"
+#include "mpcde/mission_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
 #include "mpcde/runtime/module.hpp"
@@ -51,6 +52,7 @@ class YawPlannerModule : public Module {
   void on_local_map(const local_map_t& msg);
   void on_tracks(const track_list_t& msg);
   void on_trajectory(const polynomial_trajectory_t& msg);
+  void on_mission(const mission_t& msg);
   void plan(int64_t now, const odometry_t& odometry);
   // What the plan had to do without, "" when nothing.
   std::string shortcomings(bool map_fresh, bool tracks_fresh) const;
@@ -61,6 +63,7 @@ class YawPlannerModule : public Module {
   int64_t map_utime_ = 0;
   std::optional<trajectory::PolynomialTrajectory> trajectory_;
   std::optional<tracker::NeighbourPredictor> tracks_;
+  double speed_limit_mps_ = 0;  // m/s, the mission's; 0 before the first
   bool tracks_rejected_ = false;  // the newest TRACKS could not be used
   int64_t last_odometry_utime_ = std::numeric_limits<int64_t>::min();
   int64_t next_plan_utime_ = std::numeric_limits<int64_t>::min();

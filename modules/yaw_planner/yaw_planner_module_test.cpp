@@ -2,6 +2,7 @@
 
 #include "test_support.hpp"
 
+#include "mpcde/mission_t.hpp"
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
@@ -54,14 +55,27 @@ class Shell : public ::testing::Test {
     bus.lcm().publish(channel, &msg);
     bus.drain();
   }
-  void send_good_inputs() {
-    // Wide open: the margin is generous.
+  void send_mission(double max_velocity_mps) {
+    mission_t m{};
+    m.utime = clock;
+    m.goal[0] = 6;
+    m.goal_tolerance_m = 0.5;
+    m.max_velocity_mps = max_velocity_mps;
+    m.max_acceleration_mps2 = 2;
+    send(channels::kMission, m);
+  }
+  // Wide open: free space 5 m round the drone, so the margin is generous at 1 m/s.
+  void send_world() {
     send(channels::kLocalMap,
          map_of(grid({-5, -5, 0}, {100, 100, 20}), [](const Eigen::Vector3d& c) {
            return c.z() < 0.1 ? CellState::kOccupied : CellState::kFree;
          }).to_message(clock));
     send(channels::kTrajectory, straight(kStart, {0.2, 0, 0}, 30, clock).to_message(clock, 1));
     send(channels::kTracks, track_list(clock, {}));
+  }
+  void send_good_inputs() {
+    send_mission(1.0);
+    send_world();
   }
 
   Bus bus{"memq://"};
@@ -94,6 +108,28 @@ TEST_F(Shell, GoodInputExploresAndReportsTheMargin) {
   EXPECT_GT(out.plans.back().safe_time_s, 0);
   EXPECT_TRUE(out.requests.empty());
   EXPECT_EQ(module.status().messages_rejected, 0);
+}
+
+TEST_F(Shell, TheMarginIsJudgedAtTheMissionsSpeedLimit) {
+  send_world();
+  fly(0.3, 0.0);
+  // No mission yet: no speed to judge the margin at, so no margin.
+  EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_TRACKING);
+  EXPECT_EQ(out.plans.back().safety_margin_s, 0);
+  EXPECT_NE(module.status().last_error.find("no mission"), std::string::npos);
+  send_mission(std::nan(""));
+  EXPECT_EQ(module.status().messages_rejected, 1);
+  // 5 m of free space is 0.25 s at 20 m/s: too little to look away, and a replan is asked for.
+  send_mission(20.0);
+  fly(0.3, 0.0);
+  EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_TRACKING);
+  EXPECT_NEAR(out.plans.back().safety_margin_s, 0.24, 0.03);
+  ASSERT_FALSE(out.requests.empty());
+  EXPECT_EQ(out.requests.back().reasons, replan_request_t::REASON_SAFETY_MARGIN);
+  send_mission(1.0);
+  send_world();  // the first map is about to be too old
+  fly(0.5, 0.0);
+  EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_EXPLORING);
 }
 
 TEST_F(Shell, EmptyMapIsRejectedAndTheCameraTracks) {

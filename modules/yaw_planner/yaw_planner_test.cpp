@@ -53,6 +53,7 @@ PlannerInput input_at(int64_t now, const LocalMap* map, const trajectory::Polyno
   in.map = map;
   in.trajectory = t;
   in.neighbours = n;
+  in.speed_limit_mps = 1.0;
   return in;
 }
 

@@ -5,7 +5,7 @@
 #                with the other drones' trajectories, delivered only while the sender is in the
 #                receiver's field of view and line of sight; heading-locked camera
 #   share_fov_delay   the same with 0.5 s delay (the paper's R-MADER adjustment)
-# The yaw planner's v_max of Eq. 1 (max_speed_mps) is a module parameter: set to the speed limit.
+# The yaw planner judges Eq. 1 at the MISSION's speed limit (vehicle.max_vel) in every variant.
 # Time limits leave about twice the nominal flight time (18 m at the speed limit); at 0.5 m/s
 # more (120 s against 36 s nominal): six drones untangling in the centre took up to 71 s.
 # Run one speed: build/bin/mpcde batch sim/suites/swarm_speed.yaml --variant '*_v1.0'
@@ -23,7 +23,7 @@ variants:
     set: [vehicle.max_vel=1.0, duration_s=45, pilot=sharing, "latency_s={}", "modules={}",
           modules.traj_optimizer.neighbour_source=shared, modules.yaw_planner.planner=heading,
           comm.model=fov, comm.delay_s=0.5]
-  - {name: mpcde_v2.0, set: [vehicle.max_vel=2.0, modules.yaw_planner.max_speed_mps=2.0, duration_s=30]}
+  - {name: mpcde_v2.0, set: [vehicle.max_vel=2.0, duration_s=30]}
   - {name: noyaw_v2.0, set: [vehicle.max_vel=2.0, duration_s=30, modules.yaw_planner.planner=heading]}
   - name: share_fov_v2.0
     set: [vehicle.max_vel=2.0, duration_s=30, pilot=sharing, "latency_s={}", "modules={}",
@@ -33,7 +33,7 @@ variants:
     set: [vehicle.max_vel=2.0, duration_s=30, pilot=sharing, "latency_s={}", "modules={}",
           modules.traj_optimizer.neighbour_source=shared, modules.yaw_planner.planner=heading,
           comm.model=fov, comm.delay_s=0.5]
-  - {name: mpcde_v0.5, set: [vehicle.max_vel=0.5, modules.yaw_planner.max_speed_mps=0.5, duration_s=120]}
+  - {name: mpcde_v0.5, set: [vehicle.max_vel=0.5, duration_s=120]}
   - {name: noyaw_v0.5, set: [vehicle.max_vel=0.5, duration_s=120, modules.yaw_planner.planner=heading]}
   - name: share_fov_v0.5
     set: [vehicle.max_vel=0.5, duration_s=120, pilot=sharing, "latency_s={}", "modules={}",

@@ -31,13 +31,12 @@ set(yaw_planner_diff --tolerance *=1e-9)
 # count (STATUS_TRAJ_OPTIMIZER.warnings) is still compared.
 set(traj_optimizer_diff --tolerance pieces=1e-9 --ignore STATUS_TRAJ_OPTIMIZER.last_error)
 
-# Input log and drone (regenerate.sh records them), and the module parameters the recording ran
-# with (its scenario's modules.<name> overrides).
+# Input log and drone (regenerate.sh records them); each module runs with its default parameters,
+# as in the recording.
 set(tracker_input tracker.lcmlog 2)
 set(flight_bridge_input flight_bridge.lcmlog 2)
 set(yaw_planner_input planners.lcmlog 1)
 set(traj_optimizer_input planners.lcmlog 1)
-set(yaw_planner_run --set max_speed_mps=0.5)
 
 set(tracker_outputs TRACKS STATUS_TRACKER)
 set(flight_bridge_outputs SETPOINT STATUS_FLIGHT_BRIDGE)
@@ -48,11 +47,11 @@ foreach(module tracker flight_bridge yaw_planner traj_optimizer)
   list(GET ${module}_input 0 input)
   list(GET ${module}_input 1 drone)
   replay_case(replay.${module} MODE reference MODULE ${module} INPUT ${input} DRONE ${drone}
-              RUN ${${module}_run} DIFF ${${module}_diff})
+              DIFF ${${module}_diff})
   # The same module on the same drone's bus as one log (unprefixed), against what the
   # simulator recorded it publishing: replay is faithful, not merely repeatable.
   replay_case(replay.${module}.matches_recording MODE recording MODULE ${module}
-              INPUT ${input} DRONE ${drone} RUN ${${module}_run} DIFF ${${module}_diff}
+              INPUT ${input} DRONE ${drone} DIFF ${${module}_diff}
               CHANNELS ${${module}_outputs})
 endforeach()
 
@@ -61,7 +60,7 @@ endforeach()
 replay_case(replay.tracker.parameter_change MODE changed MODULE tracker INPUT tracker.lcmlog
             DRONE 2 RUN --set process_noise_psd=2.2 DIFF ${tracker_diff} CHANNELS TRACKS)
 replay_case(replay.yaw_planner.parameter_change MODE changed MODULE yaw_planner
-            INPUT planners.lcmlog DRONE 1 RUN ${yaw_planner_run} --set candidate_yaws=48
+            INPUT planners.lcmlog DRONE 1 RUN --set candidate_yaws=48
             DIFF ${yaw_planner_diff} CHANNELS YAW_PLAN)
 foreach(module tracker yaw_planner)
   # In update mode the reference is rewritten first.

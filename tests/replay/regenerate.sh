@@ -31,16 +31,15 @@ cut_log() {
 }
 mkdir -p "$here/data"
 
-# As scenario: drone 2 detects drone 1 from 8.8 s on (tentative tracks) and tracks it, confirmed,
-# from 9.0 s (unseen from 9.8 s).
+# As scenario: drone 2's first tentative tracks come at 7.0 s; one is confirmed at 8.9 s and
+# unseen from 10.6 s.
 record default 12
 cut_log default 2 12 --module tracker --out "$here/data/tracker.lcmlog"
 cut_log default 2 5 --module flight_bridge --out "$here/data/flight_bridge.lcmlog"
 
 # At half the speed the yaw planner's safety margin grows past its threshold: drone 1 leaves
 # tracking mode for exploring at about 4.2 s.
-# (tests/replay/CMakeLists.txt replays the yaw planner with the same max_speed_mps.)
-record slow 6 --set vehicle.max_vel=0.5 --set modules.yaw_planner.max_speed_mps=0.5
+record slow 6 --set vehicle.max_vel=0.5
 cut_log slow 1 6 --module yaw_planner --module traj_optimizer --out "$here/data/planners.lcmlog"
 
 cd "$build" && MPCDE_UPDATE_REFERENCES=1 ctest -R '^replay\.' --output-on-failure
