@@ -8,3 +8,13 @@ mpcde_add_test(bus_isolation_test SOURCES bus_isolation_test.cpp LIBS mpcde_runt
 mpcde_add_test(channels_doc_test SOURCES channels_doc_test.cpp LIBS mpcde_runtime)
 target_compile_definitions(channels_doc_test PRIVATE MPCDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_subdirectory(replay)
+
+# Each module's README holds the parameter table its process prints.
+foreach(module depth_mapper detector tracker yaw_planner traj_optimizer flight_bridge scripted_pilot)
+  string(REPLACE "_" "-" exe "mpcde-${module}")
+  add_test(NAME params_doc.${module}
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${exe}>
+                   -DREADME=${PROJECT_SOURCE_DIR}/modules/${module}/README.md
+                   -DSOURCE=${PROJECT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/params_doc.cmake)
+endforeach()

@@ -47,19 +47,23 @@ void Params::declare(ParamSet& p) {
   p.add("publish_rate_hz", publish_rate_hz, "Hz", 0.1, 1000,
         "LOCAL_MAP rate in module time (at most one map per depth image)");
   p.add("inflation_radius_m", inflation_radius_m, "m", 0, 5,
-        "vehicle radius subtracted from the map's distances; consumers build their LocalMap with "
-        "the same value");
+        "vehicle radius subtracted from the distances of local_map() (tests, evaluation); "
+        "LOCAL_MAP carries no radius: each consumer applies its own");
 }
 
 DepthMapper::DepthMapper(ModuleContext context, Params params)
-    : Module("depth_mapper", context), params_(params), mapper_(params.mapper) {
+    : Module("depth_mapper", context),
+      params_(params),
+      mapper_(params.mapper),
+      publish_schedule_(params.publish_rate_hz) {
   subscribe(channels::kDepth, &DepthMapper::on_depth);
   subscribe(channels::kOdometry, &DepthMapper::on_odometry);
 }
 
 void DepthMapper::on_odometry(const odometry_t& msg) {
-  if (!is_finite(msg.pose)) throw BadInput("non-finite odometry pose");
-  if (msg.utime < last_odometry_utime_) throw BadInput("odometry time went backwards");
+  if (const std::string why = odometry_problem(msg, last_odometry_utime_); !why.empty()) {
+    throw BadInput(why);
+  }
   last_odometry_utime_ = msg.utime;
   vehicle_position_ =
       Eigen::Vector3d(msg.pose.position[0], msg.pose.position[1], msg.pose.position[2]);
@@ -116,11 +120,8 @@ void DepthMapper::on_depth(const depth_image_t& msg) {
   mapper_.centre_on(vehicle_position_.value_or(image.camera_to_world.translation()));
   mapper_.integrate(image);
 
-  // Scheduled rather than spaced: with 15 Hz images a 10 Hz map comes every one or two images.
-  if (msg.utime < next_publish_utime_) return;
-  const int64_t period = seconds_to_utime(1.0 / params_.publish_rate_hz);
-  const bool on_schedule = next_publish_utime_ + period > msg.utime;  // false after a gap
-  next_publish_utime_ = on_schedule ? next_publish_utime_ + period : msg.utime + period;
+  // With 15 Hz images a 10 Hz map comes every one or two images.
+  if (!publish_schedule_.due(msg.utime)) return;
   const OccupancyWindow& window = mapper_.window();
   publish(channels::kLocalMap, encode_local_map(window.geometry(), window.states(), msg.utime));
 }

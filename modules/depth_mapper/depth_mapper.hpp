@@ -5,6 +5,7 @@
 
 #include "mpcde/depth_image_t.hpp"
 #include "mpcde/odometry_t.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/module.hpp"
 #include "mpcde/runtime/params.hpp"
 
@@ -41,7 +42,7 @@ class DepthMapper : public Module {
   std::optional<Eigen::Vector3d> vehicle_position_;  // newest odometry
   int64_t last_depth_utime_ = std::numeric_limits<int64_t>::min();
   int64_t last_odometry_utime_ = std::numeric_limits<int64_t>::min();
-  int64_t next_publish_utime_ = std::numeric_limits<int64_t>::min();
+  RateSchedule publish_schedule_;
 };
 
 }  // namespace mpcde::depth_mapper

@@ -21,7 +21,7 @@ struct Params {
   double score_threshold = 0.5;
   double nms_iou = 0.5;
   int threads = 1;
-  double max_pair_gap_s = 0.05;
+  double max_pair_gap_s = 0.07;  // one period of 15 Hz depth (67 ms), and a little more
   LocalizerConfig localizer;
   void declare(ParamSet& p);
 };

@@ -1,6 +1,7 @@
 #include "flight_bridge.hpp"
 
 #include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/messages.hpp"
 
 #include <cmath>
@@ -27,10 +28,9 @@ FlightBridge::FlightBridge(ModuleContext context, Params params)
 }
 
 void FlightBridge::on_odometry(const odometry_t& msg) {
-  if (!is_finite(msg.pose) || !std::isfinite(msg.velocity[0] + msg.velocity[1] + msg.velocity[2])) {
-    throw BadInput("non-finite odometry");
+  if (const std::string why = odometry_problem(msg, last_odometry_utime_); !why.empty()) {
+    throw BadInput(why);
   }
-  if (msg.utime < last_odometry_utime_) throw BadInput("odometry time went backwards");
   last_odometry_utime_ = msg.utime;
   generator_.set_odometry(msg.utime, to_isometry(msg.pose).translation(),
                           Eigen::Vector3d(msg.velocity[0], msg.velocity[1], msg.velocity[2]),

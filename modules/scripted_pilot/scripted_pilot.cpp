@@ -1,19 +1,13 @@
 #include "scripted_pilot.hpp"
 
 #include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/messages.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace mpcde::scripted_pilot {
-namespace {
-
-bool finite3(const double* v) {
-  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
-
-}  // namespace
-
 void Params::declare(ParamSet& p) {
   p.add("setpoint_rate_hz", setpoint_rate_hz, "Hz", 1, 1000, "setpoint publication rate");
 }
@@ -25,21 +19,20 @@ ScriptedPilot::ScriptedPilot(ModuleContext context, Params params)
 }
 
 void ScriptedPilot::on_mission(const mission_t& msg) {
-  if (!finite3(msg.goal) || !(msg.max_velocity_mps > 0) || !(msg.max_acceleration_mps2 > 0)) {
-    throw BadInput("mission with a non-finite goal or non-positive limits");
-  }
+  if (const std::string why = mission_problem(msg); !why.empty()) throw BadInput(why);
   const bool same_goal = mission_ && Eigen::Vector3d(mission_->goal[0] - msg.goal[0],
                                                      mission_->goal[1] - msg.goal[1],
                                                      mission_->goal[2] - msg.goal[2])
                                              .norm() < 1e-6;
   mission_ = msg;
-  if (!same_goal) line_.reset();  // plan again from wherever the drone is now
+  if (!same_goal) line_.reset();  // a new line from the setpoint being held
 }
 
 void ScriptedPilot::on_odometry(const odometry_t& msg) {
-  if (!is_finite(msg.pose) || !finite3(msg.velocity)) throw BadInput("non-finite odometry");
-  if (last_odometry_ && msg.utime < last_odometry_->utime) {
-    throw BadInput("odometry time went backwards");
+  const int64_t last_utime =
+      last_odometry_ ? last_odometry_->utime : std::numeric_limits<int64_t>::min();
+  if (const std::string why = odometry_problem(msg, last_utime); !why.empty()) {
+    throw BadInput(why);
   }
   last_odometry_ = msg;
   if (!hold_) {
@@ -55,7 +48,8 @@ void ScriptedPilot::on_odometry(const odometry_t& msg) {
     line_start_utime_ = msg.utime;
   }
   const int64_t period = int64_t(1e6 / params_.setpoint_rate_hz);
-  if (last_setpoint_utime_ >= 0 && msg.utime - last_setpoint_utime_ < period) return;
+  // A little under the period, as the flight bridge does, so that odometry jitter never skips one.
+  if (last_setpoint_utime_ >= 0 && msg.utime - last_setpoint_utime_ < period - period / 10) return;
   last_setpoint_utime_ = msg.utime;
   if (line_) hold_ = line_->sample(utime_to_seconds(msg.utime - line_start_utime_));
   publish(channels::kSetpoint, flight_bridge::to_message(*hold_, msg.utime));

@@ -1,19 +1,15 @@
 #include "traj_optimizer.hpp"
 
 #include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/messages.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace mpcde::traj_optimizer {
 namespace {
-
-bool finite3(const double* v) {
-  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
-
-bool positive_finite(double x) { return std::isfinite(x) && x > 0; }
 
 Eigen::Vector3d vector_of(const double* v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
@@ -130,19 +126,20 @@ TrajOptimizer::TrajOptimizer(ModuleContext context, Params params)
 }
 
 void TrajOptimizer::on_odometry(const odometry_t& msg) {
-  if (!is_finite(msg.pose) || !finite3(msg.velocity)) throw BadInput("non-finite odometry");
-  if (odometry_ && msg.utime < odometry_->utime) throw BadInput("odometry time went backwards");
+  const int64_t last_utime = odometry_ ? odometry_->utime : std::numeric_limits<int64_t>::min();
+  if (const std::string why = odometry_problem(msg, last_utime); !why.empty()) {
+    throw BadInput(why);
+  }
   odometry_ = msg;
   update(std::max(now_utime(), msg.utime));
 }
 
 void TrajOptimizer::on_mission(const mission_t& msg) {
   const int64_t now = std::max(now_utime(), msg.utime);
-  if (!finite3(msg.goal) || !positive_finite(msg.max_velocity_mps) ||
-      !positive_finite(msg.max_acceleration_mps2) || !(msg.goal_tolerance_m >= 0)) {
+  if (const std::string why = mission_problem(msg); !why.empty()) {
     // A valid mission already held is kept; without one, hold still rather than drift.
     if (!mission_ && odometry_) fly(now, planner_.stop(request_at(now), "no valid mission"));
-    throw BadInput("mission with a non-finite goal or limits that are not positive");
+    throw BadInput(why);
   }
   if (!mission_ || !same_mission(*mission_, msg)) replan_requested_ = true;
   mission_ = msg;

@@ -13,10 +13,6 @@ namespace {
 
 constexpr double kDegree = M_PI / 180;
 
-bool finite3(const double* v) {
-  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
-
 yaw_plan_t to_message(const YawPlan& plan) {
   yaw_plan_t msg{};
   msg.utime = plan.start_utime;
@@ -59,7 +55,8 @@ void Params::declare(ParamSet& p) {
            "ESDF); horizontal, to occupied-or-unknown cells in that layer (NOTES 8); volumetric, "
            "LocalMap::free_distance (floor and ceiling count)")
       .add("inflation_radius_m", inflation_radius_m, "m", 0, 5,
-           "vehicle radius subtracted from map distances: the depth mapper's value")
+           "vehicle radius subtracted from map distances (LOCAL_MAP carries none; the depth "
+           "mapper's own default is the same)")
       .add("safety_sample_step_s", q.safety.sample_step_s, "s", 0.005, 1,
            "spacing of the trajectory samples of S(tau) and of the safe-point search")
       .add("max_safe_time_s", q.safety.max_safe_time_s, "s", 0.1, 60,
@@ -124,7 +121,10 @@ PlannerParams Params::planner_params() const {
 }
 
 YawPlannerModule::YawPlannerModule(ModuleContext context, Params params)
-    : Module("yaw_planner", context), params_(params), planner_(params.planner_params()) {
+    : Module("yaw_planner", context),
+      params_(params),
+      planner_(params.planner_params()),
+      plan_schedule_(params.plan_rate_hz) {
   subscribe(channels::kOdometry, &YawPlannerModule::on_odometry);
   subscribe(channels::kLocalMap, &YawPlannerModule::on_local_map);
   subscribe(channels::kTracks, &YawPlannerModule::on_tracks);
@@ -133,11 +133,9 @@ YawPlannerModule::YawPlannerModule(ModuleContext context, Params params)
 }
 
 void YawPlannerModule::on_mission(const mission_t& msg) {
-  // v_max of Eq. 1 is the speed limit the drone is flying under, whatever mission it is.
-  if (!(msg.max_velocity_mps > 0) || !std::isfinite(msg.max_velocity_mps)) {
-    throw BadInput("mission speed limit must be positive and finite");  // the previous one stays
-  }
-  speed_limit_mps_ = msg.max_velocity_mps;
+  // v_max of Eq. 1 is the speed limit the drone is flying under.
+  if (const std::string why = mission_problem(msg); !why.empty()) throw BadInput(why);
+  speed_limit_mps_ = msg.max_velocity_mps;  // a rejected mission leaves the previous limit
 }
 
 void YawPlannerModule::on_local_map(const local_map_t& msg) {
@@ -169,14 +167,11 @@ void YawPlannerModule::on_trajectory(const polynomial_trajectory_t& msg) {
 }
 
 void YawPlannerModule::on_odometry(const odometry_t& msg) {
-  if (!is_finite(msg.pose) || !finite3(msg.velocity)) throw BadInput("non-finite odometry");
-  if (msg.utime < last_odometry_utime_) throw BadInput("odometry time went backwards");
+  if (const std::string why = odometry_problem(msg, last_odometry_utime_); !why.empty()) {
+    throw BadInput(why);
+  }
   last_odometry_utime_ = msg.utime;
-  // Scheduled rather than spaced, so that the rate holds whatever the odometry's rate and jitter.
-  if (msg.utime < next_plan_utime_) return;
-  const int64_t period = seconds_to_utime(1.0 / params_.plan_rate_hz);
-  const bool on_schedule = next_plan_utime_ + period > msg.utime;  // false after a gap
-  next_plan_utime_ = on_schedule ? next_plan_utime_ + period : msg.utime + period;
+  if (!plan_schedule_.due(msg.utime)) return;
   plan(std::max(now_utime(), msg.utime), msg);
 }
 

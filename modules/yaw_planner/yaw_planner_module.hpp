@@ -9,6 +9,7 @@
 #include "mpcde/mission_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/module.hpp"
 #include "mpcde/runtime/params.hpp"
 #include "mpcde/track_list_t.hpp"
@@ -23,7 +24,7 @@ namespace mpcde::yaw_planner {
 struct Params {
   PlannerParams planner;
   std::string planner_kind = "mpcde";    // mpcde | zhou | heading
-  std::string clearance = "horizontal";  // horizontal | volumetric
+  std::string clearance = "horizontal";  // esdf | horizontal | volumetric
   double horizontal_fov_deg = 85;
   double vertical_fov_deg = 58;
   double tight_glance_deg = 30;
@@ -66,7 +67,7 @@ class YawPlannerModule : public Module {
   double speed_limit_mps_ = 0;  // m/s, the mission's; 0 before the first
   bool tracks_rejected_ = false;  // the newest TRACKS could not be used
   int64_t last_odometry_utime_ = std::numeric_limits<int64_t>::min();
-  int64_t next_plan_utime_ = std::numeric_limits<int64_t>::min();
+  RateSchedule plan_schedule_;
   std::string last_shortcomings_;
   std::optional<YawPlan> last_plan_;
 };

@@ -1,6 +1,7 @@
 #include "deputy.hpp"
 
 #include "mpcde/deputy_status_t.hpp"
+#include "mpcde/procman/wall_clock.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
 
@@ -21,11 +22,6 @@ namespace {
 
 constexpr auto kStatusPeriod = std::chrono::seconds(1);
 constexpr std::size_t kReadChunkBytes = 64 * 1024;
-
-int64_t wall_utime_now() {
-  using namespace std::chrono;
-  return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();
-}
 
 std::string describe_exit(int wait_status) {
   if (WIFSIGNALED(wait_status)) return "killed by " + signal_name(WTERMSIG(wait_status));

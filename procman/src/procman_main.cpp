@@ -3,6 +3,7 @@
 // a deputy answered, 1 when none did (or none knows the target), 2 on a bad command line or bus.
 #include "mpcde/deputy_status_t.hpp"
 #include "mpcde/procman/status_table.hpp"
+#include "mpcde/procman/wall_clock.hpp"
 #include "mpcde/procman_order_t.hpp"
 #include "mpcde/runtime/bus.hpp"
 #include "mpcde/runtime/channels.hpp"
@@ -25,11 +26,6 @@ struct Options {
   double wait_s = 2.0;
   std::string target;  // a command, a group, or "all"
 };
-
-int64_t wall_utime_now() {
-  using namespace std::chrono;
-  return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();
-}
 
 // The newest status of each deputy heard: of the named one only, if a name is given, and only
 // statuses stamped at or after SINCE_UTIME (deputies and CLI share the host's clock: ttl=0).
@@ -96,7 +92,7 @@ int show_status(Bus& bus, const Options& options) {
 
 int send_order(Bus& bus, const Options& options, int8_t action) {
   procman_order_t order{};
-  order.utime = wall_utime_now();
+  order.utime = procman::wall_utime_now();
   order.deputy = options.deputy;
   order.action = action;
   order.target = options.target == "all" ? "" : options.target;

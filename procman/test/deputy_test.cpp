@@ -117,15 +117,17 @@ TEST(procman_deputy, RespawnsAKilledChildWithGrowingBackoffAndExitsOnOrder) {
     EXPECT_EQ(find(*status, "sleeper")->restarts, kills);
     pid = find(*status, "sleeper")->pid;
   }
+  // Lower bounds only: load can lengthen a wall-clock delay, never shorten it. That the back-off
+  // grows is read from the deputy's own log below.
   EXPECT_GE(respawn_delays_s[0], 0.2);
   EXPECT_GE(respawn_delays_s[1], 0.4);
-  EXPECT_GT(respawn_delays_s[1], respawn_delays_s[0]) << "the back-off must grow";
 
   ASSERT_TRUE(eventually([&] { return hellos_in_log(log) == 3; })) << read_file(log);
   bus.send(procman_order_t::ACTION_EXIT, "");
   EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
   EXPECT_TRUE(eventually([&] { return process_group_gone(pid); }));
 
+  EXPECT_NE(read_file(log).find(" deputy killed by SIGKILL; respawn in 0.20 s\n"), std::string::npos);
   EXPECT_NE(read_file(log).find(" deputy killed by SIGKILL; respawn in 0.40 s\n"), std::string::npos);
 }
 

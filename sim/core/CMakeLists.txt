@@ -14,7 +14,9 @@ target_link_libraries(mpcde_sim PUBLIC
   mpcde_flight_bridge)
 
 add_executable(mpcde app/mpcde_main.cpp app/batch.cpp app/child_process.cpp app/live_launcher.cpp)
-target_link_libraries(mpcde PRIVATE mpcde_sim mpcde_analysis)  # batch tables count encounters from the logs
+# mpcde_analysis: batch tables count encounters from the logs; mpcde_procman: run --live
+# orders the deputies.
+target_link_libraries(mpcde PRIVATE mpcde_sim mpcde_analysis mpcde_procman)
 
 mpcde_add_test(sim_core_test
   SOURCES test/scenario_test.cpp test/comm_model_test.cpp test/simulator_test.cpp

@@ -15,5 +15,3 @@ camera: {hfov_deg: 85, vfov_deg: 58, width: 160, height: 120, max_range: 5.0, ra
          rgb_rate_hz: 25, rgb_width: 320, rgb_height: 240}
 comm: {model: denied}
 latency_s: {detector: 0.045}
-modules:
-  detector: {max_pair_gap_s: 0.07}

@@ -9,7 +9,6 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <filesystem>
 #include <memory>
 
@@ -45,13 +44,6 @@ std::vector<std::string> names_in(const std::string& column) {
 bool lists(const std::string& column, const std::string& module) {
   const auto names = names_in(column);
   return std::find(names.begin(), names.end(), module) != names.end();
-}
-
-std::string status_channel(const std::string& module) {
-  std::string upper = module;
-  std::transform(upper.begin(), upper.end(), upper.begin(),
-                 [](unsigned char c) { return char(std::toupper(c)); });
-  return channels::kStatusPrefix + upper;
 }
 
 std::string joined(const std::vector<std::string>& items) {
@@ -136,7 +128,7 @@ std::vector<std::string> output_channels(const std::string& module) {
       names.push_back(spec.name);
     }
   }
-  names.push_back(status_channel(module));
+  names.push_back(channels::status_channel(module));
   return names;
 }
 

@@ -1,8 +1,17 @@
 #include "mpcde/runtime/channels.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <sstream>
 
 namespace mpcde::channels {
+
+std::string status_channel(const std::string& module) {
+  std::string upper = module;
+  std::transform(upper.begin(), upper.end(), upper.begin(),
+                 [](unsigned char c) { return char(std::toupper(c)); });
+  return kStatusPrefix + upper;
+}
 
 const std::vector<ChannelSpec>& registry() {
   using B = BusKind;

@@ -1,14 +1,23 @@
 #include "mpcde/runtime/module.hpp"
 
+#include "mpcde/runtime/channels.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <cctype>
 
 namespace mpcde {
 namespace {
 
 constexpr int64_t kStatusPeriodUs = 1000000;
+// A message further ahead of module time than this is taken for a corrupt stamp, not for news:
+// accepted, it would move module time on for good and every input after it would look stale.
+// Every module hears odometry, images or detections at 15 Hz or more, so its time never lags a
+// real message by this much.
+constexpr int64_t kMaxTimeLeadUs = 10000000;
+// Far beyond any clock (epoch microseconds are about 2^60.6), and far enough from INT64_MAX that
+// adding a horizon to a message time cannot overflow.
+constexpr int64_t kMaxUtime = int64_t(1) << 61;
 
 }  // namespace
 
@@ -31,12 +40,7 @@ Module::~Module() {
   for (lcm::Subscription* s : subscriptions_) bus_.lcm().unsubscribe(s);
 }
 
-std::string Module::status_channel() const {
-  std::string upper = name_;
-  std::transform(upper.begin(), upper.end(), upper.begin(),
-                 [](unsigned char c) { return char(std::toupper(c)); });
-  return "STATUS_" + upper;
-}
+std::string Module::status_channel() const { return channels::status_channel(name_); }
 
 void Module::on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel,
                         Route* route) {
@@ -70,6 +74,15 @@ void Module::warn(const std::string& what) {
   ++status_.warnings;
   status_.last_error = what;
   log_problem("warning: " + what, status_.warnings);
+}
+
+std::string Module::implausible_time(int64_t utime) const {
+  if (utime < 0 || utime > kMaxUtime) return "utime " + std::to_string(utime) + " out of range";
+  if (status_.messages_received > 0 && utime - now_utime_ > kMaxTimeLeadUs) {
+    return "utime " + std::to_string(utime) + " is " +
+           std::to_string((utime - now_utime_) / 1000000) + " s ahead of module time";
+  }
+  return "";
 }
 
 void Module::accept(int64_t utime) {

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 using namespace mpcde;
 
@@ -122,6 +123,25 @@ TEST(Module, InvalidContentIsRejectedAndRepairsAreWarned) {
   EXPECT_EQ(echo.status().messages_rejected, 1);
   EXPECT_EQ(echo.status().warnings, 1);
   EXPECT_EQ(echo.heard.size(), 1u);
+}
+
+TEST(Module, StampsFarAheadOfModuleTimeOrOutOfRangeAreRejected) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 1});
+  send(bus, odometry_at(5000000, 1.0));
+  send(bus, odometry_at(5000000 + 3600000000LL, 1.1));  // an hour ahead
+  send(bus, odometry_at(std::numeric_limits<int64_t>::max(), 1.2));
+  send(bus, odometry_at(-1, 1.3));
+  send(bus, odometry_at(5010000, 1.4));
+  bus.drain();
+  EXPECT_EQ(echo.heard, (std::vector<double>{1.0, 1.4}));
+  EXPECT_EQ(echo.now_utime(), 5010000);  // module time goes on from the good stamps
+  EXPECT_EQ(echo.status().messages_rejected, 3);
+  EXPECT_NE(echo.status().last_error.find("ODOMETRY: utime -1 out of range"), std::string::npos);
+  // Within the lead a message is news, not corruption.
+  send(bus, odometry_at(5010000 + 9000000, 1.5));
+  bus.drain();
+  EXPECT_EQ(echo.heard.back(), 1.5);
 }
 
 TEST(Module, PublishesStatusEverySecondOfModuleTime) {

@@ -2,6 +2,7 @@
 
 #include "child_process.hpp"
 
+#include "mpcde/procman/wall_clock.hpp"
 #include "mpcde/procman_order_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/sim/drone_stack.hpp"
@@ -61,6 +62,7 @@ void write_deputy_config(const fs::path& path, const Scenario& scenario, int id,
 void order_exit(const std::string& url) {
   lcm::LCM bus(url);
   procman_order_t order{};
+  order.utime = procman::wall_utime_now();
   order.action = procman_order_t::ACTION_EXIT;
   // Repeated: udpm gives no delivery guarantee.
   for (int i = 0; i < 3; ++i) {

@@ -42,6 +42,9 @@ struct ChannelSpec {
   std::string meaning;
 };
 
+// The status channel of the module named MODULE (lower case, as in the registry's columns).
+std::string status_channel(const std::string& module);
+
 const std::vector<ChannelSpec>& registry();
 const ChannelSpec* find(const std::string& name);
 // The registry as the Markdown of docs/channels.md.

@@ -66,6 +66,8 @@ class Module {
   static void on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel, Route* route);
   void reject(const std::string& channel, const std::string& why);
   void accept(int64_t utime);
+  // Why UTIME cannot be a time this module should run on, "" when it can.
+  std::string implausible_time(int64_t utime) const;
   void log_problem(const std::string& what, int64_t count);
 
   std::string name_;
@@ -92,6 +94,10 @@ void Module::subscribe(const std::string& channel, void (Self::*handler)(const M
     if (msg.decode(data, 0, size) < 0) {
       reject(channel, "undecodable " + std::string(Msg::getTypeName()) + " (" +
                           std::to_string(size) + " bytes)");
+      return;
+    }
+    if (const std::string why = implausible_time(msg.utime); !why.empty()) {
+      reject(channel, why);
       return;
     }
     input_utime_ = msg.utime;

@@ -1,0 +1,38 @@
+// What every module checks of the inputs they share, so that all of them refuse the same
+// messages in the same words, and the fixed-rate schedule of module-time outputs.
+#pragma once
+
+#include "mpcde/mission_t.hpp"
+#include "mpcde/odometry_t.hpp"
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+namespace mpcde {
+
+bool is_finite3(const double* v);
+
+// Why odometry cannot be used after one stamped LAST_UTIME, "" when it can: a non-finite pose or
+// velocity, or time going backwards.
+std::string odometry_problem(const odometry_t& msg, int64_t last_utime);
+
+// Why a mission cannot be flown, "" when it can: a non-finite goal, speed or acceleration limits
+// that are not positive and finite, a negative goal tolerance.
+std::string mission_problem(const mission_t& msg);
+
+// An output due at a fixed rate of message time. Scheduled rather than spaced, so that the rate
+// holds whatever the rate and jitter of the input it rides on; after a gap of more than a period
+// the schedule starts again from the input.
+class RateSchedule {
+ public:
+  explicit RateSchedule(double rate_hz) : rate_hz_(rate_hz) {}
+  // Whether an output is due at UTIME; when it is, the next one is scheduled.
+  bool due(int64_t utime);
+
+ private:
+  double rate_hz_;
+  int64_t next_utime_ = std::numeric_limits<int64_t>::min();
+};
+
+}  // namespace mpcde

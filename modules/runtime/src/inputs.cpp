@@ -1,0 +1,36 @@
+#include "mpcde/runtime/inputs.hpp"
+
+#include "mpcde/runtime/messages.hpp"
+
+#include <cmath>
+
+namespace mpcde {
+
+bool is_finite3(const double* v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+std::string odometry_problem(const odometry_t& msg, int64_t last_utime) {
+  if (!is_finite(msg.pose) || !is_finite3(msg.velocity)) return "non-finite odometry";
+  if (msg.utime < last_utime) return "odometry time went backwards";
+  return "";
+}
+
+std::string mission_problem(const mission_t& msg) {
+  auto positive_finite = [](double x) { return std::isfinite(x) && x > 0; };
+  if (!is_finite3(msg.goal) || !positive_finite(msg.max_velocity_mps) ||
+      !positive_finite(msg.max_acceleration_mps2) || !(msg.goal_tolerance_m >= 0)) {
+    return "mission with a non-finite goal or limits that are not positive";
+  }
+  return "";
+}
+
+bool RateSchedule::due(int64_t utime) {
+  if (utime < next_utime_) return false;
+  const int64_t period = seconds_to_utime(1.0 / rate_hz_);
+  const bool on_schedule = next_utime_ + period > utime;  // false after a gap
+  next_utime_ = on_schedule ? next_utime_ + period : utime + period;
+  return true;
+}
+
+}  // namespace mpcde

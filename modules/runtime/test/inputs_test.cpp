@@ -1,0 +1,75 @@
+#include "mpcde/runtime/inputs.hpp"
+
+#include "mpcde/runtime/messages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace mpcde;
+
+namespace {
+
+odometry_t odometry_at(int64_t utime) {
+  odometry_t msg{};
+  msg.utime = utime;
+  msg.pose = make_pose({1, 2, 1}, Eigen::Quaterniond::Identity());
+  return msg;
+}
+
+mission_t good_mission() {
+  mission_t m{};
+  m.goal[0] = 5;
+  m.goal_tolerance_m = 0.5;
+  m.max_velocity_mps = 1;
+  m.max_acceleration_mps2 = 2;
+  return m;
+}
+
+}  // namespace
+
+TEST(Inputs, OdometryMustBeFiniteAndInTimeOrder) {
+  EXPECT_EQ(odometry_problem(odometry_at(1000), 1000), "");
+  EXPECT_EQ(odometry_problem(odometry_at(999), 1000), "odometry time went backwards");
+  odometry_t bad = odometry_at(2000);
+  bad.velocity[2] = std::nan("");
+  EXPECT_EQ(odometry_problem(bad, 1000), "non-finite odometry");
+  bad = odometry_at(2000);
+  bad.pose.orientation[0] = INFINITY;
+  EXPECT_EQ(odometry_problem(bad, 1000), "non-finite odometry");
+}
+
+TEST(Inputs, MissionNeedsAFiniteGoalAndPositiveLimits) {
+  EXPECT_EQ(mission_problem(good_mission()), "");
+  auto broken = [](auto change) {
+    mission_t m = good_mission();
+    change(m);
+    return !mission_problem(m).empty();
+  };
+  EXPECT_TRUE(broken([](mission_t& m) { m.goal[1] = std::nan(""); }));
+  EXPECT_TRUE(broken([](mission_t& m) { m.max_velocity_mps = 0; }));
+  EXPECT_TRUE(broken([](mission_t& m) { m.max_velocity_mps = INFINITY; }));
+  EXPECT_TRUE(broken([](mission_t& m) { m.max_acceleration_mps2 = -1; }));
+  EXPECT_TRUE(broken([](mission_t& m) { m.goal_tolerance_m = -0.1; }));
+  EXPECT_FALSE(broken([](mission_t& m) { m.goal_tolerance_m = 0; }));
+}
+
+TEST(Inputs, RateScheduleHoldsItsRateOnAFasterJitteryInputAndRestartsAfterAGap) {
+  RateSchedule schedule(10);
+  std::vector<int64_t> fired;
+  // 15 Hz images, each up to 3 ms late: a 10 Hz output comes every one or two images.
+  for (int k = 0; k < 30; ++k) {
+    const int64_t utime = k * 66667 + (k % 3) * 1000;
+    if (schedule.due(utime)) fired.push_back(utime);
+  }
+  ASSERT_EQ(fired.size(), 20u);  // 2 s of input
+  for (std::size_t k = 1; k < fired.size(); ++k) {
+    EXPECT_LE(fired[k] - fired[k - 1], 2 * 66667 + 3000);
+  }
+  // After a 5 s gap the schedule starts from the input instead of firing to catch up.
+  const int64_t after_gap = 7000000;
+  EXPECT_TRUE(schedule.due(after_gap));
+  EXPECT_FALSE(schedule.due(after_gap + 66667));
+  EXPECT_TRUE(schedule.due(after_gap + 100000));
+}
