@@ -31,8 +31,8 @@ cut_log() {
 }
 mkdir -p "$here/data"
 
-# As scenario: drone 2's first tentative tracks come at 7.0 s; one is confirmed at 8.9 s and
-# unseen from 10.6 s.
+# As scenario: drone 2's first tentative tracks come at 7.0 s; one is confirmed at 8.8 s and
+# unseen from 10.8 s.
 record default 12
 cut_log default 2 12 --module tracker --out "$here/data/tracker.lcmlog"
 cut_log default 2 5 --module flight_bridge --out "$here/data/flight_bridge.lcmlog"

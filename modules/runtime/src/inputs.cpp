@@ -3,6 +3,7 @@
 #include "mpcde/runtime/messages.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace mpcde {
 
@@ -23,6 +24,12 @@ std::string mission_problem(const mission_t& msg) {
     return "mission with a non-finite goal or limits that are not positive";
   }
   return "";
+}
+
+RateSchedule::RateSchedule(double rate_hz) : rate_hz_(rate_hz) {
+  if (!(rate_hz > 0) || !std::isfinite(rate_hz)) {
+    throw std::invalid_argument("rate schedule: the rate must be positive and finite");
+  }
 }
 
 bool RateSchedule::due(int64_t utime) {

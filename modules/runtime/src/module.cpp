@@ -12,10 +12,12 @@ namespace {
 constexpr int64_t kStatusPeriodUs = 1000000;
 // A message further ahead of module time than this is taken for a corrupt stamp, not for news:
 // accepted, it would move module time on for good and every input after it would look stale.
-// Every module hears odometry, images or detections at 15 Hz or more, so its time never lags a
-// real message by this much.
 constexpr int64_t kMaxTimeLeadUs = 10000000;
-// Far beyond any clock (epoch microseconds are about 2^60.6), and far enough from INT64_MAX that
+// ...unless stamps that far ahead keep coming, in order, for this long of their own time: then
+// the module's input really did stop for a while (an upstream process stopped, a log spliced)
+// and module time jumps to them.
+constexpr int64_t kResyncAfterUs = 1000000;
+// Far beyond any clock (epoch microseconds are about 2^50.6), and far enough from INT64_MAX that
 // adding a horizon to a message time cannot overflow.
 constexpr int64_t kMaxUtime = int64_t(1) << 61;
 
@@ -76,13 +78,24 @@ void Module::warn(const std::string& what) {
   log_problem("warning: " + what, status_.warnings);
 }
 
-std::string Module::implausible_time(int64_t utime) const {
+std::string Module::implausible_time(int64_t utime) {
   if (utime < 0 || utime > kMaxUtime) return "utime " + std::to_string(utime) + " out of range";
-  if (status_.messages_received > 0 && utime - now_utime_ > kMaxTimeLeadUs) {
-    return "utime " + std::to_string(utime) + " is " +
-           std::to_string((utime - now_utime_) / 1000000) + " s ahead of module time";
+  if (status_.messages_received == 0 || utime - now_utime_ <= kMaxTimeLeadUs) {
+    ahead_first_utime_ = ahead_last_utime_ = -1;
+    return "";
   }
-  return "";
+  const bool continues_run = ahead_last_utime_ >= 0 && utime >= ahead_last_utime_ &&
+                             utime - ahead_last_utime_ <= kMaxTimeLeadUs;
+  if (!continues_run) ahead_first_utime_ = utime;
+  ahead_last_utime_ = utime;
+  if (utime - ahead_first_utime_ >= kResyncAfterUs) {
+    warn("input resumed " + std::to_string((utime - now_utime_) / 1000000) +
+         " s ahead of module time: module time jumps to it");
+    ahead_first_utime_ = ahead_last_utime_ = -1;
+    return "";
+  }
+  return "utime " + std::to_string(utime) + " is " +
+         std::to_string((utime - now_utime_) / 1000000) + " s ahead of module time";
 }
 
 void Module::accept(int64_t utime) {

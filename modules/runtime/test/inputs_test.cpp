@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 using namespace mpcde;
@@ -72,4 +73,5 @@ TEST(Inputs, RateScheduleHoldsItsRateOnAFasterJitteryInputAndRestartsAfterAGap) 
   EXPECT_TRUE(schedule.due(after_gap));
   EXPECT_FALSE(schedule.due(after_gap + 66667));
   EXPECT_TRUE(schedule.due(after_gap + 100000));
+  EXPECT_THROW(RateSchedule(0), std::invalid_argument);
 }

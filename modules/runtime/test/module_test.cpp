@@ -144,6 +144,22 @@ TEST(Module, StampsFarAheadOfModuleTimeOrOutOfRangeAreRejected) {
   EXPECT_EQ(echo.heard.back(), 1.5);
 }
 
+TEST(Module, InputResumingLongAfterAGapIsTakenUpAfterASecondOfIt) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 1});
+  send(bus, odometry_at(1000000, 1.0));
+  // The input stops for a minute, then comes at 100 Hz: rejected for one second of its own time,
+  // then module time jumps to it.
+  const int64_t resumed = 61000000;
+  for (int k = 0; k <= 150; ++k) send(bus, odometry_at(resumed + k * 10000, 2.0));
+  bus.drain();
+  EXPECT_EQ(echo.status().messages_rejected, 100);
+  EXPECT_EQ(echo.heard.size(), 1u + 51u);
+  EXPECT_EQ(echo.now_utime(), resumed + 150 * 10000);
+  EXPECT_EQ(echo.status().warnings, 1);
+  EXPECT_NE(echo.status().last_error.find("module time jumps"), std::string::npos);
+}
+
 TEST(Module, PublishesStatusEverySecondOfModuleTime) {
   Bus bus("memq://");
   EchoModule echo({bus, 2});

@@ -26,7 +26,8 @@ std::string mission_problem(const mission_t& msg);
 // the schedule starts again from the input.
 class RateSchedule {
  public:
-  explicit RateSchedule(double rate_hz) : rate_hz_(rate_hz) {}
+  // Throws std::invalid_argument unless RATE_HZ is positive and finite.
+  explicit RateSchedule(double rate_hz);
   // Whether an output is due at UTIME; when it is, the next one is scheduled.
   bool due(int64_t utime);
 

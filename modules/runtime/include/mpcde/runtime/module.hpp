@@ -67,7 +67,7 @@ class Module {
   void reject(const std::string& channel, const std::string& why);
   void accept(int64_t utime);
   // Why UTIME cannot be a time this module should run on, "" when it can.
-  std::string implausible_time(int64_t utime) const;
+  std::string implausible_time(int64_t utime);
   void log_problem(const std::string& what, int64_t count);
 
   std::string name_;
@@ -76,6 +76,8 @@ class Module {
   int64_t compute_latency_us_;
   int64_t now_utime_ = 0;
   int64_t input_utime_ = 0;  // utime of the message being handled
+  // The run of stamps too far ahead of module time rejected last, [first, last]; {-1, -1}: none.
+  int64_t ahead_first_utime_ = -1, ahead_last_utime_ = -1;
   int64_t last_status_utime_ = -1;
   int64_t rejected_at_last_status_ = 0;
   module_status_t status_;
