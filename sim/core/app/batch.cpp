@@ -19,6 +19,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 namespace mpcde::sim {
 namespace {
@@ -216,6 +217,35 @@ Suite load_suite(const std::string& path) {
   return suite;
 }
 
+std::pair<int, int> parse_seed_range(const std::string& text) {
+  std::pair<int, int> range;
+  char dash = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> range.first)) throw std::invalid_argument("'" + text + "': expected a seed N or a range FIRST-LAST");
+  if (in >> dash) {
+    if (dash != '-' || !(in >> range.second) || (in >> extra)) {
+      throw std::invalid_argument("'" + text + "': expected a seed N or a range FIRST-LAST");
+    }
+  } else {
+    range.second = range.first;
+  }
+  if (range.first < 0 || range.second < range.first) {
+    throw std::invalid_argument("'" + text + "': expected 0 <= FIRST <= LAST");
+  }
+  return range;
+}
+
+std::string seed_ranges_problem(const Suite& suite, const BatchOptions& options) {
+  const int last_seed = suite.first_seed + suite.seed_count - 1;
+  for (const auto& [first, last] : options.seed_ranges) {
+    if (first < suite.first_seed || last > last_seed) {
+      return "seeds " + std::to_string(first) + "-" + std::to_string(last) + " are not all in the suite's seeds " +
+             std::to_string(suite.first_seed) + " to " + std::to_string(last_seed);
+    }
+  }
+  return {};
+}
+
 int run_batch(const Suite& suite, const BatchOptions& options) {
   const fs::path out = options.out_dir.empty() ? fs::path("out") / suite.name : fs::path(options.out_dir);
   std::vector<Job> jobs, pending;
@@ -226,9 +256,12 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
     for (const SuiteVariant& v : suite.variants) {
       jobs.push_back({&v, seed, out / "runs" / v.name / ("seed" + std::to_string(seed))});
       const bool selected =
-          options.variant_patterns.empty() ||
-          std::any_of(options.variant_patterns.begin(), options.variant_patterns.end(),
-                      [&](const std::string& p) { return fnmatch(p.c_str(), v.name.c_str(), 0) == 0; });
+          (options.variant_patterns.empty() ||
+           std::any_of(options.variant_patterns.begin(), options.variant_patterns.end(),
+                       [&](const std::string& p) { return fnmatch(p.c_str(), v.name.c_str(), 0) == 0; })) &&
+          (options.seed_ranges.empty() ||
+           std::any_of(options.seed_ranges.begin(), options.seed_ranges.end(),
+                       [&](const auto& r) { return r.first <= seed && seed <= r.second; }));
       if (read_result(jobs.back().dir)) {
         ++done_before;
       } else if (selected) {

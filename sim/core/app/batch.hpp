@@ -14,6 +14,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mpcde::sim {
@@ -39,7 +40,14 @@ struct BatchOptions {
   int cores = 2;         // runs at a time
   std::string mpcde_bin; // the `mpcde` executable that runs each scenario
   std::vector<std::string> variant_patterns;  // run only variants matching one (glob); all if empty
+  std::vector<std::pair<int, int>> seed_ranges;  // run only seeds in one (first, last); all if empty
 };
+
+// "24-30" or "13" as (first, last); throws std::invalid_argument saying what is wrong.
+std::pair<int, int> parse_seed_range(const std::string& text);
+
+// The ranges of OPTIONS outside SUITE's seeds, as a message naming them; empty if none.
+std::string seed_ranges_problem(const Suite& suite, const BatchOptions& options);
 
 // Runs what is missing, then writes OUT/table.csv, OUT/table.md and OUT/runs.csv.
 // Returns the number of runs that failed to produce a result.

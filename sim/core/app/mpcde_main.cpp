@@ -1,6 +1,6 @@
 // `mpcde`: the command line of the framework.
 //   mpcde run SCENARIO.yaml [--seed N] [--out DIR] [--realtime] [--set KEY=VALUE ...]
-//   mpcde batch SUITE.yaml [--cores N] [--out DIR]
+//   mpcde batch SUITE.yaml [--cores N] [--out DIR] [--variant GLOB] [--seeds FIRST-LAST]
 //   mpcde channels
 // Exit codes: 0 the command completed (whatever the run's outcome), 2 bad input, 1 other failure.
 #include "batch.hpp"
@@ -72,6 +72,9 @@ int main(int argc, char** argv) {
   batch->add_option("--out", batch_options.out_dir, "output folder (default: out/<suite name>)");
   batch->add_option("--variant", batch_options.variant_patterns,
                     "run only the variants matching this glob (repeatable); tables cover all");
+  std::vector<std::string> seed_ranges;
+  batch->add_option("--seeds", seed_ranges,
+                    "run only these of the suite's seeds, N or FIRST-LAST (repeatable); tables cover all");
 
   app.add_subcommand("channels", "print the channel registry (Markdown)");
   CLI11_PARSE(app, argc, argv);
@@ -82,6 +85,18 @@ int main(int argc, char** argv) {
       suite = mpcde::sim::load_suite(suite_path);
     } catch (const mpcde::ConfigError& e) {
       std::cerr << "mpcde batch: " << e.what() << "\n";
+      return 2;
+    }
+    try {
+      for (const std::string& range : seed_ranges) {
+        batch_options.seed_ranges.push_back(mpcde::sim::parse_seed_range(range));
+      }
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "mpcde batch: --seeds " << e.what() << "\n";
+      return 2;
+    }
+    if (const std::string problem = mpcde::sim::seed_ranges_problem(suite, batch_options); !problem.empty()) {
+      std::cerr << "mpcde batch: --seeds: " << problem << "\n";
       return 2;
     }
     batch_options.mpcde_bin = std::filesystem::read_symlink("/proc/self/exe").string();

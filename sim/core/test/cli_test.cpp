@@ -119,6 +119,37 @@ variants:
   EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_batch/runs/fast/seed2/result.json"));
 }
 
+TEST(MpcdeCli, BatchSeedsRunsOnlyThoseSeedsAndRefusesSeedsOutsideTheSuite) {
+  const std::string suite = write_scenario("mpcde_seeds_suite.yaml", std::string(R"(name: tiny
+scenario: )") + MPCDE_SCENARIO_DIR + R"(/single_open.yaml
+seeds: {first: 1, count: 4}
+variants:
+  - {name: slow, set: [duration_s=1.0, vehicle.max_vel=0.5, pilot=scripted]}
+  - {name: fast, set: [duration_s=1.0, "vehicle.max_vel=2.0", pilot=scripted]}
+)");
+  const std::filesystem::path out = "/tmp/mpcde_batch_seeds";
+  std::filesystem::remove_all(out);
+  Outcome o = run("batch " + suite + " --out " + out.string() + " --seeds 3-4 --seeds 1 --variant fast");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("8 runs, 0 done before, 3 to run"), std::string::npos) << o.output;
+  for (int seed = 1; seed <= 4; ++seed) {
+    const auto result = [&](const std::string& variant) {
+      return std::filesystem::exists(out / "runs" / variant / ("seed" + std::to_string(seed)) / "result.json");
+    };
+    EXPECT_EQ(result("fast"), seed != 2) << "seed " << seed;
+    EXPECT_FALSE(result("slow")) << "seed " << seed;
+  }
+
+  for (const char* bad : {"5", "0-2", "3-2", "2-", "x", "1,2"}) {
+    o = run("batch " + suite + " --out " + out.string() + " --seeds " + std::string(bad));
+    EXPECT_EQ(o.exit_code, 2) << bad << ": " << o.output;
+    EXPECT_NE(o.output.find("mpcde batch: --seeds"), std::string::npos) << bad << ": " << o.output;
+  }
+  o = run("batch " + suite + " --out " + out.string() + " --seeds 4-5");
+  EXPECT_NE(o.output.find("seeds 4-5 are not all in the suite's seeds 1 to 4"), std::string::npos) << o.output;
+  EXPECT_FALSE(std::filesystem::exists(out / "runs" / "slow" / "seed4"));
+}
+
 // A finished run's folder, written by hand: two drones 0.5 m apart passing head-on at 1 m/s
 // (within 1.5 m from 3.30 s on); with TRACKS, drone 1 holds a track of drone 2 on the spot and
 // drone 2 an empty list.
