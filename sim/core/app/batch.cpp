@@ -18,6 +18,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -218,29 +219,26 @@ Suite load_suite(const std::string& path) {
 }
 
 std::pair<int, int> parse_seed_range(const std::string& text) {
-  std::pair<int, int> range;
-  char dash = 0, extra = 0;
-  std::istringstream in(text);
-  if (!(in >> range.first)) throw std::invalid_argument("'" + text + "': expected a seed N or a range FIRST-LAST");
-  if (in >> dash) {
-    if (dash != '-' || !(in >> range.second) || (in >> extra)) {
-      throw std::invalid_argument("'" + text + "': expected a seed N or a range FIRST-LAST");
-    }
-  } else {
-    range.second = range.first;
+  static const std::regex kRange(R"(([0-9]{1,9})(?:-([0-9]{1,9}))?)");
+  std::smatch m;
+  if (!std::regex_match(text, m, kRange)) {
+    throw std::invalid_argument("'" + text + "': expected a seed N or a range FIRST-LAST");
   }
-  if (range.first < 0 || range.second < range.first) {
-    throw std::invalid_argument("'" + text + "': expected 0 <= FIRST <= LAST");
-  }
-  return range;
+  const int first = std::stoi(m[1]);
+  const int last = m[2].matched ? std::stoi(m[2]) : first;
+  if (last < first) throw std::invalid_argument("'" + text + "': FIRST is after LAST");
+  return {first, last};
 }
 
 std::string seed_ranges_problem(const Suite& suite, const BatchOptions& options) {
+  const auto range_text = [](int first, int last) {
+    return first == last ? std::to_string(first) : std::to_string(first) + "-" + std::to_string(last);
+  };
   const int last_seed = suite.first_seed + suite.seed_count - 1;
   for (const auto& [first, last] : options.seed_ranges) {
     if (first < suite.first_seed || last > last_seed) {
-      return "seeds " + std::to_string(first) + "-" + std::to_string(last) + " are not all in the suite's seeds " +
-             std::to_string(suite.first_seed) + " to " + std::to_string(last_seed);
+      return "'" + range_text(first, last) + "' is not within the suite's seeds " +
+             range_text(suite.first_seed, last_seed);
     }
   }
   return {};

@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (const std::string problem = mpcde::sim::seed_ranges_problem(suite, batch_options); !problem.empty()) {
-      std::cerr << "mpcde batch: --seeds: " << problem << "\n";
+      std::cerr << "mpcde batch: --seeds " << problem << "\n";
       return 2;
     }
     batch_options.mpcde_bin = std::filesystem::read_symlink("/proc/self/exe").string();

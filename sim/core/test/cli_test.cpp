@@ -140,13 +140,19 @@ variants:
     EXPECT_FALSE(result("slow")) << "seed " << seed;
   }
 
-  for (const char* bad : {"5", "0-2", "3-2", "2-", "x", "1,2"}) {
-    o = run("batch " + suite + " --out " + out.string() + " --seeds " + std::string(bad));
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"5", "'5' is not within the suite's seeds 1-4"},
+      {"0-2", "'0-2' is not within the suite's seeds 1-4"},
+      {"4-5", "'4-5' is not within the suite's seeds 1-4"},
+      {"3-2", "'3-2': FIRST is after LAST"},
+      {"2-", "'2-': expected a seed N or a range FIRST-LAST"},
+      {"+3", "'+3': expected"},
+      {"1,2", "'1,2': expected"}};
+  for (const auto& [bad, message] : refused) {
+    o = run("batch " + suite + " --out " + out.string() + " --seeds " + bad);
     EXPECT_EQ(o.exit_code, 2) << bad << ": " << o.output;
-    EXPECT_NE(o.output.find("mpcde batch: --seeds"), std::string::npos) << bad << ": " << o.output;
+    EXPECT_NE(o.output.find("mpcde batch: --seeds " + message), std::string::npos) << bad << ": " << o.output;
   }
-  o = run("batch " + suite + " --out " + out.string() + " --seeds 4-5");
-  EXPECT_NE(o.output.find("seeds 4-5 are not all in the suite's seeds 1 to 4"), std::string::npos) << o.output;
   EXPECT_FALSE(std::filesystem::exists(out / "runs" / "slow" / "seed4"));
 }
 
