@@ -20,5 +20,3 @@ camera: {hfov_deg: 85, vfov_deg: 58, width: 160, height: 120, max_range: 5.0, ra
          rgb_rate_hz: 25, rgb_width: 320, rgb_height: 240}
 comm: {model: denied}
 latency_s: {detector: 0.045}            # the paper's detector latency
-modules:
-  detector: {max_pair_gap_s: 0.07}      # depth at 15 Hz: pair each RGB frame with the last depth frame
