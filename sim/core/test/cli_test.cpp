@@ -28,6 +28,16 @@ std::string write_scenario(const std::string& name, const std::string& text) {
   return path.string();
 }
 
+// A suite of two scripted variants, "slow" and "fast", flying DURATION_S each over seeds 1 to SEEDS.
+std::string write_tiny_suite(const std::string& name, int seeds, double duration_s) {
+  std::ostringstream text;
+  text << "name: tiny\nscenario: " << MPCDE_SCENARIO_DIR << "/single_open.yaml\n"
+       << "seeds: {first: 1, count: " << seeds << "}\nvariants:\n"
+       << "  - {name: slow, set: [duration_s=" << duration_s << ", vehicle.max_vel=0.5, pilot=scripted]}\n"
+       << "  - {name: fast, set: [duration_s=" << duration_s << ", vehicle.max_vel=2.0, pilot=scripted]}\n";
+  return write_scenario(name, text.str());
+}
+
 }  // namespace
 
 TEST(MpcdeCli, BadScenarioExitsTwoNamingFileLineAndKey) {
@@ -86,13 +96,7 @@ TEST(MpcdeCli, LiveModeRunsModulesUnderProcmanOnUdpmBuses) {
 }
 
 TEST(MpcdeCli, BatchRunsEverySeedOfEveryVariantAndResumes) {
-  const std::string suite = write_scenario("mpcde_suite.yaml", std::string(R"(name: tiny
-scenario: )") + MPCDE_SCENARIO_DIR + R"(/single_open.yaml
-seeds: {first: 1, count: 2}
-variants:
-  - {name: slow, set: [duration_s=1.5, vehicle.max_vel=0.5, pilot=scripted]}
-  - {name: fast, set: [duration_s=1.5, "vehicle.max_vel=2.0", pilot=scripted]}
-)");
+  const std::string suite = write_tiny_suite("mpcde_suite.yaml", 2, 1.5);
   std::filesystem::remove_all("/tmp/mpcde_batch");
   Outcome o = run("batch " + suite + " --cores 2 --out /tmp/mpcde_batch");
   ASSERT_EQ(o.exit_code, 0) << o.output;
@@ -120,13 +124,7 @@ variants:
 }
 
 TEST(MpcdeCli, BatchSeedsRunsOnlyThoseSeedsAndRefusesSeedsOutsideTheSuite) {
-  const std::string suite = write_scenario("mpcde_seeds_suite.yaml", std::string(R"(name: tiny
-scenario: )") + MPCDE_SCENARIO_DIR + R"(/single_open.yaml
-seeds: {first: 1, count: 4}
-variants:
-  - {name: slow, set: [duration_s=1.0, vehicle.max_vel=0.5, pilot=scripted]}
-  - {name: fast, set: [duration_s=1.0, "vehicle.max_vel=2.0", pilot=scripted]}
-)");
+  const std::string suite = write_tiny_suite("mpcde_seeds_suite.yaml", 4, 1.0);
   const std::filesystem::path out = "/tmp/mpcde_batch_seeds";
   std::filesystem::remove_all(out);
   Outcome o = run("batch " + suite + " --out " + out.string() + " --seeds 3-4 --seeds 1 --variant fast");
