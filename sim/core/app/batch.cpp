@@ -218,30 +218,28 @@ Suite load_suite(const std::string& path) {
   return suite;
 }
 
-std::pair<int, int> parse_seed_range(const std::string& text) {
+std::vector<std::pair<int, int>> parse_seed_ranges(const std::vector<std::string>& texts, const Suite& suite) {
   static const std::regex kRange(R"(([0-9]{1,9})(?:-([0-9]{1,9}))?)");
-  std::smatch m;
-  if (!std::regex_match(text, m, kRange)) {
-    throw std::invalid_argument("'" + text + "': expected a seed N or a range FIRST-LAST");
-  }
-  const int first = std::stoi(m[1]);
-  const int last = m[2].matched ? std::stoi(m[2]) : first;
-  if (last < first) throw std::invalid_argument("'" + text + "': FIRST is after LAST");
-  return {first, last};
-}
-
-std::string seed_ranges_problem(const Suite& suite, const BatchOptions& options) {
   const auto range_text = [](int first, int last) {
     return first == last ? std::to_string(first) : std::to_string(first) + "-" + std::to_string(last);
   };
   const int last_seed = suite.first_seed + suite.seed_count - 1;
-  for (const auto& [first, last] : options.seed_ranges) {
-    if (first < suite.first_seed || last > last_seed) {
-      return "'" + range_text(first, last) + "' is not within the suite's seeds " +
-             range_text(suite.first_seed, last_seed);
+  std::vector<std::pair<int, int>> ranges;
+  for (const std::string& text : texts) {
+    std::smatch m;
+    if (!std::regex_match(text, m, kRange)) {
+      throw std::invalid_argument("'" + text + "': expected a seed N or a range FIRST-LAST");
     }
+    const int first = std::stoi(m[1]);
+    const int last = m[2].matched ? std::stoi(m[2]) : first;
+    if (last < first) throw std::invalid_argument("'" + text + "': FIRST is after LAST");
+    if (first < suite.first_seed || last > last_seed) {
+      throw std::invalid_argument("'" + range_text(first, last) + "' is not within the suite's seeds " +
+                                  range_text(suite.first_seed, last_seed));
+    }
+    ranges.emplace_back(first, last);
   }
-  return {};
+  return ranges;
 }
 
 int run_batch(const Suite& suite, const BatchOptions& options) {

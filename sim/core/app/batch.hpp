@@ -43,11 +43,9 @@ struct BatchOptions {
   std::vector<std::pair<int, int>> seed_ranges;  // run only seeds in one (first, last); all if empty
 };
 
-// "24-30" or "13" as (first, last); throws std::invalid_argument saying what is wrong.
-std::pair<int, int> parse_seed_range(const std::string& text);
-
-// The ranges of OPTIONS outside SUITE's seeds, as a message naming them; empty if none.
-std::string seed_ranges_problem(const Suite& suite, const BatchOptions& options);
+// TEXTS ("24-30", "13") as (first, last) ranges; throws std::invalid_argument naming the text
+// that is malformed or outside SUITE's seeds.
+std::vector<std::pair<int, int>> parse_seed_ranges(const std::vector<std::string>& texts, const Suite& suite);
 
 // Runs what is missing, then writes OUT/table.csv, OUT/table.md and OUT/runs.csv.
 // Returns the number of runs that failed to produce a result.

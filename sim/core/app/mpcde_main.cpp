@@ -88,15 +88,9 @@ int main(int argc, char** argv) {
       return 2;
     }
     try {
-      for (const std::string& range : seed_ranges) {
-        batch_options.seed_ranges.push_back(mpcde::sim::parse_seed_range(range));
-      }
+      batch_options.seed_ranges = mpcde::sim::parse_seed_ranges(seed_ranges, suite);
     } catch (const std::invalid_argument& e) {
       std::cerr << "mpcde batch: --seeds " << e.what() << "\n";
-      return 2;
-    }
-    if (const std::string problem = mpcde::sim::seed_ranges_problem(suite, batch_options); !problem.empty()) {
-      std::cerr << "mpcde batch: --seeds " << problem << "\n";
       return 2;
     }
     batch_options.mpcde_bin = std::filesystem::read_symlink("/proc/self/exe").string();
