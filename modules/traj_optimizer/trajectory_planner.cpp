@@ -10,14 +10,31 @@
 namespace mpcde::traj_optimizer {
 namespace {
 
-// The goal if the window holds it, else its projection onto the window shrunk by MARGIN (a
-// window thinner than twice the margin on an axis: its middle).
-Eigen::Vector3d local_target(const MapWindow& window, const Eigen::Vector3d& goal, double margin) {
+// Where the straight line from START to GOAL leaves the window shrunk by MARGIN: the local
+// target lies on the way to the goal, at the planning horizon, as EGO-Planner's and
+// Fast-Planner's do. Projecting the goal onto the window axis by axis instead turned a goal far
+// ahead and a little to the side into a target at the side within the first metres, so drones
+// abreast with crossing goals converged at once (docs/decisions.md). A start outside the shrunk
+// window (or a window thinner than twice the margin) falls back to that projection, which keeps
+// the target inside.
+Eigen::Vector3d local_target(const MapWindow& window, const Eigen::Vector3d& start,
+                             const Eigen::Vector3d& goal, double margin) {
+  const Eigen::Vector3d lo = window.origin.array() + margin, hi = window.max_corner().array() - margin;
+  const bool start_inside = (lo.array() <= start.array()).all() && (start.array() <= hi.array()).all();
+  if (start_inside) {
+    // The exit parameter of the ray start + t (goal - start), t in [0, 1], from the box.
+    const Eigen::Vector3d d = goal - start;
+    double exit = 1.0;
+    for (int axis = 0; axis < 3; ++axis) {
+      if (d[axis] > 0) exit = std::min(exit, (hi[axis] - start[axis]) / d[axis]);
+      if (d[axis] < 0) exit = std::min(exit, (lo[axis] - start[axis]) / d[axis]);
+    }
+    return start + std::max(0.0, exit) * d;
+  }
   Eigen::Vector3d target;
-  const Eigen::Vector3d lo = window.origin, hi = window.max_corner();
   for (int axis = 0; axis < 3; ++axis) {
-    const double a = lo[axis] + margin, b = hi[axis] - margin;
-    target[axis] = a <= b ? std::clamp(goal[axis], a, b) : 0.5 * (lo[axis] + hi[axis]);
+    target[axis] = lo[axis] <= hi[axis] ? std::clamp(goal[axis], lo[axis], hi[axis])
+                                        : 0.5 * (window.origin[axis] + window.max_corner()[axis]);
   }
   return target;
 }
@@ -188,7 +205,8 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   }
   const Eigen::Vector3d target =
       goal_in_window ? request.goal
-                     : local_target(window, request.goal, params_.obstacle_clearance + window.resolution);
+                     : local_target(window, start.position, request.goal,
+                                    params_.obstacle_clearance + window.resolution);
   const auto path = guide_.search(map, start.position, target, request.neighbours,
                                   request.max_velocity / params_.time_margin);
   if (!path) {

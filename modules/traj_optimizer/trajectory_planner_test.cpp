@@ -300,3 +300,25 @@ TEST(TrajectoryPlanner, PassesAHeadOnNeighbourOnOneSide) {
   EXPECT_LE(m.max_speed, 1.05);
   EXPECT_LE(m.max_accel, 1.05 * 2.0);
 }
+
+TEST(TrajectoryPlanner, TakesTheLocalTargetOnTheLineToAGoalBeyondTheWindow) {
+  // The goal 22 m ahead and 1.6 m to the side, the window 11 m deep: the plan ends where the
+  // straight line to the goal leaves the window (y = 0.76 m at its far edge less the margin), not
+  // level with the goal's side offset, which would turn the drone across a neighbour abreast.
+  const PillarField open(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1), {});
+  TrajectoryPlanner planner{PlannerParams{}};
+  const Eigen::Vector3d start(0, 0, 1), goal(22, 1.6, 1);
+  const PlanResult r = planner.plan(request_to(goal, open, 1.0, 2.0));
+  ASSERT_FALSE(is_stop(r.outcome)) << r.reason;
+  EXPECT_FALSE(r.reaches_goal);
+  const Eigen::Vector3d end = r.trajectory.at(r.trajectory.duration()).position;
+  const Eigen::Vector3d direction = (goal - start).normalized();
+  const Eigen::Vector3d off_line = (end - start) - (end - start).dot(direction) * direction;
+  EXPECT_LT(off_line.norm(), 0.1);
+  EXPECT_GT(end.x(), 10.0);
+  // On the way, the drone never strays more than a cell from that line.
+  for (double t = 0; t <= r.trajectory.duration(); t += 0.05) {
+    const Eigen::Vector3d p = r.trajectory.at(t).position - start;
+    EXPECT_LT((p - p.dot(direction) * direction).norm(), 0.1) << "t = " << t;
+  }
+}

@@ -3,6 +3,7 @@
 add_library(mpcde_sim
   src/comm_model.cpp
   src/drone_stack.cpp
+  src/encounter_generator.cpp
   src/metrics.cpp
   src/odometry_model.cpp
   src/scenario.cpp
@@ -20,6 +21,7 @@ target_link_libraries(mpcde PRIVATE mpcde_sim mpcde_analysis mpcde_procman)
 
 mpcde_add_test(sim_core_test
   SOURCES test/scenario_test.cpp test/comm_model_test.cpp test/simulator_test.cpp
+          test/encounter_generator_test.cpp
   LIBS mpcde_sim)
 target_compile_definitions(sim_core_test PRIVATE MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 

@@ -4,6 +4,7 @@
 
 #include "mpcde/analysis/run_analysis.hpp"
 #include "mpcde/runtime/config.hpp"
+#include "mpcde/sim/encounter_generator.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -41,6 +42,16 @@ std::optional<nlohmann::json> read_result(const fs::path& dir) {
   } catch (const nlohmann::json::exception&) {
     return std::nullopt;  // a run cut off while writing: run it again
   }
+}
+
+void write_file_atomically(const fs::path& path, const std::string& text) {
+  const fs::path part = path.string() + ".part";
+  {
+    std::ofstream out(part);
+    out << text;
+    if (!out.flush()) throw std::runtime_error("cannot write " + part.string());
+  }
+  fs::rename(part, path);
 }
 
 // Per-variant aggregate over its runs.
@@ -129,6 +140,11 @@ void add_run(Summary& s, const nlohmann::json& r, const std::optional<RunEncount
   }
 }
 
+// A suite of families' row over all of VARIANT's families: "mpcde_v1.0/all".
+std::string all_families(const SuiteVariant& variant) {
+  return variant.name.substr(0, variant.name.find('/')) + "/all";
+}
+
 void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::path& out) {
   std::map<std::string, Summary> summaries;
   std::ofstream runs(out / "runs.csv");
@@ -139,6 +155,7 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
     if (!r) continue;
     const auto encounters = encounters_of(job.dir);
     add_run(summaries[job.variant->name], *r, encounters);
+    if (!job.variant->family.empty()) add_run(summaries[all_families(*job.variant)], *r, encounters);
     // Empty: no readable log; the shares also without a tracker.
     std::string encounter_columns = ",,";
     if (encounters) {
@@ -156,23 +173,36 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
   csv << "variant,runs,success_rate,drones_arrived_rate,runs_with_collision,drone_collisions,"
          "min_interdrone_distance_m_min,min_interdrone_distance_m_median,"
          "time_to_goal_s_mean,observed_area_m2_mean,encounters,mutual_encounter_rate,neither_encounter_rate\n";
+  std::string source = "`" + suite.scenario_path + "`";
+  if (!suite.families.empty()) {
+    source = "the generated families";
+    for (const std::string& f : suite.families) source += (f == suite.families[0] ? " " : ", ") + f;
+  }
   md << "# " << suite.name << "\n\n"
-     << "`mpcde batch` on `" << suite.scenario_path << "`, seeds " << suite.first_seed << " to "
+     << "`mpcde batch` on " << source << ", seeds " << suite.first_seed << " to "
      << suite.first_seed + suite.seed_count - 1 << ".\n\n"
      << "| variant | runs | success | drones arrived | runs with collision | drone collisions | min distance (min / median) [m] | time to goal [s] | S_obs per drone [m2] | encounters: mutual / neither |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const SuiteVariant& v : suite.variants) {
-    const Summary& s = summaries[v.name];
+  // Rows in the suite's order; in a suite of families each variant's last family is followed by
+  // its row over all families.
+  std::vector<std::string> rows;
+  for (std::size_t i = 0; i < suite.variants.size(); ++i) {
+    const SuiteVariant& v = suite.variants[i];
+    rows.push_back(v.name);
+    if (!v.family.empty() && v.family == suite.families.back()) rows.push_back(all_families(v));
+  }
+  for (const std::string& row : rows) {
+    const Summary& s = summaries[row];
     const double rate = s.runs ? double(s.successes) / s.runs : std::nan("");
     const double arrived = s.drones ? double(s.drones_arrived) / s.drones : std::nan("");
     const auto [mutual, neither] = encounter_rates(s);
     const double dmin = s.min_distances.empty() ? std::nan("")
                                                 : *std::min_element(s.min_distances.begin(), s.min_distances.end());
-    csv << v.name << "," << s.runs << "," << number(rate, 3) << "," << number(arrived, 3) << "," << s.runs_with_collision << ","
+    csv << row << "," << s.runs << "," << number(rate, 3) << "," << number(arrived, 3) << "," << s.runs_with_collision << ","
         << s.drone_collisions << "," << number(dmin, 3) << "," << number(median(s.min_distances), 3)
         << "," << number(mean(s.times_to_goal), 2) << "," << number(mean(s.observed_areas), 1) << ","
         << s.encounters << "," << number(mutual, 3) << "," << number(neither, 3) << "\n";
-    md << "| " << v.name << " | " << s.runs << " | " << number(100 * rate, 0) << " % | "
+    md << "| " << row << " | " << s.runs << " | " << number(100 * rate, 0) << " % | "
        << number(100 * arrived, 0) << " % | "
        << s.runs_with_collision << " | " << s.drone_collisions << " | " << number(dmin) << " / "
        << number(median(s.min_distances)) << " | " << number(mean(s.times_to_goal), 1) << " | "
@@ -187,12 +217,31 @@ Suite load_suite(const std::string& path) {
   const ConfigNode root = ConfigNode::load_file(path);
   Suite suite;
   suite.name = root.get<std::string>("name");
-  const fs::path scenario = root.get<std::string>("scenario");
-  suite.scenario_path = (scenario.is_absolute() ? scenario : fs::path(path).parent_path() / scenario)
-                            .lexically_normal()
-                            .string();
-  if (!fs::exists(suite.scenario_path)) {
-    root.fail_key("scenario", "no such file: " + suite.scenario_path);
+  if (root.has("families") == root.has("scenario")) {
+    root.fail("give either a scenario or the families of generated encounters");
+  }
+  if (root.has("scenario")) {
+    const fs::path scenario = root.get<std::string>("scenario");
+    suite.scenario_path = (scenario.is_absolute() ? scenario : fs::path(path).parent_path() / scenario)
+                              .lexically_normal()
+                              .string();
+    if (!fs::exists(suite.scenario_path)) {
+      root.fail_key("scenario", "no such file: " + suite.scenario_path);
+    }
+  } else {
+    suite.families = root.get<std::vector<std::string>>("families");
+    if (suite.families.empty()) root.fail_key("families", "name at least one family");
+    const auto& known = encounter_families();
+    for (const std::string& f : suite.families) {
+      if (std::find(known.begin(), known.end(), f) == known.end()) {
+        std::string names;
+        for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
+        root.fail_key("families", "'" + f + "' is not one of: " + names);
+      }
+      if (std::count(suite.families.begin(), suite.families.end(), f) > 1) {
+        root.fail_key("families", "'" + f + "' is named twice");
+      }
+    }
   }
   const ConfigNode seeds = root.child("seeds");
   suite.first_seed = seeds.get<int>("first");
@@ -200,18 +249,33 @@ Suite load_suite(const std::string& path) {
   if (suite.first_seed < 0) seeds.fail_key("first", "must be zero or positive");
   if (suite.seed_count < 1) seeds.fail_key("count", "must be at least 1");
   seeds.finish();
+  std::vector<std::string> names;
   for (const ConfigNode& v : root.list("variants")) {
     SuiteVariant variant;
     variant.name = v.get<std::string>("name");
     if (variant.name.empty() || variant.name.find_first_of("/ ") != std::string::npos) {
       v.fail_key("name", "must be non-empty, without '/' or spaces");
     }
-    for (const auto& s : suite.variants) {
-      if (s.name == variant.name) v.fail_key("name", "duplicate variant '" + variant.name + "'");
+    if (std::count(names.begin(), names.end(), variant.name)) {
+      v.fail_key("name", "duplicate variant '" + variant.name + "'");
     }
+    names.push_back(variant.name);
     variant.overrides = v.get_or<std::vector<std::string>>("set", {});
+    if (suite.families.empty()) {
+      suite.variants.push_back(variant);
+    } else {
+      variant.max_vel_mps = v.get<double>("max_vel");
+      if (!(variant.max_vel_mps > 0) || !std::isfinite(variant.max_vel_mps)) {
+        v.fail_key("max_vel", "must be a positive number");
+      }
+      for (const std::string& family : suite.families) {
+        SuiteVariant expanded = variant;
+        expanded.name = variant.name + "/" + family;
+        expanded.family = family;
+        suite.variants.push_back(expanded);
+      }
+    }
     v.finish();
-    suite.variants.push_back(variant);
   }
   if (suite.variants.empty()) root.fail_key("variants", "at least one variant is needed");
   root.finish();
@@ -276,7 +340,13 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
     while (next < pending.size() && int(running.size()) < options.cores) {
       const Job& job = pending[next++];
       fs::create_directories(job.dir);
-      std::vector<std::string> argv = {options.mpcde_bin, "run", suite.scenario_path, "--seed",
+      std::string scenario = suite.scenario_path;
+      if (!job.variant->family.empty()) {
+        scenario = (job.dir / "scenario.yaml").string();
+        write_file_atomically(scenario, generate_encounter(job.variant->family, uint64_t(job.seed),
+                                                           job.variant->max_vel_mps));
+      }
+      std::vector<std::string> argv = {options.mpcde_bin, "run", scenario, "--seed",
                                        std::to_string(job.seed), "--out", job.dir.string()};
       for (const auto& o : job.variant->overrides) {
         argv.push_back("--set");

@@ -11,6 +11,17 @@
 //   variants:
 //     - {name: mpcde_1.0, set: [vehicle.max_vel=1.0]}
 //     - {name: scripted_1.0, set: [vehicle.max_vel=1.0, pilot=scripted]}
+//
+// A suite of generated encounters names families instead of a scenario; each variant then gives
+// the speed limit the scenarios are generated at, and runs every family, as `VARIANT/FAMILY`
+// with its own row in the tables and a `VARIANT/all` row over its families. Each run's scenario
+// is generated into its folder (`scenario.yaml`) from the family and the seed:
+//   name: generalisation
+//   families: [crossing, converging]          # mpcde generate --list
+//   seeds: {first: 1, count: 30}
+//   variants:
+//     - {name: mpcde_v1.0, max_vel: 1.0}
+//     - {name: noyaw_v1.0, max_vel: 1.0, set: [modules.yaw_planner.planner=heading]}
 #pragma once
 
 #include <string>
@@ -20,13 +31,16 @@
 namespace mpcde::sim {
 
 struct SuiteVariant {
-  std::string name;
+  std::string name;                    // VARIANT, or VARIANT/FAMILY in a suite of families
   std::vector<std::string> overrides;
+  std::string family;                  // the generated family ("": the suite's scenario)
+  double max_vel_mps = 0;              // m/s, the family's scenarios are generated at
 };
 
 struct Suite {
   std::string name;
-  std::string scenario_path;
+  std::string scenario_path;           // "" in a suite of families
+  std::vector<std::string> families;   // in the order the suite names them
   int first_seed = 1;
   int seed_count = 1;
   std::vector<SuiteVariant> variants;

@@ -1,6 +1,7 @@
 // `mpcde`: the command line of the framework.
 //   mpcde run SCENARIO.yaml [--seed N] [--out DIR] [--realtime] [--set KEY=VALUE ...]
 //   mpcde batch SUITE.yaml [--cores N] [--out DIR] [--variant GLOB] [--seeds FIRST-LAST]
+//   mpcde generate FAMILY --seed N [--max-vel V] [--out FILE]
 //   mpcde channels
 // Exit codes: 0 the command completed (whatever the run's outcome), 2 bad input, 1 other failure.
 #include "batch.hpp"
@@ -8,6 +9,7 @@
 
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/config.hpp"
+#include "mpcde/sim/encounter_generator.hpp"
 #include "mpcde/sim/scenario.hpp"
 #include "mpcde/sim/simulator.hpp"
 
@@ -16,6 +18,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 namespace {
@@ -76,6 +79,17 @@ int main(int argc, char** argv) {
   batch->add_option("--seeds", seed_ranges,
                     "run only these of the suite's seeds, N or FIRST-LAST (repeatable); tables cover all");
 
+  auto* generate = app.add_subcommand("generate", "write a scenario of an encounter family, drawn from a seed");
+  std::string family, generate_out;
+  uint64_t generate_seed = 1;
+  double generate_speed = 1.0;
+  bool list_families = false;
+  generate->add_option("family", family, "the encounter family (--list names them)");
+  generate->add_option("--seed", generate_seed, "draws the layout (default 1)");
+  generate->add_option("--max-vel", generate_speed, "speed limit, m/s (default 1.0)");
+  generate->add_option("--out", generate_out, "scenario file to write (default: standard output)");
+  generate->add_flag("--list", list_families, "print the families, one a line");
+
   app.add_subcommand("channels", "print the channel registry (Markdown)");
   CLI11_PARSE(app, argc, argv);
 
@@ -95,6 +109,32 @@ int main(int argc, char** argv) {
     }
     batch_options.mpcde_bin = std::filesystem::read_symlink("/proc/self/exe").string();
     return mpcde::sim::run_batch(suite, batch_options) == 0 ? 0 : 1;
+  }
+
+  if (app.got_subcommand("generate")) {
+    if (list_families) {
+      for (const std::string& name : mpcde::sim::encounter_families()) std::cout << name << "\n";
+      return 0;
+    }
+    std::string text;
+    try {
+      text = mpcde::sim::generate_encounter(family, generate_seed, generate_speed);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "mpcde generate: " << e.what() << "\n";
+      return 2;
+    }
+    if (generate_out.empty()) {
+      std::cout << text;
+      return 0;
+    }
+    std::ofstream out(generate_out);
+    out << text;
+    if (!out.flush()) {
+      std::cerr << "mpcde generate: cannot write " << generate_out << "\n";
+      return 1;
+    }
+    std::cout << generate_out << "\n";
+    return 0;
   }
 
   if (app.got_subcommand("channels")) {

@@ -109,6 +109,15 @@ ForestConfig parse_forest(const ConfigNode& node, const Bounds& bounds) {
     spec.region_max = bounds.max.head<2>();
   }
   forest.keep_out_m = non_negative(node, "keep_out_m", forest.keep_out_m);
+  node.touch("clear");
+  if (node.has("clear")) {
+    for (const ConfigNode& box : node.list("clear")) {
+      const Eigen::Vector2d lo = vec2(box, "min"), hi = vec2(box, "max");
+      if (!(hi.array() > lo.array()).all()) box.fail("max must be above min on both axes");
+      box.finish();
+      spec.clear_boxes.emplace_back(lo, hi);
+    }
+  }
   if (spec.count == 0 && spec.density_per_m2 == 0) {
     node.fail("give count, density or preset");
   }
@@ -187,6 +196,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
     drone.start = vec3(d, "start");
     drone.goal = vec3(d, "goal");
     drone.yaw = d.get_or<double>("yaw", 0.0);
+    drone.max_vel_mps = positive(d, "max_vel", s.vehicle.max_vel_mps);
     if (!inside(s.bounds, drone.start)) d.fail_key("start", text_of(drone.start) + " is outside world.bounds");
     if (!inside(s.bounds, drone.goal)) d.fail_key("goal", text_of(drone.goal) + " is outside world.bounds");
     d.finish();

@@ -369,7 +369,7 @@ struct Simulator::Impl {
       m.utime = now;
       for (int k = 0; k < 3; ++k) m.goal[k] = d.spec.goal[k];
       m.goal_tolerance_m = scenario.goal_tolerance_m;
-      m.max_velocity_mps = scenario.vehicle.max_vel_mps;
+      m.max_velocity_mps = d.spec.max_vel_mps;
       m.max_acceleration_mps2 = scenario.vehicle.max_acc_mps2;
       d.bus->lcm().publish(channels::kMission, &m);
     }

@@ -246,6 +246,76 @@ variants: [{name: tracked}, {name: untracked}]
   EXPECT_EQ(run_row.substr(run_row.size() - 6), "4.0,,,") << run_row;  // unknown, not zero
 }
 
+TEST(MpcdeCli, GenerateWritesTheFamilysScenarioAndRefusesUnknownFamilies) {
+  Outcome o = run("generate --list");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(o.output, "crossing\nconverging\novertaking\ncorridor\ncircle\nrandom\n");
+  const std::string path = (std::filesystem::temp_directory_path() / "mpcde_generated.yaml").string();
+  o = run("generate corridor --seed 5 --max-vel 2 --out " + path);
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const Outcome again = run("generate corridor --seed 5 --max-vel 2");
+  std::ifstream in(path);
+  std::stringstream written;
+  written << in.rdbuf();
+  EXPECT_EQ(written.str(), again.output);
+  EXPECT_NE(written.str().find("max_vel: 2,"), std::string::npos) << written.str();
+  o = run("run " + path + " --set pilot=scripted --set 'latency_s={}' --set duration_s=0.2 --out /tmp/mpcde_generated_run");
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  o = run("generate spiral");
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find("mpcde generate: unknown encounter family 'spiral' (known: crossing, converging"),
+            std::string::npos)
+      << o.output;
+}
+
+TEST(MpcdeCli, BatchOfFamiliesGeneratesEachRunsScenarioAndTablesEveryFamily) {
+  const std::string suite = write_scenario("mpcde_families_suite.yaml", R"(name: families
+families: [overtaking, corridor]
+seeds: {first: 3, count: 1}
+variants:
+  - {name: scripted, max_vel: 2.0, set: [pilot=scripted, "latency_s={}", duration_s=0.3]}
+)");
+  const std::filesystem::path out = "/tmp/mpcde_batch_families";
+  std::filesystem::remove_all(out);
+  Outcome o = run("batch " + suite + " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("2 runs, 0 done before, 2 to run"), std::string::npos) << o.output;
+  for (const char* family : {"overtaking", "corridor"}) {
+    const std::filesystem::path dir = out / "runs" / "scripted" / family / "seed3";
+    std::ifstream in(dir / "scenario.yaml");
+    std::stringstream scenario;
+    scenario << in.rdbuf();
+    EXPECT_EQ(scenario.str(), run(std::string("generate ") + family + " --seed 3 --max-vel 2").output);
+    std::ifstream result(dir / "result.json");
+    const auto r = nlohmann::json::parse(result);
+    EXPECT_EQ(r["scenario"], std::string(family) + "_seed3");
+  }
+  std::ifstream table(out / "table.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(table, line);) rows.push_back(line.substr(0, line.find(',', line.find(',') + 1)));
+  EXPECT_EQ(rows, (std::vector<std::string>{"variant,runs", "scripted/overtaking,1", "scripted/corridor,1",
+                                            "scripted/all,2"}));
+  o = run("batch " + suite + " --out " + out.string() + " --variant '*/corridor'");
+  EXPECT_NE(o.output.find("2 runs, 2 done before, 0 to run"), std::string::npos) << o.output;
+
+  const std::string bad = write_scenario("mpcde_bad_families.yaml", R"(name: bad
+families: [overtaking, spiral]
+seeds: {first: 1, count: 1}
+variants: [{name: a, max_vel: 1.0}]
+)");
+  o = run("batch " + bad);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find("key 'families': 'spiral' is not one of: crossing,"), std::string::npos) << o.output;
+  const std::string no_speed = write_scenario("mpcde_families_no_speed.yaml", R"(name: bad
+families: [overtaking]
+seeds: {first: 1, count: 1}
+variants: [{name: a}]
+)");
+  o = run("batch " + no_speed);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find("max_vel"), std::string::npos) << o.output;
+}
+
 TEST(MpcdeCli, BadSuiteExitsTwo) {
   const std::string suite = write_scenario("mpcde_bad_suite.yaml", R"(name: bad
 scenario: nowhere.yaml

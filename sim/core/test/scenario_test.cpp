@@ -57,6 +57,15 @@ TEST(Scenario, OverridesAndSeed) {
   EXPECT_EQ(s.seed, 42u);
 }
 
+TEST(Scenario, PerDroneSpeedLimitDefaultsToTheVehicles) {
+  const std::string text = replace(kBase, "goal: [0, 5, 1.2]}", "goal: [0, 5, 1.2], max_vel: 0.4}");
+  const Scenario s = parse_scenario(text, "s.yaml", {"vehicle.max_vel=2.0"});
+  EXPECT_DOUBLE_EQ(s.drones[0].max_vel_mps, 2.0);
+  EXPECT_DOUBLE_EQ(s.drones[1].max_vel_mps, 0.4);
+  EXPECT_EQ(error_of(replace(kBase, "goal: [0, 5, 1.2]}", "goal: [0, 5, 1.2], max_vel: 0}")),
+            "s.yaml:11: key 'drones[1].max_vel': must be a positive number");
+}
+
 TEST(Scenario, UnknownKey) {
   EXPECT_EQ(error_of(replace(kBase, "duration_s: 30", "duration: 30")),
             "s.yaml:3: key 'duration': unknown key");
@@ -114,6 +123,20 @@ TEST(Scenario, RandomForestKeepsStartsAndGoalsClear) {
   }
   const Scenario c = parse_scenario(text, "s.yaml", {}, 4);
   EXPECT_NE(c.obstacles.back().center, a.obstacles.back().center) << "another seed, another world";
+}
+
+TEST(Scenario, RandomForestLeavesItsClearBoxesFree) {
+  const std::string text = replace(kBase, "  obstacles:",
+                                   "  random_forest: {count: 80, radius: [0.2, 0.3], min_gap: 0.5,\n"
+                                   "                  clear: [{min: [-10, -1], max: [10, 1]}]}\n"
+                                   "  obstacles:");
+  const Scenario s = parse_scenario(text, "s.yaml");
+  ASSERT_GT(s.obstacles.size(), 30u);
+  for (std::size_t i = 2; i < s.obstacles.size(); ++i) {  // the pillars, after the two explicit ones
+    EXPECT_GE(std::abs(s.obstacles[i].center.y()) - s.obstacles[i].radius, 1.0 - 1e-9);
+  }
+  EXPECT_EQ(error_of(replace(text, "max: [10, 1]", "max: [10, -2]")),
+            "s.yaml:7: key 'world.random_forest.clear[0]': max must be above min on both axes");
 }
 
 TEST(Scenario, CommittedScenariosLoad) {

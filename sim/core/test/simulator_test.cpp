@@ -1,5 +1,6 @@
 #include "mpcde/sim/simulator.hpp"
 
+#include "mpcde/mission_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/shared_trajectory_t.hpp"
 #include "mpcde/runtime/channels.hpp"
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 using namespace mpcde;
@@ -99,6 +101,35 @@ TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
   EXPECT_EQ(counts.count("D1/LOCAL_MAP"), 0u) << "maps are not logged unless log.maps is set";
   EXPECT_GE(counts.at("D2/TRAJECTORY"), 4);        // the first plan, then periodic replans
   EXPECT_GE(counts.at("D1/STATUS_FLIGHT_BRIDGE"), 3);
+}
+
+TEST(Simulator, EachDronesMissionCarriesItsOwnSpeedLimit) {
+  RunOptions options;
+  options.out_dir = temp_dir("speed_limits");
+  const Scenario scenario = parse_scenario(R"(name: two_speeds
+pilot: scripted
+duration_s: 4
+world: {bounds: {min: [-6, -6, 0], max: [6, 6, 3]}}
+drones:
+  - {id: 1, start: [-4, -2, 1.2], goal: [4, -2, 1.2]}
+  - {id: 2, start: [-4, 2, 1.2], goal: [4, 2, 1.2], max_vel: 0.5}
+camera: {width: 64, height: 48, rgb_width: 64, rgb_height: 48}
+)", "two_speeds.yaml");
+  const auto r = Simulator(scenario, options).run();
+  std::map<std::string, std::set<double>> limits;
+  lcm::LogFile log(options.out_dir + "/run.lcmlog", "r");
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (e->channel != "D1/MISSION" && e->channel != "D2/MISSION") continue;
+    mission_t m;
+    ASSERT_EQ(m.decode(e->data, 0, e->datalen), e->datalen);
+    limits[e->channel].insert(m.max_velocity_mps);
+  }
+  EXPECT_EQ(limits["D1/MISSION"], std::set<double>{1.0});
+  EXPECT_EQ(limits["D2/MISSION"], std::set<double>{0.5});
+  // The scripted pilot flies at its mission's limit: the slower drone covers about half the way.
+  const double fast = r["drones"][0]["path_length_m"].get<double>();
+  const double slow = r["drones"][1]["path_length_m"].get<double>();
+  EXPECT_NEAR(slow / fast, 0.5, 0.1);
 }
 
 TEST(Simulator, ResultJsonHasTheDocumentedFields) {

@@ -1,6 +1,6 @@
 #include "mpcde/sim/camera.hpp"
 
-#include "portable_random.hpp"
+#include "mpcde/sim/portable_random.hpp"
 #include "prism_geometry.hpp"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 #include "mpcde/sim/forest.hpp"
 
-#include "portable_random.hpp"
+#include "mpcde/sim/portable_random.hpp"
 #include "prism_geometry.hpp"
 
 #include <cmath>
@@ -12,9 +12,10 @@ namespace {
 using detail::uniform;
 
 void check(const ForestSpec& s) {
-  const bool ok = s.count >= 0 && s.density_per_m2 >= 0 && s.min_gap >= 0 && s.radius_min > 0 &&
+  bool ok = s.count >= 0 && s.density_per_m2 >= 0 && s.min_gap >= 0 && s.radius_min > 0 &&
                   s.radius_max >= s.radius_min && (s.region_max.array() > s.region_min.array()).all() &&
                   s.z_max > s.z_min;
+  for (const auto& [lo, hi] : s.clear_boxes) ok = ok && (hi.array() >= lo.array()).all();
   if (!ok) throw std::invalid_argument("ForestSpec: malformed (see forest.hpp)");
 }
 
@@ -38,6 +39,10 @@ std::vector<Prism> generate_forest(const ForestSpec& spec, uint64_t seed, const 
     const Eigen::Vector2d c(x, y);
     bool fits = true;
     for (const auto& [centre, radius] : spec.keep_out) fits = fits && (c - centre).norm() - r >= radius;
+    for (const auto& [lo, hi] : spec.clear_boxes) {
+      // The distance from the centre to the box (0 inside it).
+      fits = fits && (c - c.cwiseMax(lo).cwiseMin(hi)).norm() >= r;
+    }
     for (const Prism& q : pillars) fits = fits && (c - q.center).norm() - r - q.radius >= spec.min_gap;
     for (const auto& g : fixed) fits = fits && detail::footprint_sdf(g, c) - r >= spec.min_gap;
     if (fits) pillars.push_back(make_cylinder(c, r, spec.z_min, spec.z_max));

@@ -62,6 +62,19 @@ TEST(Forest, GapsKeepOutAndExistingRespected) {
   }
 }
 
+TEST(Forest, ClearBoxesStayFree) {
+  ForestSpec spec = forest_preset("dense");
+  spec.clear_boxes = {{Vector2d(-8, -1.5), Vector2d(8, 1.5)}, {Vector2d(2, -8), Vector2d(3, 8)}};
+  const auto f = generate_forest(spec, 7);
+  ASSERT_GT(f.size(), 10u);
+  // Measured by the world's own geometry, the boxes as obstacles.
+  const World boxes(Bounds{{-10, -10, 0}, {10, 10, 3}},
+                    {make_box({0, 0}, {16, 3}, 0, 0, 3), make_box({2.5, 0}, {1, 16}, 0, 0, 3)});
+  for (const Prism& p : f) EXPECT_GE(boxes.footprint_distance(p.center), p.radius - 1e-9);
+  spec.clear_boxes = {{Vector2d(1, 0), Vector2d(0, 1)}};
+  EXPECT_THROW(generate_forest(spec, 7), std::invalid_argument);
+}
+
 TEST(Forest, PresetDensities) {
   const double area = 16.0 * 16.0;
   double previous_gap = 1e9;

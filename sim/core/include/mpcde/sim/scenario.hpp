@@ -20,11 +20,12 @@ struct DroneSpec {
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   double yaw = 0;  // rad
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  double max_vel_mps = 1.0;  // this drone's speed limit, in its MISSION (default: vehicle.max_vel)
 };
 
 struct VehicleSpec {
   double radius_m = 0.15;         // collision radius (the paper's 180 mm frame)
-  double max_vel_mps = 1.0;       // mission speed limit
+  double max_vel_mps = 1.0;       // mission speed limit of every drone without its own
   double max_acc_mps2 = 2.0;      // mission acceleration limit
   double max_yaw_rate_rad_s = 2.0;
 };

@@ -18,15 +18,18 @@ struct ForestSpec {
   double min_gap = 1.0;          // free space between neighbouring pillar surfaces (and to `existing`)
   Eigen::Vector2d region_min{-8, -8}, region_max{8, 8};  // where pillar centres are drawn
   std::vector<std::pair<Eigen::Vector2d, double>> keep_out;  // discs (centre, radius) no pillar may touch
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> clear_boxes;  // (min, max) corners: nor these
   double z_min = 0, z_max = 3;
   int max_attempts = 20000;      // random draws before giving up
 };
 
 // Pillars drawn one at a time (centre uniform in the region, radius uniform) and kept when they
-// respect min_gap to every pillar so far and to `existing`, and stay out of every keep-out disc.
+// respect min_gap to every pillar so far and to `existing`, and stay out of every keep-out disc
+// and clear box.
 // Returns fewer than asked when max_attempts draws were not enough: the caller reports it.
 // Throws std::invalid_argument on a malformed spec (radius_min <= 0, radius_max < radius_min,
-// empty region, z_max <= z_min, negative count, density or min_gap).
+// empty region, z_max <= z_min, negative count, density or min_gap, a clear box's max below its
+// min).
 std::vector<Prism> generate_forest(const ForestSpec& spec, uint64_t seed,
                                    const std::vector<Prism>& existing = {});
 

@@ -1,5 +1,6 @@
 // Random numbers that are the same on every standard library: std::mt19937_64 is specified
-// bit for bit, its distributions are not. Internal to mpcde_sim_world.
+// bit for bit, its distributions are not. Used by the forest, the cameras' noise and the
+// encounter generator.
 #pragma once
 
 #include <random>

@@ -1,0 +1,21 @@
+# Generalisation: encounters nobody tuned the method on, generated per seed from six families
+# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), 30 seeds each,
+# communication denied, the forest cycling through none, sparse, medium and dense with the seed.
+# The seeds were split before any result was seen:
+#   seeds 1-10   development: looked at, failures diagnosed, the method changed on them
+#   seeds 11-30  report: run only to report, never to tune (docs/experiments.md)
+# The ablation and the FoV-sharing baseline are needed at 1.0 m/s only.
+# Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
+# Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 11-30
+name: generalisation
+families: [crossing, converging, overtaking, corridor, circle, random]
+seeds: {first: 1, count: 30}
+variants:
+  - {name: mpcde_v1.0, max_vel: 1.0}
+  - {name: noyaw_v1.0, max_vel: 1.0, set: [modules.yaw_planner.planner=heading]}
+  - name: share_fov_v1.0
+    max_vel: 1.0
+    set: [pilot=sharing, "latency_s={}", "modules={}", modules.traj_optimizer.neighbour_source=shared,
+          modules.yaw_planner.planner=heading, comm.model=fov]
+  - {name: mpcde_v0.5, max_vel: 0.5}
+  - {name: mpcde_v2.0, max_vel: 2.0}
