@@ -186,8 +186,7 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
   // Rows in the suite's order; in a suite of families each variant's last family is followed by
   // its row over all families.
   std::vector<std::string> rows;
-  for (std::size_t i = 0; i < suite.variants.size(); ++i) {
-    const SuiteVariant& v = suite.variants[i];
+  for (const SuiteVariant& v : suite.variants) {
     rows.push_back(v.name);
     if (!v.family.empty() && v.family == suite.families.back()) rows.push_back(all_families(v));
   }
@@ -234,9 +233,7 @@ Suite load_suite(const std::string& path) {
     const auto& known = encounter_families();
     for (const std::string& f : suite.families) {
       if (std::find(known.begin(), known.end(), f) == known.end()) {
-        std::string names;
-        for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
-        root.fail_key("families", "'" + f + "' is not one of: " + names);
+        root.fail_key("families", "'" + f + "' is not one of: " + encounter_family_list());
       }
       if (std::count(suite.families.begin(), suite.families.end(), f) > 1) {
         root.fail_key("families", "'" + f + "' is named twice");

@@ -237,13 +237,18 @@ const std::vector<std::string>& encounter_families() {
   return names;
 }
 
+std::string encounter_family_list() {
+  std::string list;
+  for (const std::string& name : encounter_families()) list += (list.empty() ? "" : ", ") + name;
+  return list;
+}
+
 std::string generate_encounter(const std::string& family, uint64_t seed, double max_vel_mps) {
   const auto it = std::find_if(families().begin(), families().end(),
                                [&](const auto& f) { return f.first == family; });
   if (it == families().end()) {
-    std::string known;
-    for (const std::string& name : encounter_families()) known += (known.empty() ? "" : ", ") + name;
-    throw std::invalid_argument("unknown encounter family '" + family + "' (known: " + known + ")");
+    throw std::invalid_argument("unknown encounter family '" + family + "' (known: " +
+                                encounter_family_list() + ")");
   }
   if (!(max_vel_mps > 0) || !std::isfinite(max_vel_mps)) {
     throw std::invalid_argument("the speed limit must be a positive number");

@@ -21,6 +21,8 @@ namespace mpcde::sim {
 
 // The family names, in the order of the list above.
 const std::vector<std::string>& encounter_families();
+// The same, as "crossing, converging, ..." for messages.
+std::string encounter_family_list();
 
 // The scenario of FAMILY drawn from SEED, as YAML text that load_scenario reads: every drone
 // flies at MAX_VEL_MPS but the overtaken (slower) one; the time limit is 2.5 times the slowest
