@@ -2,7 +2,7 @@
 # with its coverage and visibility rewards (pure), the LCM shell, the process.
 add_library(mpcde_yaw_planner_algo
   yaw_math.cpp safety_margin.cpp mode_switch.cpp yaw_lattice.cpp coverage.cpp visibility.cpp
-  yaw_planner.cpp)
+  bearing_watch.cpp yaw_planner.cpp)
 target_include_directories(mpcde_yaw_planner_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mpcde_yaw_planner_algo
   PUBLIC mpcde_local_map mpcde_tracker_prediction mpcde_trajectory
@@ -25,6 +25,7 @@ target_link_libraries(mpcde-yaw-planner-eval PRIVATE mpcde_yaw_planner_flight)
 
 mpcde_add_test(yaw_planner_test
   SOURCES safety_margin_test.cpp mode_switch_test.cpp yaw_lattice_test.cpp coverage_test.cpp
+          bearing_watch_test.cpp
           visibility_test.cpp yaw_planner_test.cpp yaw_planner_module_test.cpp
           corridor_flight_test.cpp
   LIBS mpcde_yaw_planner mpcde_yaw_planner_flight)

@@ -12,6 +12,7 @@ enum class Mode : int8_t {
   kTracking = yaw_plan_t::MODE_TRACKING,    // camera along the trajectory's heading
   kExploring = yaw_plan_t::MODE_EXPLORING,  // yaw lattice for coverage and visibility
   kObserving = yaw_plan_t::MODE_OBSERVING,  // camera towards the seen neighbours
+  kWatching = yaw_plan_t::MODE_WATCHING,    // camera at a bearing unseen for too long
 };
 
 // Which yaw planner flies: the paper's, Zhou et al.'s information gain alone (RAPTOR/FUEL, no
@@ -42,6 +43,10 @@ struct ModeRules {
   bool enable_exploring = true;
   bool enable_observing = true;
   bool enable_tracking = true;
+  // Not in the paper: look at the bearings from which an unseen neighbour could be near
+  // (BearingWatch), whatever the mode; mpcde only. Off here, the paper's rule; the module turns
+  // it on.
+  bool enable_watching = false;
 };
 
 struct ModeSituation {

@@ -29,7 +29,8 @@ std::optional<double> YawPlan::yaw_at(int64_t utime) const {
 YawPlanner::YawPlanner(PlannerParams params)
     : params_(params),
       margin_switch_(params.switching_threshold_s(), params.hysteresis_s),
-      coverage_(params.camera.horizontal_fov_rad, params.coverage) {
+      coverage_(params.camera.horizontal_fov_rad, params.coverage),
+      watch_(params.camera.horizontal_fov_rad, params.watch) {
   if (!(params.max_yaw_rate_rps > 0) || !(params.step_s > 0) || params.horizon_steps < 1 ||
       params.candidate_yaws < 1 || !(params.safety.sample_step_s > 0)) {
     throw std::invalid_argument(
@@ -88,6 +89,52 @@ std::vector<double> YawPlanner::observing_yaws(const PlannerInput& input, const 
     const double heading = horizon.headings[i];
     targets.push_back(
         wrap_yaw(heading + std::clamp(yaw_difference(target, heading), -envelope, envelope)));
+  }
+  return follow(start, targets);
+}
+
+std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
+                                               const Horizon& horizon,
+                                               const std::vector<std::size_t>& unseen,
+                                               double start, double reach) const {
+  const int64_t now = input.now_utime;
+  const double heading = horizon.headings[0];
+  const double speed = input.trajectory->at_utime(now).velocity.head<2>().norm();
+  const double v_n = input.speed_limit_mps;
+  // When each tracked neighbour could be within C_s by the watch's rule (coming straight at the
+  // drone at the speed limit): the soonest of those seen within t_hold, and of those not.
+  struct Soonest {
+    double left = std::numeric_limits<double>::infinity();
+    double bearing = 0;
+  } seen, lost;
+  if (input.neighbours) {
+    for (std::size_t k = 0; k < input.neighbours->neighbours().size(); ++k) {
+      const Eigen::Vector3d d = input.neighbours->position_at(k, now) - input.position;
+      const double bearing = std::atan2(d.y(), d.x());
+      const double closing = v_n + speed * std::cos(yaw_difference(bearing, heading));
+      if (!(closing > 0)) continue;
+      const double left = std::max(0.0, d.head<2>().norm() - params_.swarm_clearance_m) / closing;
+      Soonest& soonest =
+          std::find(unseen.begin(), unseen.end(), k) != unseen.end() ? lost : seen;
+      if (left < soonest.left) soonest = {left, bearing};
+    }
+  }
+  // A neighbour the drone knows of and has lost from view comes first: it is there, where an
+  // empty bearing only may hold one, and the tracker drops what it does not see again.
+  if (lost.left < params_.watch.known_lead_s) return lost.bearing;
+  // An empty bearing, if what may come from it comes sooner than any neighbour in view could.
+  const std::optional<WatchNeed> need =
+      watch_.most_urgent(now, heading, start, reach, speed, v_n, params_.camera.range_m,
+                         params_.swarm_clearance_m);
+  if (need && need->time_left_s < seen.left) return need->bearing;
+  return std::nullopt;
+}
+
+std::vector<double> YawPlanner::watching_yaws(const Horizon& horizon, double bearing,
+                                              double start, double reach) const {
+  std::vector<double> targets{start};
+  for (int i = 1; i <= params_.horizon_steps; ++i) {
+    targets.push_back(watch_.aim(bearing, horizon.headings[i], reach));
   }
   return follow(start, targets);
 }
@@ -167,6 +214,7 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
   const double start =
       (last_plan_ ? last_plan_->yaw_at(now) : std::nullopt).value_or(wrap_yaw(input.measured_yaw));
   coverage_.record_view(now, input.position, input.measured_yaw);
+  watch_.record(now, input.measured_yaw);
 
   YawPlan plan;
   plan.start_utime = now;
@@ -219,7 +267,19 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
     looking = choose_mode(params_.rules, situation);
     envelope = params_.tight_glance_rad;
   }
+  if (params_.rules.kind == PlannerKind::kMpcde && params_.rules.enable_watching &&
+      !situation.force_tracking) {
+    // Under a tight margin only a bounded look: the way ahead leaves the image for a moment.
+    const double reach = plan.mode == Mode::kTracking ? params_.watch.max_offset_rad : M_PI;
+    if (const std::optional<double> bearing = watch_bearing(input, horizon, unseen, start, reach)) {
+      plan.mode = Mode::kWatching;
+      set_samples(plan, watching_yaws(horizon, *bearing, start, reach));
+      last_plan_ = plan;
+      return plan;
+    }
+  }
   switch (looking) {
+    case Mode::kWatching:  // not a mode choose_mode picks
     case Mode::kTracking:
       set_samples(plan, follow(start, horizon.headings));
       break;

@@ -6,9 +6,15 @@
 //   observing - the distance-weighted circular mean of the seen neighbours' bearings (Eq. 6);
 //   exploring - the best path through the yaw lattice for coverage (Eq. 3) and the visibility of
 //               the neighbours not seen within t_hold, or of all if every one was (Eq. 4).
+//   watching  - not in the paper: whatever the mode, a glance at the bearing that has gone unseen
+//               longest against how fast a neighbour could come from it (BearingWatch), when an
+//               unseen neighbour there could be within C_s in less than the lead and sooner
+//               than any neighbour in view; before that, at a tracked neighbour lost from view
+//               that could be within C_s soon.
 // It also says when to ask the trajectory optimiser to replan (Alg. 1 line 13).
 #pragma once
 
+#include "bearing_watch.hpp"
 #include "coverage.hpp"
 #include "mode_switch.hpp"
 #include "neighbour_predictor.hpp"
@@ -56,6 +62,7 @@ struct PlannerParams {
   // angle (rad) of the heading, less than half the field of view so that the way ahead stays in
   // the image. 0: the paper's tracking, the heading alone.
   double tight_glance_rad = 0;
+  WatchParams watch;
 
   // tau_t = epsilon pi / yaw_rate_max (Eq. 2): 1.885 s by default.
   double switching_threshold_s() const;
@@ -119,6 +126,16 @@ class YawPlanner {
   std::vector<double> observing_yaws(const PlannerInput& input, const Horizon& horizon,
                                      const std::vector<std::size_t>& seen, double start,
                                      double envelope) const;
+  // The bearing the watch looks at this cycle, if any: the tracked neighbour lost from view
+  // (in UNSEEN) that could soonest be within C_s, if it could within watch.known_lead_s; else
+  // the empty bearing with the least time left below the lead (BearingWatch), if that is sooner
+  // than any neighbour in view could be within C_s.
+  std::optional<double> watch_bearing(const PlannerInput& input, const Horizon& horizon,
+                                      const std::vector<std::size_t>& unseen, double start,
+                                      double reach) const;
+  // Towards the view of BEARING at every step, within REACH (rad) of the heading.
+  std::vector<double> watching_yaws(const Horizon& horizon, double bearing, double start,
+                                    double reach) const;
   std::vector<double> exploring_yaws(const PlannerInput& input, const Horizon& horizon,
                                      const std::vector<std::size_t>& targets, double start,
                                      double envelope);
@@ -130,6 +147,7 @@ class YawPlanner {
   PlannerParams params_;
   MarginSwitch margin_switch_;
   CoverageEstimator coverage_;
+  BearingWatch watch_;
   std::optional<YawPlan> last_plan_;
 };
 

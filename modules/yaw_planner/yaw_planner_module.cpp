@@ -86,6 +86,19 @@ void Params::declare(ParamSet& p) {
            "under a tight margin the camera still explores or observes this far off the heading "
            "(mpcde only; must be under half horizontal_fov_deg, so the way ahead stays in the "
            "image); 0: the heading alone (the paper)")
+      .add("enable_watching", enable_watching,
+           "mpcde only: glance at the bearing from which an unseen neighbour could soonest be "
+           "within swarm_clearance_m (false: the paper's modes alone)")
+      .add("watch_lead_s", q.watch.lead_s, "s", 0, 10,
+           "look at a bearing when a neighbour unseen there, at the speed limit, could be within "
+           "swarm_clearance_m this soon (camera_range_m seen at the last look)")
+      .add("watch_known_lead_s", q.watch.known_lead_s, "s", 0, 10,
+           "look at a tracked neighbour lost from view (unseen for hold_time_s) when it could be "
+           "within swarm_clearance_m this soon, before any empty bearing")
+      .add("watch_dwell_s", q.watch.dwell_s, "s", 0, 2,
+           "a bearing held this long in view counts as seen")
+      .add("watch_max_offset_deg", watch_max_offset_deg, "deg", 0, 180,
+           "under a tight margin a look turns at most this far off the heading")
       .add("heading_min_speed_mps", q.heading_min_speed_mps, "m/s", 0, 5,
            "the trajectory slower than this: its heading is held")
       .add("prediction_horizon_s", prediction_horizon_s, "s", 0.05, 10,
@@ -117,6 +130,8 @@ PlannerParams Params::planner_params() const {
   q.camera.horizontal_fov_rad = horizontal_fov_deg * kDegree;
   q.camera.vertical_fov_rad = vertical_fov_deg * kDegree;
   q.tight_glance_rad = tight_glance_deg * kDegree;
+  q.watch.max_offset_rad = watch_max_offset_deg * kDegree;
+  q.rules.enable_watching = enable_watching;
   return q;
 }
 

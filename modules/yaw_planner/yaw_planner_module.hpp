@@ -14,6 +14,7 @@
 #include "mpcde/runtime/params.hpp"
 #include "mpcde/track_list_t.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -28,6 +29,8 @@ struct Params {
   double horizontal_fov_deg = 85;
   double vertical_fov_deg = 58;
   double tight_glance_deg = 30;
+  bool enable_watching = true;  // planner.rules' is off: the paper's rule
+  double watch_max_offset_deg = planner.watch.max_offset_rad * 180 / M_PI;
   double plan_rate_hz = 10;
   double inflation_radius_m = 0.15;  // the depth mapper's
   double map_timeout_s = 1.0;

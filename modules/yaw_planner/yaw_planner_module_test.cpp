@@ -33,9 +33,16 @@ struct Outputs {
   }
 };
 
+// The paper's modes alone: the watch's glances are tested on their own.
+Params paper_modes() {
+  Params p;
+  p.enable_watching = false;
+  return p;
+}
+
 class Shell : public ::testing::Test {
  protected:
-  Shell() : module({bus, 1}, Params{}) {
+  explicit Shell(Params params = paper_modes()) : module({bus, 1}, params) {
     bus.lcm().subscribe(channels::kYawPlan, &Outputs::on_plan, &out);
     bus.lcm().subscribe(channels::kReplanRequest, &Outputs::on_request, &out);
   }
@@ -107,6 +114,32 @@ TEST_F(Shell, GoodInputExploresAndReportsTheMargin) {
   EXPECT_GT(out.plans.back().safety_margin_s, 1.2 * M_PI / 2 + 0.1);
   EXPECT_GT(out.plans.back().safe_time_s, 0);
   EXPECT_TRUE(out.requests.empty());
+  EXPECT_EQ(module.status().messages_rejected, 0);
+}
+
+// The process as deployed: the watch on.
+class DeployedShell : public Shell {
+ protected:
+  DeployedShell() : Shell(Params{}) {}
+};
+
+TEST_F(DeployedShell, TheWatchLooksRoundFirstThenLetsAlg1Explore) {
+  // At the start nothing round the drone was seen: it looks round (the mode says so) before the
+  // exploring of a generous margin takes over, the camera turning as planned. (The paper's
+  // modes, the Shell tests above, explore at once.)
+  send_good_inputs();
+  fly(0.2, 0.0);
+  ASSERT_FALSE(out.plans.empty());
+  EXPECT_EQ(out.plans.front().mode, yaw_plan_t::MODE_WATCHING);
+  for (int k = 0; k < 500; ++k) {
+    if (k % 50 == 0) send_world();  // fresher than map_timeout_s
+    const yaw_plan_t& p = out.plans.back();
+    const int step = std::min(p.num_steps - 1, int((clock - p.utime) / 100000));
+    fly(0.01, p.yaw[std::size_t(step)]);
+  }
+  bool explored = false;
+  for (const yaw_plan_t& p : out.plans) explored |= p.mode == yaw_plan_t::MODE_EXPLORING;
+  EXPECT_TRUE(explored);
   EXPECT_EQ(module.status().messages_rejected, 0);
 }
 

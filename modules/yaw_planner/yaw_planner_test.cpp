@@ -212,6 +212,98 @@ TEST(YawPlanner, UnderATightMarginItGlancesNoFartherThanAllowed) {
   EXPECT_THROW(YawPlanner{params}, std::invalid_argument);
 }
 
+TEST(YawPlanner, TheWatchLooksAsideOftenEnoughForANeighbourAtTheSpeedLimit) {
+  // Ten seconds down the narrow corridor at 1 m/s (the margin tight all the way), the camera
+  // flying each plan as the flight bridge does. With the watch the camera looks aside, at most
+  // watch.max_offset_rad off the heading, so that no bearing out to 90 degrees either side goes
+  // unseen for longer than a neighbour at 1 m/s needs to cross the camera's range to C_s, less
+  // the lead, plus a turn there and the dwell; without it (the paper's tracking and the glances
+  // within 30 degrees) the flanks are never seen.
+  const LocalMap map = narrow_corridor();
+  const auto t = forward();
+  auto fly = [&](bool watching) {
+    PlannerParams params;
+    params.tight_glance_rad = 30 * M_PI / 180;
+    params.rules.enable_watching = watching;
+    YawPlanner planner{params};
+    const CameraModel camera;
+    double yaw = 0, longest_unseen_s = 0;
+    std::vector<double> last_seen_s(2, 0.0);  // 90 degrees left and right
+    int watching_cycles = 0, cycles = 0;
+    for (int64_t now = kNow; now < kNow + 10000000; now += kCycle) {
+      const YawPlan plan = planner.plan(input_at(now, &map, &t, nullptr, yaw));
+      expect_well_formed(plan, params);
+      EXPECT_LT(plan.decision_margin_s, params.switching_threshold_s());
+      for (double y : plan.yaw) EXPECT_LE(std::abs(y), params.watch.max_offset_rad + 1e-9);
+      watching_cycles += plan.mode == Mode::kWatching;
+      ++cycles;
+      yaw = *plan.yaw_at(now + kCycle);
+      const double t_s = utime_to_seconds(now + kCycle - kNow);
+      for (int side = 0; side < 2; ++side) {
+        const double bearing = (side ? -1 : 1) * M_PI / 2;
+        if (std::abs(yaw_difference(bearing, yaw)) <= 0.5 * camera.horizontal_fov_rad) {
+          last_seen_s[side] = t_s;
+        }
+        longest_unseen_s = std::max(longest_unseen_s, t_s - last_seen_s[side]);
+      }
+    }
+    return std::pair{longest_unseen_s, double(watching_cycles) / cycles};
+  };
+  const auto [unseen_with, share_with] = fly(true);
+  const PlannerParams defaults;
+  const double limit = (defaults.camera.range_m - defaults.swarm_clearance_m) / 1.0 -
+                       defaults.watch.lead_s + defaults.watch.max_offset_rad /
+                       defaults.max_yaw_rate_rps + defaults.watch.dwell_s + 0.2;
+  EXPECT_LT(unseen_with, limit);
+  EXPECT_GT(share_with, 0);
+  EXPECT_LT(share_with, 0.7);  // the camera is back on the way ahead between looks
+  const auto [unseen_without, share_without] = fly(false);
+  EXPECT_GT(unseen_without, 9.5);
+  EXPECT_EQ(share_without, 0);
+}
+
+TEST(YawPlanner, ANeighbourTheDroneKnowsOfComesBeforeBearingsThatMayHoldOne) {
+  // Down the narrow corridor (tight margin) until the watch's first sweep is done, to a cycle
+  // at which a bearing comes due again. Then a tracked neighbour 1 m
+  // away: seen just now 20 deg left, it keeps the camera on the way ahead, as the glance
+  // observes it (an empty bearing's worst case is later than what this neighbour can do); lost
+  // from view a second ago 80 deg left, out of the 30 deg glance's sight, the watch looks at it.
+  const LocalMap map = narrow_corridor();
+  const auto t = forward();
+  PlannerParams params;
+  params.tight_glance_rad = 30 * M_PI / 180;
+  params.rules.enable_watching = true;
+  // The first cycle after 3 s at which, without neighbours, a bearing comes due.
+  YawPlanner warm{params};
+  double yaw = 0;
+  int64_t then = kNow;
+  for (;; then += kCycle) {
+    YawPlanner trial = warm;
+    if (then >= kNow + 3000000 &&
+        trial.plan(input_at(then, &map, &t, nullptr, yaw)).mode == Mode::kWatching) {
+      break;
+    }
+    yaw = *warm.plan(input_at(then, &map, &t, nullptr, yaw)).yaw_at(then + kCycle);
+    ASSERT_LT(then, kNow + 6000000);
+  }
+  auto plan_with = [&](double bearing, int64_t last_seen_age) {
+    YawPlanner planner = warm;
+    const Eigen::Vector3d here = t.at_utime(then).position;
+    const tracker::NeighbourPredictor neighbours(track_list(
+        then, {track(7, track_t::STATUS_ACTIVE,
+                     here + Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0),
+                     Eigen::Vector3d::Zero(), then - last_seen_age)}));
+    const YawPlan plan = planner.plan(input_at(then, &map, &t, &neighbours, yaw));
+    expect_well_formed(plan, params);
+    return plan;
+  };
+  EXPECT_EQ(plan_with(20 * M_PI / 180, 0).mode, Mode::kTracking);
+  const YawPlan looking = plan_with(80 * M_PI / 180, 1000000);
+  EXPECT_EQ(looking.mode, Mode::kWatching);
+  EXPECT_GT(looking.yaw.back(), params.tight_glance_rad + 0.1);
+  EXPECT_LE(looking.yaw.back(), params.watch.max_offset_rad + 1e-9);
+}
+
 TEST(YawPlanner, WithoutATrajectoryItHoldsTheYaw) {
   const LocalMap map = open_field();
   YawPlanner planner{PlannerParams{}};

@@ -374,6 +374,7 @@ const char* mode_name(int8_t mode) {
     case yaw_plan_t::MODE_TRACKING: return "tracking";
     case yaw_plan_t::MODE_EXPLORING: return "exploring";
     case yaw_plan_t::MODE_OBSERVING: return "observing";
+    case yaw_plan_t::MODE_WATCHING: return "watching";
     default: return "unknown";
   }
 }

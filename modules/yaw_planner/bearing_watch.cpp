@@ -1,0 +1,98 @@
+#include "bearing_watch.hpp"
+
+#include "yaw_math.hpp"
+
+#include "mpcde/runtime/messages.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace mpcde::yaw_planner {
+namespace {
+
+constexpr int64_t kNever = std::numeric_limits<int64_t>::min();
+
+}  // namespace
+
+BearingWatch::BearingWatch(double horizontal_fov_rad, WatchParams params) : params_(params) {
+  if (!(horizontal_fov_rad > 0 && horizontal_fov_rad < 2 * M_PI) || params.bearings < 4 ||
+      !(params.dwell_s >= 0) || !(params.lead_s >= 0) || !(params.known_lead_s >= 0) ||
+      !(params.max_offset_rad >= 0)) {
+    throw std::invalid_argument(
+        "bearing watch: field of view in (0, 2 pi), at least 4 bearings, dwell, leads and offset "
+        "at least 0");
+  }
+  bin_width_ = 2 * M_PI / params.bearings;
+  in_view_rad_ = std::max(0.0, 0.5 * horizontal_fov_rad - 0.5 * bin_width_);
+  reach_margin_rad_ = std::max(0.0, in_view_rad_ - bin_width_);
+  seen_utime_.assign(params.bearings, kNever);
+  in_view_since_.assign(params.bearings, kNever);
+}
+
+double BearingWatch::centre(int bin) const { return wrap_yaw((bin + 0.5) * bin_width_); }
+
+int BearingWatch::bin_of(double bearing) const {
+  double a = std::fmod(bearing, 2 * M_PI);
+  if (a < 0) a += 2 * M_PI;
+  return std::min(int(a / bin_width_), params_.bearings - 1);
+}
+
+void BearingWatch::record(int64_t utime, double yaw) {
+  const int64_t dwell_us = seconds_to_utime(params_.dwell_s);
+  for (int b = 0; b < params_.bearings; ++b) {
+    if (std::abs(yaw_difference(centre(b), yaw)) > in_view_rad_) {
+      in_view_since_[b] = kNever;
+      continue;
+    }
+    if (in_view_since_[b] == kNever) in_view_since_[b] = utime;
+    if (utime - in_view_since_[b] >= dwell_us) seen_utime_[b] = utime;
+  }
+}
+
+double BearingWatch::time_left_of_bin(int64_t now, int bin, double heading, double speed_mps,
+                                      double neighbour_speed_mps, double range_m,
+                                      double clearance_m) const {
+  const double closing =
+      neighbour_speed_mps + speed_mps * std::cos(yaw_difference(centre(bin), heading));
+  if (!(closing > 0)) return std::numeric_limits<double>::infinity();
+  if (seen_utime_[bin] == kNever) return -std::numeric_limits<double>::infinity();
+  return std::max(0.0, range_m - clearance_m) / closing -
+         utime_to_seconds(now - seen_utime_[bin]);
+}
+
+double BearingWatch::time_left_s(int64_t now, double bearing, double heading, double speed_mps,
+                                 double neighbour_speed_mps, double range_m,
+                                 double clearance_m) const {
+  return time_left_of_bin(now, bin_of(bearing), heading, speed_mps, neighbour_speed_mps, range_m,
+                          clearance_m);
+}
+
+double BearingWatch::aim(double bearing, double heading, double reach_rad) const {
+  // Centred, the look takes in the bearings either side of it too.
+  return wrap_yaw(heading + std::clamp(yaw_difference(bearing, heading), -reach_rad, reach_rad));
+}
+
+std::optional<WatchNeed> BearingWatch::most_urgent(int64_t now, double heading,
+                                                   double current_yaw, double reach_rad,
+                                                   double speed_mps, double neighbour_speed_mps,
+                                                   double range_m, double clearance_m) const {
+  std::optional<WatchNeed> best;
+  double best_turn = 0;
+  for (int b = 0; b < params_.bearings; ++b) {
+    const double bearing = centre(b);
+    if (std::abs(yaw_difference(bearing, heading)) - reach_margin_rad_ > reach_rad) continue;
+    const double left = time_left_of_bin(now, b, heading, speed_mps, neighbour_speed_mps, range_m,
+                                         clearance_m);
+    if (!(left < params_.lead_s)) continue;
+    const double turn = std::abs(yaw_difference(aim(bearing, heading, reach_rad), current_yaw));
+    if (!best || left < best->time_left_s || (left == best->time_left_s && turn < best_turn)) {
+      best = WatchNeed{bearing, left};
+      best_turn = turn;
+    }
+  }
+  return best;
+}
+
+}  // namespace mpcde::yaw_planner

@@ -1,0 +1,82 @@
+// The yaw planner's watch on the directions round the drone (not in the paper; issue 19): how
+// long ago the camera last saw each bearing, and which bearing needs a look before a neighbour
+// unseen there could have come within reach.
+//
+// When the camera held a bearing in view it saw out to its range (a neighbour there would have
+// been tracked). Since then a neighbour just beyond range may have closed in at up to
+//   closing(b) = v_n + v cos(b - heading),
+// v_n the neighbour's speed (the drone's own limit: the swarm flies under one) and v the drone's
+// speed along its heading. The time the bearing leaves before such a neighbour could be within
+// the clearance C_s is
+//   T(b) = (range - C_s) / closing(b) - age(b),
+// and a bearing needs a look when T(b) falls below the lead. Bearings behind the drone, closing
+// at or below 0, never do. Never seen: T = -infinity.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace mpcde::yaw_planner {
+
+struct WatchParams {
+  int bearings = 72;             // bins round the drone (5 degrees)
+  double dwell_s = 0.2;          // s a bearing stays in view to count as seen (the tracker
+                                 // confirms a neighbour on 4 detections at 25 Hz)
+  double lead_s = 0.5;           // s: look when an unseen neighbour could be in reach this soon
+  double known_lead_s = 1.5;     // s: the same for a tracked neighbour lost from view (the
+                                 // planner's rule: it turns, sees, and the optimiser replans)
+  // rad: under a tight margin a look turns at most this far off the heading (60 degrees: the
+  // way ahead leaves the 85-degree image for a moment, the sides come into it out to 98 degrees)
+  double max_offset_rad = 60 * M_PI / 180;
+};
+
+// The bearing the camera needs to see.
+struct WatchNeed {
+  double bearing = 0;      // rad, in W
+  double time_left_s = 0;  // T(b); -infinity: never seen
+};
+
+class BearingWatch {
+ public:
+  // Throws std::invalid_argument on a field of view outside (0, 2 pi), fewer than 4 bearings or
+  // a negative dwell, lead or offset.
+  BearingWatch(double horizontal_fov_rad, WatchParams params);
+
+  // The camera looked along YAW (rad, in W) at UTIME. Call every cycle: a bearing counts as seen
+  // after dwell_s in view without a break.
+  void record(int64_t utime, double yaw);
+
+  // The bearing with the least time left, below the lead, among those the camera can hold in
+  // view (a bin inside the image's edge) while turning at most REACH_RAD off HEADING; ties go to the one nearest CURRENT_YAW.
+  // SPEED_MPS: the drone's along HEADING; NEIGHBOUR_SPEED_MPS: v_n; RANGE_M: how far a look sees
+  // a neighbour; CLEARANCE_M: C_s. nullopt: nothing needs a look.
+  std::optional<WatchNeed> most_urgent(int64_t now, double heading, double current_yaw,
+                                       double reach_rad, double speed_mps,
+                                       double neighbour_speed_mps, double range_m,
+                                       double clearance_m) const;
+
+  // The yaw along BEARING, or as near to it as REACH_RAD off HEADING allows.
+  double aim(double bearing, double heading, double reach_rad) const;
+
+  // T(b) of the bearing bin holding BEARING at NOW, as most_urgent computes it.
+  double time_left_s(int64_t now, double bearing, double heading, double speed_mps,
+                     double neighbour_speed_mps, double range_m, double clearance_m) const;
+
+ private:
+  double centre(int bin) const;
+  int bin_of(double bearing) const;
+  double time_left_of_bin(int64_t now, int bin, double heading, double speed_mps,
+                          double neighbour_speed_mps, double range_m, double clearance_m) const;
+
+  WatchParams params_;
+  double bin_width_;
+  // rad: a bearing this close to the optical axis is in view (its bin's centre half a bin inside
+  // the image's edge); one a bin further inside at the reach's end is within reach.
+  double in_view_rad_, reach_margin_rad_;
+  std::vector<int64_t> seen_utime_;     // per bin; kNever before the first look
+  std::vector<int64_t> in_view_since_;  // per bin; kNever while out of view
+};
+
+}  // namespace mpcde::yaw_planner
