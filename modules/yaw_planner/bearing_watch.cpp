@@ -51,22 +51,17 @@ void BearingWatch::record(int64_t utime, double yaw) {
   }
 }
 
-double BearingWatch::time_left_of_bin(int64_t now, int bin, double heading, double speed_mps,
-                                      double neighbour_speed_mps, double range_m,
-                                      double clearance_m) const {
+double BearingWatch::time_left_of_bin(const WatchSituation& w, int bin) const {
   const double closing =
-      neighbour_speed_mps + speed_mps * std::cos(yaw_difference(centre(bin), heading));
+      w.neighbour_speed_mps + w.speed_mps * std::cos(yaw_difference(centre(bin), w.heading));
   if (!(closing > 0)) return std::numeric_limits<double>::infinity();
   if (seen_utime_[bin] == kNever) return -std::numeric_limits<double>::infinity();
-  return std::max(0.0, range_m - clearance_m) / closing -
-         utime_to_seconds(now - seen_utime_[bin]);
+  return std::max(0.0, w.range_m - w.clearance_m) / closing -
+         utime_to_seconds(w.now - seen_utime_[bin]);
 }
 
-double BearingWatch::time_left_s(int64_t now, double bearing, double heading, double speed_mps,
-                                 double neighbour_speed_mps, double range_m,
-                                 double clearance_m) const {
-  return time_left_of_bin(now, bin_of(bearing), heading, speed_mps, neighbour_speed_mps, range_m,
-                          clearance_m);
+double BearingWatch::time_left_s(const WatchSituation& situation, double bearing) const {
+  return time_left_of_bin(situation, bin_of(bearing));
 }
 
 double BearingWatch::aim(double bearing, double heading, double reach_rad) const {
@@ -74,19 +69,26 @@ double BearingWatch::aim(double bearing, double heading, double reach_rad) const
   return wrap_yaw(heading + std::clamp(yaw_difference(bearing, heading), -reach_rad, reach_rad));
 }
 
-std::optional<WatchNeed> BearingWatch::most_urgent(int64_t now, double heading,
-                                                   double current_yaw, double reach_rad,
-                                                   double speed_mps, double neighbour_speed_mps,
-                                                   double range_m, double clearance_m) const {
+std::optional<WatchNeed> BearingWatch::most_urgent(const WatchSituation& w) const {
+  // What the view along the heading holds, and how long it can be left.
+  auto ahead = [&](int b) { return std::abs(yaw_difference(centre(b), w.heading)) <= in_view_rad_; };
+  double ahead_left = std::numeric_limits<double>::infinity();
+  for (int b = 0; b < params_.bearings; ++b) {
+    if (ahead(b)) ahead_left = std::min(ahead_left, time_left_of_bin(w, b));
+  }
   std::optional<WatchNeed> best;
   double best_turn = 0;
   for (int b = 0; b < params_.bearings; ++b) {
     const double bearing = centre(b);
-    if (std::abs(yaw_difference(bearing, heading)) - reach_margin_rad_ > reach_rad) continue;
-    const double left = time_left_of_bin(now, b, heading, speed_mps, neighbour_speed_mps, range_m,
-                                         clearance_m);
+    if (std::abs(yaw_difference(bearing, w.heading)) - reach_margin_rad_ > w.reach_rad) continue;
+    const double left = time_left_of_bin(w, b);
     if (!(left < params_.lead_s)) continue;
-    const double turn = std::abs(yaw_difference(aim(bearing, heading, reach_rad), current_yaw));
+    const double aimed = aim(bearing, w.heading, w.reach_rad);
+    const double turn = std::abs(yaw_difference(aimed, w.current_yaw));
+    if (!ahead(b) && w.yaw_rate_rps > 0) {
+      const double back = std::abs(yaw_difference(w.heading, aimed));
+      if ((turn + back) / w.yaw_rate_rps + params_.dwell_s > ahead_left) continue;
+    }
     if (!best || left < best->time_left_s || (left == best->time_left_s && turn < best_turn)) {
       best = WatchNeed{bearing, left};
       best_turn = turn;

@@ -32,6 +32,19 @@ struct WatchParams {
   double max_offset_rad = 60 * M_PI / 180;
 };
 
+// What the watch judges with, at one cycle.
+struct WatchSituation {
+  int64_t now = 0;                   // us
+  double heading = 0;                // rad, in W, of the trajectory
+  double current_yaw = 0;            // rad, in W, of the camera
+  double reach_rad = 0;              // the most a look may turn off the heading
+  double yaw_rate_rps = 0;           // rad/s the camera turns at
+  double speed_mps = 0;              // v: the drone's, along the heading
+  double neighbour_speed_mps = 0;    // v_n
+  double range_m = 0;                // how far a look sees a neighbour
+  double clearance_m = 0;            // C_s
+};
+
 // The bearing the camera needs to see.
 struct WatchNeed {
   double bearing = 0;      // rad, in W
@@ -49,26 +62,23 @@ class BearingWatch {
   void record(int64_t utime, double yaw);
 
   // The bearing with the least time left, below the lead, among those the camera can hold in
-  // view (a bin inside the image's edge) while turning at most REACH_RAD off HEADING; ties go to the one nearest CURRENT_YAW.
-  // SPEED_MPS: the drone's along HEADING; NEIGHBOUR_SPEED_MPS: v_n; RANGE_M: how far a look sees
-  // a neighbour; CLEARANCE_M: C_s. nullopt: nothing needs a look.
-  std::optional<WatchNeed> most_urgent(int64_t now, double heading, double current_yaw,
-                                       double reach_rad, double speed_mps,
-                                       double neighbour_speed_mps, double range_m,
-                                       double clearance_m) const;
+  // view (a bin inside the image's edge) while turning at most REACH_RAD off the heading, and
+  // can look at and turn back from, at YAW_RATE_RPS and with the dwell, before the bearings
+  // the view along the heading holds run out of time (what is ahead is not given up for a
+  // flank: at speed a look aside may not fit); ties go to the one nearest CURRENT_YAW. nullopt:
+  // nothing needs a look.
+  std::optional<WatchNeed> most_urgent(const WatchSituation& situation) const;
 
   // The yaw along BEARING, or as near to it as REACH_RAD off HEADING allows.
   double aim(double bearing, double heading, double reach_rad) const;
 
-  // T(b) of the bearing bin holding BEARING at NOW, as most_urgent computes it.
-  double time_left_s(int64_t now, double bearing, double heading, double speed_mps,
-                     double neighbour_speed_mps, double range_m, double clearance_m) const;
+  // T(b) of the bearing bin holding BEARING, as most_urgent computes it.
+  double time_left_s(const WatchSituation& situation, double bearing) const;
 
  private:
   double centre(int bin) const;
   int bin_of(double bearing) const;
-  double time_left_of_bin(int64_t now, int bin, double heading, double speed_mps,
-                          double neighbour_speed_mps, double range_m, double clearance_m) const;
+  double time_left_of_bin(const WatchSituation& situation, int bin) const;
 
   WatchParams params_;
   double bin_width_;

@@ -124,8 +124,8 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
   if (lost.left < params_.watch.known_lead_s) return lost.bearing;
   // An empty bearing, if what may come from it comes sooner than any neighbour in view could.
   const std::optional<WatchNeed> need =
-      watch_.most_urgent(now, heading, start, reach, speed, v_n, params_.camera.range_m,
-                         params_.swarm_clearance_m);
+      watch_.most_urgent({now, heading, start, reach, params_.max_yaw_rate_rps, speed, v_n,
+                          params_.camera.range_m, params_.swarm_clearance_m});
   if (need && need->time_left_s < seen.left) return need->bearing;
   return std::nullopt;
 }
@@ -256,6 +256,7 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
   ModeSituation situation{margin_switch_.update(plan.decision_margin_s), int(active.size()),
                           int(seen.size()), input.force_tracking};
   plan.mode = choose_mode(params_.rules, situation);
+  const bool margin_tight = has_margin && !situation.margin_generous;
   // Tracking for the margin alone: glance where Alg. 1 would look with a generous margin.
   Mode looking = plan.mode;
   double envelope = M_PI;
@@ -267,10 +268,11 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
     looking = choose_mode(params_.rules, situation);
     envelope = params_.tight_glance_rad;
   }
+  // Only where the margin holds the camera to the heading: with a generous one Alg. 1 may look
+  // anywhere, and its exploring looks for the unseen neighbours and area.
   if (params_.rules.kind == PlannerKind::kMpcde && params_.rules.enable_watching &&
-      !situation.force_tracking) {
-    // Under a tight margin only a bounded look: the way ahead leaves the image for a moment.
-    const double reach = plan.mode == Mode::kTracking ? params_.watch.max_offset_rad : M_PI;
+      plan.mode == Mode::kTracking && margin_tight && !situation.force_tracking) {
+    const double reach = params_.watch.max_offset_rad;
     if (const std::optional<double> bearing = watch_bearing(input, horizon, unseen, start, reach)) {
       plan.mode = Mode::kWatching;
       set_samples(plan, watching_yaws(horizon, *bearing, start, reach));

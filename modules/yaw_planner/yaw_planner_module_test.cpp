@@ -123,24 +123,28 @@ class DeployedShell : public Shell {
   DeployedShell() : Shell(Params{}) {}
 };
 
-TEST_F(DeployedShell, TheWatchLooksRoundFirstThenLetsAlg1Explore) {
-  // At the start nothing round the drone was seen: it looks round (the mode says so) before the
-  // exploring of a generous margin takes over, the camera turning as planned. (The paper's
-  // modes, the Shell tests above, explore at once.)
-  send_good_inputs();
+TEST_F(DeployedShell, UnderATightMarginTheWatchLooksRound) {
+  // Between walls 1 m either side the margin is tight: where the paper's planner would track,
+  // the watch looks round first (nothing round the drone was seen yet), and says so.
+  send_mission(1.0);
+  send(channels::kLocalMap,
+       map_of(grid({-5, -5, 0}, {100, 100, 20}), [](const Eigen::Vector3d& c) {
+         return c.z() < 0.1 || std::abs(c.y()) > 1.0 ? CellState::kOccupied : CellState::kFree;
+       }).to_message(clock));
+  send(channels::kTrajectory, straight(kStart, {1, 0, 0}, 30, clock).to_message(clock, 1));
+  send(channels::kTracks, track_list(clock, {}));
   fly(0.2, 0.0);
   ASSERT_FALSE(out.plans.empty());
+  EXPECT_LT(out.plans.front().safety_margin_s, 1.2 * M_PI / 2);
   EXPECT_EQ(out.plans.front().mode, yaw_plan_t::MODE_WATCHING);
-  for (int k = 0; k < 500; ++k) {
-    if (k % 50 == 0) send_world();  // fresher than map_timeout_s
-    const yaw_plan_t& p = out.plans.back();
-    const int step = std::min(p.num_steps - 1, int((clock - p.utime) / 100000));
-    fly(0.01, p.yaw[std::size_t(step)]);
-  }
-  bool explored = false;
-  for (const yaw_plan_t& p : out.plans) explored |= p.mode == yaw_plan_t::MODE_EXPLORING;
-  EXPECT_TRUE(explored);
   EXPECT_EQ(module.status().messages_rejected, 0);
+}
+
+TEST_F(DeployedShell, AGenerousMarginIsAlg1s) {
+  send_good_inputs();
+  fly(0.5, 0.0);
+  ASSERT_FALSE(out.plans.empty());
+  EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_EXPLORING);
 }
 
 TEST_F(Shell, TheMarginIsJudgedAtTheMissionsSpeedLimit) {
