@@ -6,11 +6,11 @@
 //   observing - the distance-weighted circular mean of the seen neighbours' bearings (Eq. 6);
 //   exploring - the best path through the yaw lattice for coverage (Eq. 3) and the visibility of
 //               the neighbours not seen within t_hold, or of all if every one was (Eq. 4).
-//   watching  - not in the paper: whatever the mode, a glance at the bearing that has gone unseen
-//               longest against how fast a neighbour could come from it (BearingWatch), when an
-//               unseen neighbour there could be within C_s in less than the lead and sooner
-//               than any neighbour in view; before that, at a tracked neighbour lost from view
-//               that could be within C_s soon.
+//   watching  - not in the paper: where the margin would hold the camera to the heading, a look
+//               at a tracked neighbour lost from view that could be within C_s soon, else at the
+//               bearing that has gone unseen longest against how fast a neighbour could come
+//               from it (BearingWatch), when an unseen neighbour there could be within C_s in
+//               less than the lead, sooner than any neighbour in view, and the look fits.
 // It also says when to ask the trajectory optimiser to replan (Alg. 1 line 13).
 #pragma once
 
