@@ -43,9 +43,9 @@ struct ModeRules {
   bool enable_exploring = true;
   bool enable_observing = true;
   bool enable_tracking = true;
-  // Not in the paper: look at the bearings from which an unseen neighbour could be near
-  // (BearingWatch), whatever the mode; mpcde only. Off here, the paper's rule; the module turns
-  // it on.
+  // Not in the paper: where the margin holds the camera to the heading, look at the bearings
+  // from which an unseen neighbour could be near (BearingWatch); mpcde only. Off here, the
+  // paper's rule; the module turns it on.
   bool enable_watching = false;
 };
 
