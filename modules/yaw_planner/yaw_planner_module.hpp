@@ -29,7 +29,7 @@ struct Params {
   double horizontal_fov_deg = 85;
   double vertical_fov_deg = 58;
   double tight_glance_deg = 30;
-  bool enable_watching = true;  // planner.rules' is off: the paper's rule
+  bool enable_watching = false;  // the watch: measured, not yet the default (decisions.md)
   double watch_max_offset_deg = planner.watch.max_offset_rad * 180 / M_PI;
   double plan_rate_hz = 10;
   double inflation_radius_m = 0.15;  // the depth mapper's

@@ -33,12 +33,8 @@ struct Outputs {
   }
 };
 
-// The paper's modes alone: the watch's glances are tested on their own.
-Params paper_modes() {
-  Params p;
-  p.enable_watching = false;
-  return p;
-}
+// The paper's modes alone (the default): the watch's looks are tested on their own.
+Params paper_modes() { return Params{}; }
 
 class Shell : public ::testing::Test {
  protected:
@@ -117,13 +113,18 @@ TEST_F(Shell, GoodInputExploresAndReportsTheMargin) {
   EXPECT_EQ(module.status().messages_rejected, 0);
 }
 
-// The process as deployed: the watch on.
-class DeployedShell : public Shell {
+// The process with the watch on.
+Params watching() {
+  Params p;
+  p.enable_watching = true;
+  return p;
+}
+class WatchingShell : public Shell {
  protected:
-  DeployedShell() : Shell(Params{}) {}
+  WatchingShell() : Shell(watching()) {}
 };
 
-TEST_F(DeployedShell, UnderATightMarginTheWatchLooksRound) {
+TEST_F(WatchingShell, UnderATightMarginTheWatchLooksRound) {
   // Between walls 1 m either side the margin is tight: where the paper's planner would track,
   // the watch looks round first (nothing round the drone was seen yet), and says so.
   send_mission(1.0);
@@ -140,7 +141,7 @@ TEST_F(DeployedShell, UnderATightMarginTheWatchLooksRound) {
   EXPECT_EQ(module.status().messages_rejected, 0);
 }
 
-TEST_F(DeployedShell, AGenerousMarginIsAlg1s) {
+TEST_F(WatchingShell, AGenerousMarginIsAlg1s) {
   send_good_inputs();
   fly(0.5, 0.0);
   ASSERT_FALSE(out.plans.empty());

@@ -4,8 +4,8 @@
 #   noexplore    MP-CDE without the exploring mode
 #   notrack      MP-CDE without the tracking mode
 #   mpcde        the full method
-#   nowatch      MP-CDE without the watch (not in the paper; modules/yaw_planner/README.md):
-#                Alg. 1's modes alone
+#   watch        MP-CDE with the yaw planner's watch (not in the paper, off by default;
+#                modules/yaw_planner/README.md)
 name: active_perception
 scenario: ../scenarios/perception_single.yaml
 seeds: {first: 1, count: 5}
@@ -14,14 +14,14 @@ variants:
   - {name: noexplore_sparse, set: [world.random_forest.preset=sparse, modules.yaw_planner.enable_exploring=false]}
   - {name: notrack_sparse, set: [world.random_forest.preset=sparse, modules.yaw_planner.enable_tracking=false]}
   - {name: mpcde_sparse, set: [world.random_forest.preset=sparse]}
-  - {name: nowatch_sparse, set: [world.random_forest.preset=sparse, modules.yaw_planner.enable_watching=false]}
+  - {name: watch_sparse, set: [world.random_forest.preset=sparse, modules.yaw_planner.enable_watching=true]}
   - {name: zhou_medium, set: [world.random_forest.preset=medium, modules.yaw_planner.planner=zhou]}
   - {name: noexplore_medium, set: [world.random_forest.preset=medium, modules.yaw_planner.enable_exploring=false]}
   - {name: notrack_medium, set: [world.random_forest.preset=medium, modules.yaw_planner.enable_tracking=false]}
   - {name: mpcde_medium, set: [world.random_forest.preset=medium]}
-  - {name: nowatch_medium, set: [world.random_forest.preset=medium, modules.yaw_planner.enable_watching=false]}
+  - {name: watch_medium, set: [world.random_forest.preset=medium, modules.yaw_planner.enable_watching=true]}
   - {name: zhou_dense, set: [world.random_forest.preset=dense, modules.yaw_planner.planner=zhou]}
   - {name: noexplore_dense, set: [world.random_forest.preset=dense, modules.yaw_planner.enable_exploring=false]}
   - {name: notrack_dense, set: [world.random_forest.preset=dense, modules.yaw_planner.enable_tracking=false]}
   - {name: mpcde_dense, set: [world.random_forest.preset=dense]}
-  - {name: nowatch_dense, set: [world.random_forest.preset=dense, modules.yaw_planner.enable_watching=false]}
+  - {name: watch_dense, set: [world.random_forest.preset=dense, modules.yaw_planner.enable_watching=true]}

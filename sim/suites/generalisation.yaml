@@ -4,7 +4,8 @@
 # The seeds were split before any result was seen:
 #   seeds 1-10   development: looked at, failures diagnosed, the method changed on them
 #   seeds 11-30  report: run only to report, never to tune (docs/experiments.md)
-# The ablation and the FoV-sharing baseline are needed at 1.0 m/s only.
+# The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
+# yaw planner's watch (off by default; modules/yaw_planner/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 11-30
 name: generalisation
@@ -19,3 +20,5 @@ variants:
           modules.yaw_planner.planner=heading, comm.model=fov]
   - {name: mpcde_v0.5, max_vel: 0.5}
   - {name: mpcde_v2.0, max_vel: 2.0}
+  - {name: watch_v1.0, max_vel: 1.0, set: [modules.yaw_planner.enable_watching=true]}
+  - {name: watch_v2.0, max_vel: 2.0, set: [modules.yaw_planner.enable_watching=true]}

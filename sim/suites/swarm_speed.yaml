@@ -5,6 +5,7 @@
 #                with the other drones' trajectories, delivered only while the sender is in the
 #                receiver's field of view and line of sight; heading-locked camera
 #   share_fov_delay   the same with 0.5 s delay (the paper's R-MADER adjustment)
+#   watch        MP-CDE with the yaw planner's watch (off by default; modules/yaw_planner/README.md)
 # The yaw planner judges Eq. 1 at the MISSION's speed limit (vehicle.max_vel) in every variant.
 # Time limits leave about twice the nominal flight time (18 m at the speed limit); at 0.5 m/s
 # more (120 s against 36 s nominal): six drones untangling in the centre took up to 71 s.
@@ -14,6 +15,7 @@ scenario: ../scenarios/swarm6_dense.yaml
 seeds: {first: 1, count: 30}
 variants:
   - {name: mpcde_v1.0, set: [vehicle.max_vel=1.0, duration_s=45]}
+  - {name: watch_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.enable_watching=true]}
   - {name: noyaw_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.planner=heading]}
   - name: share_fov_v1.0
     set: [vehicle.max_vel=1.0, duration_s=45, pilot=sharing, "latency_s={}", "modules={}",
