@@ -95,9 +95,11 @@ std::vector<double> YawPlanner::observing_yaws(const PlannerInput& input, const 
 
 std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
                                                const Horizon& horizon,
+                                               const std::vector<std::size_t>& seen_now,
                                                const std::vector<std::size_t>& unseen,
-                                               double start, double reach) const {
+                                               double start) const {
   const int64_t now = input.now_utime;
+  const double reach = params_.watch.max_offset_rad;
   const double heading = horizon.headings[0];
   const double speed = input.trajectory->at_utime(now).velocity.head<2>().norm();
   const double v_n = input.speed_limit_mps;
@@ -107,18 +109,18 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
     double left = std::numeric_limits<double>::infinity();
     double bearing = 0;
   } seen, lost;
-  if (input.neighbours) {
-    for (std::size_t k = 0; k < input.neighbours->neighbours().size(); ++k) {
+  auto soonest_of = [&](const std::vector<std::size_t>& neighbours, Soonest& soonest) {
+    for (std::size_t k : neighbours) {
       const Eigen::Vector3d d = input.neighbours->position_at(k, now) - input.position;
       const double bearing = std::atan2(d.y(), d.x());
       const double closing = v_n + speed * std::cos(yaw_difference(bearing, heading));
       if (!(closing > 0)) continue;
       const double left = std::max(0.0, d.head<2>().norm() - params_.swarm_clearance_m) / closing;
-      Soonest& soonest =
-          std::find(unseen.begin(), unseen.end(), k) != unseen.end() ? lost : seen;
       if (left < soonest.left) soonest = {left, bearing};
     }
-  }
+  };
+  soonest_of(seen_now, seen);
+  soonest_of(unseen, lost);
   // A neighbour the drone knows of and has lost from view comes first: it is there, where an
   // empty bearing only may hold one, and the tracker drops what it does not see again.
   if (lost.left < params_.watch.known_lead_s) return lost.bearing;
@@ -131,10 +133,10 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
 }
 
 std::vector<double> YawPlanner::watching_yaws(const Horizon& horizon, double bearing,
-                                              double start, double reach) const {
+                                              double start) const {
   std::vector<double> targets{start};
   for (int i = 1; i <= params_.horizon_steps; ++i) {
-    targets.push_back(watch_.aim(bearing, horizon.headings[i], reach));
+    targets.push_back(watch_.aim(bearing, horizon.headings[i], params_.watch.max_offset_rad));
   }
   return follow(start, targets);
 }
@@ -262,7 +264,7 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
   double envelope = M_PI;
   // Not without a map or a mission: no margin at all is not a tight one.
   if (plan.mode == Mode::kTracking && params_.rules.kind == PlannerKind::kMpcde &&
-      params_.tight_glance_rad > 0 && has_margin && !situation.margin_generous &&
+      params_.tight_glance_rad > 0 && margin_tight &&
       !situation.force_tracking) {
     situation.margin_generous = true;
     looking = choose_mode(params_.rules, situation);
@@ -272,10 +274,9 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
   // anywhere, and its exploring looks for the unseen neighbours and area.
   if (params_.rules.kind == PlannerKind::kMpcde && params_.rules.enable_watching &&
       plan.mode == Mode::kTracking && margin_tight && !situation.force_tracking) {
-    const double reach = params_.watch.max_offset_rad;
-    if (const std::optional<double> bearing = watch_bearing(input, horizon, unseen, start, reach)) {
+    if (const std::optional<double> bearing = watch_bearing(input, horizon, seen, unseen, start)) {
       plan.mode = Mode::kWatching;
-      set_samples(plan, watching_yaws(horizon, *bearing, start, reach));
+      set_samples(plan, watching_yaws(horizon, *bearing, start));
       last_plan_ = plan;
       return plan;
     }

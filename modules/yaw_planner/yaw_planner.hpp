@@ -129,13 +129,12 @@ class YawPlanner {
   // The bearing the watch looks at this cycle, if any: the tracked neighbour lost from view
   // (in UNSEEN) that could soonest be within C_s, if it could within watch.known_lead_s; else
   // the empty bearing with the least time left below the lead (BearingWatch), if that is sooner
-  // than any neighbour in view could be within C_s.
+  // than any neighbour in view (SEEN_NOW) could be within C_s.
   std::optional<double> watch_bearing(const PlannerInput& input, const Horizon& horizon,
-                                      const std::vector<std::size_t>& unseen, double start,
-                                      double reach) const;
-  // Towards the view of BEARING at every step, within REACH (rad) of the heading.
-  std::vector<double> watching_yaws(const Horizon& horizon, double bearing, double start,
-                                    double reach) const;
+                                      const std::vector<std::size_t>& seen_now,
+                                      const std::vector<std::size_t>& unseen, double start) const;
+  // Towards the view of BEARING at every step, within watch.max_offset_rad of the heading.
+  std::vector<double> watching_yaws(const Horizon& horizon, double bearing, double start) const;
   std::vector<double> exploring_yaws(const PlannerInput& input, const Horizon& horizon,
                                      const std::vector<std::size_t>& targets, double start,
                                      double envelope);
