@@ -27,7 +27,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <set>
 
 using namespace mpcde;
@@ -288,4 +290,53 @@ TEST(MessageDecode, DecodedDoublesSurviveTheOptimiser) {
   std::vector<uint8_t> bytes(setpoint.getEncodedSize());
   setpoint.encode(bytes.data(), 0, int(bytes.size()));
   EXPECT_DOUBLE_EQ(decoded_z(bytes), 1.5);
+}
+
+namespace {
+
+// Every string of MSG (given by its text, each distinct) with its length field set to each value
+// a decoder must refuse: decode() returns an error and throws nothing.
+template <class T>
+void refuses_bad_string_lengths(const T& msg, const std::vector<std::string>& strings) {
+  std::vector<uint8_t> bytes(msg.getEncodedSize());
+  msg.encode(bytes.data(), 0, int(bytes.size()));
+  for (const std::string& text : strings) {
+    // On the wire: a big-endian int32 length (the text and its NUL), then the text.
+    const auto at = std::search(bytes.begin(), bytes.end(), text.begin(), text.end());
+    ASSERT_NE(at, bytes.end()) << text;
+    const std::size_t length_at = std::size_t(at - bytes.begin()) - 4;
+    for (const int32_t bad : {0, -1, -1000, std::numeric_limits<int32_t>::min(), int32_t(bytes.size())}) {
+      std::vector<uint8_t> corrupt = bytes;
+      for (int b = 0; b < 4; ++b) corrupt[length_at + b] = uint8_t(uint32_t(bad) >> (24 - 8 * b));
+      T decoded;
+      int result = 0;
+      EXPECT_NO_THROW(result = decoded.decode(corrupt.data(), 0, int(corrupt.size())))
+          << T::getTypeName() << " '" << text << "' length " << bad;
+      EXPECT_LT(result, 0) << T::getTypeName() << " '" << text << "' length " << bad;
+    }
+  }
+}
+
+}  // namespace
+
+// lcm-gen checked a string's length against the bytes left only; 0 or less made the decoder
+// throw std::length_error out of LCM's typed subscriber (a 29-byte PROCMAN_ORDER ended a deputy).
+TEST(MessageDecode, StringLengthsBelowOneOrBeyondTheBufferAreRefused) {
+  procman_order_t order{};
+  order.deputy = "drone1";
+  order.target = "perception";
+  refuses_bad_string_lengths(order, {"drone1", "perception"});
+
+  process_status_t proc{};
+  proc.name = "tracker";
+  proc.group = "sensing";
+  deputy_status_t deputy{};
+  deputy.deputy = "drone2";
+  set_array(deputy.commands, deputy.num_commands, {proc});
+  refuses_bad_string_lengths(deputy, {"drone2", "tracker", "sensing"});
+
+  module_status_t status{};
+  status.module = "depth_mapper";
+  status.last_error = "DEPTH: wrong size";
+  refuses_bad_string_lengths(status, {"depth_mapper", "DEPTH: wrong size"});
 }

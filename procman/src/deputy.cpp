@@ -3,6 +3,7 @@
 #include "mpcde/deputy_status_t.hpp"
 #include "mpcde/procman/wall_clock.hpp"
 #include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/decoding.hpp"
 #include "mpcde/runtime/messages.hpp"
 
 #include <poll.h>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <optional>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -76,7 +78,7 @@ Deputy::Deputy(const DeputyConfig& config, const std::string& log_dir, Bus& bus,
     environments_.push_back(environment_with(child_env(spec, bus.url())));
   }
   usage_.resize(table_.size());
-  bus_.lcm().subscribe(channels::kProcmanOrder, &Deputy::on_order, this);
+  bus_.lcm().subscribe(channels::kProcmanOrder, &Deputy::on_order_bytes, this);
 }
 
 int Deputy::run() {
@@ -123,11 +125,23 @@ void Deputy::wait_for_events() {
                pipes_.end());
 }
 
-void Deputy::on_order(const lcm::ReceiveBuffer*, const std::string&, const procman_order_t* order) {
-  if (!order->deputy.empty() && order->deputy != name_) return;
-  const std::string what = std::string(action_name(order->action)) + " '" +
-                           (order->target.empty() ? "all" : order->target) + "'";
-  switch (table_.apply(*order, Clock::now())) {
+void Deputy::on_order_bytes(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
+  const std::optional<procman_order_t> order =
+      decode_message<procman_order_t>(buffer->data, int(buffer->data_size));
+  if (!order) {
+    ++orders_rejected_;
+    spdlog::warn("order rejected: {} bytes on {} are not a procman_order_t ({} rejected so far)",
+                 buffer->data_size, channel, orders_rejected_);
+    return;
+  }
+  on_order(*order);
+}
+
+void Deputy::on_order(const procman_order_t& order) {
+  if (!order.deputy.empty() && order.deputy != name_) return;
+  const std::string what = std::string(action_name(order.action)) + " '" +
+                           (order.target.empty() ? "all" : order.target) + "'";
+  switch (table_.apply(order, Clock::now())) {
     case OrderOutcome::kApplied:
       spdlog::info("order: {}", what);
       break;
@@ -135,7 +149,7 @@ void Deputy::on_order(const lcm::ReceiveBuffer*, const std::string&, const procm
       spdlog::warn("order ignored: {}: no command or group of that name", what);
       break;
     case OrderOutcome::kUnknownAction:
-      spdlog::warn("order ignored: action {} is not one of start, stop, restart, exit", order->action);
+      spdlog::warn("order ignored: action {} is not one of start, stop, restart, exit", order.action);
       break;
     case OrderOutcome::kShuttingDown:
       spdlog::warn("order ignored: {}: the deputy is exiting", what);

@@ -45,7 +45,10 @@ class Deputy {
   };
 
   void wait_for_events();
-  void on_order(const lcm::ReceiveBuffer*, const std::string&, const procman_order_t* order);
+  // Decodes an order itself (LCM's typed path would end the deputy on a decoder's exception):
+  // what is not one is counted, logged and dropped.
+  void on_order_bytes(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  void on_order(const procman_order_t& order);
   void handle_signals();
   void reap_children();
   void perform(const Action& action);
@@ -62,6 +65,7 @@ class Deputy {
 
   std::string name_;
   Bus& bus_;
+  int64_t orders_rejected_ = 0;  // undecodable PROCMAN_ORDER messages
   UniqueFd signals_;
   ProcessTable table_;
   std::vector<CommandLog> logs_;                     // by table index

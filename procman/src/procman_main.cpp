@@ -7,6 +7,7 @@
 #include "mpcde/procman_order_t.hpp"
 #include "mpcde/runtime/bus.hpp"
 #include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/decoding.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -44,6 +45,10 @@ class StatusCollector {
       if (!deputy_.empty() && newest_.count(deputy_)) return;
       bus_.handle_one(int(std::chrono::ceil<std::chrono::milliseconds>(until - now).count()));
     }
+    if (rejected_ > 0) {
+      std::cerr << "mpcde-procman: ignored " << rejected_ << " undecodable message(s) on "
+                << channels::kProcmanStatus << "\n";
+    }
   }
 
   std::vector<deputy_status_t> heard() const {
@@ -53,16 +58,26 @@ class StatusCollector {
   }
 
  private:
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const deputy_status_t* status) {
-    if (status->utime < since_utime_ || (!deputy_.empty() && status->deputy != deputy_)) return;
-    auto& newest = newest_[status->deputy];
-    if (status->utime >= newest.utime) newest = *status;
+  // Decoded here, not by LCM's typed path (which would end the CLI on a decoder's exception);
+  // what is not a status is counted and reported by listen().
+  void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    const std::optional<deputy_status_t> decoded =
+        decode_message<deputy_status_t>(buffer->data, int(buffer->data_size));
+    if (!decoded) {
+      ++rejected_;
+      return;
+    }
+    const deputy_status_t& status = *decoded;
+    if (status.utime < since_utime_ || (!deputy_.empty() && status.deputy != deputy_)) return;
+    auto& newest = newest_[status.deputy];
+    if (status.utime >= newest.utime) newest = status;
   }
 
   Bus& bus_;
   std::string deputy_;
   int64_t since_utime_;
   std::map<std::string, deputy_status_t> newest_;
+  int64_t rejected_ = 0;
 };
 
 int no_answer(const Options& options, const std::string& bus_url) {

@@ -2,6 +2,7 @@
 #include "deputy_harness.hpp"
 
 #include "mpcde/procman_order_t.hpp"
+#include "mpcde/runtime/channels.hpp"
 
 #include <gtest/gtest.h>
 
@@ -223,4 +224,56 @@ TEST(procman_deputy, SigtermStopsEveryCommandAndExits) {
   const int group_a = find(*status, "a")->pid;
   EXPECT_TRUE(eventually([&] { return process_group_gone(group_a); }));
   EXPECT_NE(read_file(dir.path() + "/logs/a.log").find(" deputy killed by SIGTERM"), std::string::npos);
+}
+
+TEST(procman_deputy, MalformedOrdersAreCountedAndTheDeputyLivesOn) {
+  TempDir dir;
+  const std::string url = bus_url(7946);
+  const std::string config = dir.write("deputy.yaml", "deputy: tough\nlog_dir: " + dir.path() +
+                                                          "/logs\ncommands:\n" +
+                                                          sleeper_command("a", "perception"));
+  StatusWatcher bus(url);
+  Process deputy({DEPUTY_BIN, "--config", config, "--lcm-url", url}, dir.path() + "/deputy.out");
+  ASSERT_TRUE(bus.wait_for(running("a"), kPatience)) << deputy.output();
+
+  procman_order_t order{};
+  order.utime = 1;
+  order.deputy = "tough";
+  order.action = procman_order_t::ACTION_STOP;
+  order.target = "a";
+  std::vector<uint8_t> valid(order.getEncodedSize());
+  order.encode(valid.data(), 0, int(valid.size()));
+  // Every string length field set to what no string has (0 killed the deputy: issue 20), and
+  // every truncation of the order.
+  std::vector<std::vector<uint8_t>> malformed;
+  const std::size_t deputy_length_at = 8 + 8;  // fingerprint, utime
+  const std::size_t target_length_at = deputy_length_at + 4 + order.deputy.size() + 1 + 1;
+  for (const std::size_t at : {deputy_length_at, target_length_at}) {
+    for (const uint32_t bad : {0u, 0xffffffffu, 0x80000000u, 0x7fffffffu}) {
+      std::vector<uint8_t> bytes = valid;
+      for (int b = 0; b < 4; ++b) bytes[at + b] = uint8_t(bad >> (24 - 8 * b));
+      malformed.push_back(bytes);
+    }
+  }
+  for (std::size_t size = 1; size < valid.size(); ++size) {
+    malformed.emplace_back(valid.begin(), valid.begin() + std::ptrdiff_t(size));
+  }
+  lcm::LCM sender(url);
+  for (const auto& bytes : malformed) {
+    sender.publish(mpcde::channels::kProcmanOrder, bytes.data(), unsigned(bytes.size()));
+    std::this_thread::sleep_for(milliseconds(2));  // a burst on loopback multicast may drop
+  }
+  std::this_thread::sleep_for(milliseconds(200));
+  EXPECT_FALSE(deputy.wait(milliseconds(0))) << deputy.output();
+  ASSERT_TRUE(bus.wait_for(running("a"), kPatience)) << "still supervising: " << deputy.output();
+  EXPECT_NE(deputy.output().find("(" + std::to_string(malformed.size()) + " rejected so far)"),
+            std::string::npos)
+      << deputy.output();
+
+  // The well-formed order still acts.
+  sender.publish(mpcde::channels::kProcmanOrder, valid.data(), unsigned(valid.size()));
+  EXPECT_TRUE(bus.wait_for(in_state("a", process_status_t::STATE_STOPPED), kPatience))
+      << deputy.output();
+  bus.send(procman_order_t::ACTION_EXIT, "");
+  EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
 }

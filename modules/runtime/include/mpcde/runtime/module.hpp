@@ -5,11 +5,13 @@
 
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/runtime/bus.hpp"
+#include "mpcde/runtime/decoding.hpp"
 
 #include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -92,12 +94,13 @@ void Module::subscribe(const std::string& channel, void (Self::*handler)(const M
   route->module = this;
   route->channel = channel;
   route->dispatch = [this, self, handler, channel](const void* data, int size) {
-    Msg msg;
-    if (msg.decode(data, 0, size) < 0) {
+    std::optional<Msg> decoded = decode_message<Msg>(data, size);
+    if (!decoded) {
       reject(channel, "undecodable " + std::string(Msg::getTypeName()) + " (" +
                           std::to_string(size) + " bytes)");
       return;
     }
+    const Msg& msg = *decoded;
     if (const std::string why = implausible_time(msg.utime); !why.empty()) {
       reject(channel, why);
       return;
