@@ -104,12 +104,15 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
   const double speed = input.trajectory->at_utime(now).velocity.head<2>().norm();
   const double v_n = input.speed_limit_mps;
   // When each tracked neighbour could be within C_s by the watch's rule (coming straight at the
-  // drone at the speed limit): the soonest of those seen within t_hold, and of those not.
+  // drone at the speed limit): the soonest of those seen within t_hold, and of those not; and the
+  // bearings of those in view that could be within C_s within known_lead_s.
   struct Soonest {
     double left = std::numeric_limits<double>::infinity();
     double bearing = 0;
   } seen, lost;
-  auto soonest_of = [&](const std::vector<std::size_t>& neighbours, Soonest& soonest) {
+  std::vector<double> near_in_view;
+  auto soonest_of = [&](const std::vector<std::size_t>& neighbours, Soonest& soonest,
+                        std::vector<double>* near) {
     for (std::size_t k : neighbours) {
       const Eigen::Vector3d d = input.neighbours->position_at(k, now) - input.position;
       const double bearing = std::atan2(d.y(), d.x());
@@ -117,18 +120,36 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
       if (!(closing > 0)) continue;
       const double left = std::max(0.0, d.head<2>().norm() - params_.swarm_clearance_m) / closing;
       if (left < soonest.left) soonest = {left, bearing};
+      if (near && left < params_.watch.known_lead_s) near->push_back(bearing);
     }
   };
-  soonest_of(seen_now, seen);
-  soonest_of(unseen, lost);
+  soonest_of(seen_now, seen, &near_in_view);
+  soonest_of(unseen, lost, nullptr);
+  // A look never takes the camera off a near neighbour in view: one that is there comes before
+  // one that may be (the demo's seed 1 collided when a drone looked away from a neighbour 1.4 m
+  // off at an empty bearing). In view: within half the field of view, less a margin for the
+  // detector's box.
+  constexpr double kInViewMargin = 5 * M_PI / 180;
+  const double half_view = 0.5 * params_.camera.horizontal_fov_rad - kInViewMargin;
+  auto keeps_near_in_view = [&](double bearing) {
+    const double look = watch_.aim(bearing, heading, reach);
+    for (double b : near_in_view) {
+      if (std::abs(yaw_difference(b, look)) > half_view) return false;
+    }
+    return true;
+  };
   // A neighbour the drone knows of and has lost from view comes first: it is there, where an
   // empty bearing only may hold one, and the tracker drops what it does not see again.
-  if (lost.left < params_.watch.known_lead_s) return lost.bearing;
+  if (lost.left < params_.watch.known_lead_s && keeps_near_in_view(lost.bearing)) {
+    return lost.bearing;
+  }
   // An empty bearing, if what may come from it comes sooner than any neighbour in view could.
   const std::optional<WatchNeed> need =
       watch_.most_urgent({now, heading, start, reach, params_.max_yaw_rate_rps, speed, v_n,
                           params_.camera.range_m, params_.swarm_clearance_m});
-  if (need && need->time_left_s < seen.left) return need->bearing;
+  if (need && need->time_left_s < seen.left && keeps_near_in_view(need->bearing)) {
+    return need->bearing;
+  }
   return std::nullopt;
 }
 

@@ -268,6 +268,7 @@ TEST(YawPlanner, ANeighbourTheDroneKnowsOfComesBeforeBearingsThatMayHoldOne) {
   // away: seen just now 20 deg left, it keeps the camera on the way ahead, as the glance
   // observes it (an empty bearing's worst case is later than what this neighbour can do); lost
   // from view a second ago 80 deg left, out of the 30 deg glance's sight, the watch looks at it.
+  // And no look loses a near neighbour in view.
   const LocalMap map = narrow_corridor();
   const auto t = forward();
   PlannerParams params;
@@ -275,23 +276,24 @@ TEST(YawPlanner, ANeighbourTheDroneKnowsOfComesBeforeBearingsThatMayHoldOne) {
   params.rules.enable_watching = true;
   // The first cycle after 3 s at which, without neighbours, a bearing comes due.
   YawPlanner warm{params};
-  double yaw = 0;
+  double yaw = 0, due_look = 0;
   int64_t then = kNow;
   for (;; then += kCycle) {
     YawPlanner trial = warm;
-    if (then >= kNow + 3000000 &&
-        trial.plan(input_at(then, &map, &t, nullptr, yaw)).mode == Mode::kWatching) {
+    const YawPlan alone = trial.plan(input_at(then, &map, &t, nullptr, yaw));
+    if (then >= kNow + 3000000 && alone.mode == Mode::kWatching) {
+      due_look = alone.yaw.back();
       break;
     }
     yaw = *warm.plan(input_at(then, &map, &t, nullptr, yaw)).yaw_at(then + kCycle);
     ASSERT_LT(then, kNow + 6000000);
   }
-  auto plan_with = [&](double bearing, int64_t last_seen_age) {
+  auto plan_with = [&](double bearing, int64_t last_seen_age, double distance = 1.0) {
     YawPlanner planner = warm;
     const Eigen::Vector3d here = t.at_utime(then).position;
     const tracker::NeighbourPredictor neighbours(track_list(
         then, {track(7, track_t::STATUS_ACTIVE,
-                     here + Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0),
+                     here + distance * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0),
                      Eigen::Vector3d::Zero(), then - last_seen_age)}));
     const YawPlan plan = planner.plan(input_at(then, &map, &t, &neighbours, yaw));
     expect_well_formed(plan, params);
@@ -302,6 +304,14 @@ TEST(YawPlanner, ANeighbourTheDroneKnowsOfComesBeforeBearingsThatMayHoldOne) {
   EXPECT_EQ(looking.mode, Mode::kWatching);
   EXPECT_GT(looking.yaw.back(), params.tight_glance_rad + 0.1);
   EXPECT_LE(looking.yaw.back(), params.watch.max_offset_rad + 1e-9);
+  // A neighbour in view 40 deg to the other side of the due look: 2 m away it could be within
+  // C_s in under watch.known_lead_s, and the look (60 deg the other way) would lose it, so the
+  // camera stays (the demo's seed 1 collided when it did not); 4 m away it could not, and the
+  // drone looks.
+  ASSERT_GT(std::abs(due_look), params.tight_glance_rad);
+  const double other_side = (due_look > 0 ? -1 : 1) * 40 * M_PI / 180;
+  EXPECT_NE(plan_with(other_side, 0, 2.0).mode, Mode::kWatching);
+  EXPECT_EQ(plan_with(other_side, 0, 4.0).mode, Mode::kWatching);
 }
 
 TEST(YawPlanner, WithoutATrajectoryItHoldsTheYaw) {
