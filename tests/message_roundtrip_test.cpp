@@ -340,3 +340,30 @@ TEST(MessageDecode, StringLengthsBelowOneOrBeyondTheBufferAreRefused) {
   status.last_error = "DEPTH: wrong size";
   refuses_bad_string_lengths(status, {"depth_mapper", "DEPTH: wrong size"});
 }
+
+// A count of struct elements is refused before anything is allocated when the bytes left could
+// not hold that many elements, each at least its encoding with its own arrays empty: one byte
+// per element let a 1 kB list allocate some 360 kB.
+TEST(MessageDecode, ACountTheBytesLeftCannotHoldAllocatesNothing) {
+  track_list_t tracks{};
+  tracks.utime = 1;
+  set_array(tracks.tracks, tracks.num_tracks, std::vector<track_t>(3));
+  std::vector<uint8_t> bytes(tracks.getEncodedSize());
+  tracks.encode(bytes.data(), 0, int(bytes.size()));
+  const int element = track_t()._getEncodedSizeNoHash();
+  ASSERT_GT(element, 8);
+  // The count sits after the fingerprint and utime; the bytes left hold 3 elements exactly.
+  const std::size_t count_at = 8 + 8;
+  const int left = int(bytes.size() - count_at - 4);
+  ASSERT_EQ(left, 3 * element);
+  for (const int32_t count : {4, left / 8, left}) {
+    std::vector<uint8_t> corrupt = bytes;
+    for (int b = 0; b < 4; ++b) corrupt[count_at + b] = uint8_t(uint32_t(count) >> (24 - 8 * b));
+    track_list_t decoded;
+    EXPECT_LT(decoded.decode(corrupt.data(), 0, int(corrupt.size())), 0) << count;
+    EXPECT_EQ(decoded.tracks.capacity(), 0u) << count << " elements allocated from a corrupt count";
+  }
+  track_list_t decoded;
+  EXPECT_EQ(decoded.decode(bytes.data(), 0, int(bytes.size())), int(bytes.size()));
+  EXPECT_EQ(decoded.tracks.size(), 3u);
+}

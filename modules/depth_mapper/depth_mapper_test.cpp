@@ -79,13 +79,14 @@ TEST_F(ShellTest, PublishesTenMapsASecondFromFifteenImagesASecond) {
 TEST_F(ShellTest, BadImagesAreRejectedAndLeaveTheMapAsItWas) {
   for (int n = 0; n < 3; ++n) send_depth(wall_image(n * 66667));
   const std::vector<CellState> before = mapper_.local_map().cells();
-  int64_t utime = 1000000;
+  int64_t utime = 2 * 66667;  // on from the good images' clock
   auto spoiled = [&](auto&& spoil) {
     depth_image_t msg = wall_image(utime += 66667);
     spoil(msg);
     return msg;
   };
   const std::vector<depth_image_t> bad = {
+      spoiled([](depth_image_t& m) { m.utime = 66667; }),   // older than the last one
       spoiled([](depth_image_t& m) { m.intrinsics.width = 31; }),     // 31 x 24 != num_pixels
       spoiled([](depth_image_t& m) { m.intrinsics.height = 0; }),
       spoiled([](depth_image_t& m) {
@@ -102,7 +103,6 @@ TEST_F(ShellTest, BadImagesAreRejectedAndLeaveTheMapAsItWas) {
       spoiled([](depth_image_t& m) {
         for (double& q : m.camera_pose.orientation) q *= 2;  // far from unit: garbage
       }),
-      spoiled([](depth_image_t& m) { m.utime = 66667; }),   // older than the last one
   };
   for (const auto& msg : bad) send_depth(msg);
   EXPECT_EQ(mapper_.status().messages_rejected, int64_t(bad.size()));
@@ -115,11 +115,10 @@ TEST_F(ShellTest, BadImagesAreRejectedAndLeaveTheMapAsItWas) {
   EXPECT_EQ(mapper_.status().messages_rejected, int64_t(bad.size()) + 1);
   EXPECT_EQ(mapper_.local_map().cells(), before);
 
-  // The same time again is a duplicate, the next is fine.
-  const int64_t last = 2 * 66667;
-  send_depth(wall_image(last));
+  // The last good image's time again is a duplicate; an image after the bad ones is fine.
+  send_depth(wall_image(2 * 66667));
   EXPECT_EQ(mapper_.status().messages_rejected, int64_t(bad.size()) + 2);
-  send_depth(wall_image(last + 66667));
+  send_depth(wall_image(utime + 66667));
   EXPECT_EQ(mapper_.status().messages_rejected, int64_t(bad.size()) + 2);
 }
 

@@ -17,7 +17,7 @@ double seconds_between(int64_t from_utime, int64_t to_utime) {
 
 NeighbourTracker::NeighbourTracker(const TrackerConfig& config) : config_(config) {}
 
-void NeighbourTracker::update(int64_t utime, const std::vector<Measurement>& measurements) {
+int NeighbourTracker::update(int64_t utime, const std::vector<Measurement>& measurements) {
   if (has_frame_ && utime <= utime_) {
     throw std::invalid_argument("NeighbourTracker::update: time did not advance");
   }
@@ -33,8 +33,9 @@ void NeighbourTracker::update(int64_t utime, const std::vector<Measurement>& mea
   std::vector<bool> taken(measurements.size(), false);
   associate_and_update(true, measurements, taken);
   associate_and_update(false, measurements, taken);
-  start_tracks(measurements, taken);
+  // Pruned first, so that the cap on tracks counts the live ones (new tracks are not pruned).
   flag_and_prune();
+  return start_tracks(measurements, taken);
 }
 
 void NeighbourTracker::associate_and_update(bool want_confirmed,
@@ -77,10 +78,15 @@ void NeighbourTracker::associate_and_update(bool want_confirmed,
   }
 }
 
-void NeighbourTracker::start_tracks(const std::vector<Measurement>& measurements,
-                                    const std::vector<bool>& taken) {
+int NeighbourTracker::start_tracks(const std::vector<Measurement>& measurements,
+                                   const std::vector<bool>& taken) {
+  int refused = 0;
   for (int m = 0; m < int(measurements.size()); ++m) {
     if (taken[m]) continue;
+    if (int(tracks_.size()) >= config_.max_tracks) {
+      ++refused;
+      continue;
+    }
     const TrackStatus status =
         config_.confirm_hits <= 1 ? TrackStatus::kActive : TrackStatus::kTentative;
     Track t{next_id_++, status,
@@ -90,6 +96,7 @@ void NeighbourTracker::start_tracks(const std::vector<Measurement>& measurements
     mark_seen(t);
     tracks_.push_back(std::move(t));
   }
+  return refused;
 }
 
 void NeighbourTracker::mark_seen(Track& t) const {

@@ -23,6 +23,9 @@ struct TrackerConfig {
   // this speed could carry it (plus both positions' uncertainty) is outside that track's gate,
   // however much the track's covariance grew while it coasted; no track's speed exceeds it.
   double max_target_speed_mps = 4.0;
+  // No more tracks than this are held: a measurement that would start one more starts none (a
+  // flood of detections cannot grow the tracker, nor the Hungarian problem, without bound).
+  int max_tracks = 64;
 };
 
 enum class TrackStatus { kTentative, kActive, kUnseen };
@@ -51,8 +54,9 @@ class NeighbourTracker {
   // One detector frame at UTIME: propagates every track to UTIME, associates MEASUREMENTS
   // (confirmed tracks first, then tentative ones with what is left), updates, starts tentative
   // tracks from unmatched measurements, confirms, flags UNSEEN and prunes.
-  // UTIME must be later than the previous frame's (std::invalid_argument otherwise).
-  void update(int64_t utime, const std::vector<Measurement>& measurements);
+  // UTIME must be later than the previous frame's (std::invalid_argument otherwise). Returns how
+  // many measurements started no track because max_tracks were held.
+  int update(int64_t utime, const std::vector<Measurement>& measurements);
 
   const std::vector<Track>& tracks() const { return tracks_; }
   // Time of the last frame; meaningful once has_frame().
@@ -64,7 +68,8 @@ class NeighbourTracker {
   // (TAKEN[m] false), updates the matched ones and marks their measurements taken.
   void associate_and_update(bool want_confirmed, const std::vector<Measurement>& measurements,
                             std::vector<bool>& taken);
-  void start_tracks(const std::vector<Measurement>& measurements, const std::vector<bool>& taken);
+  // Returns how many measurements found the tracker full.
+  int start_tracks(const std::vector<Measurement>& measurements, const std::vector<bool>& taken);
   void flag_and_prune();
   // Records T as seen now, where its filter is.
   void mark_seen(Track& t) const;

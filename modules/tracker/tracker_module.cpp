@@ -70,10 +70,15 @@ void Params::declare(ParamSet& p) {
   p.add("max_target_speed_mps", tracker.max_target_speed_mps, "m/s", 0.1, 100,
         "no neighbour is faster: a detection farther from where a track was last seen than "
         "this speed could carry it is outside the gate; every track's speed is held to it");
+  p.add("max_tracks", tracker.max_tracks, "", 1, 1000,
+        "tracks held at most; a detection that would start one more starts none (counted)");
+  p.add("max_detections", max_detections, "", 1, 1000,
+        "a detection list with more detections is rejected whole (no camera image holds that "
+        "many drones)");
 }
 
 TrackerModule::TrackerModule(ModuleContext context, Params params)
-    : Module("tracker", context), tracker_(params.tracker) {
+    : Module("tracker", context), tracker_(params.tracker), max_detections_(params.max_detections) {
   subscribe(channels::kDetections, &TrackerModule::on_detections);
 }
 
@@ -81,6 +86,10 @@ void TrackerModule::on_detections(const detection_list_t& msg) {
   if (tracker_.has_frame() && msg.utime <= tracker_.utime()) {
     throw BadInput("detection list time did not advance (" + std::to_string(msg.utime) +
                    " us after " + std::to_string(tracker_.utime()) + " us)");
+  }
+  if (msg.num_detections > max_detections_) {
+    throw BadInput("detection list of " + std::to_string(msg.num_detections) +
+                   " detections (max_detections " + std::to_string(max_detections_) + ")");
   }
   std::vector<Measurement> measurements;
   for (int i = 0; i < msg.num_detections; ++i) {
@@ -95,7 +104,10 @@ void TrackerModule::on_detections(const detection_list_t& msg) {
     measurements.push_back({Eigen::Map<const Eigen::Vector3d>(d.position),
                             Eigen::Map<const RowMajor3d>(d.position_covariance)});
   }
-  tracker_.update(msg.utime, measurements);
+  if (const int refused = tracker_.update(msg.utime, measurements); refused > 0) {
+    warn(std::string(channels::kDetections) + ": " + std::to_string(refused) +
+         " detection(s) started no track: max_tracks tracks held");
+  }
   publish_tracks();
 }
 

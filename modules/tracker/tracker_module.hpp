@@ -11,6 +11,7 @@ namespace mpcde::tracker {
 
 struct Params {
   TrackerConfig tracker;
+  int max_detections = 64;
   void declare(ParamSet& p);
 };
 
@@ -26,6 +27,7 @@ class TrackerModule : public Module {
   void publish_tracks();
 
   NeighbourTracker tracker_;
+  int max_detections_;
 };
 
 }  // namespace mpcde::tracker

@@ -122,3 +122,40 @@ TEST(TrackerModule, RejectsBadInputAndCountsItWithTracksIntact) {
   for (double v : tracks.tracks[0].position) EXPECT_TRUE(std::isfinite(v));
   for (double c : tracks.tracks[0].covariance) EXPECT_TRUE(std::isfinite(c));
 }
+
+TEST(TrackerModule, AFloodOfDetectionsGrowsNeitherTheTracksNorTheWork) {
+  Harness h;
+  const TrackerModule::Params defaults;
+  // A list longer than max_detections is rejected whole, counted.
+  std::vector<detection_t> flood;
+  for (int i = 0; i <= defaults.max_detections; ++i) {
+    flood.push_back(detection_at(Eigen::Vector3d(0.5 * i, 0, 1)));
+  }
+  h.send(list_at(kFrameUs, flood));
+  EXPECT_EQ(h.module.status().messages_rejected, 1);
+  EXPECT_TRUE(h.listener.heard.empty());
+  EXPECT_TRUE(h.module.tracker().tracks().empty());
+
+  // Lists within it, every detection far from every other one and from every earlier frame's:
+  // each would start a track, but no more than max_tracks are held; what is refused is counted.
+  flood.resize(defaults.max_detections);
+  int64_t warnings = 0;
+  for (int frame = 2; frame < 6; ++frame) {
+    for (int i = 0; i < int(flood.size()); ++i) {
+      flood[i] = detection_at(Eigen::Vector3d(0.5 * i, 10.0 * frame, 1));
+    }
+    h.send(list_at(frame * kFrameUs, flood));
+    EXPECT_LE(int(h.module.tracker().tracks().size()), defaults.tracker.max_tracks);
+    if (frame > 2) {  // the first such list fills the tracker; the next ones find it full
+      EXPECT_GT(h.module.status().warnings, warnings) << "frame " << frame;
+    }
+    warnings = h.module.status().warnings;
+  }
+  EXPECT_EQ(int(h.module.tracker().tracks().size()), defaults.tracker.max_tracks);
+  EXPECT_EQ(h.module.status().messages_rejected, 1);
+  // Once the clutter's tentative tracks time out, the tracker takes new detections again.
+  const int64_t later = 6 * kFrameUs + seconds_to_utime(defaults.tracker.tentative_timeout_s);
+  h.send(list_at(later, {detection_at(Eigen::Vector3d(0, -5, 1))}));
+  EXPECT_EQ(h.module.status().warnings, warnings);
+  ASSERT_EQ(h.module.tracker().tracks().size(), 1u);
+}

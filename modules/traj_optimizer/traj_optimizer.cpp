@@ -42,6 +42,9 @@ void Params::declare(ParamSet& p) {
   PlannerParams& o = planner;
   p.add("neighbour_source", neighbour_source, {"tracker", "shared"},
         "tracker: TRACKS (communication denied); shared: SWARM_TRAJECTORY_IN/OUT (baselines)")
+      .add("max_shared_senders", max_shared_senders, "", 1, 1000,
+           "shared: trajectories of at most this many senders are kept; one from a further "
+           "sender is rejected (a flood of sender ids cannot grow memory)")
       .add("replan_period_s", replan_period_s, "s", 0.05, 10,
            "periodic replanning while the trajectory does not end at the goal")
       .add("start_lead_s", start_lead_s, "s", 0, 1,
@@ -176,6 +179,10 @@ void TrajOptimizer::on_swarm_trajectory(const shared_trajectory_t& msg) {
   std::string why;
   auto trajectory = trajectory::PolynomialTrajectory::from_message(msg.trajectory, &why);
   if (!trajectory) throw BadInput(why);
+  if (!shared_.count(msg.sender_id) && int(shared_.size()) >= params_.max_shared_senders) {
+    throw BadInput("shared trajectory from sender " + std::to_string(msg.sender_id) + ": " +
+                   std::to_string(shared_.size()) + " senders kept already (max_shared_senders)");
+  }
   shared_.insert_or_assign(msg.sender_id, std::move(*trajectory));
   const int64_t now = std::max(now_utime(), msg.utime);
   check_current(now);

@@ -36,6 +36,7 @@ struct Params {
   double unseen_clearance_factor = 1.2; // clearance factor for unseen tracks (NOTES 13)
   double brake_deceleration_mps2 = 2.0; // m/s^2, braking before any valid mission gave a limit
   std::string neighbour_source = "tracker";  // tracker | shared (communicating baselines)
+  int max_shared_senders = 64;  // shared: trajectories of at most this many senders are kept
   void declare(ParamSet& p);
 };
 

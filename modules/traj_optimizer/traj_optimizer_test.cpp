@@ -266,6 +266,38 @@ TEST_F(SharedTrajectoriesTest, AvoidsReceivedTrajectoriesAndBroadcastsItsOwn) {
   }
 }
 
+TEST_F(SharedTrajectoriesTest, KeepsTrajectoriesOfAtMostMaxSharedSendersAndCountsTheRest) {
+  // A flood of sender ids, each hovering far off: the first max_shared_senders are kept (a
+  // newer trajectory of a known sender still replaces its own), every further sender rejected.
+  const int cap = traj_optimizer::Params{}.max_shared_senders;
+  PolynomialTrajectory::Coefficients hold = PolynomialTrajectory::Coefficients::Zero();
+  hold.col(0) = Eigen::Vector3d(50, 50, 1);
+  shared_trajectory_t other{};
+  other.utime = 1000000;
+  other.trajectory = PolynomialTrajectory(1000000, {10.0}, {hold}).to_message(1000000, 1);
+  for (int sender = 2; sender < 2 + cap + 10; ++sender) {
+    other.sender_id = sender;
+    send(channels::kSwarmTrajectoryIn, other);
+  }
+  EXPECT_EQ(module.status().messages_rejected, 10);
+  other.sender_id = 2;
+  send(channels::kSwarmTrajectoryIn, other);
+  EXPECT_EQ(module.status().messages_rejected, 10) << "a kept sender's newer trajectory is taken";
+  // Drone 3, one of those kept, now hovers on our straight line: it is avoided.
+  hold.col(0) = Eigen::Vector3d(3, 0, 1);
+  other.sender_id = 3;
+  other.trajectory = PolynomialTrajectory(1000000, {10.0}, {hold}).to_message(1000000, 1);
+  send(channels::kSwarmTrajectoryIn, other);
+  send(channels::kLocalMap, map_with_pillar(1000000, {2.5, 2.5}, 0.3));
+  send(channels::kOdometry, odometry(1000000, kStart));
+  send(channels::kMission, mission(1000000, {6, 0, 1}));
+  ASSERT_FALSE(is_stop(module.last_plan()->outcome)) << module.last_plan()->reason;
+  const PolynomialTrajectory t = recorder.last();
+  for (double s = 0; s <= t.duration(); s += 0.01) {
+    EXPECT_GE(traj_optimizer::ellipsoidal_distance(t.at(s).position, {3, 0, 1}, 4.0), 0.7);
+  }
+}
+
 TEST_F(TrajOptimizerTest, PlansAsSoonAsTheFirstMapArrivesAfterHovering) {
   send(channels::kOdometry, odometry(1000000, kStart));
   send(channels::kMission, mission(1000000, {5, 0, 1}));
@@ -275,7 +307,7 @@ TEST_F(TrajOptimizerTest, PlansAsSoonAsTheFirstMapArrivesAfterHovering) {
   ASSERT_EQ(recorder.trajectories.size(), 2u);
   EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kOptimised);
   // A map older than map_timeout_s is not flown with.
-  send(channels::kOdometry, odometry(2200000, kStart));
+  for (const int64_t t : {1500000, 1900000, 2200000}) send(channels::kOdometry, odometry(t, kStart));
   send(channels::kReplanRequest, replan_request_t{2200000, replan_request_t::REASON_NEIGHBOUR_CLOSE, 0, 0.5});
   EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kBraking);
   EXPECT_NE(module.last_plan()->reason.find("older than"), std::string::npos);

@@ -1,25 +1,43 @@
 #include "mpcde/runtime/module.hpp"
 
 #include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/messages.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 
 namespace mpcde {
 namespace {
 
 constexpr int64_t kStatusPeriodUs = 1000000;
-// A message further ahead of module time than this is taken for a corrupt stamp, not for news:
-// accepted, it would move module time on for good and every input after it would look stale.
-constexpr int64_t kMaxTimeLeadUs = 10000000;
-// ...unless stamps that far ahead keep coming, in order, for this long of their own time: then
-// the module's input really did stop for a while (an upstream process stopped, a log spliced)
-// and module time jumps to them.
-constexpr int64_t kResyncAfterUs = 1000000;
+// Module time follows the stamps of its inputs, judged against the clock: the newest stamp that
+// was on it. A stamp within kMaxStepUs of the clock, either side, is on it: passed to the handler
+// (module time moves to it if later and the handler accepts the message; a message refused for
+// its content still moves the clock, its stamp was plausible). A
+// stamp further off is a corrupt one or a new clock. Taken as a corrupt one, it is rejected, and a
+// single glitch cannot capture module time (accepted, a stamp 10 s ahead made every input after
+// it look stale for 10 s). Taken as a new clock when kConfirmMessages such stamps come in a row,
+// no stamp on the clock between them, each within kMaxStepUs of the one before, spanning at least
+// kConfirmSpanUs of their own time: the module's inputs really jumped (every input stopped for a
+// while, an upstream process restarted, a log spliced). Ahead, module time jumps to them; behind,
+// the module asks to be made afresh (clock_reset_requested()), since the state its handlers keep
+// per stream would refuse every later input as going backwards.
+constexpr int64_t kMaxStepUs = 500000;
+constexpr int kConfirmMessages = 5;
+constexpr int64_t kConfirmSpanUs = 100000;
 // Far beyond any clock (epoch microseconds are about 2^50.6), and far enough from INT64_MAX that
 // adding a horizon to a message time cannot overflow.
 constexpr int64_t kMaxUtime = int64_t(1) << 61;
+
+// "12.3": seconds with one decimal.
+std::string seconds_text(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", s);
+  return text;
+}
 
 }  // namespace
 
@@ -80,22 +98,34 @@ void Module::warn(const std::string& what) {
 
 std::string Module::implausible_time(int64_t utime) {
   if (utime < 0 || utime > kMaxUtime) return "utime " + std::to_string(utime) + " out of range";
-  if (status_.messages_received == 0 || utime - now_utime_ <= kMaxTimeLeadUs) {
-    ahead_first_utime_ = ahead_last_utime_ = -1;
+  if (clock_reset_requested_) return "the module waits to start afresh after a clock reset";
+  if (clock_utime_ < 0 || std::abs(utime - clock_utime_) <= kMaxStepUs) {
+    jump_ = {};
+    clock_utime_ = std::max(clock_utime_, utime);
     return "";
   }
-  const bool continues_run = ahead_last_utime_ >= 0 && utime >= ahead_last_utime_ &&
-                             utime - ahead_last_utime_ <= kMaxTimeLeadUs;
-  if (!continues_run) ahead_first_utime_ = utime;
-  ahead_last_utime_ = utime;
-  if (utime - ahead_first_utime_ >= kResyncAfterUs) {
-    warn("input resumed " + std::to_string((utime - now_utime_) / 1000000) +
-         " s ahead of module time: module time jumps to it");
-    ahead_first_utime_ = ahead_last_utime_ = -1;
-    return "";
+  const bool continues = jump_.messages > 0 && std::abs(utime - jump_.last_utime) <= kMaxStepUs;
+  if (!continues) jump_ = {utime, utime, 0};
+  jump_.first_utime = std::min(jump_.first_utime, utime);
+  jump_.last_utime = utime;
+  ++jump_.messages;
+  const double offset_s = utime_to_seconds(utime - clock_utime_);
+  if (jump_.messages >= kConfirmMessages && std::abs(utime - jump_.first_utime) >= kConfirmSpanUs) {
+    jump_ = {};
+    if (utime > clock_utime_) {
+      clock_utime_ = utime;
+      warn("input resumed " + seconds_text(offset_s) + " s ahead of module time (" +
+           std::to_string(kConfirmMessages) + " stamps or more in a row): module time jumps to it");
+      return "";
+    }
+    clock_reset_requested_ = true;
+    warn("input " + seconds_text(-offset_s) + " s behind module time (" +
+         std::to_string(kConfirmMessages) + " stamps or more in a row): the clock was reset; the "
+         "module asks to start afresh");
+    return "utime " + std::to_string(utime) + " is on a clock reset behind module time";
   }
-  return "utime " + std::to_string(utime) + " is " +
-         std::to_string((utime - now_utime_) / 1000000) + " s ahead of module time";
+  return "utime " + std::to_string(utime) + " is " + seconds_text(std::abs(offset_s)) + " s " +
+         (offset_s > 0 ? "ahead of" : "behind") + " module time";
 }
 
 void Module::accept(int64_t utime) {

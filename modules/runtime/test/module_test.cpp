@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -125,7 +126,7 @@ TEST(Module, InvalidContentIsRejectedAndRepairsAreWarned) {
   EXPECT_EQ(echo.heard.size(), 1u);
 }
 
-TEST(Module, StampsFarAheadOfModuleTimeOrOutOfRangeAreRejected) {
+TEST(Module, StampsFarFromModuleTimeOrOutOfRangeAreRejected) {
   Bus bus("memq://");
   EchoModule echo({bus, 1});
   send(bus, odometry_at(5000000, 1.0));
@@ -138,26 +139,71 @@ TEST(Module, StampsFarAheadOfModuleTimeOrOutOfRangeAreRejected) {
   EXPECT_EQ(echo.now_utime(), 5010000);  // module time goes on from the good stamps
   EXPECT_EQ(echo.status().messages_rejected, 3);
   EXPECT_NE(echo.status().last_error.find("ODOMETRY: utime -1 out of range"), std::string::npos);
-  // Within the lead a message is news, not corruption.
-  send(bus, odometry_at(5010000 + 9000000, 1.5));
+  // Within half a second either side a stamp is on the clock; beyond, it is not.
+  send(bus, odometry_at(5010000 + 400000, 1.5));
+  send(bus, odometry_at(5010000 + 400000 - 2000000, 1.6));
+  send(bus, odometry_at(5010000 + 400000 + 2000000, 1.7));
   bus.drain();
   EXPECT_EQ(echo.heard.back(), 1.5);
+  EXPECT_EQ(echo.status().messages_rejected, 5);
+  EXPECT_NE(echo.status().last_error.find("2.0 s ahead of module time"), std::string::npos);
 }
 
-TEST(Module, InputResumingLongAfterAGapIsTakenUpAfterASecondOfIt) {
+TEST(Module, AGlitchedStampCannotCaptureModuleTime) {
+  // Odometry at 100 Hz; one message stamped 10 s ahead, then a glitching source: every other
+  // message 10 s ahead for a second. None moves module time; every true one is heard.
+  Bus bus("memq://");
+  EchoModule echo({bus, 1});
+  int64_t t = 1000000;
+  for (int k = 0; k < 10; ++k, t += 10000) send(bus, odometry_at(t, 1.0));
+  send(bus, odometry_at(t + 10000000, 9.0));
+  for (int k = 0; k < 100; ++k, t += 10000) {
+    send(bus, odometry_at(t, 1.0));
+    if (k % 2) send(bus, odometry_at(t + 10000000, 9.0));
+  }
+  bus.drain();
+  EXPECT_EQ(echo.heard.size(), 110u);
+  EXPECT_EQ(std::count(echo.heard.begin(), echo.heard.end(), 9.0), 0);
+  EXPECT_EQ(echo.now_utime(), t - 10000);
+  EXPECT_EQ(echo.status().messages_rejected, 51);
+  EXPECT_EQ(echo.status().warnings, 0);
+  EXPECT_FALSE(echo.clock_reset_requested());
+}
+
+TEST(Module, InputResumingLongAfterAGapIsTakenUpOnceItsClockIsConfirmed) {
   Bus bus("memq://");
   EchoModule echo({bus, 1});
   send(bus, odometry_at(1000000, 1.0));
-  // The input stops for a minute, then comes at 100 Hz: rejected for one second of its own time,
-  // then module time jumps to it.
+  // The input stops for a minute, then comes at 100 Hz: rejected until five stamps in a row
+  // span 0.1 s of their own time (the eleventh), then module time jumps to it.
   const int64_t resumed = 61000000;
   for (int k = 0; k <= 150; ++k) send(bus, odometry_at(resumed + k * 10000, 2.0));
   bus.drain();
-  EXPECT_EQ(echo.status().messages_rejected, 100);
-  EXPECT_EQ(echo.heard.size(), 1u + 51u);
+  EXPECT_EQ(echo.status().messages_rejected, 10);
+  EXPECT_EQ(echo.heard.size(), 1u + 141u);
   EXPECT_EQ(echo.now_utime(), resumed + 150 * 10000);
   EXPECT_EQ(echo.status().warnings, 1);
   EXPECT_NE(echo.status().last_error.find("module time jumps"), std::string::npos);
+  EXPECT_FALSE(echo.clock_reset_requested());
+}
+
+TEST(Module, AClockResetBehindModuleTimeAsksForAFreshModule) {
+  Bus bus("memq://");
+  EchoModule echo({bus, 1});
+  for (int k = 0; k < 10; ++k) send(bus, odometry_at(60000000 + k * 10000, 1.0));
+  // Four stamps a minute back are glitches; a steady stream there is a restarted clock.
+  for (int k = 0; k < 4; ++k) send(bus, odometry_at(1000000 + k * 10000, 2.0));
+  send(bus, odometry_at(60100000, 1.0));
+  bus.drain();
+  EXPECT_FALSE(echo.clock_reset_requested());
+  for (int k = 0; k < 20; ++k) send(bus, odometry_at(2000000 + k * 10000, 2.0));
+  bus.drain();
+  EXPECT_TRUE(echo.clock_reset_requested());
+  EXPECT_EQ(echo.heard.size(), 11u);  // nothing of the old clock's after it went back
+  EXPECT_EQ(echo.now_utime(), 60100000);
+  EXPECT_EQ(echo.status().messages_rejected, 24);
+  EXPECT_EQ(echo.status().warnings, 1);
+  EXPECT_NE(echo.status().last_error.find("afresh"), std::string::npos);
 }
 
 TEST(Module, PublishesStatusEverySecondOfModuleTime) {

@@ -48,6 +48,9 @@ class Module {
   std::string status_channel() const;
   // Publishes the status now (the runtime also does so every second of module time).
   void publish_status();
+  // The inputs' clock went back for good (a restarted source): the module's per-stream state
+  // refuses them, so its process makes it afresh (module_main). Until then input is rejected.
+  bool clock_reset_requested() const { return clock_reset_requested_; }
 
  protected:
   // Decodes every message on CHANNEL as Msg and calls (this->*handler)(msg).
@@ -78,8 +81,14 @@ class Module {
   int64_t compute_latency_us_;
   int64_t now_utime_ = 0;
   int64_t input_utime_ = 0;  // utime of the message being handled
-  // The run of stamps too far ahead of module time rejected last, [first, last]; {-1, -1}: none.
-  int64_t ahead_first_utime_ = -1, ahead_last_utime_ = -1;
+  // The run of stamps off module time rejected last (module.cpp, kMaxStepUs): a new clock once
+  // it is long enough.
+  struct JumpCandidate {
+    int64_t first_utime = 0, last_utime = 0;
+    int messages = 0;
+  } jump_;
+  bool clock_reset_requested_ = false;
+  int64_t clock_utime_ = -1;  // the newest stamp on the clock (-1: none yet)
   int64_t last_status_utime_ = -1;
   int64_t rejected_at_last_status_ = 0;
   module_status_t status_;

@@ -51,7 +51,8 @@ int module_main(int argc, char** argv, const std::string& name, const std::strin
     const std::string bus_url = resolve_bus_url(url.empty() ? std::nullopt : std::optional(url));
     check_multicast_route(bus_url);
     Bus bus(bus_url);
-    M module(ModuleContext{bus, drone_id}, params);
+    std::optional<M> module;
+    module.emplace(ModuleContext{bus, drone_id}, params);
     std::signal(SIGINT, detail::request_stop);
     std::signal(SIGTERM, detail::request_stop);
     spdlog::info("[drone {} {}] running on {}", drone_id, name, bus_url);
@@ -60,8 +61,15 @@ int module_main(int argc, char** argv, const std::string& name, const std::strin
       if (bus.handle_one(100)) {
         idle_polls = 0;
       } else if (++idle_polls >= detail::kIdlePollsPerStatus) {
-        module.publish_status();
+        module->publish_status();
         idle_polls = 0;
+      }
+      if (module->clock_reset_requested()) {
+        // Its state belongs to the old clock: a fresh module, as if the process had restarted.
+        spdlog::warn("[drone {} {}] the inputs' clock was reset: the module starts afresh",
+                     drone_id, name);
+        module.reset();
+        module.emplace(ModuleContext{bus, drone_id}, params);
       }
     }
     return 0;
