@@ -17,7 +17,15 @@ void Params::declare(ParamSet& p) {
       .add("brake_decel_mps2", generator.brake_decel_mps2, "m/s^2", 0.1, 20,
            "deceleration when braking to a hover")
       .add("heading_min_speed_mps", generator.heading_min_speed_mps, "m/s", 0, 5,
-           "below this speed the trajectory's heading is not followed");
+           "below this speed the trajectory's heading is not followed")
+      .add("planner_timeout_s", generator.planner_timeout_s, "s", 0.1, 60,
+           "neither a trajectory nor the optimiser's status for this long: the planner is silent, "
+           "brake from the measured state and hover")
+      .add("land_after_s", generator.land_after_s, "s", 0, 600,
+           "the planner silent or the odometry stale this long: land where the drone stopped")
+      .add("land_speed_mps", generator.land_speed_mps, "m/s", 0.05, 5, "descent rate when landing")
+      .add("land_height_m", generator.land_height_m, "m", -100, 100,
+           "z in W at which the descent ends and the drone holds (above the floor)");
 }
 
 FlightBridge::FlightBridge(ModuleContext context, Params params)
@@ -25,7 +33,11 @@ FlightBridge::FlightBridge(ModuleContext context, Params params)
   subscribe(channels::kOdometry, &FlightBridge::on_odometry);
   subscribe(channels::kTrajectory, &FlightBridge::on_trajectory);
   subscribe(channels::kYawPlan, &FlightBridge::on_yaw_plan);
+  subscribe(channels::status_channel("traj_optimizer"), &FlightBridge::on_planner_status);
 }
+
+// Only the planner's sign of life: the setpoints keep the odometry's pace.
+void FlightBridge::on_planner_status(const module_status_t& msg) { generator_.set_planner_alive(msg.utime); }
 
 void FlightBridge::on_odometry(const odometry_t& msg) {
   if (const std::string why = odometry_problem(msg, last_odometry_utime_); !why.empty()) {

@@ -1,10 +1,11 @@
-// The simulator-side flight bridge: ODOMETRY, TRAJECTORY and YAW_PLAN in, SETPOINT out for the
-// simulator's controller. A bridge to a real flight stack would be another shell around the same
+// The simulator-side flight bridge: ODOMETRY, TRAJECTORY, YAW_PLAN and the optimiser's status (its
+// sign of life) in, SETPOINT out for the simulator's controller. A bridge to a real flight stack would be another shell around the same
 // SetpointGenerator.
 #pragma once
 
 #include "setpoint_generator.hpp"
 
+#include "mpcde/module_status_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
 #include "mpcde/runtime/module.hpp"
@@ -28,6 +29,7 @@ class FlightBridge : public Module {
   void on_odometry(const odometry_t& msg);
   void on_trajectory(const polynomial_trajectory_t& msg);
   void on_yaw_plan(const yaw_plan_t& msg);
+  void on_planner_status(const module_status_t& msg);
   void publish_setpoint(int64_t now);
 
   Params params_;

@@ -2,6 +2,7 @@
 
 #include "mpcde/runtime/messages.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mpcde::flight_bridge {
@@ -25,6 +26,7 @@ flight_setpoint_t to_message(const Setpoint& sp, int64_t utime) {
   out.yaw_rate = sp.yaw_rate;
   out.mode = sp.mode == Mode::kTrack   ? flight_setpoint_t::MODE_TRACK
              : sp.mode == Mode::kBrake ? flight_setpoint_t::MODE_BRAKE
+             : sp.mode == Mode::kLand  ? flight_setpoint_t::MODE_LAND
                                        : flight_setpoint_t::MODE_HOVER;
   return out;
 }
@@ -38,8 +40,13 @@ void SetpointGenerator::set_odometry(int64_t utime, const Eigen::Vector3d& posit
 }
 
 void SetpointGenerator::set_trajectory(trajectory::PolynomialTrajectory trajectory) {
+  set_planner_alive(trajectory.start_utime());
   trajectory_ = std::move(trajectory);
   brake_.reset();
+}
+
+void SetpointGenerator::set_planner_alive(int64_t utime) {
+  planner_utime_ = std::max(planner_utime_.value_or(utime), utime);
 }
 
 void SetpointGenerator::set_yaw_plan(YawPlan plan) { yaw_plan_ = std::move(plan); }
@@ -75,15 +82,9 @@ Setpoint SetpointGenerator::holding(const Eigen::Vector3d& position, const std::
 }
 
 Setpoint SetpointGenerator::braking(int64_t now, const std::string& reason) {
-  if (!brake_) {
-    // Brake from where the flight was heading: the end of an expired trajectory, else odometry.
-    if (trajectory_) {
-      const auto end = trajectory_->at(trajectory_->duration());
-      brake_ = Brake{now, end.position, end.velocity};
-    } else {
-      brake_ = Brake{now, odometry_position_, Eigen::Vector3d::Zero()};
-    }
-  }
+  // From where the drone is, as it moves: an expired trajectory's end state is where the flight
+  // was meant to be, not where it is.
+  if (!brake_) brake_ = Brake{now, odometry_position_, odometry_velocity_};
   const double speed = brake_->velocity.norm();
   const double stop_time = speed / params_.brake_decel_mps2;
   const double t = std::min(utime_to_seconds(now - brake_->start_utime), stop_time);
@@ -105,15 +106,41 @@ Setpoint SetpointGenerator::braking(int64_t now, const std::string& reason) {
   return sp;
 }
 
+Setpoint SetpointGenerator::escalated(int64_t now, Setpoint sp, bool lands) {
+  if (!lands) {
+    failsafe_since_.reset();
+    land_from_.reset();
+    return sp;
+  }
+  if (!failsafe_since_) failsafe_since_ = now;
+  if (utime_to_seconds(now - *failsafe_since_) < params_.land_after_s) return sp;
+  if (!land_from_) land_from_ = sp.position;
+  const double descent_s = utime_to_seconds(now - *failsafe_since_) - params_.land_after_s;
+  const double z = std::max(params_.land_height_m, land_from_->z() - params_.land_speed_mps * descent_s);
+  const bool landed = z <= params_.land_height_m;
+  Setpoint land = holding({land_from_->x(), land_from_->y(), z}, sp.reason + (landed ? "; landed" : "; landing"));
+  land.velocity.z() = landed ? 0.0 : -params_.land_speed_mps;
+  land.mode = Mode::kLand;
+  return land;
+}
+
 std::optional<Setpoint> SetpointGenerator::update(int64_t now) {
   if (!odometry_utime_) return std::nullopt;
   if (utime_to_seconds(now - *odometry_utime_) > params_.odometry_timeout_s) {
     brake_.reset();
-    return holding(odometry_position_, "odometry stale");
+    return escalated(now, holding(odometry_position_, "odometry stale"), true);
   }
-  if (!trajectory_ || now > trajectory_->end_utime()) {
-    return braking(now, trajectory_ ? "trajectory expired" : "no trajectory");
+  const bool planner_silent =
+      planner_utime_ && utime_to_seconds(now - *planner_utime_) > params_.planner_timeout_s;
+  if (planner_silent) return escalated(now, braking(now, "planner silent"), true);
+  // The planner lives (or never was heard of): hover however long, not land.
+  if (!trajectory_) {  // hover where the first odometry found the drone
+    if (!brake_) brake_ = Brake{now, odometry_position_, Eigen::Vector3d::Zero()};
+    return escalated(now, holding(brake_->position, "no trajectory"), false);
   }
+  if (now > trajectory_->end_utime()) return escalated(now, braking(now, "trajectory expired"), false);
+  failsafe_since_.reset();
+  land_from_.reset();
   const auto state = trajectory_->at_utime(now);
   Setpoint sp;
   sp.position = state.position;

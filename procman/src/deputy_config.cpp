@@ -73,6 +73,7 @@ CommandSpec parse_command(const ConfigNode& node) {
   c.start_order = node.get_or<int>("start_order", c.start_order);
   c.auto_start = node.get_or<bool>("auto_start", c.auto_start);
   c.auto_respawn = node.get_or<bool>("auto_respawn", c.auto_respawn);
+  c.may_finish = node.get_or<bool>("may_finish", c.may_finish);
   if (auto backoff = node.optional_child("respawn_backoff")) c.respawn_backoff = parse_backoff(*backoff);
   const auto signal = node.get_or<std::string>("stop_signal", signal_name(c.stop_signal));
   const auto number = stop_signal_from_name(signal);

@@ -140,7 +140,7 @@ std::optional<double> ProcessTable::on_exited(std::size_t i, int wait_status, Cl
   c.exit_code = exit_code_of(wait_status);
   c.kill_at.reset();
   c.signal_wanted = 0;
-  if (was_stopping || c.exit_code == 0) {
+  if (was_stopping || (c.exit_code == 0 && c.spec.may_finish)) {
     // Asked to stop, or finished its work: neither is a crash.
     c.state = process_status_t::STATE_STOPPED;
     if (c.respawn_after_exit) {

@@ -108,8 +108,18 @@ TEST_F(procman_process_table, CrashRespawnsAfterAGrowingBackoff) {
   EXPECT_EQ(table.on_exited(a, exited_with(1), t0 + std::chrono::seconds(20)), 0.2);
 }
 
-TEST_F(procman_process_table, CleanExitIsNotRespawned) {
+TEST_F(procman_process_table, AnExitNobodyOrderedIsRespawnedWhateverItsCode) {
+  // A flight module that exits 0 on its own has stopped flying all the same.
   start_all({spec("a")});
+  EXPECT_EQ(table.on_exited(0, exited_with(0), t0 + milliseconds(10)), 0.2);
+  EXPECT_EQ(state("a"), process_status_t::STATE_BACKOFF);
+  EXPECT_EQ(table.take_actions(t0 + milliseconds(210)).size(), 1u);
+}
+
+TEST_F(procman_process_table, ACleanExitOfACommandThatMayFinishIsNotRespawned) {
+  auto job = spec("a");
+  job.may_finish = true;
+  start_all({job});
   EXPECT_EQ(table.on_exited(0, exited_with(0), t0 + milliseconds(10)), std::nullopt);
   EXPECT_EQ(state("a"), process_status_t::STATE_STOPPED);
   EXPECT_EQ(table.next_deadline(), std::nullopt);

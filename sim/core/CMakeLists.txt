@@ -7,7 +7,8 @@ add_library(mpcde_sim
   src/metrics.cpp
   src/odometry_model.cpp
   src/scenario.cpp
-  src/simulator.cpp)
+  src/simulator.cpp
+  src/files.cpp)
 target_include_directories(mpcde_sim PUBLIC include)
 target_link_libraries(mpcde_sim PUBLIC
   mpcde_runtime mpcde_sim_world mpcde_sim_dynamics nlohmann_json::nlohmann_json

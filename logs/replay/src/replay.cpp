@@ -128,7 +128,8 @@ std::vector<std::string> output_channels(const std::string& module) {
       names.push_back(spec.name);
     }
   }
-  names.push_back(channels::status_channel(module));
+  const std::string status = channels::status_channel(module);
+  if (std::find(names.begin(), names.end(), status) == names.end()) names.push_back(status);
   return names;
 }
 

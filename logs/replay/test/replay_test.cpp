@@ -73,7 +73,7 @@ ReplayRequest tracker_request(const std::string& input, const std::string& outpu
 TEST(Replay, ChannelsComeFromTheRegistry) {
   EXPECT_EQ(input_channels("tracker"), (std::vector<std::string>{"DETECTIONS"}));
   EXPECT_EQ(input_channels("flight_bridge"),
-            (std::vector<std::string>{"ODOMETRY", "YAW_PLAN", "TRAJECTORY"}));
+            (std::vector<std::string>{"ODOMETRY", "YAW_PLAN", "TRAJECTORY", "STATUS_TRAJ_OPTIMIZER"}));
   // "traj_optimizer (baselines)" lists it too.
   const auto traj = input_channels("traj_optimizer");
   EXPECT_NE(std::find(traj.begin(), traj.end(), "SWARM_TRAJECTORY_IN"), traj.end());

@@ -5,16 +5,19 @@
 #include "mpcde/analysis/run_analysis.hpp"
 #include "mpcde/runtime/config.hpp"
 #include "mpcde/sim/encounter_generator.hpp"
+#include "mpcde/sim/files.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <fnmatch.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -40,18 +43,38 @@ std::optional<nlohmann::json> read_result(const fs::path& dir) {
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception&) {
-    return std::nullopt;  // a run cut off while writing: run it again
+    return std::nullopt;  // not a result (written before results were atomic): run it again
   }
 }
 
-void write_file_atomically(const fs::path& path, const std::string& text) {
-  const fs::path part = path.string() + ".part";
-  {
-    std::ofstream out(part);
-    out << text;
-    if (!out.flush()) throw std::runtime_error("cannot write " + part.string());
+// The generated scenario of JOB's family variant ("" for the suite's own scenario).
+std::string generated_scenario(const Job& job) {
+  return job.variant->family.empty()
+             ? ""
+             : generate_encounter(job.variant->family, uint64_t(job.seed), job.variant->max_vel_mps);
+}
+
+// JOB's result if its folder holds one of this very run: the seed, the overrides and (for a
+// generated family) the scenario the suite gives it now. One from other inputs (the suite's
+// variant edited, the generator changed) is not reused, nor counted in the tables: with a note.
+std::optional<nlohmann::json> result_of(const Job& job) {
+  auto r = read_result(job.dir);
+  if (!r) return std::nullopt;
+  std::string differs;
+  if (!r->contains("seed") || (*r)["seed"] != job.seed) differs = "seed";
+  if (!r->contains("overrides") || (*r)["overrides"] != nlohmann::json(job.variant->overrides)) {
+    differs = "overrides";
   }
-  fs::rename(part, path);
+  if (!job.variant->family.empty()) {
+    std::ifstream in(job.dir / "scenario.yaml");
+    std::stringstream stored;
+    stored << in.rdbuf();
+    if (stored.str() != generated_scenario(job)) differs = "generated scenario";
+  }
+  if (differs.empty()) return r;
+  std::fprintf(stderr, "batch: %s holds a run of other inputs (its %s differs): not reused\n",
+               job.dir.c_str(), differs.c_str());
+  return std::nullopt;
 }
 
 // Per-variant aggregate over its runs.
@@ -151,7 +174,7 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
   runs << "variant,seed,success,collisions,min_interdrone_distance_m,sim_time_s,"
           "encounters,mutual_encounters,neither_encounters\n";
   for (const Job& job : jobs) {
-    const auto r = read_result(job.dir);
+    const auto r = result_of(job);
     if (!r) continue;
     const auto encounters = encounters_of(job.dir);
     add_run(summaries[job.variant->name], *r, encounters);
@@ -319,7 +342,7 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
           (options.seed_ranges.empty() ||
            std::any_of(options.seed_ranges.begin(), options.seed_ranges.end(),
                        [&](const auto& r) { return r.first <= seed && seed <= r.second; }));
-      if (read_result(jobs.back().dir)) {
+      if (result_of(jobs.back())) {
         ++done_before;
       } else if (selected) {
         pending.push_back(jobs.back());
@@ -329,6 +352,9 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
   std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run on %d cores\n",
                suite.name.c_str(), jobs.size(), done_before, pending.size(),
                options.cores);
+  // A run dies with the batch (mpcde run reads this): after a kill -9 of the batch no orphan
+  // goes on writing a folder that a resumed batch runs again.
+  setenv(kDieWithParentVariable, std::to_string(getpid()).c_str(), 1);
   const auto started = std::chrono::steady_clock::now();
   std::map<pid_t, const Job*> running;
   std::size_t next = 0, finished = 0;
@@ -337,11 +363,11 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
     while (next < pending.size() && int(running.size()) < options.cores) {
       const Job& job = pending[next++];
       fs::create_directories(job.dir);
+      fs::remove(job.dir / "result.json");  // of other inputs, or none: the folder is this run's now
       std::string scenario = suite.scenario_path;
       if (!job.variant->family.empty()) {
         scenario = (job.dir / "scenario.yaml").string();
-        write_file_atomically(scenario, generate_encounter(job.variant->family, uint64_t(job.seed),
-                                                           job.variant->max_vel_mps));
+        write_file_atomically(scenario, generated_scenario(job));
       }
       std::vector<std::string> argv = {options.mpcde_bin, "run", scenario, "--seed",
                                        std::to_string(job.seed), "--out", job.dir.string()};
@@ -356,7 +382,7 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     ++finished;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !read_result(it->second->dir)) {
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !result_of(*it->second)) {
       ++failures;
       std::fprintf(stderr, "\n  %s seed %d failed: see %s\n", it->second->variant->name.c_str(),
                    it->second->seed, (it->second->dir / "run.log").c_str());

@@ -16,7 +16,12 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -140,6 +145,12 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("channels")) {
     std::cout << mpcde::channels::registry_markdown();
     return 0;
+  }
+
+  // Started by `mpcde batch`: die with it, so that a batch killed outright leaves no run behind.
+  if (const char* parent = std::getenv(mpcde::sim::kDieWithParentVariable)) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (std::to_string(getppid()) != parent) return 1;  // it is gone already
   }
 
   mpcde::sim::Scenario scenario;

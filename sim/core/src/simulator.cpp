@@ -9,11 +9,14 @@
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
+#include "mpcde/sim/attitude.hpp"
 #include "mpcde/sim/comm_model.hpp"
 #include "mpcde/sim/controller.hpp"
 #include "mpcde/sim/drone_stack.hpp"
+#include "mpcde/sim/files.hpp"
 #include "mpcde/sim/metrics.hpp"
 #include "mpcde/sim/observed_area.hpp"
+#include "mpcde/sim/offboard_link.hpp"
 #include "mpcde/sim/odometry_model.hpp"
 #include "mpcde/sim/quadrotor.hpp"
 
@@ -109,7 +112,7 @@ struct Simulator::Impl {
     std::unique_ptr<BusTag> tag;
     Quadrotor quad;
     OdometryModel odometry;
-    Setpoint setpoint;
+    OffboardLink link;  // the setpoints the vehicle flies
     bool crashed = false;
     ObservedArea observed;
     std::mt19937_64 camera_rng;
@@ -184,7 +187,7 @@ struct Simulator::Impl {
                              std::make_unique<BusTag>(BusTag{this, int(i)}),
                              Quadrotor(vehicle, Quadrotor::hovering_at(spec.start, spec.yaw, vehicle)),
                              OdometryModel(scenario.odometry, seed),
-                             hover_setpoint(spec),
+                             OffboardLink(hover_setpoint(spec)),
                              false,
                              ObservedArea(scenario.bounds),
                              std::mt19937_64(seed ^ 0x9e3779b97f4a7c15ULL),
@@ -252,7 +255,7 @@ struct Simulator::Impl {
       }
       return;
     }
-    Setpoint& sp = drone.setpoint;
+    Setpoint sp;
     for (int i = 0; i < 3; ++i) {
       sp.position[i] = msg.position[i];
       sp.velocity[i] = msg.velocity[i];
@@ -261,6 +264,10 @@ struct Simulator::Impl {
     }
     sp.yaw = msg.yaw;
     sp.yaw_rate = msg.yaw_rate;
+    if (drone.link.holding()) {
+      spdlog::info("sim: drone {}: setpoints again at {:.2f} s", drone.spec.id, utime_to_seconds(now));
+    }
+    drone.link.receive(sp, msg.utime);
   }
 
   // A drone offered its trajectory: deliver it to the others as the comm model allows.
@@ -433,7 +440,14 @@ struct Simulator::Impl {
     const double dt = utime_to_seconds(dt_us);
     for (Drone& d : drones) {
       if (d.crashed) continue;
-      d.quad.step(dt, controller.compute(d.quad.state(), d.setpoint));
+      const QuadrotorState& state = d.quad.state();
+      const bool was_holding = d.link.holding();
+      const Setpoint& sp = d.link.command(now, state.position, yaw_of(state.attitude));
+      if (d.link.holding() && !was_holding) {
+        spdlog::warn("sim: drone {}: no setpoint for {:.2f} s: the vehicle holds where it is",
+                     d.spec.id, utime_to_seconds(now - d.link.stamp_utime()));
+      }
+      d.quad.step(dt, controller.compute(state, sp));
     }
   }
 
@@ -489,8 +503,9 @@ struct Simulator::Impl {
     result["wall_time_s"] = wall_s;
     result["real_time_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
     result["mode"] = options.realtime ? "live" : "batch";
-    std::ofstream(options.out_dir + "/result.json") << result.dump(2) << "\n";
-    log.reset();  // closes the log
+    // The log closed first: a result.json present says the run, its log included, is complete.
+    log.reset();
+    write_file_atomically(options.out_dir + "/result.json", result.dump(2) + "\n");
     return result;
   }
 

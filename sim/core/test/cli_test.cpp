@@ -8,9 +8,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 #include <tuple>
 #include <vector>
 
@@ -160,7 +167,10 @@ TEST(MpcdeCli, BatchSeedsRunsOnlyThoseSeedsAndRefusesSeedsOutsideTheSuite) {
 void write_passing_run(const std::filesystem::path& dir, bool tracks) {
   std::filesystem::create_directories(dir);
   const nlohmann::json drone = {{"reached_goal", false}, {"time_to_goal_s", nullptr}, {"observed_area_m2", 0.0}};
-  std::ofstream(dir / "result.json") << nlohmann::json{{"success", false},
+  // The inputs a run of the suite below stores: its seed and (no variant sets any) overrides.
+  std::ofstream(dir / "result.json") << nlohmann::json{{"seed", 1},
+                                                       {"overrides", nlohmann::json::array()},
+                                                       {"success", false},
                                                        {"collisions", nlohmann::json::array()},
                                                        {"min_interdrone_distance_m", 0.5},
                                                        {"sim_time_s", 4.0},
@@ -244,6 +254,26 @@ variants: [{name: tracked}, {name: untracked}]
   EXPECT_EQ(row.substr(row.size() - 6), ",0,-,-") << row;
   const std::string run_row = lines_of(out / "runs.csv")[2];
   EXPECT_EQ(run_row.substr(run_row.size() - 6), "4.0,,,") << run_row;  // unknown, not zero
+
+  // A result of other inputs (here another seed's, as after the suite was edited) is neither
+  // reused nor counted, and says so.
+  for (const auto& [key, value] : {std::pair{"seed", nlohmann::json(7)},
+                                   std::pair{"overrides", nlohmann::json({"vehicle.max_vel=2.0"})}}) {
+    const auto stored = out / "runs" / "untracked" / "seed1" / "result.json";
+    nlohmann::json r = nlohmann::json::parse(std::ifstream(stored));
+    r["seed"] = 1;
+    r["overrides"] = nlohmann::json::array();
+    r[key] = value;
+    std::ofstream(stored) << r.dump();
+    const Outcome stale = run("batch " + suite + " --out " + out.string() + " --variant tracked");
+    ASSERT_EQ(stale.exit_code, 0) << stale.output;
+    EXPECT_NE(stale.output.find("untracked/seed1 holds a run of other inputs (its " + std::string(key) +
+                                " differs): not reused"),
+              std::string::npos)
+        << stale.output;
+    EXPECT_NE(stale.output.find("2 runs, 1 done before, 0 to run"), std::string::npos) << stale.output;
+    EXPECT_EQ(lines_of(out / "table.csv")[2].rfind("untracked,0,", 0), 0u) << lines_of(out / "table.csv")[2];
+  }
 }
 
 TEST(MpcdeCli, GenerateWritesTheFamilysScenarioAndRefusesUnknownFamilies) {
@@ -326,4 +356,69 @@ variants: [{name: a}]
   EXPECT_EQ(o.exit_code, 2);
   EXPECT_NE(o.output.find(":2: key 'scenario': no such file: /tmp/nowhere.yaml"), std::string::npos)
       << o.output;
+}
+
+namespace {
+
+// The pids of PARENT's children, from /proc.
+std::vector<int> children_of(int parent) {
+  std::vector<int> pids;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    std::ifstream stat(entry.path() / "stat");
+    std::string text;
+    if (!std::getline(stat, text)) continue;
+    const auto close = text.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream fields(text.substr(close + 2));
+    char state = 0;
+    int ppid = 0;
+    fields >> state >> ppid;
+    if (ppid == parent && state != 'Z') pids.push_back(std::stoi(entry.path().filename().string()));
+  }
+  return pids;
+}
+
+bool alive(int pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!std::getline(stat, text)) return false;
+  const auto close = text.rfind(')');
+  return close != std::string::npos && text[close + 2] != 'Z';
+}
+
+}  // namespace
+
+TEST(MpcdeCli, ARunDiesWithItsBatchAndLeavesNoResult) {
+  // A batch killed outright (kill -9) leaves no run going on behind it, and the run's folder no
+  // result: a resumed batch runs it again, alone in the folder.
+  const std::string suite = write_tiny_suite("mpcde_orphan_suite.yaml", 1, 60);
+  const std::filesystem::path out = "/tmp/mpcde_batch_orphans";
+  std::filesystem::remove_all(out);
+  const pid_t batch = fork();
+  ASSERT_GE(batch, 0);
+  if (batch == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(MPCDE_BIN, MPCDE_BIN, "batch", suite.c_str(), "--out", out.c_str(), "--cores", "1",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::vector<int> runs;
+  for (int i = 0; i < 200 && runs.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    runs = children_of(batch);
+  }
+  ASSERT_EQ(runs.size(), 1u) << "the batch started its run";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(alive(runs[0]));
+  kill(batch, SIGKILL);
+  waitpid(batch, nullptr, 0);
+  bool gone = false;
+  for (int i = 0; i < 100 && !gone; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    gone = !alive(runs[0]);
+  }
+  EXPECT_TRUE(gone) << "run " << runs[0] << " outlived its batch";
+  if (!gone) kill(runs[0], SIGKILL);
+  EXPECT_FALSE(std::filesystem::exists(out / "runs" / "slow" / "seed1" / "result.json"));
 }

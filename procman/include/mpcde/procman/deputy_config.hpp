@@ -21,6 +21,9 @@ struct CommandSpec {
   int start_order = 0;                     // lower starts first; ties keep file order
   bool auto_start = true;
   bool auto_respawn = true;
+  // An exit 0 nobody ordered is the command's work done (STOPPED), not a crash; the modules that
+  // fly never finish, so by default any unordered exit is a crash.
+  bool may_finish = false;
   BackoffSpec respawn_backoff;
   int stop_signal = SIGINT;
   double stop_grace_s = 3.0;               // after which the group gets SIGKILL
