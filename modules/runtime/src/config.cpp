@@ -12,6 +12,7 @@ template <> std::string config_type_name<int64_t>() { return "an integer"; }
 template <> std::string config_type_name<bool>() { return "true or false"; }
 template <> std::string config_type_name<std::string>() { return "a string"; }
 template <> std::string config_type_name<std::vector<double>>() { return "a list of numbers"; }
+template <> std::string config_type_name<std::vector<int>>() { return "a list of integers"; }
 template <> std::string config_type_name<std::vector<std::string>>() { return "a list of strings"; }
 
 ConfigNode::ConfigNode(YAML::Node node, std::string source, std::string path,

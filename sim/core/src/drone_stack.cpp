@@ -72,18 +72,24 @@ std::string pilot_names() {
   return names;
 }
 
+std::unique_ptr<Module> host_stack_module(const StackModule& m, Bus& bus, int drone_id,
+                                          const std::map<std::string, double>& latency_s,
+                                          const ModuleParams& params) {
+  const auto latency = latency_s.find(m.name);
+  const int64_t latency_us = latency == latency_s.end() ? 0 : seconds_to_utime(latency->second);
+  const auto given = params.find(m.name);
+  std::optional<ConfigNode> node;
+  if (given != params.end()) node = ConfigNode::load_string(given->second, "modules." + m.name);
+  return m.make(ModuleContext{bus, drone_id, latency_us}, node ? &*node : nullptr);
+}
+
 std::vector<std::unique_ptr<Module>> host_drone_stack(const std::string& pilot, Bus& bus,
                                                       int drone_id,
                                                       const std::map<std::string, double>& latency_s,
                                                       const ModuleParams& params) {
   std::vector<std::unique_ptr<Module>> modules;
   for (const StackModule& m : drone_stack(pilot)) {
-    const auto latency = latency_s.find(m.name);
-    const int64_t latency_us = latency == latency_s.end() ? 0 : seconds_to_utime(latency->second);
-    const auto given = params.find(m.name);
-    std::optional<ConfigNode> node;
-    if (given != params.end()) node = ConfigNode::load_string(given->second, "modules." + m.name);
-    modules.push_back(m.make(ModuleContext{bus, drone_id, latency_us}, node ? &*node : nullptr));
+    modules.push_back(host_stack_module(m, bus, drone_id, latency_s, params));
   }
   return modules;
 }

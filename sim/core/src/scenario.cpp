@@ -1,9 +1,11 @@
 #include "mpcde/sim/scenario.hpp"
 
+#include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/config.hpp"
 #include "mpcde/sim/drone_stack.hpp"
 #include "mpcde/sim/forest.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -137,6 +139,78 @@ const char* comm_model_name(CommModel model) {
     case CommModel::kFov: return "fov";
     case CommModel::kDelayed: return "delayed";
     case CommModel::kIdeal: return "ideal";
+  }
+  return "?";
+}
+
+namespace {
+
+// One entry of `faults:`: {drop: CHANNEL, share: P}, {kill: MODULE, at_s: T, for_s: D} or
+// {clock_jump: CHANNEL, at_s: T, offset_s: S, messages: N}, each with optional drones: [ids].
+FaultSpec parse_fault(const ConfigNode& node, const Scenario& s) {
+  static const std::set<std::string> kSimChannels = {channels::kDepth, channels::kRgb,
+                                                     channels::kOdometry, channels::kMission};
+  FaultSpec f;
+  int kinds = 0;
+  for (const auto& [key, kind] : {std::pair{"drop", FaultSpec::Kind::kDrop},
+                                  std::pair{"kill", FaultSpec::Kind::kKill},
+                                  std::pair{"clock_jump", FaultSpec::Kind::kClockJump}}) {
+    if (!node.has(key)) continue;
+    ++kinds;
+    f.kind = kind;
+    f.target = node.get<std::string>(key);
+    if (kind == FaultSpec::Kind::kKill) {
+      const auto& stack = drone_stack(s.pilot);
+      if (std::none_of(stack.begin(), stack.end(),
+                       [&](const StackModule& m) { return m.name == f.target; })) {
+        std::string names;
+        for (const StackModule& m : stack) names += (names.empty() ? "" : ", ") + m.name;
+        node.fail_key(key, "no module '" + f.target + "' in pilot " + s.pilot + " (" + names + ")");
+      }
+    } else if (!kSimChannels.count(f.target)) {
+      node.fail_key(key, "'" + f.target + "' is not a channel the simulator publishes to a drone "
+                         "(DEPTH, RGB, ODOMETRY, MISSION)");
+    }
+  }
+  if (kinds != 1) node.fail("a fault is one of drop, kill or clock_jump");
+  f.drones = node.get_or<std::vector<int>>("drones", {});
+  for (int id : f.drones) {
+    const bool known = std::any_of(s.drones.begin(), s.drones.end(),
+                                   [id](const DroneSpec& d) { return d.id == id; });
+    if (!known) node.fail_key("drones", "no drone " + std::to_string(id) + " in the scenario");
+  }
+  switch (f.kind) {
+    case FaultSpec::Kind::kDrop:
+      f.share = non_negative(node, "share", 0);
+      if (f.share > 1) node.fail_key("share", "must be in [0, 1]");
+      break;
+    case FaultSpec::Kind::kKill:
+      f.at_s = non_negative(node, "at_s", 0);
+      f.for_s = non_negative(node, "for_s", 0);
+      break;
+    case FaultSpec::Kind::kClockJump:
+      f.at_s = non_negative(node, "at_s", 0);
+      f.offset_s = node.get<double>("offset_s");
+      if (!std::isfinite(f.offset_s)) node.fail_key("offset_s", "must be finite");
+      f.messages = node.get_or<int>("messages", 1);
+      if (f.messages < 1) node.fail_key("messages", "must be at least 1");
+      break;
+  }
+  node.finish();
+  return f;
+}
+
+}  // namespace
+
+bool FaultSpec::applies_to(int drone_id) const {
+  return drones.empty() || std::find(drones.begin(), drones.end(), drone_id) != drones.end();
+}
+
+const char* FaultSpec::kind_name() const {
+  switch (kind) {
+    case Kind::kDrop: return "drop";
+    case Kind::kKill: return "kill";
+    case Kind::kClockJump: return "clock_jump";
   }
   return "?";
 }
@@ -279,6 +353,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
     s.log_images = l->get_or<bool>("images", false);
     s.log_maps = l->get_or<bool>("maps", false);
     l->finish();
+  }
+  if (root.has("faults")) {
+    for (const ConfigNode& f : root.list("faults")) s.faults.push_back(parse_fault(f, s));
   }
 
   if (forest_node) {

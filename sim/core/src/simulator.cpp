@@ -121,8 +121,18 @@ struct Simulator::Impl {
     std::vector<std::unique_ptr<Module>> modules;
   };
 
+  // What each fault of the scenario has done, per fault (indices of scenario.faults), and per
+  // drone (indices of drones) where it acts on each drone apart.
+  struct FaultState {
+    int64_t messages = 0, dropped = 0;  // drop: messages it judged, and lost
+    std::vector<int> jumps_left;        // clock_jump: offset messages still to send
+    std::vector<double> killed_at_s, respawned_at_s;  // kill: NaN until it happens
+  };
+
   Scenario scenario;
   RunOptions options;
+  std::vector<FaultState> faults;
+  std::vector<std::mt19937_64> fault_rngs;  // per drone, apart from every other noise stream
   World world;
   CameraRenderer renderer;
   Intrinsics depth_intrinsics;
@@ -169,6 +179,12 @@ struct Simulator::Impl {
   }
 
   void open() {
+    for (const FaultSpec& f : scenario.faults) {
+      if (f.kind == FaultSpec::Kind::kKill && options.realtime) {
+        // Live, modules are processes under procman: `mpcde-procman stop` kills one there.
+        throw std::runtime_error("scenario: kill faults are injected in batch mode only");
+      }
+    }
     std::filesystem::create_directories(options.out_dir);
     const std::string log_path = options.out_dir + "/run.lcmlog";
     log = std::make_unique<lcm::LogFile>(log_path, "w");
@@ -195,6 +211,7 @@ struct Simulator::Impl {
                              0,
                              {}});
       Drone& d = drones.back();
+      fault_rngs.emplace_back(seed ^ 0xfa0170fa0170ULL);
       if (options.realtime) check_multicast_route(d.bus->url());
       d.bus->lcm().subscribeFunction(".*", &Impl::on_message, d.tag.get());
       if (!options.realtime) {
@@ -204,6 +221,13 @@ struct Simulator::Impl {
           for (auto& m : options.extra_modules(*d.bus, spec.id)) d.modules.push_back(std::move(m));
         }
       }
+    }
+    for (const FaultSpec& f : scenario.faults) {
+      FaultState state;
+      state.jumps_left.assign(drones.size(), f.messages);
+      state.killed_at_s.assign(drones.size(), std::nan(""));
+      state.respawned_at_s.assign(drones.size(), std::nan(""));
+      faults.push_back(state);
     }
   }
 
@@ -310,10 +334,122 @@ struct Simulator::Impl {
     return bodies;
   }
 
+  std::size_t index_of(const Drone& d) const { return std::size_t(&d - drones.data()); }
+
+  // Whether D's message on CHANNEL reaches its bus: each drop fault on it loses it with its
+  // share, one draw per fault and message, so that no fault's draws depend on another's.
+  bool delivered(const Drone& d, const std::string& channel) {
+    bool lost = false;
+    for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
+      const FaultSpec& f = scenario.faults[k];
+      if (f.kind != FaultSpec::Kind::kDrop || f.target != channel || !f.applies_to(d.spec.id)) continue;
+      ++faults[k].messages;
+      if (std::uniform_real_distribution<double>(0, 1)(fault_rngs[index_of(d)]) < f.share) {
+        lost = true;
+        ++faults[k].dropped;
+      }
+    }
+    return !lost;
+  }
+
+  // The stamp of D's message on CHANNEL: now, shifted by each clock jump that is due.
+  int64_t stamp(const Drone& d, const std::string& channel) {
+    int64_t utime = now;
+    for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
+      const FaultSpec& f = scenario.faults[k];
+      int& left = faults[k].jumps_left[index_of(d)];
+      if (f.kind != FaultSpec::Kind::kClockJump || f.target != channel || !f.applies_to(d.spec.id) ||
+          now < seconds_to_utime(f.at_s) || left == 0) {
+        continue;
+      }
+      --left;
+      utime += seconds_to_utime(f.offset_s);
+    }
+    return utime;
+  }
+
+  // What a module's process would do for it in live mode: a module whose inputs' clock was
+  // reset is made afresh (module_main); and the kill faults due now: a module destroyed (it hears
+  // and says nothing), and made afresh for_s later, as a crash and its respawn under procman.
+  void supervise_modules() {
+    const auto& stack = drone_stack(scenario.pilot);
+    for (Drone& d : drones) {
+      for (std::size_t m = 0; m < stack.size() && m < d.modules.size(); ++m) {
+        if (!d.modules[m] || !d.modules[m]->clock_reset_requested()) continue;
+        spdlog::warn("sim: drone {}: {}: the inputs' clock was reset: the module starts afresh",
+                     d.spec.id, stack[m].name);
+        d.modules[m].reset();
+        d.modules[m] = host_stack_module(stack[m], *d.bus, d.spec.id, scenario.latency_s,
+                                         scenario.module_params);
+      }
+    }
+    for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
+      const FaultSpec& f = scenario.faults[k];
+      if (f.kind != FaultSpec::Kind::kKill) continue;
+      const std::size_t m = std::size_t(
+          std::find_if(stack.begin(), stack.end(), [&](const StackModule& s) { return s.name == f.target; }) -
+          stack.begin());
+      for (std::size_t i = 0; i < drones.size(); ++i) {
+        Drone& d = drones[i];
+        FaultState& state = faults[k];
+        if (!f.applies_to(d.spec.id) || m >= d.modules.size()) continue;
+        if (std::isnan(state.killed_at_s[i]) && now >= seconds_to_utime(f.at_s)) {
+          d.modules[m].reset();
+          state.killed_at_s[i] = utime_to_seconds(now);
+          spdlog::warn("sim: fault: drone {}: {} killed at {:.2f} s", d.spec.id, f.target,
+                       state.killed_at_s[i]);
+        } else if (!std::isnan(state.killed_at_s[i]) && std::isnan(state.respawned_at_s[i]) &&
+                   f.for_s > 0 && now >= seconds_to_utime(f.at_s + f.for_s)) {
+          d.modules[m] = host_stack_module(stack[m], *d.bus, d.spec.id, scenario.latency_s,
+                                           scenario.module_params);
+          state.respawned_at_s[i] = utime_to_seconds(now);
+          spdlog::warn("sim: fault: drone {}: {} made afresh at {:.2f} s", d.spec.id, f.target,
+                       state.respawned_at_s[i]);
+        }
+      }
+    }
+  }
+
+  nlohmann::json faults_json() const {
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
+      const FaultSpec& f = scenario.faults[k];
+      nlohmann::json j = {{"kind", f.kind_name()}, {"target", f.target}, {"drones", f.drones}};
+      if (f.kind == FaultSpec::Kind::kDrop) {
+        j["share"] = f.share;
+        j["messages"] = faults[k].messages;
+        j["dropped"] = faults[k].dropped;
+      } else {
+        j["at_s"] = f.at_s;
+      }
+      if (f.kind == FaultSpec::Kind::kClockJump) {
+        j["offset_s"] = f.offset_s;
+        j["messages"] = f.messages;
+      }
+      if (f.kind == FaultSpec::Kind::kKill) {
+        j["for_s"] = f.for_s;
+        nlohmann::json events = nlohmann::json::array();
+        for (std::size_t i = 0; i < drones.size(); ++i) {
+          if (std::isnan(faults[k].killed_at_s[i])) continue;
+          nlohmann::json e = {{"drone", drones[i].spec.id}, {"killed_at_s", faults[k].killed_at_s[i]}};
+          e["respawned_at_s"] = std::isnan(faults[k].respawned_at_s[i])
+                                    ? nlohmann::json(nullptr)
+                                    : nlohmann::json(faults[k].respawned_at_s[i]);
+          events.push_back(e);
+        }
+        j["events"] = events;
+      }
+      out.push_back(j);
+    }
+    return out;
+  }
+
   void publish_odometry(Drone& d) {
     const double dt = utime_to_seconds(now - d.last_odometry_utime);
     d.last_odometry_utime = now;
-    const odometry_t odom = d.odometry.measure(d.quad.state(), now, dt);
+    odometry_t odom = d.odometry.measure(d.quad.state(), now, dt);
+    if (!delivered(d, channels::kOdometry)) return;
+    odom.utime = stamp(d, channels::kOdometry);
     d.bus->lcm().publish(channels::kOdometry, &odom);
   }
 
@@ -342,15 +478,16 @@ struct Simulator::Impl {
     });
     for (std::size_t i = 0; i < drones.size(); ++i) {
       Drone& d = drones[i];
+      d.observed.observe(world, camera_pose(d), depth_intrinsics, scenario.camera.depth.max_range_m);
+      if (!delivered(d, channels::kDepth)) continue;
       depth_image_t msg{};
-      msg.utime = now;
+      msg.utime = stamp(d, channels::kDepth);
       msg.intrinsics = to_message(depth_intrinsics);
       msg.camera_pose = estimated_camera_pose(d);
       msg.min_range_m = float(scenario.camera.depth.min_range_m);
       msg.max_range_m = float(scenario.camera.depth.max_range_m);
       set_array(msg.depth_m, msg.num_pixels, std::move(frames[i].depth_m));
       d.bus->lcm().publish(channels::kDepth, &msg);
-      d.observed.observe(world, camera_pose(d), depth_intrinsics, scenario.camera.depth.max_range_m);
     }
   }
 
@@ -360,8 +497,9 @@ struct Simulator::Impl {
                                  rgb_intrinsics.width, rgb_intrinsics.height);
     });
     for (std::size_t i = 0; i < drones.size(); ++i) {
+      if (!delivered(drones[i], channels::kRgb)) continue;
       rgb_image_t msg{};
-      msg.utime = now;
+      msg.utime = stamp(drones[i], channels::kRgb);
       msg.intrinsics = to_message(rgb_intrinsics);
       msg.camera_pose = estimated_camera_pose(drones[i]);
       msg.encoding = rgb_image_t::ENCODING_RGB8;
@@ -372,8 +510,9 @@ struct Simulator::Impl {
 
   void publish_missions() {
     for (Drone& d : drones) {
+      if (!delivered(d, channels::kMission)) continue;
       mission_t m{};
-      m.utime = now;
+      m.utime = stamp(d, channels::kMission);
       for (int k = 0; k < 3; ++k) m.goal[k] = d.spec.goal[k];
       m.goal_tolerance_m = scenario.goal_tolerance_m;
       m.max_velocity_mps = d.spec.max_vel_mps;
@@ -470,6 +609,7 @@ struct Simulator::Impl {
 
     for (now = 0; now < end_us && !metrics.all_done(); now += dt_us) {
       if (options.realtime) pace(wall_start);
+      supervise_modules();
       if (obstacles.due(now)) publish_obstacles();
       if (mission.due(now)) publish_missions();
       if (odometry.due(now)) {
@@ -500,6 +640,7 @@ struct Simulator::Impl {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const double sim_s = utime_to_seconds(now);
     nlohmann::json result = metrics.to_json(sim_s);
+    if (!scenario.faults.empty()) result["faults"] = faults_json();
     result["wall_time_s"] = wall_s;
     result["real_time_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
     result["mode"] = options.realtime ? "live" : "batch";

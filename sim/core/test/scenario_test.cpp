@@ -159,3 +159,29 @@ TEST(Scenario, ModuleParametersAreCheckedAgainstThePilotsModules) {
             "--set latency_s.teleporter=0.1: key 'latency_s.teleporter': no module 'teleporter' in "
             "pilot scripted (scripted_pilot)");
 }
+
+TEST(Scenario, FaultsParseAndBadOnesNameTheirKey) {
+  const Scenario s = parse_scenario(kBase, "s.yaml",
+                                    {"faults=[{drop: DEPTH, share: 0.3}, {kill: traj_optimizer, at_s: 4, "
+                                     "for_s: 1, drones: [2]}, {clock_jump: ODOMETRY, at_s: 5, offset_s: 10}]"});
+  ASSERT_EQ(s.faults.size(), 3u);
+  EXPECT_EQ(s.faults[0].kind, FaultSpec::Kind::kDrop);
+  EXPECT_DOUBLE_EQ(s.faults[0].share, 0.3);
+  EXPECT_TRUE(s.faults[0].applies_to(1) && s.faults[0].applies_to(2));
+  EXPECT_EQ(s.faults[1].target, "traj_optimizer");
+  EXPECT_FALSE(s.faults[1].applies_to(1));
+  EXPECT_TRUE(s.faults[1].applies_to(2));
+  EXPECT_EQ(s.faults[2].messages, 1);
+  EXPECT_DOUBLE_EQ(s.faults[2].offset_s, 10);
+  const auto bad = [](const std::string& faults) { return error_of(kBase, {"faults=" + faults}); };
+  EXPECT_NE(bad("[{drop: TRACKS, share: 0.1}]").find("key 'faults[0].drop': 'TRACKS' is not a channel the simulator publishes"),
+            std::string::npos);
+  EXPECT_NE(bad("[{drop: DEPTH, share: 1.5}]").find("key 'faults[0].share': must be in [0, 1]"), std::string::npos);
+  EXPECT_NE(bad("[{kill: planner, at_s: 1}]").find("key 'faults[0].kill': no module 'planner' in pilot mpcde"),
+            std::string::npos);
+  EXPECT_NE(bad("[{kill: tracker, drones: [9]}]").find("key 'faults[0].drones': no drone 9"), std::string::npos);
+  EXPECT_NE(bad("[{drop: DEPTH, kill: tracker}]").find("a fault is one of drop, kill or clock_jump"),
+            std::string::npos);
+  EXPECT_NE(bad("[{clock_jump: ODOMETRY, at_s: 1}]").find("offset_s"), std::string::npos);
+  EXPECT_NE(bad("[{drop: DEPTH, share: 0.1, when: 3}]").find("when"), std::string::npos);
+}

@@ -1,6 +1,7 @@
 #include "mpcde/sim/simulator.hpp"
 
 #include "mpcde/mission_t.hpp"
+#include "mpcde/module_status_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/shared_trajectory_t.hpp"
 #include "mpcde/runtime/channels.hpp"
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -223,4 +225,80 @@ TEST(Simulator, DeniedModelBridgesNothingBetweenBuses) {
   EXPECT_EQ(denied.count("D2/SWARM_TRAJECTORY_IN"), 0u);
   const auto ideal = run_with("ideal");
   EXPECT_EQ(ideal.at("D2/SWARM_TRAJECTORY_IN"), ideal.at("D1/SWARM_TRAJECTORY_OUT"));
+}
+
+TEST(Simulator, InjectsTheScenariosFaultsAndReportsThem) {
+  RunOptions options;
+  options.out_dir = temp_dir("faults");
+  const auto r = Simulator(small_scenario({"pilot=mpcde",
+                                           "faults=[{drop: ODOMETRY, share: 0.3, drones: [1]},"
+                                           " {clock_jump: ODOMETRY, at_s: 2, offset_s: 10, drones: [2]},"
+                                           " {kill: traj_optimizer, at_s: 1, for_s: 1.5, drones: [2]}]"}),
+                           options)
+                     .run();
+  int odometry_1 = 0, odometry_2 = 0, jumped = 0;
+  std::vector<double> status_times;
+  int64_t bridge_rejected = 0;
+  lcm::LogFile log(options.out_dir + "/run.lcmlog", "r");
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    const std::string channel = e->channel;
+    if (channel == "D1/ODOMETRY") ++odometry_1;
+    if (channel == "D2/ODOMETRY") {
+      ++odometry_2;
+      odometry_t o;
+      ASSERT_GT(o.decode(e->data, 0, e->datalen), 0);
+      if (o.utime > e->timestamp + 9000000) {
+        ++jumped;
+        EXPECT_NEAR(e->timestamp * 1e-6, 2.0, 0.02);
+      }
+    }
+    if (channel == "D2/STATUS_TRAJ_OPTIMIZER") status_times.push_back(e->timestamp * 1e-6);
+    if (channel == "D2/STATUS_FLIGHT_BRIDGE") {
+      module_status_t status;
+      ASSERT_GT(status.decode(e->data, 0, e->datalen), 0);
+      bridge_rejected = status.messages_rejected;
+    }
+  }
+  // 30 % of drone 1's 400 odometry messages lost (binomial sd 9), none of drone 2's.
+  EXPECT_NEAR(odometry_1, 280, 30);
+  EXPECT_NEAR(odometry_2, 400, 2);
+  EXPECT_EQ(jumped, 1) << "one message 10 s ahead";
+  EXPECT_GE(bridge_rejected, 1) << "the flight bridge refused the glitch";
+  // Drone 2's optimiser says nothing while dead, from 1 s to 2.5 s, and speaks when made afresh.
+  for (double t : status_times) EXPECT_TRUE(t < 1.0 + 1e-9 || t >= 2.5 - 1e-9) << t;
+  EXPECT_TRUE(std::any_of(status_times.begin(), status_times.end(), [](double t) { return t >= 2.5; }));
+  const auto& faults = r["faults"];
+  ASSERT_EQ(faults.size(), 3u);
+  EXPECT_EQ(faults[0]["kind"], "drop");
+  EXPECT_EQ(faults[0]["dropped"].get<int>(), 400 - odometry_1);
+  EXPECT_EQ(faults[0]["messages"].get<int>(), 400);
+  EXPECT_EQ(faults[1]["kind"], "clock_jump");
+  ASSERT_EQ(faults[2]["events"].size(), 1u);
+  EXPECT_EQ(faults[2]["events"][0]["drone"], 2);
+  EXPECT_NEAR(faults[2]["events"][0]["killed_at_s"].get<double>(), 1.0, 0.01);
+  EXPECT_NEAR(faults[2]["events"][0]["respawned_at_s"].get<double>(), 2.5, 0.01);
+}
+
+TEST(Simulator, AModuleWhoseInputsClockWentBackIsMadeAfresh) {
+  // From 2 s on, drone 1's odometry is stamped 1.5 s back: a restarted clock. The scripted pilot
+  // refuses it until it is confirmed, then asks to start afresh, and the simulator makes it anew,
+  // as module_main does for a process: its status counts start again from zero.
+  RunOptions options;
+  options.out_dir = temp_dir("clock_reset");
+  Simulator(small_scenario({"faults=[{clock_jump: ODOMETRY, at_s: 2, offset_s: -1.5, messages: 1000, "
+                            "drones: [1]}]"}),
+            options)
+      .run();
+  std::vector<int64_t> received;
+  lcm::LogFile log(options.out_dir + "/run.lcmlog", "r");
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (std::string(e->channel) != "D1/STATUS_SCRIPTED_PILOT") continue;
+    module_status_t status;
+    ASSERT_GT(status.decode(e->data, 0, e->datalen), 0);
+    received.push_back(status.messages_received);
+  }
+  ASSERT_GE(received.size(), 2u);
+  bool fresh = false;
+  for (std::size_t i = 1; i < received.size(); ++i) fresh |= received[i] < received[i - 1];
+  EXPECT_TRUE(fresh) << "no status of a fresh module after the clock went back";
 }

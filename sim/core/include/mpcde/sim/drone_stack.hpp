@@ -33,7 +33,12 @@ std::string pilot_names();
 // Module parameters as the scenario gives them: module name -> YAML mapping text.
 using ModuleParams = std::map<std::string, std::string>;
 
-// Builds every module of PILOT on BUS, each with its modelled compute latency and parameters.
+// Builds module M of a pilot on BUS with its modelled compute latency and parameters.
+std::unique_ptr<Module> host_stack_module(const StackModule& m, Bus& bus, int drone_id,
+                                          const std::map<std::string, double>& latency_s,
+                                          const ModuleParams& params);
+
+// Builds every module of PILOT on BUS, in the order of drone_stack(PILOT).
 std::vector<std::unique_ptr<Module>> host_drone_stack(const std::string& pilot, Bus& bus,
                                                       int drone_id,
                                                       const std::map<std::string, double>& latency_s,

@@ -58,6 +58,24 @@ struct ForestConfig {
   double keep_out_m = 1.0;  // clear radius around every start and goal
 };
 
+// A fault the simulator injects (issue 20), on the drones listed (every drone if none).
+struct FaultSpec {
+  enum class Kind { kDrop, kKill, kClockJump };
+  Kind kind = Kind::kDrop;
+  // drop, clock_jump: a channel the simulator publishes on a drone's bus (DEPTH, RGB, ODOMETRY,
+  // MISSION); kill: a module of the scenario's pilot.
+  std::string target;
+  std::vector<int> drones;  // empty: every drone
+  double share = 0;         // drop: the probability that each message is lost
+  double at_s = 0;          // kill, clock_jump: when it strikes, s of simulated time
+  double for_s = 0;         // kill: how long the module is dead before it is made afresh (0: for good)
+  double offset_s = 0;      // clock_jump: added to the stamps, s
+  int messages = 1;         // clock_jump: how many messages carry the offset
+
+  bool applies_to(int drone_id) const;
+  const char* kind_name() const;
+};
+
 struct Scenario {
   std::string source;       // file the scenario came from
   std::vector<std::string> overrides;  // the "dotted.key=VALUE" overrides applied to it
@@ -80,6 +98,7 @@ struct Scenario {
   double physics_hz = 500;
   bool log_images = false;  // DEPTH and RGB into run.lcmlog (large)
   bool log_maps = false;    // LOCAL_MAP into run.lcmlog (about 0.6 MB/s per drone)
+  std::vector<FaultSpec> faults;
 };
 
 // Loads PATH, applies each "dotted.key=VALUE" override (VALUE in YAML), then SEED if given.
