@@ -68,8 +68,20 @@ void check_multicast_route(const std::string& url) {
   if (url.rfind(prefix, 0) != 0) return;
   const std::string rest = url.substr(prefix.size());
   const std::string group = rest.substr(0, rest.find_first_of(":?"));
-  if (rest.find("ttl=0") == std::string::npos) {
-    throw BusError(url + ": a drone bus must have ttl=0 so that nothing leaves the host");
+  // Exactly one ttl option, exactly "0": a mere "ttl=0" somewhere let "ttl=0x1" (LCM reads 1)
+  // and "ttl=0&ttl=1" through.
+  int ttl_options = 0;
+  bool ttl_zero = false;
+  const std::size_t query = rest.find('?');
+  std::stringstream options(query == std::string::npos ? "" : rest.substr(query + 1));
+  for (std::string option; std::getline(options, option, '&');) {
+    if (option.rfind("ttl=", 0) != 0) continue;
+    ++ttl_options;
+    ttl_zero = option == "ttl=0";
+  }
+  if (ttl_options != 1 || !ttl_zero) {
+    throw BusError(url + ": a drone bus must have ttl=0 (once, and exactly 0) so that nothing "
+                         "leaves the host");
   }
 
   in_addr address{};

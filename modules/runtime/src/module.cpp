@@ -14,18 +14,22 @@ namespace {
 
 constexpr int64_t kStatusPeriodUs = 1000000;
 // Module time follows the stamps of its inputs, judged against the clock: the newest stamp that
-// was on it. A stamp within kMaxStepUs of the clock, either side, is on it: passed to the handler
-// (module time moves to it if later and the handler accepts the message; a message refused for
-// its content still moves the clock, its stamp was plausible). A
-// stamp further off is a corrupt one or a new clock. Taken as a corrupt one, it is rejected, and a
-// single glitch cannot capture module time (accepted, a stamp 10 s ahead made every input after
-// it look stale for 10 s). Taken as a new clock when kConfirmMessages such stamps come in a row,
-// no stamp on the clock between them, each within kMaxStepUs of the one before, spanning at least
-// kConfirmSpanUs of their own time: the module's inputs really jumped (every input stopped for a
-// while, an upstream process restarted, a log spliced). Ahead, module time jumps to them; behind,
-// the module asks to be made afresh (clock_reset_requested()), since the state its handlers keep
-// per stream would refuse every later input as going backwards.
-constexpr int64_t kMaxStepUs = 500000;
+// was on it. A stamp up to kMaxLeadUs ahead of the clock or kMaxLagUs behind it is on it: passed
+// to the handler (module time moves to it if later and the handler accepts the message; a message
+// refused for its content still moves the clock, its stamp was plausible). The lead covers a
+// module's inputs pausing (a detector that skips frames without depth, a sensor dropout); the lag
+// what arrives late. A stamp further off is a corrupt one or a new clock. Taken as a corrupt one,
+// it is rejected, and no single stamp moves module time far (accepted, a stamp 10 s ahead made
+// every input after it look stale for 10 s). Taken as a new clock when kConfirmMessages such
+// stamps come in a row, no stamp on the clock between them, each within kMaxLagUs of the one
+// before, spanning at least kConfirmSpanUs of their own time, on two channels or more (on the
+// one, if the module has one input): the module's inputs really jumped (every input stopped for
+// a while, an upstream process restarted, a log spliced); one source whose clock went wrong
+// while the others' did not never qualifies. Ahead, module time jumps to them; behind, the
+// module asks to be made afresh (clock_reset_requested()), since the state its handlers keep per
+// stream would refuse every later input as going backwards.
+constexpr int64_t kMaxLeadUs = 2000000;   // ahead of the clock
+constexpr int64_t kMaxLagUs = 500000;     // behind it
 constexpr int kConfirmMessages = 5;
 constexpr int64_t kConfirmSpanUs = 100000;
 // Far beyond any clock (epoch microseconds are about 2^50.6), and far enough from INT64_MAX that
@@ -96,21 +100,24 @@ void Module::warn(const std::string& what) {
   log_problem("warning: " + what, status_.warnings);
 }
 
-std::string Module::implausible_time(int64_t utime) {
+std::string Module::implausible_time(int64_t utime, const std::string& channel) {
   if (utime < 0 || utime > kMaxUtime) return "utime " + std::to_string(utime) + " out of range";
   if (clock_reset_requested_) return "the module waits to start afresh after a clock reset";
-  if (clock_utime_ < 0 || std::abs(utime - clock_utime_) <= kMaxStepUs) {
+  if (clock_utime_ < 0 || (utime <= clock_utime_ + kMaxLeadUs && utime >= clock_utime_ - kMaxLagUs)) {
     jump_ = {};
     clock_utime_ = std::max(clock_utime_, utime);
     return "";
   }
-  const bool continues = jump_.messages > 0 && std::abs(utime - jump_.last_utime) <= kMaxStepUs;
-  if (!continues) jump_ = {utime, utime, 0};
+  const bool continues = jump_.messages > 0 && std::abs(utime - jump_.last_utime) <= kMaxLagUs;
+  if (!continues) jump_ = {utime, utime, 0, {}};
   jump_.first_utime = std::min(jump_.first_utime, utime);
   jump_.last_utime = utime;
   ++jump_.messages;
+  jump_.channels.insert(channel);
   const double offset_s = utime_to_seconds(utime - clock_utime_);
-  if (jump_.messages >= kConfirmMessages && std::abs(utime - jump_.first_utime) >= kConfirmSpanUs) {
+  const std::size_t channels_needed = std::min<std::size_t>(2, routes_.size());
+  if (jump_.messages >= kConfirmMessages && std::abs(utime - jump_.first_utime) >= kConfirmSpanUs &&
+      jump_.channels.size() >= channels_needed) {
     jump_ = {};
     if (utime > clock_utime_) {
       clock_utime_ = utime;

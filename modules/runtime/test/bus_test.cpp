@@ -29,5 +29,10 @@ TEST(ResolveBusUrl, CommandLineThenEnvironmentThenError) {
 TEST(CheckMulticastRoute, RefusesBusesThatCouldLeaveTheHost) {
   EXPECT_NO_THROW(mpcde::check_multicast_route("memq://"));
   EXPECT_THROW(mpcde::check_multicast_route("udpm://239.255.76.67:7101?ttl=1"), BusError);
+  for (const char* leaky : {"?ttl=0x1", "?ttl=01", "?ttl=0&ttl=1", "?recv_buf_size=1&ttl=00",
+                            "?ttl=", "?attl=0", "?ttl=0.5"}) {
+    EXPECT_THROW(mpcde::check_multicast_route(std::string("udpm://239.255.76.67:7101") + leaky), BusError)
+        << leaky;
+  }
   EXPECT_THROW(mpcde::check_multicast_route("udpm://not-an-ip:7101?ttl=0"), BusError);
 }

@@ -43,6 +43,12 @@ odometry_t odometry_at(int64_t utime, double z) {
 
 void send(Bus& bus, const odometry_t& msg) { bus.lcm().publish("ODOMETRY", &msg); }
 
+void send_depth(Bus& bus, int64_t utime) {
+  depth_image_t image{};
+  image.utime = utime;
+  bus.lcm().publish("DEPTH", &image);
+}
+
 struct StatusCollector {
   std::vector<module_status_t> seen;
   void on_status(const lcm::ReceiveBuffer*, const std::string&, const module_status_t* msg) {
@@ -139,14 +145,14 @@ TEST(Module, StampsFarFromModuleTimeOrOutOfRangeAreRejected) {
   EXPECT_EQ(echo.now_utime(), 5010000);  // module time goes on from the good stamps
   EXPECT_EQ(echo.status().messages_rejected, 3);
   EXPECT_NE(echo.status().last_error.find("ODOMETRY: utime -1 out of range"), std::string::npos);
-  // Within half a second either side a stamp is on the clock; beyond, it is not.
-  send(bus, odometry_at(5010000 + 400000, 1.5));
-  send(bus, odometry_at(5010000 + 400000 - 2000000, 1.6));
-  send(bus, odometry_at(5010000 + 400000 + 2000000, 1.7));
+  // Up to 2 s ahead and half a second behind a stamp is on the clock; beyond, it is not.
+  send(bus, odometry_at(5010000 + 1900000, 1.5));
+  send(bus, odometry_at(5010000 + 1900000 - 600000, 1.6));
+  send(bus, odometry_at(5010000 + 1900000 + 3000000, 1.7));
   bus.drain();
   EXPECT_EQ(echo.heard.back(), 1.5);
   EXPECT_EQ(echo.status().messages_rejected, 5);
-  EXPECT_NE(echo.status().last_error.find("2.0 s ahead of module time"), std::string::npos);
+  EXPECT_NE(echo.status().last_error.find("3.0 s ahead of module time"), std::string::npos);
 }
 
 TEST(Module, AGlitchedStampCannotCaptureModuleTime) {
@@ -174,12 +180,16 @@ TEST(Module, InputResumingLongAfterAGapIsTakenUpOnceItsClockIsConfirmed) {
   Bus bus("memq://");
   EchoModule echo({bus, 1});
   send(bus, odometry_at(1000000, 1.0));
-  // The input stops for a minute, then comes at 100 Hz: rejected until five stamps in a row
-  // span 0.1 s of their own time (the eleventh), then module time jumps to it.
+  // The input stops for a minute, then comes: odometry at 100 Hz, depth at 20 Hz. Rejected
+  // until five stamps in a row span 0.1 s of their own time on both channels (the eleventh
+  // odometry), then module time jumps to it.
   const int64_t resumed = 61000000;
-  for (int k = 0; k <= 150; ++k) send(bus, odometry_at(resumed + k * 10000, 2.0));
+  for (int k = 0; k <= 150; ++k) {
+    send(bus, odometry_at(resumed + k * 10000, 2.0));
+    if (k % 5 == 2) send_depth(bus, resumed + k * 10000);
+  }
   bus.drain();
-  EXPECT_EQ(echo.status().messages_rejected, 10);
+  EXPECT_EQ(echo.status().messages_rejected, 10 + 2);
   EXPECT_EQ(echo.heard.size(), 1u + 141u);
   EXPECT_EQ(echo.now_utime(), resumed + 150 * 10000);
   EXPECT_EQ(echo.status().warnings, 1);
@@ -196,12 +206,20 @@ TEST(Module, AClockResetBehindModuleTimeAsksForAFreshModule) {
   send(bus, odometry_at(60100000, 1.0));
   bus.drain();
   EXPECT_FALSE(echo.clock_reset_requested());
+  // Odometry alone a minute back: one source gone wrong, not the clock; never taken.
   for (int k = 0; k < 20; ++k) send(bus, odometry_at(2000000 + k * 10000, 2.0));
+  bus.drain();
+  EXPECT_FALSE(echo.clock_reset_requested());
+  // Odometry and depth there: the inputs' clock went back.
+  for (int k = 0; k < 20; ++k) {
+    send(bus, odometry_at(3000000 + k * 10000, 2.0));
+    send_depth(bus, 3000000 + k * 10000 + 5000);
+  }
   bus.drain();
   EXPECT_TRUE(echo.clock_reset_requested());
   EXPECT_EQ(echo.heard.size(), 11u);  // nothing of the old clock's after it went back
   EXPECT_EQ(echo.now_utime(), 60100000);
-  EXPECT_EQ(echo.status().messages_rejected, 24);
+  EXPECT_EQ(echo.status().messages_rejected, 4 + 20 + 40);
   EXPECT_EQ(echo.status().warnings, 1);
   EXPECT_NE(echo.status().last_error.find("afresh"), std::string::npos);
 }

@@ -11,13 +11,11 @@
 
 #include <fnmatch.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -352,9 +350,6 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
   std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run on %d cores\n",
                suite.name.c_str(), jobs.size(), done_before, pending.size(),
                options.cores);
-  // A run dies with the batch (mpcde run reads this): after a kill -9 of the batch no orphan
-  // goes on writing a folder that a resumed batch runs again.
-  setenv(kDieWithParentVariable, std::to_string(getpid()).c_str(), 1);
   const auto started = std::chrono::steady_clock::now();
   std::map<pid_t, const Job*> running;
   std::size_t next = 0, finished = 0;

@@ -1,7 +1,7 @@
 // `mpcde batch SUITE.yaml`: runs a suite of scenario variants over seeds, each run its own
 // `mpcde run` process, several at a time; resumes after an interruption (a run whose folder holds
 // a result of the same seed, overrides and generated scenario is kept; one of other inputs is run
-// again); each run dies with the batch; writes one table per suite (CSV and Markdown) plus every run's row. The tables also
+// again); each run dies with the batch (child_process.hpp); writes one table per suite (CSV and Markdown) plus every run's row. The tables also
 // count the drones' encounters from each run's log (`mpcde-log encounters`): how often two drones
 // first within 1.5 m of each other both held a track of the other, and how often neither did.
 //
@@ -30,9 +30,6 @@
 #include <vector>
 
 namespace mpcde::sim {
-
-// Set by batch to its pid for the runs it starts: `mpcde run` then dies with that process.
-inline constexpr const char* kDieWithParentVariable = "MPCDE_DIE_WITH_PARENT";
 
 struct SuiteVariant {
   std::string name;                    // VARIANT, or VARIANT/FAMILY in a suite of families

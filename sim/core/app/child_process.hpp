@@ -11,7 +11,10 @@
 namespace mpcde::sim {
 
 // Starts ARGV[0] (looked up in PATH) with ARGV; with OUTPUT_PATH, its stdout and stderr go there.
-// Throws std::runtime_error if it cannot be started.
+// The child dies with the thread that called this (SIGTERM on its death, PR_SET_PDEATHSIG): a
+// batch or a live run killed outright leaves no run, deputy or logger behind to write into
+// folders and onto buses that the next one uses. Throws std::runtime_error if it cannot be
+// started.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& output_path = "");
 
 // Waits up to TIMEOUT for PID to exit; true if it did (its status in *EXIT_STATUS, if given).

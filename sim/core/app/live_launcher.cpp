@@ -9,11 +9,14 @@
 
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include <signal.h>
 
 #include <chrono>
 #include <ctime>
+#include <memory>
+#include <set>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -71,6 +74,55 @@ void order_exit(const std::string& url) {
   }
 }
 
+// Listens, from before the deputies start, for every module of every drone to say it is
+// subscribed (its first STATUS_<MODULE>, which module_main publishes at start).
+class Readiness {
+ public:
+  Readiness(const Scenario& scenario, const BusLayout& layout) : scenario_(scenario) {
+    for (const DroneSpec& d : scenario.drones) {
+      buses_.push_back(std::make_unique<lcm::LCM>(layout.drone_url(d.id)));
+      watches_.push_back(std::make_unique<Watch>());
+      for (const StackModule& m : drone_stack(scenario.pilot)) {
+        watches_.back()->waiting.insert(channels::status_channel(m.name));
+      }
+      buses_.back()->subscribe(std::string(channels::kStatusPrefix) + ".*", &Watch::on_status,
+                               watches_.back().get());
+    }
+  }
+
+  // Returns once all are ready; throws std::runtime_error naming those that are not within
+  // TIMEOUT (a module that cannot start, crash-looping under its deputy).
+  void wait(std::chrono::seconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      std::string missing;
+      for (std::size_t i = 0; i < buses_.size(); ++i) {
+        while (buses_[i]->handleTimeout(0) > 0) {
+        }
+        for (const std::string& channel : watches_[i]->waiting) {
+          missing += (missing.empty() ? "" : ", ") +
+                     ("drone " + std::to_string(scenario_.drones[i].id) + " " + channel);
+        }
+      }
+      if (missing.empty()) return;
+      if (std::chrono::steady_clock::now() >= until) {
+        throw std::runtime_error("live: modules not ready after " + std::to_string(timeout.count()) +
+                                 " s: " + missing);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+
+ private:
+  struct Watch {
+    std::set<std::string> waiting;  // status channels not heard yet
+    void on_status(const lcm::ReceiveBuffer*, const std::string& channel) { waiting.erase(channel); }
+  };
+  const Scenario& scenario_;
+  std::vector<std::unique_ptr<lcm::LCM>> buses_;
+  std::vector<std::unique_ptr<Watch>> watches_;
+};
+
 }  // namespace
 
 nlohmann::json run_live(const Scenario& scenario, RunOptions options) {
@@ -87,6 +139,7 @@ nlohmann::json run_live(const Scenario& scenario, RunOptions options) {
     for (pid_t pid : loggers) stop(pid, SIGINT);
   };
   try {
+    Readiness readiness(scenario, layout);
     loggers.push_back(spawn({"lcm-logger", "--lcm-url=" + layout.world_url(), "-f",
                              (run_dir / "world.lcmlog").string()}));
     for (const DroneSpec& d : scenario.drones) {
@@ -101,7 +154,7 @@ nlohmann::json run_live(const Scenario& scenario, RunOptions options) {
     }
     spdlog::info("live: {} deputies up, logs in {}; inspect with tools/lcm-spy --drone N",
                  deputies.size(), run_dir.string());
-    std::this_thread::sleep_for(std::chrono::seconds(1));  // let the modules subscribe
+    readiness.wait(std::chrono::seconds(20));
     nlohmann::json result = Simulator(scenario, options).run();
     stop_all();
     result["live_log_dir"] = run_dir.string();

@@ -16,12 +16,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include <sys/prctl.h>
-#include <unistd.h>
-
-#include <csignal>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -145,12 +140,6 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("channels")) {
     std::cout << mpcde::channels::registry_markdown();
     return 0;
-  }
-
-  // Started by `mpcde batch`: die with it, so that a batch killed outright leaves no run behind.
-  if (const char* parent = std::getenv(mpcde::sim::kDieWithParentVariable)) {
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (std::to_string(getppid()) != parent) return 1;  // it is gone already
   }
 
   mpcde::sim::Scenario scenario;

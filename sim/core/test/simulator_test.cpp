@@ -280,13 +280,14 @@ TEST(Simulator, InjectsTheScenariosFaultsAndReportsThem) {
 }
 
 TEST(Simulator, AModuleWhoseInputsClockWentBackIsMadeAfresh) {
-  // From 2 s on, drone 1's odometry is stamped 1.5 s back: a restarted clock. The scripted pilot
-  // refuses it until it is confirmed, then asks to start afresh, and the simulator makes it anew,
-  // as module_main does for a process: its status counts start again from zero.
+  // From 2 s on, drone 1's odometry and missions are stamped 1.5 s back: a restarted clock. The
+  // scripted pilot refuses them until it is confirmed, then asks to start afresh, and the
+  // simulator makes it anew, as module_main does for a process: its status counts start again.
   RunOptions options;
   options.out_dir = temp_dir("clock_reset");
   Simulator(small_scenario({"faults=[{clock_jump: ODOMETRY, at_s: 2, offset_s: -1.5, messages: 1000, "
-                            "drones: [1]}]"}),
+                            "drones: [1]}, {clock_jump: MISSION, at_s: 2, offset_s: -1.5, "
+                            "messages: 1000, drones: [1]}]"}),
             options)
       .run();
   std::vector<int64_t> received;

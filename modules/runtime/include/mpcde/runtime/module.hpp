@@ -12,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -72,7 +73,7 @@ class Module {
   void reject(const std::string& channel, const std::string& why);
   void accept(int64_t utime);
   // Why UTIME cannot be a time this module should run on, "" when it can.
-  std::string implausible_time(int64_t utime);
+  std::string implausible_time(int64_t utime, const std::string& channel);
   void log_problem(const std::string& what, int64_t count);
 
   std::string name_;
@@ -86,6 +87,7 @@ class Module {
   struct JumpCandidate {
     int64_t first_utime = 0, last_utime = 0;
     int messages = 0;
+    std::set<std::string> channels;  // those its stamps came on
   } jump_;
   bool clock_reset_requested_ = false;
   int64_t clock_utime_ = -1;  // the newest stamp on the clock (-1: none yet)
@@ -110,7 +112,7 @@ void Module::subscribe(const std::string& channel, void (Self::*handler)(const M
       return;
     }
     const Msg& msg = *decoded;
-    if (const std::string why = implausible_time(msg.utime); !why.empty()) {
+    if (const std::string why = implausible_time(msg.utime, channel); !why.empty()) {
       reject(channel, why);
       return;
     }

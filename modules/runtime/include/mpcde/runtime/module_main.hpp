@@ -56,6 +56,7 @@ int module_main(int argc, char** argv, const std::string& name, const std::strin
     std::signal(SIGINT, detail::request_stop);
     std::signal(SIGTERM, detail::request_stop);
     spdlog::info("[drone {} {}] running on {}", drone_id, name, bus_url);
+    module->publish_status();  // subscribed and ready: what the live launcher waits for
     int idle_polls = 0;
     while (!detail::stop_requested) {
       if (bus.handle_one(100)) {
