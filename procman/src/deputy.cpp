@@ -139,6 +139,18 @@ void Deputy::on_order_bytes(const lcm::ReceiveBuffer* buffer, const std::string&
 
 void Deputy::on_order(const procman_order_t& order) {
   if (!order.deputy.empty() && order.deputy != name_) return;
+  // The CLI resends an order until it is answered: a copy (same stamp, action and target) is
+  // answered again, not applied again (a restart twice would restart twice).
+  constexpr std::size_t kRecentOrders = 32;
+  const bool copy = std::any_of(recent_orders_.begin(), recent_orders_.end(), [&](const procman_order_t& o) {
+    return o.utime == order.utime && o.action == order.action && o.target == order.target;
+  });
+  if (copy) {
+    status_changed_ = true;
+    return;
+  }
+  recent_orders_.push_back(order);
+  if (recent_orders_.size() > kRecentOrders) recent_orders_.pop_front();
   const std::string what = std::string(action_name(order.action)) + " '" +
                            (order.target.empty() ? "all" : order.target) + "'";
   switch (table_.apply(order, Clock::now())) {

@@ -12,6 +12,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -66,6 +67,7 @@ class Deputy {
   std::string name_;
   Bus& bus_;
   int64_t orders_rejected_ = 0;  // undecodable PROCMAN_ORDER messages
+  std::deque<procman_order_t> recent_orders_;  // applied lately: a resent copy is answered only
   UniqueFd signals_;
   ProcessTable table_;
   std::vector<CommandLog> logs_;                     // by table index

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <map>
@@ -42,7 +43,7 @@ class StatusCollector {
     const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                           std::chrono::duration<double>(wait_s));
     for (auto now = Clock::now(); now < until; now = Clock::now()) {
-      if (!deputy_.empty() && newest_.count(deputy_)) return;
+      if (answered()) return;
       bus_.handle_one(int(std::chrono::ceil<std::chrono::milliseconds>(until - now).count()));
     }
     if (rejected_ > 0) {
@@ -50,6 +51,8 @@ class StatusCollector {
                 << channels::kProcmanStatus << "\n";
     }
   }
+
+  bool answered() const { return !deputy_.empty() && newest_.count(deputy_) > 0; }
 
   std::vector<deputy_status_t> heard() const {
     std::vector<deputy_status_t> statuses;
@@ -112,8 +115,17 @@ int send_order(Bus& bus, const Options& options, int8_t action) {
   order.action = action;
   order.target = options.target == "all" ? "" : options.target;
   StatusCollector answers(bus, options.deputy, order.utime);  // subscribed before the order goes
-  bus.lcm().publish(channels::kProcmanOrder, &order);
-  answers.listen(options.wait_s);
+  // Sent again every 0.2 s until the deputy named answers (or, for every deputy, the whole wait):
+  // one lost datagram is not a lost order; the deputy applies an order once however often it
+  // comes (it knows it by its stamp).
+  constexpr double kResendS = 0.2;
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(options.wait_s));
+  for (auto now = Clock::now(); now < until; now = Clock::now()) {
+    bus.lcm().publish(channels::kProcmanOrder, &order);
+    answers.listen(std::min(kResendS, std::chrono::duration<double>(until - now).count()));
+    if (!options.deputy.empty() && answers.answered()) break;
+  }
   const auto heard = answers.heard();
   if (heard.empty()) return no_answer(options, bus.url());
   if (action == procman_order_t::ACTION_EXIT) {

@@ -277,3 +277,40 @@ TEST(procman_deputy, MalformedOrdersAreCountedAndTheDeputyLivesOn) {
   bus.send(procman_order_t::ACTION_EXIT, "");
   EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
 }
+
+TEST(procman_deputy, AnOrderSentAgainIsAppliedOnce) {
+  // The CLI resends an order until it is answered; a restart sent five times restarts once.
+  TempDir dir;
+  const std::string url = bus_url(7947);
+  const std::string config = dir.write("deputy.yaml", "deputy: once\nlog_dir: " + dir.path() +
+                                                          "/logs\ncommands:\n" +
+                                                          sleeper_command("a", "perception"));
+  StatusWatcher bus(url);
+  Process deputy({DEPUTY_BIN, "--config", config, "--lcm-url", url}, dir.path() + "/deputy.out");
+  const auto first = bus.wait_for(running("a"), kPatience);
+  ASSERT_TRUE(first) << deputy.output();
+  const int pid = find(*first, "a")->pid;
+  procman_order_t order{};
+  order.utime = 42;
+  order.deputy = "once";
+  order.action = procman_order_t::ACTION_RESTART;
+  order.target = "a";
+  lcm::LCM sender(url);
+  for (int i = 0; i < 5; ++i) {
+    sender.publish(mpcde::channels::kProcmanOrder, &order);
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  const auto restarted = bus.wait_for(running("a", pid), kPatience);
+  ASSERT_TRUE(restarted) << deputy.output();
+  const int new_pid = find(*restarted, "a")->pid;
+  std::this_thread::sleep_for(milliseconds(1500));
+  const auto later = bus.wait_for(running("a"), kPatience);
+  ASSERT_TRUE(later);
+  EXPECT_EQ(find(*later, "a")->pid, new_pid) << "restarted again by a copy of the order";
+  // A new order (another stamp) is applied.
+  order.utime = 43;
+  sender.publish(mpcde::channels::kProcmanOrder, &order);
+  EXPECT_TRUE(bus.wait_for(running("a", new_pid), kPatience)) << deputy.output();
+  bus.send(procman_order_t::ACTION_EXIT, "");
+  EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
+}
