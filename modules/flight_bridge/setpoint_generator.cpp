@@ -106,10 +106,14 @@ Setpoint SetpointGenerator::braking(int64_t now, const std::string& reason) {
   return sp;
 }
 
+void SetpointGenerator::end_failsafe() {
+  failsafe_since_.reset();
+  land_from_.reset();
+}
+
 Setpoint SetpointGenerator::escalated(int64_t now, Setpoint sp, bool lands) {
   if (!lands) {
-    failsafe_since_.reset();
-    land_from_.reset();
+    end_failsafe();
     return sp;
   }
   if (!failsafe_since_) failsafe_since_ = now;
@@ -139,8 +143,7 @@ std::optional<Setpoint> SetpointGenerator::update(int64_t now) {
     return escalated(now, holding(brake_->position, "no trajectory"), false);
   }
   if (now > trajectory_->end_utime()) return escalated(now, braking(now, "trajectory expired"), false);
-  failsafe_since_.reset();
-  land_from_.reset();
+  end_failsafe();
   const auto state = trajectory_->at_utime(now);
   Setpoint sp;
   sp.position = state.position;

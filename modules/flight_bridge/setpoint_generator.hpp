@@ -74,6 +74,7 @@ class SetpointGenerator {
   // SP, a failsafe that NOW has lasted since failsafe_since_: after land_after_s (when LANDS),
   // the descent from where SP holds.
   Setpoint escalated(int64_t now, Setpoint sp, bool lands);
+  void end_failsafe();  // no failsafe that would land is under way
 
   GeneratorParams params_;
   std::optional<int64_t> odometry_utime_;

@@ -145,6 +145,18 @@ const char* comm_model_name(CommModel model) {
 
 namespace {
 
+// The module MODULE of S's pilot; else fails KEY of NODE, naming the pilot's modules.
+const StackModule& pilot_module(const Scenario& s, const ConfigNode& node, const std::string& key,
+                                const std::string& module) {
+  const auto& stack = drone_stack(s.pilot);
+  for (const StackModule& m : stack) {
+    if (m.name == module) return m;
+  }
+  std::string names;
+  for (const StackModule& m : stack) names += (names.empty() ? "" : ", ") + m.name;
+  node.fail_key(key, "no module '" + module + "' in pilot " + s.pilot + " (" + names + ")");
+}
+
 // One entry of `faults:`: {drop: CHANNEL, share: P}, {kill: MODULE, at_s: T, for_s: D} or
 // {clock_jump: CHANNEL, at_s: T, offset_s: S, messages: N}, each with optional drones: [ids].
 FaultSpec parse_fault(const ConfigNode& node, const Scenario& s) {
@@ -160,13 +172,7 @@ FaultSpec parse_fault(const ConfigNode& node, const Scenario& s) {
     f.kind = kind;
     f.target = node.get<std::string>(key);
     if (kind == FaultSpec::Kind::kKill) {
-      const auto& stack = drone_stack(s.pilot);
-      if (std::none_of(stack.begin(), stack.end(),
-                       [&](const StackModule& m) { return m.name == f.target; })) {
-        std::string names;
-        for (const StackModule& m : stack) names += (names.empty() ? "" : ", ") + m.name;
-        node.fail_key(key, "no module '" + f.target + "' in pilot " + s.pilot + " (" + names + ")");
-      }
+      pilot_module(s, node, key, f.target);
     } else if (!kSimChannels.count(f.target)) {
       node.fail_key(key, "'" + f.target + "' is not a channel the simulator publishes to a drone "
                          "(DEPTH, RGB, ODOMETRY, MISSION)");
@@ -322,27 +328,18 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
     c->finish();
   }
 
-  const auto& stack = drone_stack(s.pilot);
-  auto known_module = [&](const ConfigNode& node, const std::string& module) {
-    for (const StackModule& m : stack) {
-      if (m.name == module) return &m;
-    }
-    std::string names;
-    for (const StackModule& m : stack) names += (names.empty() ? "" : ", ") + m.name;
-    node.fail_key(module, "no module '" + module + "' in pilot " + s.pilot + " (" + names + ")");
-  };
   if (auto l = root.optional_child("latency_s")) {
     for (const std::string& module : l->keys()) {
-      known_module(*l, module);
+      pilot_module(s, *l, module, module);
       s.latency_s[module] = non_negative(*l, module, 0);
     }
     l->finish();
   }
   if (auto m = root.optional_child("modules")) {
     for (const std::string& module : m->keys()) {
-      const StackModule* row = known_module(*m, module);
+      const StackModule& row = pilot_module(s, *m, module, module);
       const ConfigNode params = m->child(module);
-      row->check(params);  // errors name the scenario file and line
+      row.check(params);  // errors name the scenario file and line
       YAML::Emitter text;
       text << params.yaml();
       s.module_params[module] = text.c_str();

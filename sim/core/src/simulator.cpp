@@ -127,11 +127,13 @@ struct Simulator::Impl {
     int64_t messages = 0, dropped = 0;  // drop: messages it judged, and lost
     std::vector<int> jumps_left;        // clock_jump: offset messages still to send
     std::vector<double> killed_at_s, respawned_at_s;  // kill: NaN until it happens
+    std::size_t module = 0;             // kill: its index in the pilot's stack (and Drone::modules)
   };
 
   Scenario scenario;
   RunOptions options;
   std::vector<FaultState> faults;
+  const std::vector<StackModule>* stack = nullptr;  // the pilot's modules (drone_stack)
   std::vector<std::mt19937_64> fault_rngs;  // per drone, apart from every other noise stream
   World world;
   CameraRenderer renderer;
@@ -185,6 +187,7 @@ struct Simulator::Impl {
         throw std::runtime_error("scenario: kill faults are injected in batch mode only");
       }
     }
+    stack = &drone_stack(scenario.pilot);
     std::filesystem::create_directories(options.out_dir);
     const std::string log_path = options.out_dir + "/run.lcmlog";
     log = std::make_unique<lcm::LogFile>(log_path, "w");
@@ -224,6 +227,11 @@ struct Simulator::Impl {
     }
     for (const FaultSpec& f : scenario.faults) {
       FaultState state;
+      if (f.kind == FaultSpec::Kind::kKill) {
+        state.module = std::size_t(std::find_if(stack->begin(), stack->end(),
+                                                [&](const StackModule& m) { return m.name == f.target; }) -
+                                   stack->begin());
+      }
       state.jumps_left.assign(drones.size(), f.messages);
       state.killed_at_s.assign(drones.size(), std::nan(""));
       state.respawned_at_s.assign(drones.size(), std::nan(""));
@@ -368,27 +376,29 @@ struct Simulator::Impl {
     return utime;
   }
 
+  // Module M of D's stack built anew, with the scenario's latency and parameters.
+  void remake(Drone& d, std::size_t m) {
+    d.modules[m] = host_stack_module((*stack)[m], *d.bus, d.spec.id, scenario.latency_s,
+                                     scenario.module_params);
+  }
+
   // What a module's process would do for it in live mode: a module whose inputs' clock was
   // reset is made afresh (module_main); and the kill faults due now: a module destroyed (it hears
   // and says nothing), and made afresh for_s later, as a crash and its respawn under procman.
   void supervise_modules() {
-    const auto& stack = drone_stack(scenario.pilot);
     for (Drone& d : drones) {
-      for (std::size_t m = 0; m < stack.size() && m < d.modules.size(); ++m) {
+      for (std::size_t m = 0; m < stack->size() && m < d.modules.size(); ++m) {
         if (!d.modules[m] || !d.modules[m]->clock_reset_requested()) continue;
         spdlog::warn("sim: drone {}: {}: the inputs' clock was reset: the module starts afresh",
-                     d.spec.id, stack[m].name);
+                     d.spec.id, (*stack)[m].name);
         d.modules[m].reset();
-        d.modules[m] = host_stack_module(stack[m], *d.bus, d.spec.id, scenario.latency_s,
-                                         scenario.module_params);
+        remake(d, m);
       }
     }
     for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
       const FaultSpec& f = scenario.faults[k];
       if (f.kind != FaultSpec::Kind::kKill) continue;
-      const std::size_t m = std::size_t(
-          std::find_if(stack.begin(), stack.end(), [&](const StackModule& s) { return s.name == f.target; }) -
-          stack.begin());
+      const std::size_t m = faults[k].module;
       for (std::size_t i = 0; i < drones.size(); ++i) {
         Drone& d = drones[i];
         FaultState& state = faults[k];
@@ -400,8 +410,7 @@ struct Simulator::Impl {
                        state.killed_at_s[i]);
         } else if (!std::isnan(state.killed_at_s[i]) && std::isnan(state.respawned_at_s[i]) &&
                    f.for_s > 0 && now >= seconds_to_utime(f.at_s + f.for_s)) {
-          d.modules[m] = host_stack_module(stack[m], *d.bus, d.spec.id, scenario.latency_s,
-                                           scenario.module_params);
+          remake(d, m);
           state.respawned_at_s[i] = utime_to_seconds(now);
           spdlog::warn("sim: fault: drone {}: {} made afresh at {:.2f} s", d.spec.id, f.target,
                        state.respawned_at_s[i]);
