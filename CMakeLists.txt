@@ -9,6 +9,14 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_compile_options(-Wall -Wextra)
+# A build for the libFuzzer harnesses (tests/fuzz; clang only): everything instrumented for
+# coverage and built with AddressSanitizer and UBSan, any UB report fatal.
+option(MPCDE_FUZZ "build the libFuzzer harnesses (clang)" OFF)
+if(MPCDE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
@@ -32,3 +40,6 @@ add_subdirectory(procman)
 add_subdirectory(sim)
 add_subdirectory(logs)
 add_subdirectory(tests)
+if(MPCDE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -6,7 +6,10 @@
 # A string's length counts its terminating NUL, so it is at least 1; the decoders check only the
 # upper end and then assign length - 1 characters, which for 0 or less throws std::length_error
 # out of the subscriber (one 29-byte PROCMAN_ORDER ended a deputy and with it a drone): refuse
-# those lengths too.
+# those lengths too. And a string must be what its encoder writes: characters without a NUL, then
+# the NUL. The encoders measure a string up to its first NUL but size the buffer by its length, so
+# a decoded string with a NUL inside re-encodes short, and the message published after it is
+# partly garbage; a missing terminator is a corrupt message too.
 # Called with -DDIR=<folder of generated headers>.
 file(GLOB headers ${DIR}/*.hpp)
 set(min_wire_size [=[
@@ -14,6 +17,7 @@ set(min_wire_size [=[
 #define MPCDE_LCM_MIN_WIRE_SIZE
 // Added by lcmtypes/bound_array_lengths.cmake: the fewest bytes an element of V takes on the wire.
 #include <algorithm>
+#include <cstring>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -27,6 +31,11 @@ inline int mpcde_lcm_min_wire_size(const std::vector<T>&) {
     return std::max(1, T()._getEncodedSizeNoHash());
   }
 }
+// Whether the LENGTH bytes at BUF + AT are a string as encoded: no NUL, then the terminating NUL.
+inline bool mpcde_lcm_encoded_string(const void* buf, int at, int length) {
+  const char* s = static_cast<const char*>(buf) + at;
+  return s[length - 1] == 0 && std::memchr(s, 0, std::size_t(length - 1)) == nullptr;
+}
 #endif
 ]=])
 foreach(header ${headers})
@@ -39,7 +48,7 @@ foreach(header ${headers})
     text "${text}")
   string(REGEX REPLACE
     "if\\((__[A-Za-z0-9_]+_len__) > maxlen - pos\\) return -1;"
-    "if(\\1 < 1 || \\1 > maxlen - pos) return -1;"
+    "if(\\1 < 1 || \\1 > maxlen - pos || !mpcde_lcm_encoded_string(buf, offset + pos, \\1)) return -1;"
     text "${text}")
   file(WRITE ${header} "${text}")
 endforeach()

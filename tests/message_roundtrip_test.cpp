@@ -341,6 +341,31 @@ TEST(MessageDecode, StringLengthsBelowOneOrBeyondTheBufferAreRefused) {
   refuses_bad_string_lengths(status, {"depth_mapper", "DEPTH: wrong size"});
 }
 
+// A string must be as its encoder writes it: characters without a NUL, then the NUL. With a NUL
+// inside, the decoded message re-encoded short (the encoders stop at the first NUL but size the
+// buffer by the length), so what a module published after it was partly garbage; found by
+// fuzz_decode.
+TEST(MessageDecode, StringsWithANulInsideOrNoTerminatorAreRefused) {
+  module_status_t status{};
+  status.module = "depth_mapper";
+  status.last_error = "DEPTH: wrong size";
+  std::vector<uint8_t> bytes(status.getEncodedSize());
+  status.encode(bytes.data(), 0, int(bytes.size()));
+  const std::string text = "depth_mapper";
+  const std::size_t at =
+      std::size_t(std::search(bytes.begin(), bytes.end(), text.begin(), text.end()) - bytes.begin());
+  module_status_t decoded;
+  ASSERT_EQ(decoded.decode(bytes.data(), 0, int(bytes.size())), int(bytes.size()));
+
+  std::vector<uint8_t> nul_inside = bytes;
+  nul_inside[at + 5] = 0;  // "depth\0mapper"
+  EXPECT_LT(decoded.decode(nul_inside.data(), 0, int(nul_inside.size())), 0);
+
+  std::vector<uint8_t> unterminated = bytes;
+  unterminated[at + text.size()] = 'x';
+  EXPECT_LT(decoded.decode(unterminated.data(), 0, int(unterminated.size())), 0);
+}
+
 // A count of struct elements is refused before anything is allocated when the bytes left could
 // not hold that many elements, each at least its encoding with its own arrays empty: one byte
 // per element let a 1 kB list allocate some 360 kB.

@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libbox2d-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev
   libopencv-dev
   libpcl-dev
   libceres-dev

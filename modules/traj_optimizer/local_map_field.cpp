@@ -6,7 +6,8 @@ namespace mpcde::traj_optimizer {
 namespace {
 
 depth_mapper::LocalMap rebuild(const local_map_t& msg) {
-  if (int64_t(msg.size[0]) * msg.size[1] * msg.size[2] <= 0 || msg.num_runs <= 0) {
+  // Each side on its own: the product of three hostile sides overflows (found by fuzzing).
+  if (msg.size[0] < 1 || msg.size[1] < 1 || msg.size[2] < 1 || msg.num_runs <= 0) {
     throw std::invalid_argument("empty local map (no cells)");
   }
   // LocalMap measures between cell centres, so that a free cell next to an occupied one reads

@@ -32,7 +32,11 @@ Row row_of(const std::string& deputy, const process_status_t& c) {
 }  // namespace
 
 std::string exit_text(int32_t exit_code) {
-  return exit_code < 0 ? signal_name(-exit_code) : std::to_string(exit_code);
+  // Negative: killed by that signal; below any signal's number it is only a number (from a
+  // status that is not a deputy's).
+  constexpr int32_t kMaxSignal = 64;
+  return exit_code < 0 && exit_code >= -kMaxSignal ? signal_name(-exit_code)
+                                                   : std::to_string(exit_code);
 }
 
 std::string format_status_table(const std::vector<deputy_status_t>& statuses) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "mpcde/runtime/messages.hpp"
 
 using namespace mpcde;
@@ -38,4 +40,8 @@ TEST(procman_status_table, ExitCodesAndSignals) {
   EXPECT_EQ(procman::exit_text(3), "3");
   EXPECT_EQ(procman::exit_text(-2), "SIGINT");
   EXPECT_EQ(procman::exit_text(-15), "SIGTERM");
+  // Not a signal's number (a status from something else than a deputy): shown as it is; negating
+  // INT32_MIN overflowed (found by fuzz_procman).
+  EXPECT_EQ(procman::exit_text(-1000), "-1000");
+  EXPECT_EQ(procman::exit_text(std::numeric_limits<int32_t>::min()), "-2147483648");
 }

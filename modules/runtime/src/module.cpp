@@ -66,6 +66,12 @@ Module::~Module() {
 
 std::string Module::status_channel() const { return channels::status_channel(name_); }
 
+std::vector<std::string> Module::input_channels() const {
+  std::vector<std::string> names;
+  for (const auto& route : routes_) names.push_back(route->channel);
+  return names;
+}
+
 void Module::on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel,
                         Route* route) {
   Module* self = route->module;

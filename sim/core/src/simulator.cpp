@@ -1,6 +1,7 @@
 #include "mpcde/sim/simulator.hpp"
 
 #include "mpcde/depth_image_t.hpp"
+#include "mpcde/deputy_status_t.hpp"
 #include "mpcde/flight_setpoint_t.hpp"
 #include "mpcde/mission_t.hpp"
 #include "mpcde/rgb_image_t.hpp"
@@ -8,6 +9,7 @@
 #include "mpcde/world_obstacles_t.hpp"
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/decoding.hpp"
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/sim/attitude.hpp"
 #include "mpcde/sim/comm_model.hpp"
@@ -119,6 +121,8 @@ struct Simulator::Impl {
     int64_t last_odometry_utime = 0;
     int64_t setpoints_rejected = 0;
     std::vector<std::unique_ptr<Module>> modules;
+    // Live mode: each supervised command's restart count as its deputy last reported it.
+    std::map<std::string, int32_t> restarts_heard;
   };
 
   // What each fault of the scenario has done, per fault (indices of scenario.faults), and per
@@ -133,6 +137,7 @@ struct Simulator::Impl {
   Scenario scenario;
   RunOptions options;
   std::vector<FaultState> faults;
+  nlohmann::json restarts = nlohmann::json::array();  // modules made afresh: note_restart()
   const std::vector<StackModule>* stack = nullptr;  // the pilot's modules (drone_stack)
   std::vector<std::mt19937_64> fault_rngs;  // per drone, apart from every other noise stream
   World world;
@@ -212,6 +217,7 @@ struct Simulator::Impl {
                              std::mt19937_64(seed ^ 0x9e3779b97f4a7c15ULL),
                              0,
                              0,
+                             {},
                              {}});
       Drone& d = drones.back();
       fault_rngs.emplace_back(seed ^ 0xfa0170fa0170ULL);
@@ -258,6 +264,29 @@ struct Simulator::Impl {
       sim.apply_setpoint(drone, buffer);
     } else if (channel == channels::kSwarmTrajectoryOut) {
       sim.broadcast(tag->drone, buffer);
+    } else if (channel == channels::kProcmanStatus) {
+      sim.note_respawns(drone, buffer);
+    }
+  }
+
+  // A module made afresh during the run, for result.json's "restarts".
+  void note_restart(const Drone& d, const std::string& module, const std::string& cause) {
+    restarts.push_back({{"drone", d.spec.id},
+                        {"module", module},
+                        {"at_s", utime_to_seconds(now)},
+                        {"cause", cause}});
+  }
+
+  // Live mode: the respawns a drone's deputy reports (its commands' restart counts going up).
+  void note_respawns(Drone& d, const lcm::ReceiveBuffer* buffer) {
+    const auto status = decode_message<deputy_status_t>(buffer->data, int(buffer->data_size));
+    if (!status) return;  // the deputy's own CLI counts what it cannot read; nothing flies on it
+    for (const process_status_t& c : status->commands) {
+      int32_t& heard = d.restarts_heard[c.name];
+      for (; heard < c.restarts; ++heard) {
+        note_restart(d, c.name, "respawned by its deputy after exit code " +
+                                    std::to_string(c.exit_code) + " (negative: the signal)");
+      }
     }
   }
 
@@ -305,8 +334,8 @@ struct Simulator::Impl {
   // A drone offered its trajectory: deliver it to the others as the comm model allows.
   void broadcast(int sender, const lcm::ReceiveBuffer* buffer) {
     if (scenario.comm.model == CommModel::kDenied) return;
-    shared_trajectory_t msg;
-    if (msg.decode(buffer->data, 0, int(buffer->data_size)) < 0) return;
+    // The receivers' optimisers judge what arrives; only bytes that are no trajectory stay here.
+    if (!decode_message<shared_trajectory_t>(buffer->data, int(buffer->data_size))) return;
     const Eigen::Vector3d from = drones[std::size_t(sender)].quad.state().position;
     std::vector<uint8_t> bytes(static_cast<const uint8_t*>(buffer->data),
                                static_cast<const uint8_t*>(buffer->data) + buffer->data_size);
@@ -376,10 +405,11 @@ struct Simulator::Impl {
     return utime;
   }
 
-  // Module M of D's stack built anew, with the scenario's latency and parameters.
-  void remake(Drone& d, std::size_t m) {
+  // Module M of D's stack built anew, with the scenario's latency and parameters, for CAUSE.
+  void remake(Drone& d, std::size_t m, const std::string& cause) {
     d.modules[m] = host_stack_module((*stack)[m], *d.bus, d.spec.id, scenario.latency_s,
                                      scenario.module_params);
+    note_restart(d, (*stack)[m].name, cause);
   }
 
   // What a module's process would do for it in live mode: a module whose inputs' clock was
@@ -392,7 +422,7 @@ struct Simulator::Impl {
         spdlog::warn("sim: drone {}: {}: the inputs' clock was reset: the module starts afresh",
                      d.spec.id, (*stack)[m].name);
         d.modules[m].reset();
-        remake(d, m);
+        remake(d, m, "the inputs' clock was reset");
       }
     }
     for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
@@ -410,7 +440,7 @@ struct Simulator::Impl {
                        state.killed_at_s[i]);
         } else if (!std::isnan(state.killed_at_s[i]) && std::isnan(state.respawned_at_s[i]) &&
                    f.for_s > 0 && now >= seconds_to_utime(f.at_s + f.for_s)) {
-          remake(d, m);
+          remake(d, m, "respawned after a kill fault");
           state.respawned_at_s[i] = utime_to_seconds(now);
           spdlog::warn("sim: fault: drone {}: {} made afresh at {:.2f} s", d.spec.id, f.target,
                        state.respawned_at_s[i]);
@@ -650,6 +680,7 @@ struct Simulator::Impl {
     const double sim_s = utime_to_seconds(now);
     nlohmann::json result = metrics.to_json(sim_s);
     if (!scenario.faults.empty()) result["faults"] = faults_json();
+    result["restarts"] = restarts;
     result["wall_time_s"] = wall_s;
     result["real_time_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
     result["mode"] = options.realtime ? "live" : "batch";

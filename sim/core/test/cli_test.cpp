@@ -386,7 +386,59 @@ bool alive(int pid) {
   return close != std::string::npos && text[close + 2] != 'Z';
 }
 
+// The pid of a live process whose command name starts with NAME and whose environment holds
+// ENTRY (the bus URL procman gave it), or 0.
+int find_process(const std::string& name, const std::string& entry) {
+  for (const auto& dir : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = dir.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream comm(dir.path() / "comm");
+    std::string command;
+    std::getline(comm, command);
+    if (command.rfind(name, 0) != 0) continue;
+    std::ifstream environ(dir.path() / "environ", std::ios::binary);
+    const std::string env((std::istreambuf_iterator<char>(environ)), std::istreambuf_iterator<char>());
+    if (env.find(entry) != std::string::npos && alive(std::stoi(pid))) return std::stoi(pid);
+  }
+  return 0;
+}
+
 }  // namespace
+
+TEST(MpcdeCli, ALiveRunRecordsTheRespawnsOfItsModules) {
+  // The scripted pilot killed mid-run: its deputy respawns it, and result.json says when.
+  const std::filesystem::path out = "/tmp/mpcde_live_respawn";
+  std::filesystem::remove_all(out);
+  const std::string scenario = std::string(MPCDE_SCENARIO_DIR) + "/single_open.yaml";
+  const pid_t launcher = fork();
+  ASSERT_GE(launcher, 0);
+  if (launcher == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(MPCDE_BIN, MPCDE_BIN, "run", scenario.c_str(), "--realtime", "--base-port", "7780",
+          "--out", out.c_str(), "--set", "duration_s=5", "--set", "pilot=scripted",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int pilot = 0;
+  for (int i = 0; i < 100 && !pilot; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    pilot = find_process("mpcde-scripted", "LCM_DEFAULT_URL=udpm://239.255.76.67:7781");
+  }
+  ASSERT_NE(pilot, 0) << "no scripted pilot on drone 1's bus";
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pilot, SIGKILL);
+  int status = 0;
+  waitpid(launcher, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  std::ifstream in(out / "result.json");
+  const nlohmann::json result = nlohmann::json::parse(in);
+  ASSERT_EQ(result["restarts"].size(), 1u) << result.dump(2);
+  EXPECT_EQ(result["restarts"][0]["drone"], 1);
+  EXPECT_EQ(result["restarts"][0]["module"], "scripted_pilot");
+  EXPECT_NE(result["restarts"][0]["cause"].get<std::string>().find("exit code -9"), std::string::npos);
+  EXPECT_GT(result["restarts"][0]["at_s"].get<double>(), 1.0);
+}
 
 TEST(MpcdeCli, ARunDiesWithItsBatchAndLeavesNoResult) {
   // A batch killed outright (kill -9) leaves no run going on behind it, and the run's folder no

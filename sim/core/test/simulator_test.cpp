@@ -277,6 +277,12 @@ TEST(Simulator, InjectsTheScenariosFaultsAndReportsThem) {
   EXPECT_EQ(faults[2]["events"][0]["drone"], 2);
   EXPECT_NEAR(faults[2]["events"][0]["killed_at_s"].get<double>(), 1.0, 0.01);
   EXPECT_NEAR(faults[2]["events"][0]["respawned_at_s"].get<double>(), 2.5, 0.01);
+  // The respawn is the run's one restart.
+  ASSERT_EQ(r["restarts"].size(), 1u);
+  EXPECT_EQ(r["restarts"][0]["drone"], 2);
+  EXPECT_EQ(r["restarts"][0]["module"], "traj_optimizer");
+  EXPECT_NEAR(r["restarts"][0]["at_s"].get<double>(), 2.5, 0.01);
+  EXPECT_EQ(r["restarts"][0]["cause"], "respawned after a kill fault");
 }
 
 TEST(Simulator, AModuleWhoseInputsClockWentBackIsMadeAfresh) {
@@ -285,11 +291,11 @@ TEST(Simulator, AModuleWhoseInputsClockWentBackIsMadeAfresh) {
   // simulator makes it anew, as module_main does for a process: its status counts start again.
   RunOptions options;
   options.out_dir = temp_dir("clock_reset");
-  Simulator(small_scenario({"faults=[{clock_jump: ODOMETRY, at_s: 2, offset_s: -1.5, messages: 1000, "
-                            "drones: [1]}, {clock_jump: MISSION, at_s: 2, offset_s: -1.5, "
-                            "messages: 1000, drones: [1]}]"}),
-            options)
-      .run();
+  const auto r = Simulator(small_scenario({"faults=[{clock_jump: ODOMETRY, at_s: 2, offset_s: -1.5, "
+                                           "messages: 1000, drones: [1]}, {clock_jump: MISSION, "
+                                           "at_s: 2, offset_s: -1.5, messages: 1000, drones: [1]}]"}),
+                           options)
+                     .run();
   std::vector<int64_t> received;
   lcm::LogFile log(options.out_dir + "/run.lcmlog", "r");
   while (const lcm::LogEvent* e = log.readNextEvent()) {
@@ -302,4 +308,8 @@ TEST(Simulator, AModuleWhoseInputsClockWentBackIsMadeAfresh) {
   bool fresh = false;
   for (std::size_t i = 1; i < received.size(); ++i) fresh |= received[i] < received[i - 1];
   EXPECT_TRUE(fresh) << "no status of a fresh module after the clock went back";
+  ASSERT_EQ(r["restarts"].size(), 1u);
+  EXPECT_EQ(r["restarts"][0]["module"], "scripted_pilot");
+  EXPECT_GT(r["restarts"][0]["at_s"].get<double>(), 2.0);
+  EXPECT_EQ(r["restarts"][0]["cause"], "the inputs' clock was reset");
 }

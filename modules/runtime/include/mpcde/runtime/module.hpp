@@ -47,6 +47,8 @@ class Module {
   int64_t now_utime() const { return now_utime_; }
   const module_status_t& status() const { return status_; }
   std::string status_channel() const;
+  // The channels it subscribes to, in the order it subscribed (what a harness may feed it).
+  std::vector<std::string> input_channels() const;
   // Publishes the status now (the runtime also does so every second of module time).
   void publish_status();
   // The inputs' clock went back for good (a restarted source): the module's per-stream state
