@@ -3,7 +3,7 @@
 #include "mpcde/runtime/messages.hpp"
 
 #include "mpcde/camera_intrinsics_t.hpp"
-#include "mpcde/deputy_status_t.hpp"
+#include "mpcde/procman_status_t.hpp"
 #include "mpcde/depth_image_t.hpp"
 #include "mpcde/detection_list_t.hpp"
 #include "mpcde/drone_truth_t.hpp"
@@ -213,7 +213,7 @@ void supervision_and_world_types() {
   proc.state = process_status_t::STATE_BACKOFF;
   proc.exit_code = -9;
   proc.rss_bytes = 1 << 20;
-  deputy_status_t deputy{};
+  procman_status_t deputy{};
   deputy.utime = 12;
   deputy.deputy = "drone1";
   set_array(deputy.commands, deputy.num_commands, {proc});
@@ -330,7 +330,7 @@ TEST(MessageDecode, StringLengthsBelowOneOrBeyondTheBufferAreRefused) {
   process_status_t proc{};
   proc.name = "tracker";
   proc.group = "sensing";
-  deputy_status_t deputy{};
+  procman_status_t deputy{};
   deputy.deputy = "drone2";
   set_array(deputy.commands, deputy.num_commands, {proc});
   refuses_bad_string_lengths(deputy, {"drone2", "tracker", "sensing"});

@@ -211,11 +211,18 @@ void TrajOptimizer::replan(int64_t now) {
 }
 
 void TrajOptimizer::fly(int64_t now, PlanResult result) {
+  const polynomial_trajectory_t msg = result.trajectory.to_message(now, trajectory_id_ + 1);
+  // What the consumers would refuse is not sent: the input that led to it is refused instead,
+  // and the trajectory flown stays (fuzzing found a stop of infinite duration).
+  std::string why;
+  if (!trajectory::PolynomialTrajectory::from_message(msg, &why)) {
+    throw BadInput("the plan made of this input is no trajectory: " + why);
+  }
+  ++trajectory_id_;
   current_ = result.trajectory;
   current_reaches_goal_ = result.reaches_goal;
   last_plan_utime_ = now;
   replan_requested_ = false;
-  const polynomial_trajectory_t msg = result.trajectory.to_message(now, ++trajectory_id_);
   publish(channels::kTrajectory, msg);
   if (params_.neighbour_source == "shared") {
     shared_trajectory_t out{};

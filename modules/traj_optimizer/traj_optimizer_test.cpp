@@ -191,7 +191,7 @@ TEST_F(TrajOptimizerTest, HoversWithAClearStatusOnANonFiniteGoal) {
   send(channels::kOdometry, odometry(1000000, kStart));
   send(channels::kMission, mission(1000000, {std::nan(""), 0, 1}));
   EXPECT_EQ(module.status().messages_rejected, 1);
-  EXPECT_NE(module.status().last_error.find("MISSION: mission with a non-finite goal"), std::string::npos)
+  EXPECT_NE(module.status().last_error.find("MISSION: mission with a non-finite or implausible goal"), std::string::npos)
       << module.status().last_error;
   ASSERT_EQ(recorder.trajectories.size(), 1u);
   EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kBraking);

@@ -1,6 +1,6 @@
 #include "deputy.hpp"
 
-#include "mpcde/deputy_status_t.hpp"
+#include "mpcde/procman_status_t.hpp"
 #include "mpcde/procman/wall_clock.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/decoding.hpp"
@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <optional>
+#include <set>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -79,6 +80,14 @@ Deputy::Deputy(const DeputyConfig& config, const std::string& log_dir, Bus& bus,
   }
   usage_.resize(table_.size());
   bus_.lcm().subscribe(channels::kProcmanOrder, &Deputy::on_order_bytes, this);
+  std::set<std::string> liveness_channels;
+  for (const CommandSpec& c : config.commands) {
+    if (!c.liveness_channel.empty()) liveness_channels.insert(c.liveness_channel);
+  }
+  for (const std::string& channel : liveness_channels) {
+    // Any message on it is a sign of life: the process that publishes it is not hung.
+    bus_.lcm().subscribeFunction(channel, &Deputy::on_sign_of_life, this);
+  }
 }
 
 int Deputy::run() {
@@ -137,8 +146,13 @@ void Deputy::on_order_bytes(const lcm::ReceiveBuffer* buffer, const std::string&
   on_order(*order);
 }
 
+void Deputy::on_sign_of_life(const lcm::ReceiveBuffer*, const std::string& channel, Deputy* self) {
+  self->table_.on_heard(channel, Clock::now());
+}
+
 void Deputy::on_order(const procman_order_t& order) {
   if (!order.deputy.empty() && order.deputy != name_) return;
+  order_utime_ = order.utime;  // the status sent next answers it
   // The CLI resends an order until it is answered: a copy (same stamp, action and target) is
   // answered again, not applied again (a restart twice would restart twice).
   constexpr std::size_t kRecentOrders = 32;
@@ -206,8 +220,9 @@ void Deputy::perform(const Action& action) {
     spawn(action.command);
     return;
   }
-  note(action.command, spdlog::level::info,
-       "sending " + signal_name(action.signal) + " to process group " + std::to_string(command.pid));
+  note(action.command, action.why.empty() ? spdlog::level::info : spdlog::level::warn,
+       (action.why.empty() ? "" : action.why + ": ") + "sending " + signal_name(action.signal) +
+           " to process group " + std::to_string(command.pid));
   if (kill(-command.pid, action.signal) != 0 && errno != ESRCH) {
     note(action.command, spdlog::level::err, std::string("cannot signal: ") + std::strerror(errno));
   }
@@ -272,9 +287,11 @@ void Deputy::publish_status(bool sample_usage) {
     }
     commands.push_back(std::move(status));
   }
-  deputy_status_t msg{};
+  procman_status_t msg{};
   msg.utime = wall_utime_now();
   msg.deputy = name_;
+  msg.order_utime = order_utime_;
+  msg.orders_rejected = orders_rejected_;
   set_array(msg.commands, msg.num_commands, std::move(commands));
   bus_.lcm().publish(channels::kProcmanStatus, &msg);
   status_changed_ = false;

@@ -50,6 +50,7 @@ class Deputy {
   // what is not one is counted, logged and dropped.
   void on_order_bytes(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   void on_order(const procman_order_t& order);
+  static void on_sign_of_life(const lcm::ReceiveBuffer*, const std::string& channel, Deputy* self);
   void handle_signals();
   void reap_children();
   void perform(const Action& action);
@@ -67,6 +68,7 @@ class Deputy {
   std::string name_;
   Bus& bus_;
   int64_t orders_rejected_ = 0;  // undecodable PROCMAN_ORDER messages
+  int64_t order_utime_ = 0;      // stamp of the newest order for this deputy (the answer's key)
   std::deque<procman_order_t> recent_orders_;  // applied lately: a resent copy is answered only
   UniqueFd signals_;
   ProcessTable table_;

@@ -81,6 +81,13 @@ CommandSpec parse_command(const ConfigNode& node) {
   c.stop_signal = *number;
   c.stop_grace_s = node.get_or<double>("stop_grace_s", c.stop_grace_s);
   if (!(c.stop_grace_s >= 0)) node.fail_key("stop_grace_s", "must not be negative");
+  if (auto liveness = node.optional_child("liveness")) {
+    c.liveness_channel = liveness->get<std::string>("channel");
+    if (c.liveness_channel.empty()) liveness->fail_key("channel", "must not be empty");
+    c.liveness_timeout_s = liveness->get<double>("timeout_s");
+    if (!(c.liveness_timeout_s > 0)) liveness->fail_key("timeout_s", "must be greater than 0");
+    liveness->finish();
+  }
   node.finish();
   return c;
 }

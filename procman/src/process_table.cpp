@@ -124,6 +124,22 @@ void ProcessTable::on_spawned(std::size_t i, int pid, Clock::time_point now) {
   c.state = process_status_t::STATE_RUNNING;
   c.pid = pid;
   c.started_at = now;
+  c.heard_at = now;
+  c.hung = false;
+}
+
+void ProcessTable::on_heard(const std::string& channel, Clock::time_point now) {
+  for (Command& c : commands_) {
+    if (c.state == process_status_t::STATE_RUNNING && c.spec.liveness_channel == channel) c.heard_at = now;
+  }
+}
+
+std::optional<Clock::time_point> ProcessTable::silence_deadline(const Command& c) {
+  if (c.spec.liveness_channel.empty() || c.state != process_status_t::STATE_RUNNING || c.hung) {
+    return std::nullopt;
+  }
+  return c.heard_at + std::chrono::duration_cast<Clock::duration>(
+                          std::chrono::duration<double>(c.spec.liveness_timeout_s));
 }
 
 void ProcessTable::on_spawn_failed(std::size_t i) {
@@ -171,6 +187,14 @@ std::vector<Action> ProcessTable::take_actions(Clock::time_point now) {
       ++c.restarts;
       actions.push_back({Action::Kind::kSpawn, i});
     }
+    if (const auto deadline = silence_deadline(c); deadline && now >= *deadline) {
+      // Hung (a process that handles nothing may not handle a stop signal either): killed, and
+      // its exit is a crash, so it is respawned after the back-off.
+      c.hung = true;
+      actions.push_back({Action::Kind::kSignal, i, SIGKILL,
+                         "nothing on " + c.spec.liveness_channel + " for " +
+                             std::to_string(c.spec.liveness_timeout_s) + " s: hung"});
+    }
     if (c.state != process_status_t::STATE_STOPPING) continue;
     if (c.signal_wanted != 0) {
       actions.push_back({Action::Kind::kSignal, i, c.signal_wanted});
@@ -193,6 +217,7 @@ std::optional<Clock::time_point> ProcessTable::next_deadline() const {
     if (c.spawn_wanted || c.signal_wanted != 0) consider(Clock::time_point::min());
     if (c.state == process_status_t::STATE_BACKOFF) consider(c.respawn_at);
     if (c.kill_at) consider(*c.kill_at);
+    if (const auto deadline = silence_deadline(c)) consider(*deadline);
   }
   return earliest;
 }

@@ -1,7 +1,7 @@
 // mpcde-procman [--lcm-url URL] status|start|stop|restart|exit ...: the operator's side of
 // procman. Orders go out on PROCMAN_ORDER; the deputies' PROCMAN_STATUS is the answer. Exits 0 when
 // a deputy answered, 1 when none did (or none knows the target), 2 on a bad command line or bus.
-#include "mpcde/deputy_status_t.hpp"
+#include "mpcde/procman_status_t.hpp"
 #include "mpcde/procman/status_table.hpp"
 #include "mpcde/procman/wall_clock.hpp"
 #include "mpcde/procman_order_t.hpp"
@@ -29,12 +29,12 @@ struct Options {
   std::string target;  // a command, a group, or "all"
 };
 
-// The newest status of each deputy heard: of the named one only, if a name is given, and only
-// statuses stamped at or after SINCE_UTIME (deputies and CLI share the host's clock: ttl=0).
+// The newest status of each deputy heard: of the named one only, if a name is given, and, when
+// ORDER_UTIME is given, only the statuses that answer the order of that stamp.
 class StatusCollector {
  public:
-  StatusCollector(Bus& bus, std::string deputy, int64_t since_utime)
-      : bus_(bus), deputy_(std::move(deputy)), since_utime_(since_utime) {
+  StatusCollector(Bus& bus, std::string deputy, std::optional<int64_t> order_utime)
+      : bus_(bus), deputy_(std::move(deputy)), order_utime_(order_utime) {
     bus_.lcm().subscribe(channels::kProcmanStatus, &StatusCollector::on_status, this);
   }
 
@@ -54,8 +54,8 @@ class StatusCollector {
 
   bool answered() const { return !deputy_.empty() && newest_.count(deputy_) > 0; }
 
-  std::vector<deputy_status_t> heard() const {
-    std::vector<deputy_status_t> statuses;
+  std::vector<procman_status_t> heard() const {
+    std::vector<procman_status_t> statuses;
     for (const auto& [name, status] : newest_) statuses.push_back(status);
     return statuses;
   }
@@ -64,22 +64,25 @@ class StatusCollector {
   // Decoded here, not by LCM's typed path (which would end the CLI on a decoder's exception);
   // what is not a status is counted and reported by listen().
   void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    const std::optional<deputy_status_t> decoded =
-        decode_message<deputy_status_t>(buffer->data, int(buffer->data_size));
+    const std::optional<procman_status_t> decoded =
+        decode_message<procman_status_t>(buffer->data, int(buffer->data_size));
     if (!decoded) {
       ++rejected_;
       return;
     }
-    const deputy_status_t& status = *decoded;
-    if (status.utime < since_utime_ || (!deputy_.empty() && status.deputy != deputy_)) return;
+    const procman_status_t& status = *decoded;
+    if ((order_utime_ && status.order_utime != *order_utime_) ||
+        (!deputy_.empty() && status.deputy != deputy_)) {
+      return;
+    }
     auto& newest = newest_[status.deputy];
     if (status.utime >= newest.utime) newest = status;
   }
 
   Bus& bus_;
   std::string deputy_;
-  int64_t since_utime_;
-  std::map<std::string, deputy_status_t> newest_;
+  std::optional<int64_t> order_utime_;
+  std::map<std::string, procman_status_t> newest_;
   int64_t rejected_ = 0;
 };
 
@@ -91,7 +94,7 @@ int no_answer(const Options& options, const std::string& bus_url) {
   return 1;
 }
 
-bool knows_target(const std::vector<deputy_status_t>& statuses, const std::string& target) {
+bool knows_target(const std::vector<procman_status_t>& statuses, const std::string& target) {
   for (const auto& status : statuses) {
     for (const auto& command : status.commands) {
       if (command.name == target || command.group == target) return true;
@@ -101,7 +104,7 @@ bool knows_target(const std::vector<deputy_status_t>& statuses, const std::strin
 }
 
 int show_status(Bus& bus, const Options& options) {
-  StatusCollector statuses(bus, options.deputy, 0);
+  StatusCollector statuses(bus, options.deputy, std::nullopt);
   statuses.listen(options.wait_s);
   if (statuses.heard().empty()) return no_answer(options, bus.url());
   std::cout << procman::format_status_table(statuses.heard());
@@ -115,9 +118,9 @@ int send_order(Bus& bus, const Options& options, int8_t action) {
   order.action = action;
   order.target = options.target == "all" ? "" : options.target;
   StatusCollector answers(bus, options.deputy, order.utime);  // subscribed before the order goes
-  // Sent again every 0.2 s until the deputy named answers (or, for every deputy, the whole wait):
-  // one lost datagram is not a lost order; the deputy applies an order once however often it
-  // comes (it knows it by its stamp).
+  // Sent again every 0.2 s until the deputy named answers it by its stamp (or, for every deputy,
+  // the whole wait): one lost datagram, order or answer, is not a lost order; the deputy applies
+  // an order once however often it comes (it knows it by its stamp).
   constexpr double kResendS = 0.2;
   const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(options.wait_s));

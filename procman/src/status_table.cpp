@@ -39,7 +39,7 @@ std::string exit_text(int32_t exit_code) {
                                                    : std::to_string(exit_code);
 }
 
-std::string format_status_table(const std::vector<deputy_status_t>& statuses) {
+std::string format_status_table(const std::vector<procman_status_t>& statuses) {
   std::vector<Row> rows = {{"DEPUTY", "COMMAND", "GROUP", "STATE", "PID", "EXIT", "RESTARTS", "CPU%", "RSS"}};
   for (const auto& status : statuses) {
     if (status.commands.empty()) rows.push_back({status.deputy, "(no commands)"});
@@ -57,6 +57,12 @@ std::string format_status_table(const std::vector<deputy_status_t>& statuses) {
     }
     line.erase(line.find_last_not_of(' ') + 1);
     out += line + "\n";
+  }
+  for (const auto& status : statuses) {
+    if (status.orders_rejected > 0) {
+      out += "deputy '" + status.deputy + "': " + std::to_string(status.orders_rejected) +
+             " message(s) on PROCMAN_ORDER were no order\n";
+    }
   }
   return out;
 }

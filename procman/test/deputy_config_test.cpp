@@ -28,6 +28,7 @@ commands:
     respawn_backoff: {initial_s: 0.25, max_s: 8, factor: 3}
     stop_signal: SIGTERM
     stop_grace_s: 1.5
+    liveness: {channel: STATUS_DEPTH_MAPPER, timeout_s: 4}
   - name: tracker
     exec: build/bin/mpcde-tracker
 )";
@@ -66,6 +67,9 @@ TEST(procman_config, ParsesEveryKey) {
   EXPECT_DOUBLE_EQ(mapper.respawn_backoff.factor, 3.0);
   EXPECT_EQ(mapper.stop_signal, SIGTERM);
   EXPECT_DOUBLE_EQ(mapper.stop_grace_s, 1.5);
+  EXPECT_EQ(mapper.liveness_channel, "STATUS_DEPTH_MAPPER");
+  EXPECT_DOUBLE_EQ(mapper.liveness_timeout_s, 4.0);
+  EXPECT_EQ(config.commands[1].liveness_channel, "") << "no liveness rule unless given";
 }
 
 TEST(procman_config, AppliesDefaults) {
@@ -152,6 +156,10 @@ TEST(procman_config, RejectsBadNamesAndValues) {
             "d.yaml:5: key 'commands[0].respawn_backoff.max_s': must be at least initial_s");
   EXPECT_EQ(error_of(kHeader + "    respawn_backoff: {factor: 0.5}\n"),
             "d.yaml:5: key 'commands[0].respawn_backoff.factor': must be at least 1");
+  EXPECT_EQ(error_of(kHeader + "    liveness: {channel: STATUS_A, timeout_s: 0}\n"),
+            "d.yaml:5: key 'commands[0].liveness.timeout_s': must be greater than 0");
+  EXPECT_EQ(error_of(kHeader + "    liveness: {channel: STATUS_A}\n"),
+            "d.yaml:5: key 'commands[0].liveness.timeout_s': missing (required)");
 }
 
 TEST(procman_config, SignalNames) {

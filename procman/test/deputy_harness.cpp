@@ -90,7 +90,7 @@ Finished run(const std::vector<std::string>& argv, const std::string& output_pat
   return {exit_code.value_or(-SIGKILL), process.output()};
 }
 
-const mpcde::process_status_t* find(const mpcde::deputy_status_t& status, const std::string& command) {
+const mpcde::process_status_t* find(const mpcde::procman_status_t& status, const std::string& command) {
   for (const auto& c : status.commands) {
     if (c.name == command) return &c;
   }
@@ -102,8 +102,8 @@ StatusWatcher::StatusWatcher(const std::string& url) : lcm_(url) {
   lcm_.subscribe(mpcde::channels::kProcmanStatus, &StatusWatcher::on_status, this);
 }
 
-std::optional<mpcde::deputy_status_t> StatusWatcher::wait_for(
-    const std::function<bool(const mpcde::deputy_status_t&)>& pred, milliseconds timeout) {
+std::optional<mpcde::procman_status_t> StatusWatcher::wait_for(
+    const std::function<bool(const mpcde::procman_status_t&)>& pred, milliseconds timeout) {
   const auto until = Clock::now() + timeout;
   for (auto now = Clock::now(); now < until; now = Clock::now()) {
     received_.reset();
@@ -124,7 +124,7 @@ void StatusWatcher::send(int8_t action, const std::string& target) {
 }
 
 void StatusWatcher::on_status(const lcm::ReceiveBuffer*, const std::string&,
-                              const mpcde::deputy_status_t* status) {
+                              const mpcde::procman_status_t* status) {
   received_ = *status;
 }
 

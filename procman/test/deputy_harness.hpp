@@ -2,7 +2,7 @@
 // that cannot outlive the test, and a view of the deputy's bus.
 #pragma once
 
-#include "mpcde/deputy_status_t.hpp"
+#include "mpcde/procman_status_t.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -64,7 +64,7 @@ Finished run(const std::vector<std::string>& argv, const std::string& output_pat
              milliseconds timeout = milliseconds(5000));
 
 // The status of COMMAND in STATUS, or nullptr.
-const mpcde::process_status_t* find(const mpcde::deputy_status_t& status, const std::string& command);
+const mpcde::process_status_t* find(const mpcde::procman_status_t& status, const std::string& command);
 
 // Listens to PROCMAN_STATUS and sends orders, on one bus.
 class StatusWatcher {
@@ -72,15 +72,15 @@ class StatusWatcher {
   explicit StatusWatcher(const std::string& url);
 
   // The first status received from now on that satisfies PRED, if one comes within TIMEOUT.
-  std::optional<mpcde::deputy_status_t> wait_for(
-      const std::function<bool(const mpcde::deputy_status_t&)>& pred, milliseconds timeout);
+  std::optional<mpcde::procman_status_t> wait_for(
+      const std::function<bool(const mpcde::procman_status_t&)>& pred, milliseconds timeout);
   void send(int8_t action, const std::string& target);
 
  private:
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const mpcde::deputy_status_t* status);
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const mpcde::procman_status_t* status);
 
   lcm::LCM lcm_;
-  std::optional<mpcde::deputy_status_t> received_;
+  std::optional<mpcde::procman_status_t> received_;
 };
 
 }  // namespace procman_test

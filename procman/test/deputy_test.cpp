@@ -1,6 +1,7 @@
 // End to end: the real mpcde-deputy and mpcde-procman binaries on a udpm bus of each test's own.
 #include "deputy_harness.hpp"
 
+#include "mpcde/procman/wall_clock.hpp"
 #include "mpcde/procman_order_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 
@@ -13,7 +14,7 @@
 #include <sstream>
 #include <thread>
 
-using mpcde::deputy_status_t;
+using mpcde::procman_status_t;
 using mpcde::process_status_t;
 using mpcde::procman_order_t;
 using namespace procman_test;
@@ -23,15 +24,15 @@ namespace {
 const milliseconds kPatience(5000);  // for anything the deputy does within a few hundred ms
 
 // True when COMMAND is running, under a pid other than NOT_PID.
-std::function<bool(const deputy_status_t&)> running(const std::string& command, int not_pid = 0) {
-  return [=](const deputy_status_t& s) {
+std::function<bool(const procman_status_t&)> running(const std::string& command, int not_pid = 0) {
+  return [=](const procman_status_t& s) {
     const auto* c = find(s, command);
     return c && c->state == process_status_t::STATE_RUNNING && c->pid != not_pid;
   };
 }
 
-std::function<bool(const deputy_status_t&)> in_state(const std::string& command, int8_t state) {
-  return [=](const deputy_status_t& s) {
+std::function<bool(const procman_status_t&)> in_state(const std::string& command, int8_t state) {
+  return [=](const procman_status_t& s) {
     const auto* c = find(s, command);
     return c && c->state == state;
   };
@@ -161,7 +162,7 @@ TEST(procman_deputy, CliStopsAndStartsAGroupAndEndsTheDeputy) {
                                                           sleeper_command("c", "control"));
   StatusWatcher bus(url);
   Process deputy({DEPUTY_BIN, "--config", config, "--lcm-url", url}, dir.path() + "/deputy.out");
-  const auto all_running = [](const deputy_status_t& s) {
+  const auto all_running = [](const procman_status_t& s) {
     return running("a")(s) && running("b")(s) && running("c")(s);
   };
   ASSERT_TRUE(bus.wait_for(all_running, kPatience)) << deputy.output();
@@ -173,7 +174,7 @@ TEST(procman_deputy, CliStopsAndStartsAGroupAndEndsTheDeputy) {
   auto cli = procman({"stop", "perception", "--deputy", "orders"});
   EXPECT_EQ(cli.exit_code, 0) << cli.output;
   const auto status = bus.wait_for(
-      [](const deputy_status_t& s) {
+      [](const procman_status_t& s) {
         return in_state("a", process_status_t::STATE_STOPPED)(s) &&
                in_state("b", process_status_t::STATE_STOPPED)(s) && running("c")(s);
       },
@@ -269,6 +270,9 @@ TEST(procman_deputy, MalformedOrdersAreCountedAndTheDeputyLivesOn) {
   EXPECT_NE(deputy.output().find("(" + std::to_string(malformed.size()) + " rejected so far)"),
             std::string::npos)
       << deputy.output();
+  EXPECT_TRUE(bus.wait_for([&](const procman_status_t& s) {
+    return s.orders_rejected == int64_t(malformed.size());
+  }, kPatience)) << "the count is in the status too";
 
   // The well-formed order still acts.
   sender.publish(mpcde::channels::kProcmanOrder, valid.data(), unsigned(valid.size()));
@@ -307,10 +311,85 @@ TEST(procman_deputy, AnOrderSentAgainIsAppliedOnce) {
   const auto later = bus.wait_for(running("a"), kPatience);
   ASSERT_TRUE(later);
   EXPECT_EQ(find(*later, "a")->pid, new_pid) << "restarted again by a copy of the order";
+  EXPECT_EQ(later->order_utime, 42) << "its statuses carry the stamp of the order they answer";
   // A new order (another stamp) is applied.
   order.utime = 43;
   sender.publish(mpcde::channels::kProcmanOrder, &order);
   EXPECT_TRUE(bus.wait_for(running("a", new_pid), kPatience)) << deputy.output();
+  bus.send(procman_order_t::ACTION_EXIT, "");
+  EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
+}
+
+TEST(procman_deputy, TheCliTakesOnlyAStatusThatAnswersItsOrderByItsStamp) {
+  // A stand-in deputy on the bus: it reports every 0.1 s but does not hear orders at first (as if
+  // each were lost), then answers from the third copy on. A status that does not carry the
+  // order's stamp is no answer, however new (a periodic status passed for one before).
+  TempDir dir;
+  const std::string url = bus_url(7948);
+  lcm::LCM bus(url);
+  struct Deaf {
+    int copies = 0;
+    int64_t answered = 0;
+    void on_order(const lcm::ReceiveBuffer*, const std::string&, const procman_order_t* order) {
+      if (++copies >= 3) answered = order->utime;
+    }
+  } deaf;
+  bus.subscribe(mpcde::channels::kProcmanOrder, &Deaf::on_order, &deaf);
+  const auto report_until = [&](Process& cli) {
+    std::optional<int> exit_code;
+    for (int i = 0; i < 40 && !exit_code; ++i) {
+      procman_status_t status{};
+      status.utime = mpcde::procman::wall_utime_now();
+      status.deputy = "deaf";
+      status.order_utime = deaf.answered;
+      bus.publish(mpcde::channels::kProcmanStatus, &status);
+      bus.handleTimeout(100);
+      exit_code = cli.wait(milliseconds(0));
+    }
+    return exit_code;
+  };
+  deaf.copies = -1000;  // never answers
+  Process unheard({PROCMAN_BIN, "--lcm-url", url, "stop", "all", "--deputy", "deaf", "--wait", "1"},
+                  dir.path() + "/unheard.out");
+  EXPECT_EQ(report_until(unheard), 1) << unheard.output();
+  EXPECT_NE(unheard.output().find("deputy 'deaf' did not answer"), std::string::npos) << unheard.output();
+
+  deaf.copies = 0;
+  Process heard({PROCMAN_BIN, "--lcm-url", url, "stop", "all", "--deputy", "deaf", "--wait", "3"},
+                dir.path() + "/heard.out");
+  EXPECT_EQ(report_until(heard), 0) << heard.output();
+  EXPECT_GE(deaf.copies, 3) << "sent again until answered";
+}
+
+TEST(procman_deputy, ACommandThatFallsSilentOnItsLivenessChannelIsRespawned) {
+  // `sleep` stands for a hung module: alive while the test speaks for it on its channel, then
+  // killed by the deputy 0.6 s after the last message, and respawned as after a crash.
+  TempDir dir;
+  const std::string url = bus_url(7949);
+  const std::string config = dir.write(
+      "deputy.yaml", "deputy: watchful\nlog_dir: " + dir.path() + "/logs\ncommands:\n" +
+                         sleeper_command("a", "perception") +
+                         "    respawn_backoff: {initial_s: 0.1}\n"
+                         "    liveness: {channel: STATUS_A, timeout_s: 0.6}\n");
+  StatusWatcher bus(url);
+  Process deputy({DEPUTY_BIN, "--config", config, "--lcm-url", url}, dir.path() + "/deputy.out");
+  const auto first = bus.wait_for(running("a"), kPatience);
+  ASSERT_TRUE(first) << deputy.output();
+  const int pid = find(*first, "a")->pid;
+  lcm::LCM heart(url);
+  const uint8_t beat[1] = {0};
+  for (int i = 0; i < 15; ++i) {
+    heart.publish("STATUS_A", beat, 1);
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  // 1.5 s of messages, each within the 0.6 s: not killed (the log says so at once if it was).
+  EXPECT_EQ(deputy.output().find("nothing on STATUS_A"), std::string::npos) << deputy.output();
+  const auto respawned = bus.wait_for(
+      [&](const procman_status_t& s) { return running("a", pid)(s) && find(s, "a")->restarts == 1; },
+      kPatience);
+  ASSERT_TRUE(respawned) << deputy.output();
+  EXPECT_EQ(find(*respawned, "a")->exit_code, -SIGKILL);
+  EXPECT_NE(deputy.output().find("nothing on STATUS_A for"), std::string::npos) << deputy.output();
   bus.send(procman_order_t::ACTION_EXIT, "");
   EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
 }

@@ -225,3 +225,33 @@ TEST_F(procman_process_table, ExitStopsEverythingAndRefusesStarts) {
   table.on_exited(0, killed_by(SIGKILL), t0 + std::chrono::seconds(5));
   EXPECT_TRUE(table.finished());
 }
+
+TEST_F(procman_process_table, ACommandSilentOnItsLivenessChannelIsKilledAndRespawnedAsACrash) {
+  auto watched = spec("watched");
+  watched.liveness_channel = "STATUS_WATCHED";
+  watched.liveness_timeout_s = 1.0;
+  start_all({watched, spec("free")});
+  const std::size_t w = index_of(table, "watched");
+  const int pid = table.command(w).pid;
+  // Heard at 0.8 s: alive until 1.8 s; what is heard on another channel does not count.
+  table.on_heard("STATUS_WATCHED", t0 + milliseconds(800));
+  table.on_heard("STATUS_OTHER", t0 + milliseconds(1700));
+  EXPECT_TRUE(table.take_actions(t0 + milliseconds(1700)).empty());
+  EXPECT_EQ(table.next_deadline(), t0 + milliseconds(1800));
+  const auto actions = table.take_actions(t0 + milliseconds(1800));
+  ASSERT_EQ(actions.size(), 1u);
+  EXPECT_EQ(actions[0].command, w);
+  EXPECT_EQ(actions[0].kind, Action::Kind::kSignal);
+  EXPECT_EQ(actions[0].signal, SIGKILL);
+  EXPECT_NE(actions[0].why.find("nothing on STATUS_WATCHED"), std::string::npos) << actions[0].why;
+  EXPECT_TRUE(table.take_actions(t0 + milliseconds(2500)).empty()) << "killed once";
+  // Its death is a crash: back-off, respawn, one restart; the rule starts again from the spawn.
+  ASSERT_TRUE(table.on_exited(w, killed_by(SIGKILL), t0 + milliseconds(1810)));
+  EXPECT_EQ(state("watched"), process_status_t::STATE_BACKOFF);
+  EXPECT_EQ(spawn_due(table, t0 + milliseconds(2100), next_pid), (std::vector<std::string>{"watched"}));
+  EXPECT_NE(table.command(w).pid, pid);
+  EXPECT_EQ(table.command(w).restarts, 1);
+  EXPECT_TRUE(table.take_actions(t0 + milliseconds(3000)).empty());
+  EXPECT_EQ(table.take_actions(t0 + milliseconds(3100)).size(), 1u) << "silent again for 1 s";
+  EXPECT_EQ(state("free"), process_status_t::STATE_RUNNING) << "no rule, never killed";
+}

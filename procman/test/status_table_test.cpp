@@ -22,10 +22,10 @@ TEST(procman_status_table, OneAlignedRowPerCommand) {
   tracker.name = "tracker";
   tracker.state = process_status_t::STATE_FAILED;
   tracker.exit_code = 1;
-  deputy_status_t drone1{};
+  procman_status_t drone1{};
   drone1.deputy = "drone1";
   set_array(drone1.commands, drone1.num_commands, {mapper, tracker});
-  deputy_status_t idle{};
+  procman_status_t idle{};
   idle.deputy = "drone2";
 
   EXPECT_EQ(procman::format_status_table({drone1, idle}),
@@ -33,6 +33,10 @@ TEST(procman_status_table, OneAlignedRowPerCommand) {
             "drone1  depth_mapper   perception  RUNNING  4321  SIGKILL  2         12.3  3.0M\n"
             "drone1  tracker        -           FAILED   -     1        0         0.0   -\n"
             "drone2  (no commands)\n");
+  idle.orders_rejected = 3;
+  EXPECT_NE(procman::format_status_table({idle}).find(
+                "deputy 'drone2': 3 message(s) on PROCMAN_ORDER were no order\n"),
+            std::string::npos);
 }
 
 TEST(procman_status_table, ExitCodesAndSignals) {

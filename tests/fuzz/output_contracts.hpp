@@ -37,7 +37,10 @@ inline std::string broken(const flight_setpoint_t& m) {
 inline std::string broken(const polynomial_trajectory_t& m) {
   if (m.num_pieces < 1) return "a trajectory without pieces";
   for (const trajectory_piece_t& p : m.pieces) {
-    if (!(std::isfinite(p.duration_s) && p.duration_s > 0)) return "a piece of non-positive duration";
+    if (!(std::isfinite(p.duration_s) && p.duration_s > 0)) {
+      return "a piece of duration " + std::to_string(p.duration_s) + " s (of " +
+             std::to_string(m.num_pieces) + " pieces)";
+    }
     for (const auto& axis : p.coefficients) {
       if (!all_finite(axis)) return "a trajectory with a non-finite coefficient";
     }

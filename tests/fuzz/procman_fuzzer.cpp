@@ -6,7 +6,7 @@
 // aborts when the table's state breaks its own rules: a running command without a process, one
 // stopped with a process, a state that is none of the states. `fuzz_procman --write-seeds DIR`
 // writes its starting corpus.
-#include "mpcde/deputy_status_t.hpp"
+#include "mpcde/procman_status_t.hpp"
 #include "mpcde/procman/process_table.hpp"
 #include "mpcde/procman/status_table.hpp"
 #include "mpcde/procman_order_t.hpp"
@@ -81,7 +81,7 @@ void write_seeds(const std::string& dir) {
       order.target = target;
       mpcde::fuzz::append_record(seed, 0, mpcde::fuzz::encode_message(order));
       mpcde::fuzz::append_record(seed, 1, {uint8_t(file), uint8_t(action == 3 ? 9 : 1), 30});
-      mpcde::deputy_status_t status{};
+      mpcde::procman_status_t status{};
       status.utime = order.utime;
       status.deputy = "drone1";
       ProcessTable table(commands());
@@ -108,7 +108,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   ProcessTable table(commands());
   Clock::time_point now = Clock::time_point(std::chrono::seconds(1000));
   int next_pid = 100;
-  std::deque<mpcde::deputy_status_t> statuses;
+  std::deque<mpcde::procman_status_t> statuses;
   auto act = [&] {
     for (const Action& a : table.take_actions(now)) {
       if (a.kind == Action::Kind::kSpawn) table.on_spawned(a.command, next_pid++, now);
@@ -130,7 +130,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       now += std::chrono::milliseconds(10 * r.data[2]);
     } else if (r.channel == 2) {
-      if (const auto status = mpcde::decode_message<mpcde::deputy_status_t>(r.data, r.size)) {
+      if (const auto status = mpcde::decode_message<mpcde::procman_status_t>(r.data, r.size)) {
         statuses.push_back(*status);
         if (statuses.size() > 4) statuses.pop_front();
         format_status_table({statuses.begin(), statuses.end()});

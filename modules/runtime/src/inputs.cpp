@@ -11,17 +11,31 @@ bool is_finite3(const double* v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+namespace {
+
+bool within(const double* v, double bound) {
+  return std::abs(v[0]) <= bound && std::abs(v[1]) <= bound && std::abs(v[2]) <= bound;
+}
+
+}  // namespace
+
 std::string odometry_problem(const odometry_t& msg, int64_t last_utime) {
   if (!is_finite(msg.pose) || !is_finite3(msg.velocity)) return "non-finite odometry";
+  if (!within(msg.pose.position, kMaxPlausibleDistanceM) ||
+      !within(msg.velocity, kMaxPlausibleSpeedMps)) {
+    return "implausible odometry (a position beyond 100 km or a speed above 100 m/s)";
+  }
   if (msg.utime < last_utime) return "odometry time went backwards";
   return "";
 }
 
 std::string mission_problem(const mission_t& msg) {
-  auto positive_finite = [](double x) { return std::isfinite(x) && x > 0; };
-  if (!is_finite3(msg.goal) || !positive_finite(msg.max_velocity_mps) ||
-      !positive_finite(msg.max_acceleration_mps2) || !(msg.goal_tolerance_m >= 0)) {
-    return "mission with a non-finite goal or limits that are not positive";
+  auto in_range = [](double x, double max) { return x >= kMinPlausibleLimit && x <= max; };
+  if (!is_finite3(msg.goal) || !within(msg.goal, kMaxPlausibleDistanceM) ||
+      !in_range(msg.max_velocity_mps, kMaxPlausibleSpeedMps) ||
+      !in_range(msg.max_acceleration_mps2, kMaxPlausibleAccelerationMps2) ||
+      !(msg.goal_tolerance_m >= 0)) {
+    return "mission with a non-finite or implausible goal, or limits outside [0.001, 100]";
   }
   return "";
 }

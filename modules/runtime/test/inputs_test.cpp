@@ -39,6 +39,17 @@ TEST(Inputs, OdometryMustBeFiniteAndInTimeOrder) {
   bad = odometry_at(2000);
   bad.pose.orientation[0] = INFINITY;
   EXPECT_EQ(odometry_problem(bad, 1000), "non-finite odometry");
+  // Finite but absurd: a stop planned from 1e300 m/s lasted forever (found by fuzzing).
+  bad = odometry_at(2000);
+  bad.velocity[0] = 1e300;
+  EXPECT_NE(odometry_problem(bad, 1000).find("implausible odometry"), std::string::npos);
+  bad = odometry_at(2000);
+  bad.velocity[1] = -100.5;
+  EXPECT_NE(odometry_problem(bad, 1000), "");
+  bad.velocity[1] = -99.5;
+  EXPECT_EQ(odometry_problem(bad, 1000), "");
+  bad.pose.position[2] = 2e5;
+  EXPECT_NE(odometry_problem(bad, 1000), "");
 }
 
 TEST(Inputs, MissionNeedsAFiniteGoalAndPositiveLimits) {
@@ -53,6 +64,11 @@ TEST(Inputs, MissionNeedsAFiniteGoalAndPositiveLimits) {
   EXPECT_TRUE(broken([](mission_t& m) { m.max_velocity_mps = INFINITY; }));
   EXPECT_TRUE(broken([](mission_t& m) { m.max_acceleration_mps2 = -1; }));
   EXPECT_TRUE(broken([](mission_t& m) { m.goal_tolerance_m = -0.1; }));
+  EXPECT_TRUE(broken([](mission_t& m) { m.max_acceleration_mps2 = 1e-300; }));
+  EXPECT_TRUE(broken([](mission_t& m) { m.max_velocity_mps = 101; }));
+  EXPECT_TRUE(broken([](mission_t& m) { m.goal[0] = 1e6; }));
+  EXPECT_FALSE(broken([](mission_t& m) { m.max_velocity_mps = 100; }));
+  EXPECT_FALSE(broken([](mission_t& m) { m.max_acceleration_mps2 = 0.001; }));
   EXPECT_FALSE(broken([](mission_t& m) { m.goal_tolerance_m = 0; }));
 }
 

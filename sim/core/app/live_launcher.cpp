@@ -25,6 +25,8 @@ namespace mpcde::sim {
 namespace {
 
 namespace fs = std::filesystem;
+// Seconds without a module's status after which its deputy takes it for hung.
+constexpr double kModuleLivenessTimeoutS = 5.0;
 
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);
@@ -56,6 +58,11 @@ void write_deputy_config(const fs::path& path, const Scenario& scenario, int id,
         << YAML::Value << url << YAML::EndMap;
     out << YAML::Key << "group" << YAML::Value << "modules";
     out << YAML::Key << "start_order" << YAML::Value << order++;
+    // A module publishes its status at least once a wall-clock second (module_main): five
+    // silent seconds mean it hangs, and its deputy kills and respawns it.
+    out << YAML::Key << "liveness" << YAML::Value << YAML::BeginMap << YAML::Key << "channel"
+        << YAML::Value << channels::status_channel(m.name) << YAML::Key << "timeout_s"
+        << YAML::Value << kModuleLivenessTimeoutS << YAML::EndMap;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;

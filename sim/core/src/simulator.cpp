@@ -1,7 +1,7 @@
 #include "mpcde/sim/simulator.hpp"
 
 #include "mpcde/depth_image_t.hpp"
-#include "mpcde/deputy_status_t.hpp"
+#include "mpcde/procman_status_t.hpp"
 #include "mpcde/flight_setpoint_t.hpp"
 #include "mpcde/mission_t.hpp"
 #include "mpcde/rgb_image_t.hpp"
@@ -279,7 +279,7 @@ struct Simulator::Impl {
 
   // Live mode: the respawns a drone's deputy reports (its commands' restart counts going up).
   void note_respawns(Drone& d, const lcm::ReceiveBuffer* buffer) {
-    const auto status = decode_message<deputy_status_t>(buffer->data, int(buffer->data_size));
+    const auto status = decode_message<procman_status_t>(buffer->data, int(buffer->data_size));
     if (!status) return;  // the deputy's own CLI counts what it cannot read; nothing flies on it
     for (const process_status_t& c : status->commands) {
       int32_t& heard = d.restarts_heard[c.name];

@@ -27,6 +27,11 @@ struct CommandSpec {
   BackoffSpec respawn_backoff;
   int stop_signal = SIGINT;
   double stop_grace_s = 3.0;               // after which the group gets SIGKILL
+  // Liveness: a running command that publishes nothing on LIVENESS_CHANNEL of the deputy's bus
+  // for LIVENESS_TIMEOUT_S (counted from its start, then from the last message) is hung: killed
+  // (SIGKILL) and respawned as after a crash. No rule when the channel is empty.
+  std::string liveness_channel;
+  double liveness_timeout_s = 0;
 };
 
 struct DeputyConfig {

@@ -28,6 +28,7 @@ struct Action {
   Kind kind;
   std::size_t command;  // index into the table
   int signal = 0;       // kSignal: to send to the command's process group
+  std::string why = "";  // for the command's log, where the action is not an order's
 };
 
 enum class OrderOutcome {
@@ -50,6 +51,8 @@ struct Command {
   bool spawn_wanted = false;     // to spawn at the next take_actions()
   bool respawn_after_exit = false;  // a start or restart came while STOPPING
   int signal_wanted = 0;         // STOPPING: the stop signal, not sent yet
+  Clock::time_point heard_at{};  // the newest message on its liveness channel
+  bool hung = false;             // killed for silence; its exit is a crash
 };
 
 class ProcessTable {
@@ -78,11 +81,13 @@ class ProcessTable {
   void on_spawned(std::size_t i, int pid, Clock::time_point now);
   // The program could not be executed at all: no point in retrying it.
   void on_spawn_failed(std::size_t i);
+  // A message on CHANNEL: a sign of life of the running commands whose liveness channel it is.
+  void on_heard(const std::string& channel, Clock::time_point now);
   // WAIT_STATUS as waitpid() gave it. Returns the back-off wait when a respawn was scheduled.
   std::optional<double> on_exited(std::size_t i, int wait_status, Clock::time_point now);
 
   // What is due now: spawns (asked for, or after a back-off wait) in start order, stop signals,
-  // and SIGKILL for commands past their stop grace. Each action is returned once; every kSpawn
+  // and SIGKILL for commands past their stop grace or their liveness timeout. Each action is returned once; every kSpawn
   // must be answered with on_spawned() or on_spawn_failed() before the next call.
   std::vector<Action> take_actions(Clock::time_point now);
   // The earliest moment at which take_actions() will have something new to do by itself.
@@ -92,10 +97,13 @@ class ProcessTable {
   // Shut down and no process left.
   bool finished() const;
 
-  // This command's part of a deputy_status_t (cpu_percent and rss_bytes left at 0).
+  // This command's part of a procman_status_t (cpu_percent and rss_bytes left at 0).
   process_status_t status(std::size_t i) const;
 
  private:
+  // When C, running under a liveness rule, counts as hung if it stays silent; nullopt: never.
+  static std::optional<Clock::time_point> silence_deadline(const Command& c);
+
   std::vector<Command> commands_;
   bool shutting_down_ = false;
 };

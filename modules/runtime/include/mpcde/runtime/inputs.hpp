@@ -13,12 +13,19 @@ namespace mpcde {
 
 bool is_finite3(const double* v);
 
-// Why odometry cannot be used after one stamped LAST_UTIME, "" when it can: a non-finite pose or
-// velocity, or time going backwards.
+// What no drone of this framework does, so that no plan is made of it: a finite but absurd input
+// (a speed of 1e300 m/s, an acceleration limit of 1e-300 m/s^2) made a stop of infinite duration.
+inline constexpr double kMaxPlausibleDistanceM = 1e5;       // |position|, |goal| per axis
+inline constexpr double kMaxPlausibleSpeedMps = 100;        // |velocity|, the speed limit
+inline constexpr double kMaxPlausibleAccelerationMps2 = 100;
+inline constexpr double kMinPlausibleLimit = 1e-3;          // speed (m/s) and acceleration (m/s^2) limits
+
+// Why odometry cannot be used after one stamped LAST_UTIME, "" when it can: a non-finite or
+// implausible pose or velocity, or time going backwards.
 std::string odometry_problem(const odometry_t& msg, int64_t last_utime);
 
-// Why a mission cannot be flown, "" when it can: a non-finite goal, speed or acceleration limits
-// that are not positive and finite, a negative goal tolerance.
+// Why a mission cannot be flown, "" when it can: a non-finite or implausible goal, speed or
+// acceleration limits outside the plausible ranges, a negative goal tolerance.
 std::string mission_problem(const mission_t& msg);
 
 // An output due at a fixed rate of message time. Scheduled rather than spaced, so that the rate
