@@ -7,6 +7,12 @@
 #                 2 s later (a slow respawn: the flight bridge's planner timeout of 1.5 s passes)
 #   glitch1       one odometry message stamped 10 s ahead, at 5 s
 #   glitch50      half a second of odometry (50 messages) stamped 10 s ahead, from 5 s
+#   delay         camera images 0.1 s late, odometry 0.05 s late (a slow transport)
+#   duplicate30   30 % of DEPTH, RGB and ODOMETRY messages arrive twice
+#   reorder30     30 % of DEPTH, RGB and ODOMETRY messages arrive after the next one
+#   corrupt5      5 % of DEPTH, RGB and ODOMETRY messages with 8 bytes overwritten at random
+#   nan10         ten odometry messages with a NaN position, from 5 s
+#   blackout2     the cameras (DEPTH and RGB) dark for 2 s, from 6 s
 # Run: build/bin/mpcde batch sim/suites/faults.yaml --cores 2
 name: faults
 scenario: ../scenarios/swarm6_dense.yaml
@@ -29,3 +35,23 @@ variants:
   - name: glitch50
     set: [vehicle.max_vel=1.0, duration_s=45,
           "faults=[{clock_jump: ODOMETRY, at_s: 5, offset_s: 10, messages: 50}]"]
+  - name: delay
+    set: [vehicle.max_vel=1.0, duration_s=45,
+          "faults=[{delay: DEPTH, by_s: 0.1}, {delay: RGB, by_s: 0.1}, {delay: ODOMETRY, by_s: 0.05}]"]
+  - name: duplicate30
+    set: [vehicle.max_vel=1.0, duration_s=45,
+          "faults=[{duplicate: DEPTH, share: 0.3}, {duplicate: RGB, share: 0.3},
+                   {duplicate: ODOMETRY, share: 0.3}]"]
+  - name: reorder30
+    set: [vehicle.max_vel=1.0, duration_s=45,
+          "faults=[{reorder: DEPTH, share: 0.3}, {reorder: RGB, share: 0.3},
+                   {reorder: ODOMETRY, share: 0.3}]"]
+  - name: corrupt5
+    set: [vehicle.max_vel=1.0, duration_s=45,
+          "faults=[{corrupt: DEPTH, share: 0.05, bytes: 8}, {corrupt: RGB, share: 0.05, bytes: 8},
+                   {corrupt: ODOMETRY, share: 0.05, bytes: 8}]"]
+  - name: nan10
+    set: [vehicle.max_vel=1.0, duration_s=45, "faults=[{nan: ODOMETRY, at_s: 5, messages: 10}]"]
+  - name: blackout2
+    set: [vehicle.max_vel=1.0, duration_s=45,
+          "faults=[{blackout: DEPTH, at_s: 6, for_s: 2}, {blackout: RGB, at_s: 6, for_s: 2}]"]

@@ -160,46 +160,73 @@ const StackModule& pilot_module(const Scenario& s, const ConfigNode& node, const
 // One entry of `faults:`: {drop: CHANNEL, share: P}, {kill: MODULE, at_s: T, for_s: D} or
 // {clock_jump: CHANNEL, at_s: T, offset_s: S, messages: N}, each with optional drones: [ids].
 FaultSpec parse_fault(const ConfigNode& node, const Scenario& s) {
+  using K = FaultSpec::Kind;
   static const std::set<std::string> kSimChannels = {channels::kDepth, channels::kRgb,
                                                      channels::kOdometry, channels::kMission};
+  static const std::pair<const char*, K> kKinds[] = {
+      {"drop", K::kDrop},           {"kill", K::kKill},       {"clock_jump", K::kClockJump},
+      {"blackout", K::kBlackout},   {"delay", K::kDelay},     {"duplicate", K::kDuplicate},
+      {"reorder", K::kReorder},     {"corrupt", K::kCorrupt}, {"nan", K::kNan}};
   FaultSpec f;
   int kinds = 0;
-  for (const auto& [key, kind] : {std::pair{"drop", FaultSpec::Kind::kDrop},
-                                  std::pair{"kill", FaultSpec::Kind::kKill},
-                                  std::pair{"clock_jump", FaultSpec::Kind::kClockJump}}) {
+  for (const auto& [key, kind] : kKinds) {
     if (!node.has(key)) continue;
     ++kinds;
     f.kind = kind;
     f.target = node.get<std::string>(key);
-    if (kind == FaultSpec::Kind::kKill) {
+    if (kind == K::kKill) {
       pilot_module(s, node, key, f.target);
+    } else if (kind == K::kNan && f.target != channels::kOdometry && f.target != channels::kMission) {
+      node.fail_key(key, "'" + f.target + "': NaNs go into ODOMETRY or MISSION");
     } else if (!kSimChannels.count(f.target)) {
       node.fail_key(key, "'" + f.target + "' is not a channel the simulator publishes to a drone "
                          "(DEPTH, RGB, ODOMETRY, MISSION)");
     }
   }
-  if (kinds != 1) node.fail("a fault is one of drop, kill or clock_jump");
+  if (kinds != 1) {
+    node.fail("a fault is one of drop, kill, clock_jump, blackout, delay, duplicate, reorder, "
+              "corrupt or nan");
+  }
   f.drones = node.get_or<std::vector<int>>("drones", {});
   for (int id : f.drones) {
     const bool known = std::any_of(s.drones.begin(), s.drones.end(),
                                    [id](const DroneSpec& d) { return d.id == id; });
     if (!known) node.fail_key("drones", "no drone " + std::to_string(id) + " in the scenario");
   }
+  if (f.per_message()) {
+    // A drop must say how often; the others strike every message unless told otherwise.
+    f.share = f.kind == K::kDrop ? non_negative(node, "share", 0) : node.get_or<double>("share", 1.0);
+    if (!(f.share >= 0 && f.share <= 1)) node.fail_key("share", "must be in [0, 1]");
+  } else {
+    f.at_s = non_negative(node, "at_s", 0);
+  }
   switch (f.kind) {
-    case FaultSpec::Kind::kDrop:
-      f.share = non_negative(node, "share", 0);
-      if (f.share > 1) node.fail_key("share", "must be in [0, 1]");
-      break;
-    case FaultSpec::Kind::kKill:
-      f.at_s = non_negative(node, "at_s", 0);
+    case K::kKill:
       f.for_s = non_negative(node, "for_s", 0);
       break;
-    case FaultSpec::Kind::kClockJump:
-      f.at_s = non_negative(node, "at_s", 0);
+    case K::kBlackout:
+      f.for_s = node.get<double>("for_s");
+      if (!(f.for_s > 0) || !std::isfinite(f.for_s)) node.fail_key("for_s", "must be positive");
+      break;
+    case K::kClockJump:
       f.offset_s = node.get<double>("offset_s");
       if (!std::isfinite(f.offset_s)) node.fail_key("offset_s", "must be finite");
+      [[fallthrough]];
+    case K::kNan:
       f.messages = node.get_or<int>("messages", 1);
       if (f.messages < 1) node.fail_key("messages", "must be at least 1");
+      break;
+    case K::kDelay:
+      f.delay_s = node.get<double>("by_s");
+      if (!(f.delay_s > 0) || !std::isfinite(f.delay_s)) node.fail_key("by_s", "must be positive");
+      break;
+    case K::kCorrupt:
+      f.bytes = node.get_or<int>("bytes", f.bytes);
+      if (f.bytes < 1) node.fail_key("bytes", "must be at least 1");
+      break;
+    case K::kDrop:
+    case K::kDuplicate:
+    case K::kReorder:
       break;
   }
   node.finish();
@@ -217,8 +244,19 @@ const char* FaultSpec::kind_name() const {
     case Kind::kDrop: return "drop";
     case Kind::kKill: return "kill";
     case Kind::kClockJump: return "clock_jump";
+    case Kind::kBlackout: return "blackout";
+    case Kind::kDelay: return "delay";
+    case Kind::kDuplicate: return "duplicate";
+    case Kind::kReorder: return "reorder";
+    case Kind::kCorrupt: return "corrupt";
+    case Kind::kNan: return "nan";
   }
   return "?";
+}
+
+bool FaultSpec::per_message() const {
+  return kind == Kind::kDrop || kind == Kind::kDelay || kind == Kind::kDuplicate ||
+         kind == Kind::kReorder || kind == Kind::kCorrupt;
 }
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name,

@@ -32,6 +32,7 @@
 #include <map>
 #include <random>
 #include <thread>
+#include <tuple>
 
 namespace mpcde::sim {
 namespace {
@@ -128,7 +129,8 @@ struct Simulator::Impl {
   // What each fault of the scenario has done, per fault (indices of scenario.faults), and per
   // drone (indices of drones) where it acts on each drone apart.
   struct FaultState {
-    int64_t messages = 0, dropped = 0;  // drop: messages it judged, and lost
+    int64_t messages = 0, dropped = 0;  // per-message kinds: messages it judged, and struck
+    std::vector<int> nans_left;         // nan: poisoned messages still to send
     std::vector<int> jumps_left;        // clock_jump: offset messages still to send
     std::vector<double> killed_at_s, respawned_at_s;  // kill: NaN until it happens
     std::size_t module = 0;             // kill: its index in the pilot's stack (and Drone::modules)
@@ -157,6 +159,10 @@ struct Simulator::Impl {
   int64_t now = 0;  // simulated time, us
   // Broadcast trajectories on their way under a baseline comm model: due time -> (drone, bytes).
   std::multimap<int64_t, std::pair<int, std::vector<uint8_t>>> in_flight;
+  // Sensor messages a delay fault holds back: release time -> (drone index, channel, bytes).
+  std::multimap<int64_t, std::tuple<std::size_t, std::string, std::vector<uint8_t>>> delayed;
+  // A message a reorder fault holds until the next one on its drone's channel has gone.
+  std::map<std::pair<std::size_t, std::string>, std::vector<uint8_t>> held_back;
 
   Impl(Scenario s, RunOptions o)
       : scenario(std::move(s)),
@@ -239,6 +245,7 @@ struct Simulator::Impl {
                                    stack->begin());
       }
       state.jumps_left.assign(drones.size(), f.messages);
+      state.nans_left.assign(drones.size(), f.messages);
       state.killed_at_s.assign(drones.size(), std::nan(""));
       state.respawned_at_s.assign(drones.size(), std::nan(""));
       faults.push_back(state);
@@ -373,20 +380,108 @@ struct Simulator::Impl {
 
   std::size_t index_of(const Drone& d) const { return std::size_t(&d - drones.data()); }
 
-  // Whether D's message on CHANNEL reaches its bus: each drop fault on it loses it with its
-  // share, one draw per fault and message, so that no fault's draws depend on another's.
+  // Whether fault K strikes D's message on CHANNEL: one draw per fault and message, so that no
+  // fault's draws depend on another's; counted in the fault's state.
+  bool strikes(std::size_t k, const Drone& d, const std::string& channel) {
+    const FaultSpec& f = scenario.faults[k];
+    if (!f.per_message() || f.target != channel || !f.applies_to(d.spec.id)) return false;
+    ++faults[k].messages;
+    const bool hit = std::uniform_real_distribution<double>(0, 1)(fault_rngs[index_of(d)]) < f.share;
+    faults[k].dropped += hit;
+    return hit;
+  }
+
+  // Whether timed fault F acts on D's CHANNEL and has begun.
+  bool under_way(const FaultSpec& f, const Drone& d, const std::string& channel) const {
+    return f.target == channel && f.applies_to(d.spec.id) && now >= seconds_to_utime(f.at_s);
+  }
+
+  // Whether D's message on CHANNEL reaches its bus: lost to each drop fault with its share, and to
+  // a blackout while it lasts.
   bool delivered(const Drone& d, const std::string& channel) {
     bool lost = false;
     for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
       const FaultSpec& f = scenario.faults[k];
-      if (f.kind != FaultSpec::Kind::kDrop || f.target != channel || !f.applies_to(d.spec.id)) continue;
-      ++faults[k].messages;
-      if (std::uniform_real_distribution<double>(0, 1)(fault_rngs[index_of(d)]) < f.share) {
+      if (f.kind == FaultSpec::Kind::kDrop) lost |= strikes(k, d, channel);
+      if (f.kind == FaultSpec::Kind::kBlackout && under_way(f, d, channel) &&
+          now < seconds_to_utime(f.at_s + f.for_s)) {
         lost = true;
-        ++faults[k].dropped;
       }
     }
     return !lost;
+  }
+
+  // Whether the next of D's messages on CHANNEL carries a NaN (a nan fault is due).
+  bool poisoned(const Drone& d, const std::string& channel) {
+    bool poison = false;
+    for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
+      const FaultSpec& f = scenario.faults[k];
+      int& left = faults[k].nans_left[index_of(d)];
+      if (f.kind != FaultSpec::Kind::kNan || !under_way(f, d, channel) || left == 0) continue;
+      --left;
+      poison = true;
+    }
+    return poison;
+  }
+
+  // Puts D's message MSG on CHANNEL onto its bus through the faults on the way: drop and
+  // blackout (lost), clock jumps (stamp), nan (in the estimate or goal), then on the bytes
+  // corrupt, reorder, delay and duplicate.
+  template <class Msg>
+  void send(Drone& d, const std::string& channel, Msg& msg) {
+    if (!delivered(d, channel)) return;
+    msg.utime = stamp(d, channel);
+    if (poisoned(d, channel)) poison(msg);
+    std::vector<uint8_t> bytes(msg.getEncodedSize());
+    msg.encode(bytes.data(), 0, int(bytes.size()));
+    const std::size_t i = index_of(d);
+    bool delay = false, duplicate = false, hold = false;
+    double delay_s = 0;
+    for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
+      const FaultSpec& f = scenario.faults[k];
+      if (f.kind == FaultSpec::Kind::kCorrupt && strikes(k, d, channel)) {
+        for (int b = 0; b < f.bytes; ++b) {
+          bytes[std::uniform_int_distribution<std::size_t>(0, bytes.size() - 1)(fault_rngs[i])] =
+              uint8_t(std::uniform_int_distribution<int>(0, 255)(fault_rngs[i]));
+        }
+      }
+      if (f.kind == FaultSpec::Kind::kReorder && strikes(k, d, channel)) hold = true;
+      if (f.kind == FaultSpec::Kind::kDelay && strikes(k, d, channel)) {
+        delay = true;
+        delay_s = std::max(delay_s, f.delay_s);
+      }
+      if (f.kind == FaultSpec::Kind::kDuplicate && strikes(k, d, channel)) duplicate = true;
+    }
+    const auto held = held_back.find({i, channel});
+    if (hold && held == held_back.end()) {
+      held_back.emplace(std::make_pair(i, channel), std::move(bytes));
+      return;
+    }
+    for (int copy = 0; copy < (duplicate ? 2 : 1); ++copy) {
+      if (delay) {
+        delayed.emplace(now + seconds_to_utime(delay_s), std::make_tuple(i, channel, bytes));
+      } else {
+        d.bus->lcm().publish(channel, bytes.data(), unsigned(bytes.size()));
+      }
+    }
+    if (held != held_back.end()) {  // the message held back goes after this one
+      d.bus->lcm().publish(channel, held->second.data(), unsigned(held->second.size()));
+      held_back.erase(held);
+    }
+  }
+
+  static void poison(odometry_t& msg) { msg.pose.position[0] = std::nan(""); }
+  static void poison(mission_t& msg) { msg.goal[0] = std::nan(""); }
+  template <class Msg>
+  static void poison(Msg&) {}  // nan faults are parsed for ODOMETRY and MISSION only
+
+  // The messages delay faults held back that are due now.
+  void release_delayed() {
+    while (!delayed.empty() && delayed.begin()->first <= now) {
+      const auto& [i, channel, bytes] = delayed.begin()->second;
+      drones[i].bus->lcm().publish(channel, bytes.data(), unsigned(bytes.size()));
+      delayed.erase(delayed.begin());
+    }
   }
 
   // The stamp of D's message on CHANNEL: now, shifted by each clock jump that is due.
@@ -454,17 +549,20 @@ struct Simulator::Impl {
     for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
       const FaultSpec& f = scenario.faults[k];
       nlohmann::json j = {{"kind", f.kind_name()}, {"target", f.target}, {"drones", f.drones}};
-      if (f.kind == FaultSpec::Kind::kDrop) {
+      if (f.per_message()) {
         j["share"] = f.share;
         j["messages"] = faults[k].messages;
-        j["dropped"] = faults[k].dropped;
+        j[f.kind == FaultSpec::Kind::kDrop ? "dropped" : "struck"] = faults[k].dropped;
       } else {
         j["at_s"] = f.at_s;
       }
-      if (f.kind == FaultSpec::Kind::kClockJump) {
-        j["offset_s"] = f.offset_s;
+      if (f.kind == FaultSpec::Kind::kClockJump) j["offset_s"] = f.offset_s;
+      if (f.kind == FaultSpec::Kind::kClockJump || f.kind == FaultSpec::Kind::kNan) {
         j["messages"] = f.messages;
       }
+      if (f.kind == FaultSpec::Kind::kBlackout) j["for_s"] = f.for_s;
+      if (f.kind == FaultSpec::Kind::kDelay) j["by_s"] = f.delay_s;
+      if (f.kind == FaultSpec::Kind::kCorrupt) j["bytes"] = f.bytes;
       if (f.kind == FaultSpec::Kind::kKill) {
         j["for_s"] = f.for_s;
         nlohmann::json events = nlohmann::json::array();
@@ -487,9 +585,7 @@ struct Simulator::Impl {
     const double dt = utime_to_seconds(now - d.last_odometry_utime);
     d.last_odometry_utime = now;
     odometry_t odom = d.odometry.measure(d.quad.state(), now, dt);
-    if (!delivered(d, channels::kOdometry)) return;
-    odom.utime = stamp(d, channels::kOdometry);
-    d.bus->lcm().publish(channels::kOdometry, &odom);
+    send(d, channels::kOdometry, odom);
   }
 
   // Renders every drone's frame on all cores (the renderer is stateless and each drone has its
@@ -518,15 +614,13 @@ struct Simulator::Impl {
     for (std::size_t i = 0; i < drones.size(); ++i) {
       Drone& d = drones[i];
       d.observed.observe(world, camera_pose(d), depth_intrinsics, scenario.camera.depth.max_range_m);
-      if (!delivered(d, channels::kDepth)) continue;
       depth_image_t msg{};
-      msg.utime = stamp(d, channels::kDepth);
       msg.intrinsics = to_message(depth_intrinsics);
       msg.camera_pose = estimated_camera_pose(d);
       msg.min_range_m = float(scenario.camera.depth.min_range_m);
       msg.max_range_m = float(scenario.camera.depth.max_range_m);
       set_array(msg.depth_m, msg.num_pixels, std::move(frames[i].depth_m));
-      d.bus->lcm().publish(channels::kDepth, &msg);
+      send(d, channels::kDepth, msg);
     }
   }
 
@@ -536,27 +630,23 @@ struct Simulator::Impl {
                                  rgb_intrinsics.width, rgb_intrinsics.height);
     });
     for (std::size_t i = 0; i < drones.size(); ++i) {
-      if (!delivered(drones[i], channels::kRgb)) continue;
       rgb_image_t msg{};
-      msg.utime = stamp(drones[i], channels::kRgb);
       msg.intrinsics = to_message(rgb_intrinsics);
       msg.camera_pose = estimated_camera_pose(drones[i]);
       msg.encoding = rgb_image_t::ENCODING_RGB8;
       set_array(msg.data, msg.num_bytes, std::move(frames[i].rgb));
-      drones[i].bus->lcm().publish(channels::kRgb, &msg);
+      send(drones[i], channels::kRgb, msg);
     }
   }
 
   void publish_missions() {
     for (Drone& d : drones) {
-      if (!delivered(d, channels::kMission)) continue;
       mission_t m{};
-      m.utime = stamp(d, channels::kMission);
       for (int k = 0; k < 3; ++k) m.goal[k] = d.spec.goal[k];
       m.goal_tolerance_m = scenario.goal_tolerance_m;
       m.max_velocity_mps = d.spec.max_vel_mps;
       m.max_acceleration_mps2 = scenario.vehicle.max_acc_mps2;
-      d.bus->lcm().publish(channels::kMission, &m);
+      send(d, channels::kMission, m);
     }
   }
 
@@ -662,6 +752,7 @@ struct Simulator::Impl {
       }
       if (truth.due(now)) publish_truth(metrics);
       deliver_comm();
+      release_delayed();
       settle_buses();
       if (progress.due(now) && options.progress) options.progress(utime_to_seconds(now));
 

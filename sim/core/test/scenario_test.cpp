@@ -180,8 +180,22 @@ TEST(Scenario, FaultsParseAndBadOnesNameTheirKey) {
   EXPECT_NE(bad("[{kill: planner, at_s: 1}]").find("key 'faults[0].kill': no module 'planner' in pilot mpcde"),
             std::string::npos);
   EXPECT_NE(bad("[{kill: tracker, drones: [9]}]").find("key 'faults[0].drones': no drone 9"), std::string::npos);
-  EXPECT_NE(bad("[{drop: DEPTH, kill: tracker}]").find("a fault is one of drop, kill or clock_jump"),
+  EXPECT_NE(bad("[{drop: DEPTH, kill: tracker}]").find("a fault is one of drop, kill, clock_jump, "
+                                                        "blackout, delay, duplicate, reorder, corrupt or nan"),
             std::string::npos);
+  EXPECT_NE(bad("[{nan: DEPTH, at_s: 1}]").find("key 'faults[0].nan': 'DEPTH': NaNs go into ODOMETRY or MISSION"),
+            std::string::npos);
+  EXPECT_NE(bad("[{blackout: RGB, at_s: 1}]").find("key 'faults[0].for_s'"), std::string::npos);
+  EXPECT_NE(bad("[{delay: DEPTH, by_s: 0}]").find("key 'faults[0].by_s': must be positive"), std::string::npos);
+  EXPECT_NE(bad("[{corrupt: RGB, bytes: 0}]").find("key 'faults[0].bytes': must be at least 1"), std::string::npos);
+  EXPECT_NE(bad("[{duplicate: RGB, share: -0.5}]").find("key 'faults[0].share': must be in [0, 1]"),
+            std::string::npos);
+  EXPECT_NE(bad("[{reorder: ODOMETRY, at_s: 2}]").find("at_s"), std::string::npos) << "not timed";
+  const Scenario more = parse_scenario(kBase, "s.yaml",
+                                       {"faults=[{delay: DEPTH, by_s: 0.2}, {corrupt: RGB, share: 0.1}]"});
+  EXPECT_DOUBLE_EQ(more.faults[0].share, 1.0) << "every message unless told";
+  EXPECT_DOUBLE_EQ(more.faults[0].delay_s, 0.2);
+  EXPECT_EQ(more.faults[1].bytes, 4);
   EXPECT_NE(bad("[{clock_jump: ODOMETRY, at_s: 1}]").find("offset_s"), std::string::npos);
   EXPECT_NE(bad("[{drop: DEPTH, share: 0.1, when: 3}]").find("when"), std::string::npos);
 }

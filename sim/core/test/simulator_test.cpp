@@ -285,6 +285,69 @@ TEST(Simulator, InjectsTheScenariosFaultsAndReportsThem) {
   EXPECT_EQ(r["restarts"][0]["cause"], "respawned after a kill fault");
 }
 
+TEST(Simulator, InjectsTheMessageFaultsOnTheWayToTheBus) {
+  // Each message fault on the scripted pilots' inputs, seen in the log (which records what reached
+  // each bus, when it did) and in result.json.
+  RunOptions options;
+  options.out_dir = temp_dir("message_faults");
+  const auto r = Simulator(small_scenario({"faults=[{duplicate: ODOMETRY, drones: [1]},"
+                                           " {blackout: ODOMETRY, at_s: 2, for_s: 0.5, drones: [1]},"
+                                           " {nan: ODOMETRY, at_s: 1, messages: 3, drones: [1]},"
+                                           " {delay: MISSION, by_s: 0.25, drones: [2]},"
+                                           " {reorder: MISSION, drones: [1]},"
+                                           " {corrupt: ODOMETRY, share: 0.5, bytes: 8, drones: [2]}]"}),
+                           options)
+                     .run();
+  int odometry_1 = 0, in_blackout = 0, with_nan = 0, undecodable_2 = 0;
+  std::vector<int64_t> mission_1_stamps;
+  std::vector<double> mission_2_times;
+  lcm::LogFile log(options.out_dir + "/run.lcmlog", "r");
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    const std::string channel = e->channel;
+    const double t = e->timestamp * 1e-6;
+    if (channel == "D1/ODOMETRY") {
+      ++odometry_1;
+      in_blackout += t >= 2.0 && t < 2.5 - 1e-9;
+      odometry_t o;
+      ASSERT_GT(o.decode(e->data, 0, e->datalen), 0);
+      if (std::isnan(o.pose.position[0])) {
+        ++with_nan;
+        EXPECT_GE(t, 1.0);
+      }
+    }
+    if (channel == "D2/ODOMETRY") {
+      odometry_t o;
+      undecodable_2 += o.decode(e->data, 0, e->datalen) < 0;
+    }
+    if (channel == "D1/MISSION") {
+      mission_t m;
+      ASSERT_GT(m.decode(e->data, 0, e->datalen), 0);
+      mission_1_stamps.push_back(m.utime);
+    }
+    if (channel == "D2/MISSION") mission_2_times.push_back(t);
+  }
+  // 400 odometry messages in 4 s, each twice, but none in the blackout's 0.5 s (50 messages).
+  EXPECT_NEAR(odometry_1, 2 * (400 - 50), 4);
+  EXPECT_EQ(in_blackout, 0);
+  EXPECT_EQ(with_nan, 2 * 3) << "three poisoned messages, duplicated";
+  // Corrupted bytes anywhere: most fail to decode (fingerprint, sizes), some decode to nonsense.
+  EXPECT_GT(undecodable_2, 20);
+  // Missions at 0, 1, 2, 3 s: drone 2's arrive 0.25 s late; drone 1's in pairs, swapped.
+  ASSERT_EQ(mission_2_times.size(), 4u);
+  EXPECT_NEAR(mission_2_times[0], 0.25, 0.01);
+  ASSERT_GE(mission_1_stamps.size(), 2u);
+  EXPECT_GT(mission_1_stamps[0], mission_1_stamps[1]) << "the first mission came after the second";
+  const auto& faults = r["faults"];
+  ASSERT_EQ(faults.size(), 6u);
+  EXPECT_EQ(faults[0]["kind"], "duplicate");
+  EXPECT_EQ(faults[0]["struck"], faults[0]["messages"]);
+  EXPECT_EQ(faults[1]["kind"], "blackout");
+  EXPECT_EQ(faults[2]["kind"], "nan");
+  EXPECT_EQ(faults[3]["by_s"], 0.25);
+  EXPECT_EQ(faults[5]["kind"], "corrupt");
+  EXPECT_NEAR(faults[5]["struck"].get<double>() / faults[5]["messages"].get<double>(), 0.5, 0.1);
+}
+
 TEST(Simulator, AModuleWhoseInputsClockWentBackIsMadeAfresh) {
   // From 2 s on, drone 1's odometry and missions are stamped 1.5 s back: a restarted clock. The
   // scripted pilot refuses them until it is confirmed, then asks to start afresh, and the

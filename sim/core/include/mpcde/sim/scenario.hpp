@@ -60,20 +60,26 @@ struct ForestConfig {
 
 // A fault the simulator injects (issue 20), on the drones listed (every drone if none).
 struct FaultSpec {
-  enum class Kind { kDrop, kKill, kClockJump };
+  enum class Kind { kDrop, kKill, kClockJump, kBlackout, kDelay, kDuplicate, kReorder, kCorrupt, kNan };
   Kind kind = Kind::kDrop;
-  // drop, clock_jump: a channel the simulator publishes on a drone's bus (DEPTH, RGB, ODOMETRY,
-  // MISSION); kill: a module of the scenario's pilot.
+  // kill: a module of the scenario's pilot; every other kind: a channel the simulator publishes on
+  // a drone's bus (DEPTH, RGB, ODOMETRY, MISSION; nan: ODOMETRY or MISSION).
   std::string target;
   std::vector<int> drones;  // empty: every drone
-  double share = 0;         // drop: the probability that each message is lost
-  double at_s = 0;          // kill, clock_jump: when it strikes, s of simulated time
-  double for_s = 0;         // kill: how long the module is dead before it is made afresh (0: for good)
+  // drop, delay, duplicate, reorder, corrupt: the probability that it strikes each message
+  double share = 0;
+  double at_s = 0;          // kill, clock_jump, blackout, nan: when it strikes, s of simulated time
+  double for_s = 0;         // kill: how long the module is dead before it is made afresh (0: for
+                            // good); blackout: how long nothing arrives
   double offset_s = 0;      // clock_jump: added to the stamps, s
-  int messages = 1;         // clock_jump: how many messages carry the offset
+  int messages = 1;         // clock_jump, nan: how many messages carry it
+  double delay_s = 0;       // delay: how much later a message arrives, s
+  int bytes = 4;            // corrupt: bytes of a message overwritten at random
 
   bool applies_to(int drone_id) const;
   const char* kind_name() const;
+  // Whether it acts on each message with its share (drop, delay, duplicate, reorder, corrupt).
+  bool per_message() const;
 };
 
 struct Scenario {
