@@ -11,8 +11,12 @@ add_custom_command(
   COMMAND lcm-gen --cpp --cpp-std c++11 --cpp-hpath ${CPP_OUT} ${LCM_FILES}
   # lcm-gen 1.3.1 sizes variable arrays from the wire before checking the buffer: bound them.
   COMMAND ${CMAKE_COMMAND} -DDIR=${CPP_OUT}/mpcde -P ${CMAKE_CURRENT_SOURCE_DIR}/bound_array_lengths.cmake
+  # Every type's fields by name, for the tools that compare or check messages field by field.
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CPP_OUT}/mpcde/fields.hpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/field_visitors.cmake
   COMMAND ${CMAKE_COMMAND} -E touch ${STAMP}
   DEPENDS ${LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/bound_array_lengths.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/field_visitors.cmake
   COMMENT "lcm-gen: C++ message types")
 add_custom_target(mpcde_lcmtypes_cpp DEPENDS ${STAMP})
 

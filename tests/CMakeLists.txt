@@ -18,3 +18,7 @@ foreach(module depth_mapper detector tracker yaw_planner traj_optimizer flight_b
                    -DSOURCE=${PROJECT_SOURCE_DIR}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/params_doc.cmake)
 endforeach()
+
+# Flight code (modules/) includes nothing from the layers above it.
+add_test(NAME layout_check COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+                                   -P ${CMAKE_CURRENT_SOURCE_DIR}/layout_check.cmake)

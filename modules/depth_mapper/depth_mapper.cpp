@@ -1,6 +1,7 @@
 #include "depth_mapper.hpp"
 
 #include "mpcde/runtime/channels.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/messages.hpp"
 
 #include <cmath>
@@ -93,6 +94,9 @@ DepthImage DepthMapper::checked_image(const depth_image_t& msg) {
     throw BadInput("depth image ranges need 0 <= min_range_m < max_range_m");
   }
   if (!is_finite(msg.camera_pose)) throw BadInput("non-finite camera pose");
+  for (const double x : msg.camera_pose.position) {
+    if (std::abs(x) > kMaxPlausibleDistanceM) throw BadInput("camera pose beyond 100 km");
+  }
   const double norm_error = quaternion_norm_error(msg.camera_pose);
   if (std::abs(norm_error) > kMaxQuaternionNormError) {
     throw BadInput("camera pose quaternion of norm " + std::to_string(1 + norm_error));

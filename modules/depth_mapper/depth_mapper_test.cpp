@@ -99,6 +99,7 @@ TEST_F(ShellTest, BadImagesAreRejectedAndLeaveTheMapAsItWas) {
       spoiled([](depth_image_t& m) { m.min_range_m = 6.0f; }),
       spoiled([](depth_image_t& m) { m.max_range_m = INFINITY; }),
       spoiled([](depth_image_t& m) { m.camera_pose.position[1] = NAN; }),
+      spoiled([](depth_image_t& m) { m.camera_pose.position[0] = 1e300; }),  // inf in float
       spoiled([](depth_image_t& m) { m.camera_pose.orientation[2] = NAN; }),
       spoiled([](depth_image_t& m) {
         for (double& q : m.camera_pose.orientation) q *= 2;  // far from unit: garbage
@@ -120,6 +121,14 @@ TEST_F(ShellTest, BadImagesAreRejectedAndLeaveTheMapAsItWas) {
   EXPECT_EQ(mapper_.status().messages_rejected, int64_t(bad.size()) + 2);
   send_depth(wall_image(utime + 66667));
   EXPECT_EQ(mapper_.status().messages_rejected, int64_t(bad.size()) + 2);
+
+  // Finite, accepted, and yet its rays overflow float: those points are no returns, and what the
+  // map holds stays valid (fuzzing found points of no number turned into cell indices).
+  depth_image_t extreme = wall_image(utime + 2 * 66667);
+  extreme.intrinsics.fx = 1e-40;
+  send_depth(extreme);
+  EXPECT_EQ(mapper_.status().messages_rejected, int64_t(bad.size()) + 2);
+  EXPECT_NO_THROW(mapper_.local_map().cells());
 }
 
 TEST_F(ShellTest, NearlyUnitQuaternionsAreRenormalisedWithAWarning) {

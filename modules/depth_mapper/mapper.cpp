@@ -84,7 +84,9 @@ void Mapper::integrate(const DepthImage& image) {
   for (std::vector<Eigen::Vector3f>* points : {&returns_, &clears_}) {
     std::size_t kept = 0;
     for (Eigen::Vector3f p : *points) {
-      if (bring_to_window(window, camera, p)) (*points)[kept++] = p;
+      // A finite image can still make points of no number (a ray of extreme intrinsics in float):
+      // those are no returns (found by fuzzing).
+      if (p.allFinite() && bring_to_window(window, camera, p)) (*points)[kept++] = p;
     }
     points->resize(kept);
   }

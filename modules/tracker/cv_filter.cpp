@@ -93,7 +93,7 @@ void ConstantVelocityFilter::update(const Eigen::Vector3d& z, const Eigen::Matri
 void ConstantVelocityFilter::adapt_process_noise(const Matrix63d& gain,
                                                  const Eigen::Vector3d& residual) {
   if (predicted_since_update_s_ < kMinAdaptationIntervalS) return;
-  // Covariance matching mapped through the gain (NOTES item 2): the state correction K d is
+  // Covariance matching mapped through the gain (paper reading R2): the state correction K d is
   // what the model failed to predict over the last interval.
   const Vector6d correction = gain * residual;
   const Matrix6d estimate = correction * correction.transpose() / predicted_since_update_s_;

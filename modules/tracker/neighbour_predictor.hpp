@@ -1,5 +1,5 @@
 // The planners' view of the neighbours: constant-velocity prediction of each confirmed track of a
-// TRACKS message (paper Eq. 12) over a capped horizon (NOTES item 7). Consumers link only
+// TRACKS message (paper Eq. 12) over a capped horizon (paper reading R7). Consumers link only
 // mpcde_tracker_prediction, not the filter.
 #pragma once
 

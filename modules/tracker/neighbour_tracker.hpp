@@ -13,7 +13,7 @@ namespace mpcde::tracker {
 
 struct TrackerConfig {
   FilterConfig filter;
-  double gate_chi2 = 9.348;            // squared Mahalanobis gate; 3-dof 0.975 (NOTES item 1)
+  double gate_chi2 = 9.348;            // squared Mahalanobis gate; 3-dof 0.975 (paper reading R1)
   int confirm_hits = 4;                // hits that make a tentative track a neighbour
   double tentative_timeout_s = 0.12;   // a tentative track unseen this long is dropped (clutter)
   double hold_s = 0.6;                 // t_hold: a confirmed track unseen this long is UNSEEN

@@ -53,18 +53,18 @@ void Params::declare(ParamSet& p) {
            "odometry farther off the trajectory: plan from odometry instead")
       .add("map_timeout_s", map_timeout_s, "s", 0.05, 10, "an older local map is not planned with: brake")
       .add("prediction_horizon_s", prediction_horizon_s, "s", 0.05, 10,
-           "neighbour predictions are held beyond this (NOTES 7)")
+           "neighbour predictions are held beyond this (paper reading R7)")
       .add("swarm_clearance_m", swarm_clearance_m, "m", 0.05, 5,
            "C_s: ellipsoidal clearance to a neighbour (Eq. 16, Table II)")
       .add("unseen_clearance_factor", unseen_clearance_factor, "", 1, 5,
-           "clearance factor for tracks unseen for t_hold (NOTES 13)")
+           "clearance factor for tracks unseen for t_hold (paper reading R13)")
       .add("brake_deceleration_mps2", brake_deceleration_mps2, "m/s^2", 0.1, 20,
            "braking deceleration before any valid mission gave a_max")
       .add("obstacle_clearance_m", o.obstacle_clearance, "m", 0, 5,
            "least distance from the drone's centre to an occupied cell")
       .add("clearance_margin_m", o.clearance_margin, "m", 0, 2,
            "obstacle and swarm penalties act this far outside the clearances")
-      .add("ellipsoid_c", o.ellipsoid_c, "", 1, 100, "swarm metric E = diag(1, 1, 1/c) (NOTES 12)")
+      .add("ellipsoid_c", o.ellipsoid_c, "", 1, 100, "swarm metric E = diag(1, 1, 1/c) (paper reading R12)")
       .add("gap_margin_m", o.gap_margin, "m", 0, 1,
            "front end: keeps this much more than the clearance from obstacles first, and passes "
            "narrower gaps only when that finds no path to the target")

@@ -31,9 +31,9 @@ struct Params {
   double start_lead_s = 0.05;           // s, a new trajectory starts this long after module time
   double max_tracking_error_m = 0.5;    // m, farther off the trajectory: plan from odometry
   double map_timeout_s = 1.0;           // s, an older map is not planned with: brake
-  double prediction_horizon_s = 1.2;    // s, neighbour predictions are held beyond (NOTES 7)
+  double prediction_horizon_s = 1.2;    // s, neighbour predictions are held beyond (paper reading R7)
   double swarm_clearance_m = 0.7;       // m, C_s (Table II)
-  double unseen_clearance_factor = 1.2; // clearance factor for unseen tracks (NOTES 13)
+  double unseen_clearance_factor = 1.2; // clearance factor for unseen tracks (paper reading R13)
   double brake_deceleration_mps2 = 2.0; // m/s^2, braking before any valid mission gave a limit
   std::string neighbour_source = "tracker";  // tracker | shared (communicating baselines)
   int max_shared_senders = 64;  // shared: trajectories of at most this many senders are kept

@@ -28,7 +28,7 @@ struct CostParams {
   double max_acceleration = 2.0;   // m/s^2
   double obstacle_distance = 0.5;  // m, d_o: the ESDF value below which the penalty acts
   double swarm_margin = 0.1;       // m, the swarm penalty acts below clearance + this
-  double ellipsoid_c = 4.0;        // E = diag(1, 1, 1/c) (NOTES item 12)
+  double ellipsoid_c = 4.0;        // E = diag(1, 1, 1/c) (paper reading R12)
   int samples_per_piece = 8;       // trapezoidal intervals per piece
 };
 

@@ -1,4 +1,4 @@
-// The exploring mode's lightweight coverage estimator (paper Eq. 3, NOTES 11), in the
+// The exploring mode's lightweight coverage estimator (paper Eq. 3, paper reading R11), in the
 // horizontal layer of cells at the observer's height (the observed area S_obs is floor area).
 //
 // Round an observer the plane is cut into angular bins, rays_per_fov of them per horizontal field

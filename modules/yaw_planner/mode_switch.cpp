@@ -16,7 +16,7 @@ Mode choose_mode(const ModeRules& rules, const ModeSituation& situation) {
   if (rules.kind == PlannerKind::kZhou) return Mode::kExploring;
   const bool may_look_away = situation.margin_generous || !rules.enable_tracking;
   if (!may_look_away) return Mode::kTracking;
-  // Alg. 1 lines 5-9; an empty active set is explored, not observed (NOTES 5).
+  // Alg. 1 lines 5-9; an empty active set is explored, not observed (paper reading R5).
   const bool all_seen =
       situation.active_neighbours > 0 && situation.seen_neighbours == situation.active_neighbours;
   if (all_seen && rules.enable_observing) return Mode::kObserving;

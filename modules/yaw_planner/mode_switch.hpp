@@ -1,4 +1,4 @@
-// The mode logic of paper Alg. 1: the hysteresis on the safety margin (Sec. IV-A, NOTES 6) and
+// The mode logic of paper Alg. 1: the hysteresis on the safety margin (Sec. IV-A, paper reading R6) and
 // the choice among tracking, exploring and observing, with the ablations and baselines.
 #pragma once
 

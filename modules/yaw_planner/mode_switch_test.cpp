@@ -59,7 +59,7 @@ TEST(ChooseMode, FollowsAlgorithmOne) {
   const ModeRules paper;
   EXPECT_EQ(choose_mode(paper, {false, 0, 0, false}), Mode::kTracking);
   EXPECT_EQ(choose_mode(paper, {false, 2, 2, false}), Mode::kTracking);
-  EXPECT_EQ(choose_mode(paper, {true, 0, 0, false}), Mode::kExploring);  // NOTES 5
+  EXPECT_EQ(choose_mode(paper, {true, 0, 0, false}), Mode::kExploring);  // paper reading R5
   EXPECT_EQ(choose_mode(paper, {true, 2, 2, false}), Mode::kObserving);
   EXPECT_EQ(choose_mode(paper, {true, 2, 1, false}), Mode::kExploring);
   EXPECT_EQ(choose_mode(paper, {true, 2, 2, true}), Mode::kTracking);

@@ -19,7 +19,7 @@ enum class Clearance {
   // The paper's Eq. 1 as written: the ESDF, the distance to the nearest occupied cell in the
   // horizontal layer of cells holding the point; unknown space ahead is guarded by tau_s alone.
   kHorizontalObstacles,
-  // The rest follow NOTES 8: to the nearest cell that is occupied or unknown.
+  // The rest follow paper reading R8: to the nearest cell that is occupied or unknown.
   // In the horizontal layer of cells holding the point: the floor and ceiling, which the swarm
   // never flies towards, do not count (in 3-D they cap d_free near 1 m at a flight height of
   // 1.2 m, hence S below tau_t for good at 1 m/s).

@@ -132,7 +132,7 @@ TEST(SafetyMargin, StartingOutsideConfirmedSpaceHasNoMargin) {
 }
 
 TEST(SafetyMargin, EsdfClearanceIgnoresUnknownSpaceButNotObstacles) {
-  // The corridor's sides are unknown: NOTES 8's d_free stops there, the paper's ESDF does not.
+  // The corridor's sides are unknown: paper reading R8's d_free stops there, the paper's ESDF does not.
   LocalMap map = map_of(grid({-5, -5, 0}, {100, 100, 20}), [](const Eigen::Vector3d& c) {
     if (c.z() < 0.1) return CellState::kOccupied;
     if (std::abs(c.x() - 0.05) < 0.01 && std::abs(c.y() - 2.05) < 0.01) return CellState::kOccupied;

@@ -1,5 +1,5 @@
 // Seeing neighbours: the camera's field of view, the visibility reward of the exploring mode
-// (paper Eq. 4) and the observing yaw (Eq. 6 as a circular mean, NOTES 4).
+// (paper Eq. 4) and the observing yaw (Eq. 6 as a circular mean, paper reading R4).
 #pragma once
 
 #include <Eigen/Core>

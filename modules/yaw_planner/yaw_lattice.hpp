@@ -2,7 +2,7 @@
 // edges only between consecutive layers within the yaw-rate limit (wrapping at +-pi), solved
 // exactly for the path of largest total reward. The lattice is a layered DAG, so a dynamic
 // programme layer by layer is exact whatever the rewards' signs; Dijkstra on Eq. 5's costs -R,
-// all <= 0, is not (NOTES 9).
+// all <= 0, is not (paper reading R9).
 #pragma once
 
 #include <functional>

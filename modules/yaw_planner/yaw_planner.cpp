@@ -174,7 +174,7 @@ std::vector<double> YawPlanner::exploring_yaws(const PlannerInput& input, const 
 
   std::vector<int> bins(m);
   for (int j = 0; j < m; ++j) bins[j] = coverage_.bin_of(lattice.yaw(j));
-  // E_m (Eq. 3, NOTES 11): the new area the union of the sectors along the path gains with the
+  // E_m (Eq. 3, paper reading R11): the new area the union of the sectors along the path gains with the
   // edge, that union taken as the sweep from the start yaw to the path's current yaw. A path
   // passes every yaw between the start and where it is, so this is exact for sweeps in one
   // direction and less than the truth for the others: no path is paid twice for the same area,

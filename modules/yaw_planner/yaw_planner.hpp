@@ -47,9 +47,9 @@ struct PlannerParams {
   double max_yaw_rate_rps = 2.0;  // Table II
   double step_s = 0.1;            // t_psi (Table II)
   int horizon_steps = 12;         // n (Table II)
-  int candidate_yaws = 64;        // m (NOTES 10)
+  int candidate_yaws = 64;        // m (paper reading R10)
   double switch_epsilon = 1.2;    // epsilon of Eq. 2
-  double hysteresis_s = 0.1;      // the band above tau_t (NOTES 6)
+  double hysteresis_s = 0.1;      // the band above tau_t (paper reading R6)
   SafetyParams safety;
   RewardWeights weights;
   CameraModel camera;

@@ -52,7 +52,7 @@ void Params::declare(ParamSet& p) {
            "look away at margin >= tau_t + this, back to the heading at <= tau_t")
       .add("clearance", clearance, {"esdf", "horizontal", "volumetric"},
            "d_free of Eq. 1: esdf, to occupied cells in the point's layer of cells (the paper's "
-           "ESDF); horizontal, to occupied-or-unknown cells in that layer (NOTES 8); volumetric, "
+           "ESDF); horizontal, to occupied-or-unknown cells in that layer (paper reading R8); volumetric, "
            "LocalMap::free_distance (floor and ceiling count)")
       .add("inflation_radius_m", inflation_radius_m, "m", 0, 5,
            "vehicle radius subtracted from map distances (LOCAL_MAP carries none; the depth "
@@ -102,7 +102,7 @@ void Params::declare(ParamSet& p) {
       .add("heading_min_speed_mps", q.heading_min_speed_mps, "m/s", 0, 5,
            "the trajectory slower than this: its heading is held")
       .add("prediction_horizon_s", prediction_horizon_s, "s", 0.05, 10,
-           "neighbour predictions are held beyond this (NOTES 7)")
+           "neighbour predictions are held beyond this (paper reading R7)")
       .add("map_timeout_s", map_timeout_s, "s", 0.05, 10, "an older local map is not used")
       .add("tracks_timeout_s", tracks_timeout_s, "s", 0.05, 10, "older tracks are not used");
 }

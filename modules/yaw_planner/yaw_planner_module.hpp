@@ -35,7 +35,7 @@ struct Params {
   double inflation_radius_m = 0.15;  // the depth mapper's
   double map_timeout_s = 1.0;
   double tracks_timeout_s = 1.0;
-  double prediction_horizon_s = 1.2;  // NOTES 7
+  double prediction_horizon_s = 1.2;  // paper reading R7
   void declare(ParamSet& p);
   // PLANNER with the choices and angles above applied. Throws std::invalid_argument on a choice
   // that is not one of the listed.

@@ -13,12 +13,16 @@
 #   corrupt5      5 % of DEPTH, RGB and ODOMETRY messages with 8 bytes overwritten at random
 #   nan10         ten odometry messages with a NaN position, from 5 s
 #   blackout2     the cameras (DEPTH and RGB) dark for 2 s, from 6 s
+#   control       1 % of ODOMETRY lost: a fault too small to matter, which still makes every
+#                 flight another sample of itself (what reseeding alone does to the success rate)
 # Run: build/bin/mpcde batch sim/suites/faults.yaml --cores 2
 name: faults
 scenario: ../scenarios/swarm6_dense.yaml
 seeds: {first: 1, count: 10}
 variants:
   - {name: none, set: [vehicle.max_vel=1.0, duration_s=45]}
+  - name: control
+    set: [vehicle.max_vel=1.0, duration_s=45, "faults=[{drop: ODOMETRY, share: 0.01}]"]
   - name: drop30
     set: [vehicle.max_vel=1.0, duration_s=45,
           "faults=[{drop: DEPTH, share: 0.3}, {drop: RGB, share: 0.3}, {drop: ODOMETRY, share: 0.3}]"]

@@ -3,7 +3,7 @@
 // encode -> decode -> encode byte for byte, or when its encoding is not a prefix of the input
 // (LCM's encoding of a message is unique: decoding may only ignore trailing bytes).
 // `fuzz_decode --write-seeds DIR LOG...` writes its starting corpus.
-#include "mpcde/fuzz/message_types.hpp"  // generated: MPCDE_FUZZ_MESSAGE_TYPES(X), one X per type
+#include "mpcde/fields.hpp"  // generated: MPCDE_MESSAGE_TYPES(X), one X per type
 #include "mpcde/runtime/decoding.hpp"
 #include "seed_corpus.hpp"
 
@@ -47,7 +47,7 @@ struct Type {
   bool (*decodes)(const std::vector<uint8_t>&);
 };
 #define MPCDE_FUZZ_TYPE_ENTRY(T) {&check<mpcde::T>, &decodes<mpcde::T>},
-const Type kTypes[] = {MPCDE_FUZZ_MESSAGE_TYPES(MPCDE_FUZZ_TYPE_ENTRY)};
+const Type kTypes[] = {MPCDE_MESSAGE_TYPES(MPCDE_FUZZ_TYPE_ENTRY)};
 constexpr std::size_t kTypeCount = sizeof kTypes / sizeof kTypes[0];
 
 // Seeds: up to 20 logged messages of each type, and a synthetic image of each camera's.

@@ -1,5 +1,5 @@
 // Comparing two logs channel by channel, message by message, decoded field by field (types with
-// a describe() in message_fields.hpp; other types byte by byte).
+// a place in message_fields.hpp's registry; other types byte by byte).
 #pragma once
 
 #include "mpcde/replay/message_fields.hpp"

@@ -1,7 +1,10 @@
-// Decoded messages as flat lists of fields, for comparing logs field by field. lcm-gen's C++ has
-// no reflection, so each message type the replayed modules publish has one describe() function
-// here, in a registry keyed by the type's fingerprint (the first 8 bytes of every message).
+// Decoded messages as flat lists of fields, for comparing logs field by field: the fields come
+// from the visitors the build generates from lcmtypes/*.lcm (mpcde/fields.hpp), so every field of
+// a type is compared; a registry keyed by the type's fingerprint (the first 8 bytes of every
+// message) says which types the replayed modules publish.
 #pragma once
+
+#include "mpcde/fields.hpp"
 
 #include <cstdint>
 #include <optional>
@@ -48,7 +51,7 @@ class FieldWriter {
         put(path + "[" + std::to_string(i) + "]", value[i]);
       }
     } else {
-      describe(FieldWriter(out_, path + "."), value);  // a nested lcm struct, found by ADL
+      visit_fields(value, FieldWriter(out_, path + "."));  // a nested lcm struct
     }
   }
 
@@ -63,7 +66,7 @@ struct MessageType {
   std::optional<Fields> (*flatten)(const std::vector<uint8_t>& bytes);
 };
 
-// Every type with a describe() function.
+// Every type the replayed modules publish, compared field by field.
 const std::vector<MessageType>& message_types();
 // The registered type whose fingerprint BYTES start with, or nullptr (unknown type, or too short).
 const MessageType* find_type(const std::vector<uint8_t>& bytes);
