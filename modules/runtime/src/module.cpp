@@ -14,11 +14,16 @@ namespace {
 
 constexpr int64_t kStatusPeriodUs = 1000000;
 // Module time follows the stamps of its inputs, judged against the clock: the newest stamp that
-// was on it. A stamp up to kMaxLeadUs ahead of the clock or kMaxLagUs behind it is on it: passed
-// to the handler (module time moves to it if later and the handler accepts the message; a message
-// refused for its content still moves the clock, its stamp was plausible). The lead covers a
-// module's inputs pausing (a detector that skips frames without depth, a sensor dropout); the lag
-// what arrives late. A stamp further off is a corrupt one or a new clock. Taken as a corrupt one,
+// was on it. A stamp up to kMaxLagUs ahead of the clock or behind it is on it: passed to the
+// handler (module time moves to it if later and the handler accepts the message; a message
+// refused for its content still moves the clock, its stamp was plausible). So is one up to
+// kMaxLeadUs ahead for a module of one input, whose clock stops when its input pauses (a tracker
+// whose detector skips frames without depth). For a module of several inputs such a lead is
+// taken once a second channel leads with it (all its inputs paused: a sensor dropout) or
+// kConfirmMessages of it span kConfirmSpanUs on one: the other inputs keep its clock going, and a
+// single stamp that leads them all is a corrupt one (fault suite, corrupt5: one moved every
+// odometry consumer's clock, and the true stamps after it looked like a clock reset). A stamp
+// further off is a corrupt one or a new clock. Taken as a corrupt one,
 // it is rejected, and no single stamp moves module time far (accepted, a stamp 10 s ahead made
 // every input after it look stale for 10 s). Taken as a new clock when kConfirmMessages such
 // stamps come in a row, no stamp on the clock between them, each within kMaxLagUs of the one
@@ -109,7 +114,11 @@ void Module::warn(const std::string& what) {
 std::string Module::implausible_time(int64_t utime, const std::string& channel) {
   if (utime < 0 || utime > kMaxUtime) return "utime " + std::to_string(utime) + " out of range";
   if (clock_reset_requested_) return "the module waits to start afresh after a clock reset";
-  if (clock_utime_ < 0 || (utime <= clock_utime_ + kMaxLeadUs && utime >= clock_utime_ - kMaxLagUs)) {
+  const int64_t lead = utime - clock_utime_;
+  // A long lead of one of several inputs waits for confirmation (the rule above).
+  const bool single_input = routes_.size() <= 1;
+  const bool long_lead = lead > kMaxLagUs && lead <= kMaxLeadUs;
+  if (clock_utime_ < 0 || (lead >= -kMaxLagUs && (lead <= kMaxLagUs || (long_lead && single_input)))) {
     jump_ = {};
     clock_utime_ = std::max(clock_utime_, utime);
     return "";
@@ -122,13 +131,18 @@ std::string Module::implausible_time(int64_t utime, const std::string& channel) 
   jump_.channels.insert(channel);
   const double offset_s = utime_to_seconds(utime - clock_utime_);
   const std::size_t channels_needed = std::min<std::size_t>(2, routes_.size());
-  if (jump_.messages >= kConfirmMessages && std::abs(utime - jump_.first_utime) >= kConfirmSpanUs &&
-      jump_.channels.size() >= channels_needed) {
+  const bool long_run =
+      jump_.messages >= kConfirmMessages && std::abs(utime - jump_.first_utime) >= kConfirmSpanUs;
+  const bool confirmed = long_lead ? long_run || jump_.channels.size() >= channels_needed
+                                   : long_run && jump_.channels.size() >= channels_needed;
+  if (confirmed) {
     jump_ = {};
     if (utime > clock_utime_) {
       clock_utime_ = utime;
       warn("input resumed " + seconds_text(offset_s) + " s ahead of module time (" +
-           std::to_string(kConfirmMessages) + " stamps or more in a row): module time jumps to it");
+           (long_run ? std::to_string(kConfirmMessages) + " stamps or more in a row"
+                     : std::string("on two inputs")) +
+           "): module time jumps to it");
       return "";
     }
     clock_reset_requested_ = true;

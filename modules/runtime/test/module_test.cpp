@@ -43,6 +43,12 @@ odometry_t odometry_at(int64_t utime, double z) {
 
 void send(Bus& bus, const odometry_t& msg) { bus.lcm().publish("ODOMETRY", &msg); }
 
+// COUNT odometry messages at 100 Hz from T on (z = 1); returns the stamp after the last.
+int64_t send_steady(Bus& bus, int64_t t, int count) {
+  for (int k = 0; k < count; ++k, t += 10000) send(bus, odometry_at(t, 1.0));
+  return t;
+}
+
 void send_depth(Bus& bus, int64_t utime) {
   depth_image_t image{};
   image.utime = utime;
@@ -145,14 +151,65 @@ TEST(Module, StampsFarFromModuleTimeOrOutOfRangeAreRejected) {
   EXPECT_EQ(echo.now_utime(), 5010000);  // module time goes on from the good stamps
   EXPECT_EQ(echo.status().messages_rejected, 3);
   EXPECT_NE(echo.status().last_error.find("ODOMETRY: utime -1 out of range"), std::string::npos);
-  // Up to 2 s ahead and half a second behind a stamp is on the clock; beyond, it is not.
-  send(bus, odometry_at(5010000 + 1900000, 1.5));
-  send(bus, odometry_at(5010000 + 1900000 - 600000, 1.6));
-  send(bus, odometry_at(5010000 + 1900000 + 3000000, 1.7));
+  // Half a second ahead or behind a stamp is on the clock; beyond, it is not.
+  send(bus, odometry_at(5010000 + 400000, 1.5));
+  send(bus, odometry_at(5010000 + 400000 - 600000, 1.6));
+  send(bus, odometry_at(5010000 + 400000 + 3000000, 1.7));
   bus.drain();
   EXPECT_EQ(echo.heard.back(), 1.5);
   EXPECT_EQ(echo.status().messages_rejected, 5);
   EXPECT_NE(echo.status().last_error.find("3.0 s ahead of module time"), std::string::npos);
+}
+
+TEST(Module, OneStampLeadingTheOtherInputsWaitsForASecondInput) {
+  // A stamp 1.5 s ahead on one of two inputs (a corrupt one: the fault suite's corrupt5) does not
+  // move module time; the true stamps after it are heard. When both inputs resume 1.5 s ahead
+  // (a sensor dropout), the second confirms the first and module time moves on.
+  Bus bus("memq://");
+  EchoModule echo({bus, 1});
+  int64_t t = send_steady(bus, 1000000, 10);
+  send(bus, odometry_at(t + 1500000, 9.0));
+  t = send_steady(bus, t, 10);
+  bus.drain();
+  EXPECT_EQ(echo.heard.size(), 20u);
+  EXPECT_EQ(std::count(echo.heard.begin(), echo.heard.end(), 9.0), 0);
+  EXPECT_EQ(echo.now_utime(), t - 10000);
+  EXPECT_EQ(echo.status().messages_rejected, 1);
+  EXPECT_NE(echo.status().last_error.find("1.5 s ahead of module time"), std::string::npos);
+
+  const int64_t resumed = t + 1500000;
+  send(bus, odometry_at(resumed, 2.0));  // rejected until the depth image confirms it
+  send_depth(bus, resumed + 20000);
+  send(bus, odometry_at(resumed + 30000, 3.0));
+  bus.drain();
+  EXPECT_EQ(echo.heard.back(), 3.0);
+  EXPECT_EQ(echo.depth_images, 1);
+  EXPECT_EQ(echo.now_utime(), resumed + 30000);
+  EXPECT_EQ(echo.status().messages_rejected, 2);
+  EXPECT_EQ(echo.status().warnings, 1);
+  EXPECT_FALSE(echo.clock_reset_requested());
+}
+
+TEST(Module, AModuleOfOneInputTakesALeadOfUpToTwoSeconds) {
+  // Its clock stops when its one input pauses: what comes after the pause is on time.
+  class OneInput : public Module {
+   public:
+    explicit OneInput(ModuleContext context) : Module("one", context) {
+      subscribe("ODOMETRY", &OneInput::on_odometry);
+    }
+    int heard = 0;
+
+   private:
+    void on_odometry(const odometry_t&) { ++heard; }
+  };
+  Bus bus("memq://");
+  OneInput one({bus, 1});
+  send(bus, odometry_at(1000000, 1.0));
+  send(bus, odometry_at(2900000, 1.0));
+  send(bus, odometry_at(2910000, 1.0));
+  bus.drain();
+  EXPECT_EQ(one.heard, 3);
+  EXPECT_EQ(one.status().messages_rejected, 0);
 }
 
 TEST(Module, AGlitchedStampCannotCaptureModuleTime) {
@@ -160,8 +217,7 @@ TEST(Module, AGlitchedStampCannotCaptureModuleTime) {
   // message 10 s ahead for a second. None moves module time; every true one is heard.
   Bus bus("memq://");
   EchoModule echo({bus, 1});
-  int64_t t = 1000000;
-  for (int k = 0; k < 10; ++k, t += 10000) send(bus, odometry_at(t, 1.0));
+  int64_t t = send_steady(bus, 1000000, 10);
   send(bus, odometry_at(t + 10000000, 9.0));
   for (int k = 0; k < 100; ++k, t += 10000) {
     send(bus, odometry_at(t, 1.0));

@@ -437,7 +437,9 @@ TEST(MpcdeCli, ALiveRunRecordsTheRespawnsOfItsModules) {
   EXPECT_EQ(result["restarts"][0]["drone"], 1);
   EXPECT_EQ(result["restarts"][0]["module"], "scripted_pilot");
   EXPECT_NE(result["restarts"][0]["cause"].get<std::string>().find("exit code -9"), std::string::npos);
-  EXPECT_GT(result["restarts"][0]["at_s"].get<double>(), 1.0);
+  // In simulated time, which starts once every module is ready (later than the kill, under load).
+  EXPECT_GE(result["restarts"][0]["at_s"].get<double>(), 0.0);
+  EXPECT_LT(result["restarts"][0]["at_s"].get<double>(), 5.0);
 }
 
 TEST(MpcdeCli, ARunDiesWithItsBatchAndLeavesNoResult) {
