@@ -94,8 +94,8 @@ DepthImage DepthMapper::checked_image(const depth_image_t& msg) {
     throw BadInput("depth image ranges need 0 <= min_range_m < max_range_m");
   }
   if (!is_finite(msg.camera_pose)) throw BadInput("non-finite camera pose");
-  for (const double x : msg.camera_pose.position) {
-    if (std::abs(x) > kMaxPlausibleDistanceM) throw BadInput("camera pose beyond 100 km");
+  if (!within(msg.camera_pose.position, kMaxPlausibleDistanceM)) {
+    throw BadInput("camera pose beyond 100 km");
   }
   const double norm_error = quaternion_norm_error(msg.camera_pose);
   if (std::abs(norm_error) > kMaxQuaternionNormError) {

@@ -34,12 +34,20 @@ const char* const kName = MPCDE_FUZZ_MODULE_NAME;
   std::abort();
 }
 
+// Its defaults with the harness's overrides, read once.
+const Fuzzed::Params& fuzz_params() {
+  static const Fuzzed::Params params = [] {
+    Fuzzed::Params p;
+    mpcde::ParamSet set(kName);
+    p.declare(set);
+    set.load(mpcde::ConfigNode::load_string(MPCDE_FUZZ_MODULE_PARAMS, "fuzz parameters"));
+    return p;
+  }();
+  return params;
+}
+
 std::unique_ptr<Fuzzed> make_module(mpcde::Bus& bus) {
-  Fuzzed::Params params;
-  mpcde::ParamSet set(kName);
-  params.declare(set);
-  set.load(mpcde::ConfigNode::load_string(MPCDE_FUZZ_MODULE_PARAMS, "fuzz parameters"));
-  return std::make_unique<Fuzzed>(mpcde::ModuleContext{bus, 1, 0}, params);
+  return std::make_unique<Fuzzed>(mpcde::ModuleContext{bus, 1, 0}, fuzz_params());
 }
 
 // Every message on the bus that the module published must keep its type's contract.

@@ -79,7 +79,7 @@ void write_seeds(const std::string& dir) {
       order.utime = 1000000 * file;
       order.action = action;
       order.target = target;
-      mpcde::fuzz::append_record(seed, 0, mpcde::fuzz::encode_message(order));
+      mpcde::fuzz::append_record(seed, 0, mpcde::encode_message(order));
       mpcde::fuzz::append_record(seed, 1, {uint8_t(file), uint8_t(action == 3 ? 9 : 1), 30});
       mpcde::procman_status_t status{};
       status.utime = order.utime;
@@ -88,7 +88,7 @@ void write_seeds(const std::string& dir) {
       table.start_automatic();
       for (std::size_t i = 0; i < table.size(); ++i) status.commands.push_back(table.status(i));
       status.num_commands = int32_t(status.commands.size());
-      mpcde::fuzz::append_record(seed, 2, mpcde::fuzz::encode_message(status));
+      mpcde::fuzz::append_record(seed, 2, mpcde::encode_message(status));
     }
     mpcde::fuzz::write_file(dir + "/seed" + std::to_string(file++), seed);
   }

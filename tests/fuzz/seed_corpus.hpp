@@ -5,6 +5,7 @@
 
 #include "mpcde/depth_image_t.hpp"
 #include "mpcde/rgb_image_t.hpp"
+#include "mpcde/runtime/decoding.hpp"
 #include "records.hpp"
 
 #include <lcm/lcm-cpp.hpp>
@@ -17,13 +18,6 @@
 #include <vector>
 
 namespace mpcde::fuzz {
-
-template <class T>
-std::vector<uint8_t> encode_message(const T& msg) {
-  std::vector<uint8_t> bytes(msg.getEncodedSize());
-  msg.encode(bytes.data(), 0, int(bytes.size()));
-  return bytes;
-}
 
 // A 16 x 12 camera image of CHANNEL ("DEPTH" or "RGB") at UTIME, camera at POSE; empty otherwise.
 inline std::vector<uint8_t> synthetic_image(const std::string& channel, int64_t utime,

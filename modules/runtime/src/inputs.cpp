@@ -11,13 +11,9 @@ bool is_finite3(const double* v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
-namespace {
-
 bool within(const double* v, double bound) {
   return std::abs(v[0]) <= bound && std::abs(v[1]) <= bound && std::abs(v[2]) <= bound;
 }
-
-}  // namespace
 
 std::string odometry_problem(const odometry_t& msg, int64_t last_utime) {
   if (!is_finite(msg.pose) || !is_finite3(msg.velocity)) return "non-finite odometry";

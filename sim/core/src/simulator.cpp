@@ -129,9 +129,8 @@ struct Simulator::Impl {
   // What each fault of the scenario has done, per fault (indices of scenario.faults), and per
   // drone (indices of drones) where it acts on each drone apart.
   struct FaultState {
-    int64_t messages = 0, dropped = 0;  // per-message kinds: messages it judged, and struck
-    std::vector<int> nans_left;         // nan: poisoned messages still to send
-    std::vector<int> jumps_left;        // clock_jump: offset messages still to send
+    int64_t messages = 0, struck = 0;   // per-message kinds: messages it judged, and struck
+    std::vector<int> left;              // clock_jump, nan: messages still to strike, per drone
     std::vector<double> killed_at_s, respawned_at_s;  // kill: NaN until it happens
     std::size_t module = 0;             // kill: its index in the pilot's stack (and Drone::modules)
   };
@@ -244,8 +243,7 @@ struct Simulator::Impl {
                                                 [&](const StackModule& m) { return m.name == f.target; }) -
                                    stack->begin());
       }
-      state.jumps_left.assign(drones.size(), f.messages);
-      state.nans_left.assign(drones.size(), f.messages);
+      state.left.assign(drones.size(), f.messages);
       state.killed_at_s.assign(drones.size(), std::nan(""));
       state.respawned_at_s.assign(drones.size(), std::nan(""));
       faults.push_back(state);
@@ -387,13 +385,23 @@ struct Simulator::Impl {
     if (!f.per_message() || f.target != channel || !f.applies_to(d.spec.id)) return false;
     ++faults[k].messages;
     const bool hit = std::uniform_real_distribution<double>(0, 1)(fault_rngs[index_of(d)]) < f.share;
-    faults[k].dropped += hit;
+    faults[k].struck += hit;
     return hit;
   }
 
   // Whether timed fault F acts on D's CHANNEL and has begun.
   bool under_way(const FaultSpec& f, const Drone& d, const std::string& channel) const {
     return f.target == channel && f.applies_to(d.spec.id) && now >= seconds_to_utime(f.at_s);
+  }
+
+  // Whether fault K, of KIND and for a count of messages (clock_jump, nan), strikes D's message
+  // on CHANNEL now: under way and messages left, one of which it takes.
+  bool takes_one(std::size_t k, FaultSpec::Kind kind, const Drone& d, const std::string& channel) {
+    const FaultSpec& f = scenario.faults[k];
+    int& left = faults[k].left[index_of(d)];
+    if (f.kind != kind || !under_way(f, d, channel) || left == 0) return false;
+    --left;
+    return true;
   }
 
   // Whether D's message on CHANNEL reaches its bus: lost to each drop fault with its share, and to
@@ -415,11 +423,7 @@ struct Simulator::Impl {
   bool poisoned(const Drone& d, const std::string& channel) {
     bool poison = false;
     for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
-      const FaultSpec& f = scenario.faults[k];
-      int& left = faults[k].nans_left[index_of(d)];
-      if (f.kind != FaultSpec::Kind::kNan || !under_way(f, d, channel) || left == 0) continue;
-      --left;
-      poison = true;
+      poison |= takes_one(k, FaultSpec::Kind::kNan, d, channel);
     }
     return poison;
   }
@@ -432,8 +436,7 @@ struct Simulator::Impl {
     if (!delivered(d, channel)) return;
     msg.utime = stamp(d, channel);
     if (poisoned(d, channel)) poison(msg);
-    std::vector<uint8_t> bytes(msg.getEncodedSize());
-    msg.encode(bytes.data(), 0, int(bytes.size()));
+    std::vector<uint8_t> bytes = encode_message(msg);
     const std::size_t i = index_of(d);
     bool delay = false, duplicate = false, hold = false;
     double delay_s = 0;
@@ -488,14 +491,9 @@ struct Simulator::Impl {
   int64_t stamp(const Drone& d, const std::string& channel) {
     int64_t utime = now;
     for (std::size_t k = 0; k < scenario.faults.size(); ++k) {
-      const FaultSpec& f = scenario.faults[k];
-      int& left = faults[k].jumps_left[index_of(d)];
-      if (f.kind != FaultSpec::Kind::kClockJump || f.target != channel || !f.applies_to(d.spec.id) ||
-          now < seconds_to_utime(f.at_s) || left == 0) {
-        continue;
+      if (takes_one(k, FaultSpec::Kind::kClockJump, d, channel)) {
+        utime += seconds_to_utime(scenario.faults[k].offset_s);
       }
-      --left;
-      utime += seconds_to_utime(f.offset_s);
     }
     return utime;
   }
@@ -552,7 +550,7 @@ struct Simulator::Impl {
       if (f.per_message()) {
         j["share"] = f.share;
         j["messages"] = faults[k].messages;
-        j[f.kind == FaultSpec::Kind::kDrop ? "dropped" : "struck"] = faults[k].dropped;
+        j[f.kind == FaultSpec::Kind::kDrop ? "dropped" : "struck"] = faults[k].struck;
       } else {
         j["at_s"] = f.at_s;
       }

@@ -20,6 +20,9 @@ inline constexpr double kMaxPlausibleSpeedMps = 100;        // |velocity|, the s
 inline constexpr double kMaxPlausibleAccelerationMps2 = 100;
 inline constexpr double kMinPlausibleLimit = 1e-3;          // speed (m/s) and acceleration (m/s^2) limits
 
+// Whether each of V's three components is within BOUND of 0.
+bool within(const double* v, double bound);
+
 // Why odometry cannot be used after one stamped LAST_UTIME, "" when it can: a non-finite or
 // implausible pose or velocity, or time going backwards.
 std::string odometry_problem(const odometry_t& msg, int64_t last_utime);

@@ -133,8 +133,7 @@ void Module::publish(const std::string& channel, const Msg& msg) {
     bus_.lcm().publish(channel, &msg);
     return;
   }
-  std::vector<uint8_t> bytes(msg.getEncodedSize());
-  msg.encode(bytes.data(), 0, int(bytes.size()));
+  std::vector<uint8_t> bytes = encode_message(msg);
   // The output answers the input being handled, whose time may be newer than module time.
   bus_.publish_deferred(channel, std::move(bytes),
                         std::max(now_utime_, input_utime_) + compute_latency_us_);
