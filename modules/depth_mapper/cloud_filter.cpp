@@ -1,4 +1,4 @@
-#include "cloud_filter.hpp"
+#include "mpcde/depth_mapper/cloud_filter.hpp"
 
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>

@@ -1,4 +1,4 @@
-#include "cloud_filter.hpp"
+#include "mpcde/depth_mapper/cloud_filter.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
-#include "mapper.hpp"
+#include "mpcde/depth_mapper/mapper.hpp"
 
-#include "cloud_filter.hpp"
+#include "mpcde/depth_mapper/cloud_filter.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -11,11 +11,11 @@ namespace {
 // Only the part of a ray inside the window matters: a point beyond the window moves to half a
 // cell past where its ray leaves the window (false when the ray misses the window). This also
 // keeps the voxel grid's box, and its leaf table, no larger than the window.
-bool bring_to_window(const GridGeometry& window, const Eigen::Vector3d& origin,
+bool bring_to_window(const local_map::GridGeometry& window, const Eigen::Vector3d& origin,
                      Eigen::Vector3f& point) {
   const Eigen::Vector3d p = point.cast<double>();
   if (window.contains(window.cell_of(p))) return true;
-  const auto inside = segment_inside(window, origin, p);
+  const auto inside = local_map::segment_inside(window, origin, p);
   if (!inside) return false;
   const double length = (p - origin).norm();
   const double t = std::min(1.0, inside->second + 0.5 * window.resolution / length);
@@ -79,7 +79,7 @@ void Mapper::integrate(const DepthImage& image) {
     }
   }
 
-  const GridGeometry& window = window_.geometry();
+  const local_map::GridGeometry& window = window_.geometry();
   const Eigen::Vector3d camera = image.camera_to_world.translation();
   for (std::vector<Eigen::Vector3f>* points : {&returns_, &clears_}) {
     std::size_t kept = 0;
@@ -96,8 +96,8 @@ void Mapper::integrate(const DepthImage& image) {
                     voxel_filter(clears_, lattice, 0));
 }
 
-LocalMap Mapper::local_map(double inflation_radius_m) const {
-  return LocalMap(window_.geometry(), window_.states(), inflation_radius_m);
+local_map::LocalMap Mapper::local_map(double inflation_radius_m) const {
+  return local_map::LocalMap(window_.geometry(), window_.states(), inflation_radius_m);
 }
 
 }  // namespace mpcde::depth_mapper

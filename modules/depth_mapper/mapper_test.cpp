@@ -1,4 +1,4 @@
-#include "mapper.hpp"
+#include "mpcde/depth_mapper/mapper.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,6 +6,7 @@
 #include <cmath>
 
 using namespace mpcde::depth_mapper;
+namespace local_map = mpcde::local_map;
 
 namespace {
 
@@ -32,7 +33,7 @@ struct Camera {
   }
 };
 
-CellState state_at(const Mapper& m, const Eigen::Vector3d& p) {
+local_map::CellState state_at(const Mapper& m, const Eigen::Vector3d& p) {
   return m.window().state(m.window().geometry().cell_of(p));
 }
 
@@ -47,13 +48,13 @@ TEST(Mapper, AWallAheadIsOccupiedWithFreeSpaceBeforeIt) {
   for (float& d : camera.depth) d = 2.0f;  // a wall at x = 2 facing the camera
   Mapper mapper{MapperSettings{}};
   integrate(mapper, camera, 3);
-  EXPECT_EQ(state_at(mapper, {2.0, 0.0, 1.5}), CellState::kOccupied);
-  EXPECT_EQ(state_at(mapper, {2.0, 1.5, 2.5}), CellState::kOccupied);  // off the optical axis
-  EXPECT_EQ(state_at(mapper, {1.0, 0.3, 1.2}), CellState::kFree);
-  EXPECT_EQ(state_at(mapper, {2.5, 0.0, 1.5}), CellState::kUnknown);   // behind the wall
-  EXPECT_EQ(state_at(mapper, {1.0, 0.0, 3.0}), CellState::kUnknown);   // outside the view
+  EXPECT_EQ(state_at(mapper, {2.0, 0.0, 1.5}), local_map::CellState::kOccupied);
+  EXPECT_EQ(state_at(mapper, {2.0, 1.5, 2.5}), local_map::CellState::kOccupied);  // off the optical axis
+  EXPECT_EQ(state_at(mapper, {1.0, 0.3, 1.2}), local_map::CellState::kFree);
+  EXPECT_EQ(state_at(mapper, {2.5, 0.0, 1.5}), local_map::CellState::kUnknown);   // behind the wall
+  EXPECT_EQ(state_at(mapper, {1.0, 0.0, 3.0}), local_map::CellState::kUnknown);   // outside the view
 
-  const LocalMap map = mapper.local_map(0.0);
+  const local_map::LocalMap map = mapper.local_map(0.0);
   EXPECT_NEAR(map.obstacle_distance({1.5, 0.0, 1.5}).distance, 0.5, 1e-6);
   EXPECT_LE(map.free_distance({1.5, 0.0, 1.5}).distance, 0.5 + 1e-6);
 }
@@ -70,14 +71,14 @@ TEST(Mapper, DropoutsDoNotClearButOpenSpaceDoes) {
   Mapper mapper{MapperSettings{}};
   integrate(mapper, camera, 3);
   // Open space is cleared up to no_return_clear_m (4.5 m), and not beyond.
-  EXPECT_EQ(state_at(mapper, {3.0, 0.0, 2.5}), CellState::kFree);
-  EXPECT_EQ(state_at(mapper, {4.4, 0.0, 2.0}), CellState::kFree);
-  EXPECT_EQ(state_at(mapper, {4.8, 0.0, 2.0}), CellState::kUnknown);
+  EXPECT_EQ(state_at(mapper, {3.0, 0.0, 2.5}), local_map::CellState::kFree);
+  EXPECT_EQ(state_at(mapper, {4.4, 0.0, 2.0}), local_map::CellState::kFree);
+  EXPECT_EQ(state_at(mapper, {4.8, 0.0, 2.0}), local_map::CellState::kUnknown);
   // Dropouts in the wall leave neither holes nor free space behind it.
-  EXPECT_EQ(state_at(mapper, {2.0, 0.0, 1.0}), CellState::kOccupied);
-  EXPECT_EQ(state_at(mapper, {3.0, 0.0, 1.0}), CellState::kUnknown);
+  EXPECT_EQ(state_at(mapper, {2.0, 0.0, 1.0}), local_map::CellState::kOccupied);
+  EXPECT_EQ(state_at(mapper, {3.0, 0.0, 1.0}), local_map::CellState::kUnknown);
   for (double y = -1.5; y <= 1.5; y += 0.1) {
-    EXPECT_NE(state_at(mapper, {2.0, y, 1.0}), CellState::kFree) << y;
+    EXPECT_NE(state_at(mapper, {2.0, y, 1.0}), local_map::CellState::kFree) << y;
   }
 }
 
@@ -88,8 +89,8 @@ TEST(Mapper, ANearReturnKeepsItsNeighboursFromClearing) {
   }
   Mapper mapper{MapperSettings{}};
   integrate(mapper, camera, 3);
-  EXPECT_EQ(state_at(mapper, {3.0, 0.0, 1.5}), CellState::kUnknown);  // straight ahead
-  EXPECT_EQ(state_at(mapper, {3.0, 2.0, 1.5}), CellState::kFree);     // open space elsewhere
+  EXPECT_EQ(state_at(mapper, {3.0, 0.0, 1.5}), local_map::CellState::kUnknown);  // straight ahead
+  EXPECT_EQ(state_at(mapper, {3.0, 2.0, 1.5}), local_map::CellState::kFree);     // open space elsewhere
 }
 
 TEST(Mapper, ReturnsBeyondTheIntegrationRangeOnlyClear) {
@@ -99,9 +100,9 @@ TEST(Mapper, ReturnsBeyondTheIntegrationRangeOnlyClear) {
   settings.max_range_m = 3.0;
   Mapper mapper{settings};
   integrate(mapper, camera, 3);
-  EXPECT_EQ(state_at(mapper, {2.9, 0.0, 1.5}), CellState::kFree);
-  EXPECT_EQ(state_at(mapper, {3.5, 0.0, 1.5}), CellState::kUnknown);
-  EXPECT_EQ(state_at(mapper, {4.8, 0.0, 1.5}), CellState::kUnknown);
+  EXPECT_EQ(state_at(mapper, {2.9, 0.0, 1.5}), local_map::CellState::kFree);
+  EXPECT_EQ(state_at(mapper, {3.5, 0.0, 1.5}), local_map::CellState::kUnknown);
+  EXPECT_EQ(state_at(mapper, {4.8, 0.0, 1.5}), local_map::CellState::kUnknown);
 }
 
 TEST(Mapper, ReturnsBeyondTheWindowClearUpToItsEdge) {
@@ -111,8 +112,8 @@ TEST(Mapper, ReturnsBeyondTheWindowClearUpToItsEdge) {
   settings.window.xy_m = 4.0;  // x, y in [-2.05, 1.95)
   Mapper mapper{settings};
   integrate(mapper, camera, 3);
-  EXPECT_EQ(state_at(mapper, {1.9, 0.0, 1.5}), CellState::kFree);
-  EXPECT_EQ(state_at(mapper, {1.9, 1.5, 2.5}), CellState::kFree);
-  const std::vector<CellState> cells = mapper.window().states();
-  EXPECT_EQ(std::count(cells.begin(), cells.end(), CellState::kOccupied), 0);
+  EXPECT_EQ(state_at(mapper, {1.9, 0.0, 1.5}), local_map::CellState::kFree);
+  EXPECT_EQ(state_at(mapper, {1.9, 1.5, 2.5}), local_map::CellState::kFree);
+  const std::vector<local_map::CellState> cells = mapper.window().states();
+  EXPECT_EQ(std::count(cells.begin(), cells.end(), local_map::CellState::kOccupied), 0);
 }

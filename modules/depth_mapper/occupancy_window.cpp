@@ -1,6 +1,6 @@
-#include "occupancy_window.hpp"
+#include "mpcde/depth_mapper/occupancy_window.hpp"
 
-#include "mpcde/depth_mapper/local_map.hpp"
+#include "mpcde/local_map/local_map.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -39,9 +39,9 @@ OccupancyWindow::OccupancyWindow(const WindowShape& shape, const OccupancyModel&
   const double xy_cells = std::round(shape.xy_m / shape.resolution_m);
   const double lowest = std::round(shape.lowest_z_m / shape.resolution_m);
   const double layers = std::round(shape.highest_z_m / shape.resolution_m) - lowest + 1;
-  if (!(xy_cells >= 1 && xy_cells <= kMaxGridSide && layers >= 1 && layers <= kMaxGridSide &&
-        xy_cells * xy_cells * layers <= double(LocalMap::kMaxCells))) {
-    throw std::invalid_argument("occupancy window: empty, or larger than a LocalMap may be");
+  if (!(xy_cells >= 1 && xy_cells <= local_map::kMaxGridSide && layers >= 1 && layers <= local_map::kMaxGridSide &&
+        xy_cells * xy_cells * layers <= double(local_map::LocalMap::kMaxCells))) {
+    throw std::invalid_argument("occupancy window: empty, or larger than a local_map::LocalMap may be");
   }
   geometry_.resolution = shape.resolution_m;
   geometry_.size = Eigen::Vector3i(int(xy_cells), int(xy_cells), int(layers));
@@ -105,7 +105,7 @@ void OccupancyWindow::integrate(const Eigen::Vector3d& origin,
     const Eigen::Vector3i end_cell = geometry_.cell_of(end.cast<double>());
     bool updated_any = false;
     int merged = 0;
-    for_each_cell_on_segment(geometry_, end.cast<double>(), origin, [&](const Eigen::Vector3i& cell) {
+    local_map::for_each_cell_on_segment(geometry_, end.cast<double>(), origin, [&](const Eigen::Vector3i& cell) {
       if (end_is_return && cell == end_cell) return true;
       Cell& c = cells_[geometry_.index(cell)];
       if (c.last_frame == frame_) return !updated_any || ++merged < kMergedRayCells;
@@ -123,19 +123,19 @@ void OccupancyWindow::integrate(const Eigen::Vector3d& origin,
   for (const Eigen::Vector3f& clear : clears) walk_back(clear, false);
 }
 
-CellState OccupancyWindow::classify(float l) const {
-  if (l >= occupied_) return CellState::kOccupied;
-  if (l <= free_) return CellState::kFree;
-  return CellState::kUnknown;  // also NaN: never observed
+local_map::CellState OccupancyWindow::classify(float l) const {
+  if (l >= occupied_) return local_map::CellState::kOccupied;
+  if (l <= free_) return local_map::CellState::kFree;
+  return local_map::CellState::kUnknown;  // also NaN: never observed
 }
 
-CellState OccupancyWindow::state(const Eigen::Vector3i& cell) const {
+local_map::CellState OccupancyWindow::state(const Eigen::Vector3i& cell) const {
   return geometry_.contains(cell) ? classify(cells_[geometry_.index(cell)].log_odds)
-                                   : CellState::kUnknown;
+                                   : local_map::CellState::kUnknown;
 }
 
-std::vector<CellState> OccupancyWindow::states() const {
-  std::vector<CellState> out(cells_.size());
+std::vector<local_map::CellState> OccupancyWindow::states() const {
+  std::vector<local_map::CellState> out(cells_.size());
   std::transform(cells_.begin(), cells_.end(), out.begin(),
                  [this](const Cell& c) { return classify(c.log_odds); });
   return out;

@@ -1,10 +1,11 @@
-#include "occupancy_window.hpp"
+#include "mpcde/depth_mapper/occupancy_window.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
 using namespace mpcde::depth_mapper;
+namespace local_map = mpcde::local_map;
 
 namespace {
 
@@ -16,7 +17,7 @@ OccupancyWindow small_window() {
   return OccupancyWindow(shape, OccupancyModel{});
 }
 
-CellState state_at(const OccupancyWindow& w, const Eigen::Vector3d& p) {
+local_map::CellState state_at(const OccupancyWindow& w, const Eigen::Vector3d& p) {
   return w.state(w.geometry().cell_of(p));
 }
 
@@ -24,7 +25,7 @@ CellState state_at(const OccupancyWindow& w, const Eigen::Vector3d& p) {
 
 TEST(OccupancyWindow, CellsAreCentredOnTheLatticeAndTheWindowOnTheVehicle) {
   OccupancyWindow w = small_window();
-  const GridGeometry& g = w.geometry();
+  const local_map::GridGeometry& g = w.geometry();
   EXPECT_EQ(g.size, Eigen::Vector3i(40, 40, 21));  // z centres 0.0, 0.1, ..., 2.0
   EXPECT_TRUE(g.centre_of({20, 20, 0}).isApprox(Eigen::Vector3d(0, 0, 0)));
   w.centre_on({3.02, -1.07, 1.5});
@@ -40,14 +41,14 @@ TEST(OccupancyWindow, RaysClearTheWayAndReturnsMarkTheirCell) {
   const Eigen::Vector3d origin(0, 0, 1);
   const std::vector<Eigen::Vector3f> hits = {{1.5f, 0.0f, 1.0f}};
   w.integrate(origin, hits, {});
-  EXPECT_EQ(state_at(w, {1.5, 0, 1}), CellState::kOccupied);  // one hit is enough
-  EXPECT_EQ(state_at(w, {0.7, 0, 1}), CellState::kUnknown);   // one miss is not (p 0.4 > 0.3)
+  EXPECT_EQ(state_at(w, {1.5, 0, 1}), local_map::CellState::kOccupied);  // one hit is enough
+  EXPECT_EQ(state_at(w, {0.7, 0, 1}), local_map::CellState::kUnknown);   // one miss is not (p 0.4 > 0.3)
   w.integrate(origin, hits, {});
   w.integrate(origin, hits, {});
-  EXPECT_EQ(state_at(w, {0.7, 0, 1}), CellState::kFree);
-  EXPECT_EQ(state_at(w, {0.0, 0, 1}), CellState::kFree);      // the camera's own cell too
-  EXPECT_EQ(state_at(w, {1.7, 0, 1}), CellState::kUnknown);   // behind the return
-  EXPECT_EQ(state_at(w, {0.7, 0.3, 1}), CellState::kUnknown); // beside the ray
+  EXPECT_EQ(state_at(w, {0.7, 0, 1}), local_map::CellState::kFree);
+  EXPECT_EQ(state_at(w, {0.0, 0, 1}), local_map::CellState::kFree);      // the camera's own cell too
+  EXPECT_EQ(state_at(w, {1.7, 0, 1}), local_map::CellState::kUnknown);   // behind the return
+  EXPECT_EQ(state_at(w, {0.7, 0.3, 1}), local_map::CellState::kUnknown); // beside the ray
 }
 
 TEST(OccupancyWindow, AReturnWinsOverRaysThroughItsCellInTheSameFrame) {
@@ -55,43 +56,43 @@ TEST(OccupancyWindow, AReturnWinsOverRaysThroughItsCellInTheSameFrame) {
   // The second ray passes through the first return's cell.
   const std::vector<Eigen::Vector3f> hits = {{1.0f, 0.0f, 1.0f}, {1.8f, 0.0f, 1.0f}};
   for (int frame = 0; frame < 5; ++frame) w.integrate({0, 0, 1}, hits, {});
-  EXPECT_EQ(state_at(w, {1.0, 0, 1}), CellState::kOccupied);
-  EXPECT_EQ(state_at(w, {1.8, 0, 1}), CellState::kOccupied);
-  EXPECT_EQ(state_at(w, {1.4, 0, 1}), CellState::kFree);
+  EXPECT_EQ(state_at(w, {1.0, 0, 1}), local_map::CellState::kOccupied);
+  EXPECT_EQ(state_at(w, {1.8, 0, 1}), local_map::CellState::kOccupied);
+  EXPECT_EQ(state_at(w, {1.4, 0, 1}), local_map::CellState::kFree);
 }
 
 TEST(OccupancyWindow, GhostsClearAndNoReturnRaysNeverEraseObstacles) {
   OccupancyWindow w = small_window();
   w.integrate({0, 0, 1}, {{1.0f, 0.0f, 1.0f}}, {});
-  ASSERT_EQ(state_at(w, {1.0, 0, 1}), CellState::kOccupied);
+  ASSERT_EQ(state_at(w, {1.0, 0, 1}), local_map::CellState::kOccupied);
   // A no-return ray through it: the cell may be a surface too near for the sensor.
   for (int frame = 0; frame < 5; ++frame) w.integrate({0, 0, 1}, {}, {{1.5f, 0.0f, 1.0f}});
-  EXPECT_EQ(state_at(w, {1.0, 0, 1}), CellState::kOccupied);
-  EXPECT_EQ(state_at(w, {1.5, 0, 1}), CellState::kFree);      // the end of a no-return ray is free
+  EXPECT_EQ(state_at(w, {1.0, 0, 1}), local_map::CellState::kOccupied);
+  EXPECT_EQ(state_at(w, {1.5, 0, 1}), local_map::CellState::kFree);      // the end of a no-return ray is free
   // Returns behind it clear a ghost after a few frames.
   for (int frame = 0; frame < 3; ++frame) w.integrate({0, 0, 1}, {{1.8f, 0.0f, 1.0f}}, {});
-  EXPECT_NE(state_at(w, {1.0, 0, 1}), CellState::kOccupied);
+  EXPECT_NE(state_at(w, {1.0, 0, 1}), local_map::CellState::kOccupied);
 }
 
 TEST(OccupancyWindow, ScrollingKeepsTheCellsThatStayInside) {
   OccupancyWindow w = small_window();
   w.integrate({0, 0, 1}, {{1.5f, 0.5f, 1.0f}, {-1.5f, -0.5f, 1.0f}}, {});
   w.centre_on({0.8, 0.3, 1.0});  // moves the window by (8, 3) cells
-  EXPECT_EQ(state_at(w, {1.5, 0.5, 1}), CellState::kOccupied);
-  EXPECT_EQ(state_at(w, {-1.5, -0.5, 1}), CellState::kUnknown);  // scrolled out
+  EXPECT_EQ(state_at(w, {1.5, 0.5, 1}), local_map::CellState::kOccupied);
+  EXPECT_EQ(state_at(w, {-1.5, -0.5, 1}), local_map::CellState::kUnknown);  // scrolled out
   w.centre_on({0, 0, 1});  // and back: what left is gone for good
-  EXPECT_EQ(state_at(w, {1.5, 0.5, 1}), CellState::kOccupied);
-  EXPECT_EQ(state_at(w, {-1.5, -0.5, 1}), CellState::kUnknown);
+  EXPECT_EQ(state_at(w, {1.5, 0.5, 1}), local_map::CellState::kOccupied);
+  EXPECT_EQ(state_at(w, {-1.5, -0.5, 1}), local_map::CellState::kUnknown);
   w.centre_on({100, 0, 1});  // a jump beyond the window forgets everything
   w.centre_on({0, 0, 1});
-  EXPECT_EQ(state_at(w, {1.5, 0.5, 1}), CellState::kUnknown);
+  EXPECT_EQ(state_at(w, {1.5, 0.5, 1}), local_map::CellState::kUnknown);
 }
 
 TEST(OccupancyWindow, RaysFromOutsideTheWindowUpdateOnlyTheCellsInside) {
   OccupancyWindow w = small_window();
   for (int frame = 0; frame < 3; ++frame) w.integrate({-5, 0, 1}, {{5.0f, 0.0f, 1.0f}}, {});
-  EXPECT_EQ(state_at(w, {0, 0, 1}), CellState::kFree);
-  EXPECT_EQ(state_at(w, {1.9, 0, 1}), CellState::kFree);
-  const std::vector<CellState> states = w.states();
-  EXPECT_EQ(std::count(states.begin(), states.end(), CellState::kOccupied), 0);
+  EXPECT_EQ(state_at(w, {0, 0, 1}), local_map::CellState::kFree);
+  EXPECT_EQ(state_at(w, {1.9, 0, 1}), local_map::CellState::kFree);
+  const std::vector<local_map::CellState> states = w.states();
+  EXPECT_EQ(std::count(states.begin(), states.end(), local_map::CellState::kOccupied), 0);
 }

@@ -1,4 +1,4 @@
-#include "box_detector.hpp"
+#include "mpcde/detector/box_detector.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>

@@ -1,4 +1,4 @@
-#include "localization.hpp"
+#include "mpcde/detector/localization.hpp"
 
 #include <algorithm>
 #include <cmath>

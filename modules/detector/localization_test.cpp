@@ -1,5 +1,5 @@
-#include "localization.hpp"
-#include "nearest_in_time.hpp"
+#include "mpcde/detector/localization.hpp"
+#include "mpcde/detector/nearest_in_time.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
 add_library(mpcde_flight_bridge_algo setpoint_generator.cpp)
-target_include_directories(mpcde_flight_bridge_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(mpcde_flight_bridge_algo PUBLIC include)
 target_link_libraries(mpcde_flight_bridge_algo PUBLIC mpcde_trajectory)
 
-add_library(mpcde_flight_bridge flight_bridge.cpp)
+add_library(mpcde_flight_bridge flight_bridge_module.cpp)
 target_link_libraries(mpcde_flight_bridge PUBLIC mpcde_flight_bridge_algo mpcde_runtime)
 
 add_executable(mpcde-flight-bridge main.cpp)
 target_link_libraries(mpcde-flight-bridge PRIVATE mpcde_flight_bridge)
 
 mpcde_add_test(flight_bridge_test
-  SOURCES setpoint_generator_test.cpp flight_bridge_test.cpp
+  SOURCES setpoint_generator_test.cpp flight_bridge_module_test.cpp
   LIBS mpcde_flight_bridge)

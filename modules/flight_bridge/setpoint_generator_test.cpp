@@ -1,4 +1,4 @@
-#include "setpoint_generator.hpp"
+#include "mpcde/flight_bridge/setpoint_generator.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 add_library(mpcde_scripted_pilot_algo straight_line.cpp)
-target_include_directories(mpcde_scripted_pilot_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(mpcde_scripted_pilot_algo PUBLIC include)
 target_link_libraries(mpcde_scripted_pilot_algo PUBLIC mpcde_flight_bridge_algo)
 
-add_library(mpcde_scripted_pilot scripted_pilot.cpp)
+add_library(mpcde_scripted_pilot scripted_pilot_module.cpp)
 target_link_libraries(mpcde_scripted_pilot PUBLIC mpcde_scripted_pilot_algo mpcde_runtime)
 
 add_executable(mpcde-scripted-pilot main.cpp)

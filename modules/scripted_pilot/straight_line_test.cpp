@@ -1,4 +1,4 @@
-#include "straight_line.hpp"
+#include "mpcde/scripted_pilot/straight_line.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "cv_filter.hpp"
+#include "mpcde/tracker/cv_filter.hpp"
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>

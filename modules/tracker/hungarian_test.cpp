@@ -1,4 +1,4 @@
-#include "hungarian.hpp"
+#include "mpcde/tracker/hungarian.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "tracker_module.hpp"
+#include "mpcde/tracker/tracker_module.hpp"
 
 #include "mpcde/runtime/module_main.hpp"
 

@@ -1,6 +1,6 @@
-#include "neighbour_tracker.hpp"
+#include "mpcde/tracker/neighbour_tracker.hpp"
 
-#include "hungarian.hpp"
+#include "mpcde/tracker/hungarian.hpp"
 
 #include <algorithm>
 #include <cmath>

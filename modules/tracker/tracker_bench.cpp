@@ -1,5 +1,5 @@
 // Cost of one tracker update with 10 confirmed tracks and 10 detections (one of each target).
-#include "neighbour_tracker.hpp"
+#include "mpcde/tracker/neighbour_tracker.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -1,4 +1,4 @@
-#include "tracker_module.hpp"
+#include "mpcde/tracker/tracker_module.hpp"
 
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"

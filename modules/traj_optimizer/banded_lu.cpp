@@ -1,4 +1,4 @@
-#include "banded_lu.hpp"
+#include "mpcde/traj_optimizer/banded_lu.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "braking.hpp"
+#include "mpcde/traj_optimizer/braking.hpp"
 
 #include <algorithm>
 #include <cmath>

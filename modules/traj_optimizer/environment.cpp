@@ -1,4 +1,4 @@
-#include "environment.hpp"
+#include "mpcde/traj_optimizer/environment.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "guide_path.hpp"
+#include "mpcde/traj_optimizer/guide_path.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
-#include "guide_path.hpp"
-#include "test_support.hpp"
+#include "mpcde/traj_optimizer/guide_path.hpp"
+#include "mpcde/traj_optimizer/test_support.hpp"
 
 #include <gtest/gtest.h>
 

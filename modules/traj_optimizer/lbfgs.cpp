@@ -1,4 +1,4 @@
-#include "lbfgs.hpp"
+#include "mpcde/traj_optimizer/lbfgs.hpp"
 
 #include <ceres/ceres.h>
 

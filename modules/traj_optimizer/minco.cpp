@@ -1,4 +1,4 @@
-#include "minco.hpp"
+#include "mpcde/traj_optimizer/minco.hpp"
 
 #include <stdexcept>
 

@@ -1,5 +1,5 @@
-#include "duration_map.hpp"
-#include "minco.hpp"
+#include "mpcde/traj_optimizer/duration_map.hpp"
+#include "mpcde/traj_optimizer/minco.hpp"
 
 #include <gtest/gtest.h>
 

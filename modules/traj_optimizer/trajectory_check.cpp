@@ -1,4 +1,4 @@
-#include "trajectory_check.hpp"
+#include "mpcde/traj_optimizer/trajectory_check.hpp"
 
 #include <algorithm>
 #include <cmath>

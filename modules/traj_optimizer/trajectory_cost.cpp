@@ -1,6 +1,6 @@
-#include "trajectory_cost.hpp"
+#include "mpcde/traj_optimizer/trajectory_cost.hpp"
 
-#include "duration_map.hpp"
+#include "mpcde/traj_optimizer/duration_map.hpp"
 
 namespace mpcde::traj_optimizer {
 namespace {

@@ -1,5 +1,5 @@
-#include "test_support.hpp"
-#include "trajectory_cost.hpp"
+#include "mpcde/traj_optimizer/test_support.hpp"
+#include "mpcde/traj_optimizer/trajectory_cost.hpp"
 
 #include <gtest/gtest.h>
 

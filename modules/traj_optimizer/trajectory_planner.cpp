@@ -1,6 +1,6 @@
-#include "trajectory_planner.hpp"
+#include "mpcde/traj_optimizer/trajectory_planner.hpp"
 
-#include "braking.hpp"
+#include "mpcde/traj_optimizer/braking.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,12 @@
 # The yaw planner (paper Sec. IV-A, Alg. 1): the safety margin, the mode switch, the yaw lattice
-# with its coverage and visibility rewards (pure), the LCM shell, the process.
+# with its coverage and visibility rewards (pure), the LCM shell, the process. The planner
+# in the loop with the simulator's camera is in sim/eval/yaw_planner/.
 add_library(mpcde_yaw_planner_algo
   yaw_math.cpp safety_margin.cpp mode_switch.cpp yaw_lattice.cpp coverage.cpp visibility.cpp
   bearing_watch.cpp yaw_planner.cpp)
-target_include_directories(mpcde_yaw_planner_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(mpcde_yaw_planner_algo PUBLIC include)
 target_link_libraries(mpcde_yaw_planner_algo
-  PUBLIC mpcde_local_map mpcde_tracker_prediction mpcde_trajectory
+  PUBLIC mpcde_local_map mpcde_neighbour_prediction mpcde_trajectory
   PRIVATE mpcde_flight_bridge_algo)
 
 add_library(mpcde_yaw_planner yaw_planner_module.cpp)
@@ -14,20 +15,10 @@ target_link_libraries(mpcde_yaw_planner PUBLIC mpcde_yaw_planner_algo mpcde_runt
 add_executable(mpcde-yaw-planner main.cpp)
 target_link_libraries(mpcde-yaw-planner PRIVATE mpcde_yaw_planner)
 
-# The planner in the loop with the simulator's camera and the depth mapper: for the tests and
-# the evaluation that prints S_obs per planner.
-add_library(mpcde_yaw_planner_flight corridor_flight.cpp)
-target_link_libraries(mpcde_yaw_planner_flight
-  PUBLIC mpcde_yaw_planner_algo mpcde_sim_world PRIVATE mpcde_depth_mapper_algo mpcde_runtime)
-
-add_executable(mpcde-yaw-planner-eval yaw_planner_eval.cpp)
-target_link_libraries(mpcde-yaw-planner-eval PRIVATE mpcde_yaw_planner_flight)
-
 mpcde_add_test(yaw_planner_test
   SOURCES safety_margin_test.cpp mode_switch_test.cpp yaw_lattice_test.cpp coverage_test.cpp
           bearing_watch_test.cpp
           visibility_test.cpp yaw_planner_test.cpp yaw_planner_module_test.cpp
-          corridor_flight_test.cpp
-  LIBS mpcde_yaw_planner mpcde_yaw_planner_flight)
+  LIBS mpcde_yaw_planner)
 
 mpcde_add_benchmark(yaw_planner_bench SOURCES yaw_planner_bench.cpp LIBS mpcde_yaw_planner_algo)

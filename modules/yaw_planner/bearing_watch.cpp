@@ -1,6 +1,6 @@
-#include "bearing_watch.hpp"
+#include "mpcde/yaw_planner/bearing_watch.hpp"
 
-#include "yaw_math.hpp"
+#include "mpcde/yaw_planner/yaw_math.hpp"
 
 #include "mpcde/runtime/messages.hpp"
 

@@ -1,4 +1,4 @@
-#include "bearing_watch.hpp"
+#include "mpcde/yaw_planner/bearing_watch.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "coverage.hpp"
+#include "mpcde/yaw_planner/coverage.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 namespace mpcde::yaw_planner {
 namespace {
 
-using depth_mapper::CellState;
-using depth_mapper::LocalMap;
+using local_map::CellState;
+using local_map::LocalMap;
 
 int positive_modulo(int a, int n) { return ((a % n) + n) % n; }
 
@@ -102,7 +102,7 @@ CoverageSnapshot CoverageEstimator::snapshot(const LocalMap& map) {
                      [](const auto& a, const auto& b) { return a.distance < b.distance; });
   }
   CoverageSnapshot snapshot(*this, map);
-  const depth_mapper::GridGeometry& g = map.geometry();
+  const local_map::GridGeometry& g = map.geometry();
   for (const View& view : views_) {
     const int centre = bin_of(view.yaw);
     for_each_visible_cell(map, view.position,
@@ -125,7 +125,7 @@ double CoverageSnapshot::cells_per_bin() const {
 
 ViewFan CoverageSnapshot::fan(const Eigen::Vector3d& observer) const {
   std::vector<int> per_bin(estimator_.bins_, 0);
-  const depth_mapper::GridGeometry& g = map_.geometry();
+  const local_map::GridGeometry& g = map_.geometry();
   estimator_.for_each_visible_cell(
       map_, observer, [&](const PolarCells::Cell& c, const Eigen::Vector3i& cell, CellState state) {
         // Beyond the map's window nothing can be told (nor kept): only its unknown cells count.

@@ -1,6 +1,6 @@
-#include "coverage.hpp"
+#include "mpcde/yaw_planner/coverage.hpp"
 
-#include "test_support.hpp"
+#include "mpcde/yaw_planner/test_support.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "yaw_planner_module.hpp"
+#include "mpcde/yaw_planner/yaw_planner_module.hpp"
 
 #include "mpcde/runtime/module_main.hpp"
 

@@ -1,4 +1,4 @@
-#include "mode_switch.hpp"
+#include "mpcde/yaw_planner/mode_switch.hpp"
 
 namespace mpcde::yaw_planner {
 

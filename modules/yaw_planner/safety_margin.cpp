@@ -1,4 +1,4 @@
-#include "safety_margin.hpp"
+#include "mpcde/yaw_planner/safety_margin.hpp"
 
 #include "mpcde/runtime/messages.hpp"
 
@@ -8,9 +8,9 @@
 namespace mpcde::yaw_planner {
 namespace {
 
-using depth_mapper::CellState;
-using depth_mapper::GridGeometry;
-using depth_mapper::LocalMap;
+using local_map::CellState;
+using local_map::GridGeometry;
+using local_map::LocalMap;
 
 // Below this speed (m/s) a trajectory's end is a hover.
 constexpr double kRestSpeedMps = 0.01;

@@ -1,6 +1,6 @@
-#include "safety_margin.hpp"
+#include "mpcde/yaw_planner/safety_margin.hpp"
 
-#include "test_support.hpp"
+#include "mpcde/yaw_planner/test_support.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
-#include "visibility.hpp"
+#include "mpcde/yaw_planner/visibility.hpp"
 
-#include "yaw_math.hpp"
+#include "mpcde/yaw_planner/yaw_math.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
-#include "yaw_lattice.hpp"
+#include "mpcde/yaw_planner/yaw_lattice.hpp"
 
-#include "yaw_math.hpp"
+#include "mpcde/yaw_planner/yaw_math.hpp"
 
 #include <gtest/gtest.h>
 

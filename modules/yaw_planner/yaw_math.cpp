@@ -1,6 +1,6 @@
-#include "yaw_math.hpp"
+#include "mpcde/yaw_planner/yaw_math.hpp"
 
-#include "setpoint_generator.hpp"
+#include "mpcde/flight_bridge/setpoint_generator.hpp"
 
 #include <algorithm>
 

@@ -1,7 +1,7 @@
-#include "yaw_planner.hpp"
+#include "mpcde/yaw_planner/yaw_planner.hpp"
 
-#include "yaw_lattice.hpp"
-#include "yaw_math.hpp"
+#include "mpcde/yaw_planner/yaw_lattice.hpp"
+#include "mpcde/yaw_planner/yaw_math.hpp"
 
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/messages.hpp"

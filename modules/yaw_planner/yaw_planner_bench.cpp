@@ -3,8 +3,8 @@
 // horizontal free-distance layers, coverage snapshot over the recent views, twelve fans, the
 // default 12 x 64 lattice) and, for comparison, tracking. Also what the shell does once per
 // LOCAL_MAP: rebuild the LocalMap (its two distance fields) from the message.
-#include "test_support.hpp"
-#include "yaw_planner.hpp"
+#include "mpcde/yaw_planner/test_support.hpp"
+#include "mpcde/yaw_planner/yaw_planner.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -36,11 +36,11 @@ LocalMap forest_edge() {
   });
 }
 
-tracker::NeighbourPredictor four_neighbours(int64_t now) {
+neighbour_prediction::NeighbourPredictor four_neighbours(int64_t now) {
   auto at = [](double bearing, double distance) -> Eigen::Vector3d {
     return kStart + distance * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0);
   };
-  return tracker::NeighbourPredictor(
+  return neighbour_prediction::NeighbourPredictor(
       track_list(now, {track(1, track_t::STATUS_ACTIVE, at(0.3, 3), {-0.5, 0, 0}, now - 40000),
                        track(2, track_t::STATUS_ACTIVE, at(-1.2, 2.5), {0, 0.5, 0}, now - 40000),
                        track(3, track_t::STATUS_ACTIVE, at(2.5, 4), {0.3, -0.3, 0}, now - 200000),
@@ -92,7 +92,7 @@ BENCHMARK(BM_TrackingCycle)->Unit(benchmark::kMillisecond);
 void BM_LocalMapFromMessage(benchmark::State& state) {
   static const local_map_t msg = forest_edge().to_message(0);
   for (auto _ : state) {
-    benchmark::DoNotOptimize(depth_mapper::LocalMap::from_message(msg, 0.15));
+    benchmark::DoNotOptimize(local_map::LocalMap::from_message(msg, 0.15));
   }
 }
 BENCHMARK(BM_LocalMapFromMessage)->Unit(benchmark::kMillisecond);

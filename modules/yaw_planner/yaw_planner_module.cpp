@@ -1,4 +1,4 @@
-#include "yaw_planner_module.hpp"
+#include "mpcde/yaw_planner/yaw_planner_module.hpp"
 
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/channels.hpp"
@@ -155,7 +155,7 @@ void YawPlannerModule::on_mission(const mission_t& msg) {
 
 void YawPlannerModule::on_local_map(const local_map_t& msg) {
   try {
-    map_ = depth_mapper::LocalMap::from_message(msg, params_.inflation_radius_m);
+    map_ = local_map::LocalMap::from_message(msg, params_.inflation_radius_m);
   } catch (const std::invalid_argument& e) {
     throw BadInput(e.what());  // the previous map stays until it is too old
   }

@@ -1,6 +1,6 @@
-#include "yaw_planner_module.hpp"
+#include "mpcde/yaw_planner/yaw_planner_module.hpp"
 
-#include "test_support.hpp"
+#include "mpcde/yaw_planner/test_support.hpp"
 
 #include "mpcde/mission_t.hpp"
 #include "mpcde/replan_request_t.hpp"

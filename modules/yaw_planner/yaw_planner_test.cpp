@@ -1,7 +1,7 @@
-#include "yaw_planner.hpp"
+#include "mpcde/yaw_planner/yaw_planner.hpp"
 
-#include "test_support.hpp"
-#include "yaw_math.hpp"
+#include "mpcde/yaw_planner/test_support.hpp"
+#include "mpcde/yaw_planner/yaw_math.hpp"
 
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/messages.hpp"
@@ -45,7 +45,7 @@ trajectory::PolynomialTrajectory forward(int64_t start = kNow) {
 }
 
 PlannerInput input_at(int64_t now, const LocalMap* map, const trajectory::PolynomialTrajectory* t,
-                      const tracker::NeighbourPredictor* n = nullptr, double measured_yaw = 0) {
+                      const neighbour_prediction::NeighbourPredictor* n = nullptr, double measured_yaw = 0) {
   PlannerInput in;
   in.now_utime = now;
   in.position = t ? t->at_utime(now).position : kStart;
@@ -114,7 +114,7 @@ TEST(YawPlanner, ExploringLooksForNeighboursNotSeenWithinTheHoldTime) {
   const LocalMap map = open_field();  // nothing to explore: only the neighbour counts
   const auto t = forward();
   const Eigen::Vector3d where = kStart + 3 * Eigen::Vector3d(std::cos(1.75), std::sin(1.75), 0);
-  const tracker::NeighbourPredictor neighbours(track_list(
+  const neighbour_prediction::NeighbourPredictor neighbours(track_list(
       kNow, {track(7, track_t::STATUS_UNSEEN, where, Eigen::Vector3d::Zero(), kNow - 1000000)}));
   YawPlanner planner{PlannerParams{}};
   const YawPlan plan = planner.plan(input_at(kNow, &map, &t, &neighbours));
@@ -132,7 +132,7 @@ TEST(YawPlanner, ObservingTurnsToTheNeighboursTheShortWayAcrossPi) {
   auto behind = [](double bearing) -> Eigen::Vector3d {
     return kStart + 2 * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0);
   };
-  const tracker::NeighbourPredictor neighbours(
+  const neighbour_prediction::NeighbourPredictor neighbours(
       track_list(kNow, {track(1, track_t::STATUS_ACTIVE, behind(179 * M_PI / 180),
                               Eigen::Vector3d::Zero(), kNow - 100000),
                         track(2, track_t::STATUS_ACTIVE, behind(-179 * M_PI / 180),
@@ -177,7 +177,7 @@ TEST(YawPlanner, UnderATightMarginItGlancesNoFartherThanAllowed) {
   const auto t = forward();
   const double bearing = -50 * M_PI / 180;
   const Eigen::Vector3d where = kStart + 2 * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0);
-  const tracker::NeighbourPredictor neighbours(track_list(
+  const neighbour_prediction::NeighbourPredictor neighbours(track_list(
       kNow, {track(7, track_t::STATUS_UNSEEN, where, Eigen::Vector3d::Zero(), kNow - 1000000)}));
   auto plan_with = [&](double glance_rad, PlannerKind kind) {
     PlannerParams params;
@@ -291,7 +291,7 @@ TEST(YawPlanner, ANeighbourTheDroneKnowsOfComesBeforeBearingsThatMayHoldOne) {
   auto plan_with = [&](double bearing, int64_t last_seen_age, double distance = 1.0) {
     YawPlanner planner = warm;
     const Eigen::Vector3d here = t.at_utime(then).position;
-    const tracker::NeighbourPredictor neighbours(track_list(
+    const neighbour_prediction::NeighbourPredictor neighbours(track_list(
         then, {track(7, track_t::STATUS_ACTIVE,
                      here + distance * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0),
                      Eigen::Vector3d::Zero(), then - last_seen_age)}));
@@ -342,7 +342,7 @@ TEST(YawPlanner, NoMapMeansNoMarginAndUntrustedInputMeansTracking) {
 TEST(YawPlanner, CloseNeighbourAsksForAReplan) {
   const LocalMap map = open_field();
   const auto t = forward();
-  const tracker::NeighbourPredictor neighbours(
+  const neighbour_prediction::NeighbourPredictor neighbours(
       track_list(kNow, {track(3, track_t::STATUS_ACTIVE, kStart + Eigen::Vector3d(0.5, 0, 0),
                               Eigen::Vector3d::Zero(), kNow)}));
   YawPlanner planner{PlannerParams{}};
@@ -410,7 +410,7 @@ TEST(YawPlanner, EveryPlanKeepsTheRateLimitAndWrapsInEveryMode) {
                   kStart + (0.3 + 4 * u(rng)) * Eigen::Vector3d(std::cos(b), std::sin(b), 0),
                   Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, 0), now - int64_t(1e6 * u(rng))));
       }
-      const tracker::NeighbourPredictor neighbours(track_list(now, tracks));
+      const neighbour_prediction::NeighbourPredictor neighbours(track_list(now, tracks));
       const double measured = previous ? *previous->yaw_at(now) : 2 * M_PI * u(rng) - M_PI;
       const YawPlan plan =
           planner.plan(input_at(now, &maps[cycle % maps.size()], &t, &neighbours, measured));

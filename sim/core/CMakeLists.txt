@@ -1,5 +1,5 @@
 # The simulator: scenarios, the step loop over every drone's bus, sensors, comm models, metrics,
-# the hosted drone stack, and the `mpcde` command.
+# the hosted drone stack (the `mpcde` command that runs it is in app/).
 add_library(mpcde_sim
   src/comm_model.cpp
   src/drone_stack.cpp
@@ -15,21 +15,11 @@ target_link_libraries(mpcde_sim PUBLIC
   mpcde_scripted_pilot mpcde_depth_mapper mpcde_detector mpcde_tracker mpcde_yaw_planner mpcde_traj_optimizer
   mpcde_flight_bridge)
 
-add_executable(mpcde app/mpcde_main.cpp app/batch.cpp app/child_process.cpp app/live_launcher.cpp)
-# mpcde_analysis: batch tables count encounters from the logs; mpcde_procman: run --live
-# orders the deputies.
-target_link_libraries(mpcde PRIVATE mpcde_sim mpcde_analysis mpcde_procman)
-
 mpcde_add_test(sim_core_test
   SOURCES test/scenario_test.cpp test/comm_model_test.cpp test/simulator_test.cpp
           test/encounter_generator_test.cpp
   LIBS mpcde_sim)
 target_compile_definitions(sim_core_test PRIVATE MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
-
-mpcde_add_test(mpcde_cli_test SOURCES test/cli_test.cpp LIBS mpcde_lcmtypes nlohmann_json::nlohmann_json)
-target_compile_definitions(mpcde_cli_test PRIVATE
-  MPCDE_BIN="$<TARGET_FILE:mpcde>" MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
-add_dependencies(mpcde_cli_test mpcde)
 
 mpcde_add_benchmark(sim_bench SOURCES bench/sim_bench.cpp LIBS mpcde_sim)
 target_compile_definitions(sim_bench PRIVATE MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")

@@ -17,26 +17,31 @@ endfunction()
 mpcde_add_fuzzer(fuzz_decode SOURCES decode_fuzzer.cpp LIBS mpcde_runtime)
 mpcde_add_fuzzer(fuzz_procman SOURCES procman_fuzzer.cpp LIBS mpcde_procman)
 
-# module, its library, its header, its class[, parameter overrides (YAML)]
-set(modules
-  "depth_mapper|mpcde_depth_mapper|depth_mapper.hpp|mpcde::depth_mapper::DepthMapper|{}"
-  "detector|mpcde_detector|detector.hpp|mpcde::detector::Detector|{}"
-  "tracker|mpcde_tracker|tracker_module.hpp|mpcde::tracker::TrackerModule|{}"
-  "yaw_planner|mpcde_yaw_planner|yaw_planner_module.hpp|mpcde::yaw_planner::YawPlannerModule|{}"
-  "traj_optimizer|mpcde_traj_optimizer|traj_optimizer.hpp|mpcde::traj_optimizer::TrajOptimizer|{}"
-  "traj_optimizer_shared|mpcde_traj_optimizer|traj_optimizer.hpp|mpcde::traj_optimizer::TrajOptimizer|{neighbour_source: shared}"
-  "flight_bridge|mpcde_flight_bridge|flight_bridge.hpp|mpcde::flight_bridge::FlightBridge|{}"
-  "scripted_pilot|mpcde_scripted_pilot|scripted_pilot.hpp|mpcde::scripted_pilot::ScriptedPilot|{}")
+# Each module's shell is mpcde/<module>/<module>_module.hpp, class <Module>Module, library
+# mpcde_<module>. Rows: harness[|parameter overrides (YAML)]; a harness named <module>_<variant>
+# runs that module with the overrides.
+set(modules depth_mapper detector tracker yaw_planner traj_optimizer
+    "traj_optimizer_shared|{neighbour_source: shared}" flight_bridge scripted_pilot)
 foreach(row ${modules})
   string(REPLACE "|" ";" fields "${row}")
   list(GET fields 0 harness)
-  list(GET fields 1 library)
-  list(GET fields 2 header)
-  list(GET fields 3 class)
-  list(GET fields 4 overrides)
+  list(LENGTH fields n)
+  set(overrides "{}")
+  if(n GREATER 1)
+    list(GET fields 1 overrides)
+  endif()
   string(REGEX REPLACE "_shared$" "" module ${harness})
-  mpcde_add_fuzzer(fuzz_${harness} SOURCES module_fuzzer.cpp LIBS ${library}
-    DEFINITIONS MPCDE_FUZZ_MODULE_HEADER="${header}" MPCDE_FUZZ_MODULE_CLASS=${class}
+  string(REPLACE "_" ";" words ${module})
+  set(class "")
+  foreach(word ${words})
+    string(SUBSTRING ${word} 0 1 first)
+    string(TOUPPER ${first} first)
+    string(SUBSTRING ${word} 1 -1 rest)
+    string(APPEND class "${first}${rest}")
+  endforeach()
+  mpcde_add_fuzzer(fuzz_${harness} SOURCES module_fuzzer.cpp LIBS mpcde_${module}
+    DEFINITIONS MPCDE_FUZZ_MODULE_HEADER="mpcde/${module}/${module}_module.hpp"
+                MPCDE_FUZZ_MODULE_CLASS=mpcde::${module}::${class}Module
                 MPCDE_FUZZ_MODULE_NAME="${module}" MPCDE_FUZZ_MODULE_PARAMS="${overrides}")
 endforeach()
 

@@ -1,5 +1,5 @@
 // The `mpcde-replay` command's contract: exit codes, and bad input reported with what and where.
-#include "mpcde_test_command.hpp"
+#include "mpcde/test_support/command.hpp"
 
 #include <gtest/gtest.h>
 

@@ -11,8 +11,8 @@
 #include "mpcde/world_obstacles_t.hpp"
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/yaw_plan_t.hpp"
-#include "neighbour_predictor.hpp"
-#include "traj_optimizer.hpp"
+#include "mpcde/neighbour_prediction/neighbour_predictor.hpp"
+#include "mpcde/traj_optimizer/traj_optimizer_module.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -455,7 +455,7 @@ Sighting sighting(const std::vector<LoggedTracks>& lists, int64_t utime, const E
   const track_list_t& list = std::prev(after)->list;
   // In double: a garbled utime must not overflow.
   if (double(utime) - double(list.utime) > double(kTrackListMaxAgeUs)) return best;
-  std::optional<tracker::NeighbourPredictor> predictor;
+  std::optional<neighbour_prediction::NeighbourPredictor> predictor;
   try {
     predictor.emplace(list);
   } catch (const std::invalid_argument&) {

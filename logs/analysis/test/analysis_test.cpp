@@ -5,8 +5,8 @@
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/yaw_plan_t.hpp"
 
-#include "mpcde_test_command.hpp"
-#include "mpcde_test_log.hpp"
+#include "mpcde/test_support/command.hpp"
+#include "mpcde/test_support/log.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -6,7 +6,7 @@
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/track_list_t.hpp"
 
-#include "mpcde_test_log.hpp"
+#include "mpcde/test_support/log.hpp"
 
 #include <gtest/gtest.h>
 

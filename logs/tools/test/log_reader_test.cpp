@@ -1,6 +1,6 @@
 #include "mpcde/logs/log_reader.hpp"
 
-#include "mpcde_test_log.hpp"
+#include "mpcde/test_support/log.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,14 +1,14 @@
 #include "mpcde/sim/drone_stack.hpp"
 
-#include "depth_mapper.hpp"
-#include "detector.hpp"
-#include "flight_bridge.hpp"
+#include "mpcde/depth_mapper/depth_mapper_module.hpp"
+#include "mpcde/detector/detector_module.hpp"
+#include "mpcde/flight_bridge/flight_bridge_module.hpp"
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/runtime/params.hpp"
-#include "scripted_pilot.hpp"
-#include "tracker_module.hpp"
-#include "traj_optimizer.hpp"
-#include "yaw_planner_module.hpp"
+#include "mpcde/scripted_pilot/scripted_pilot_module.hpp"
+#include "mpcde/tracker/tracker_module.hpp"
+#include "mpcde/traj_optimizer/traj_optimizer_module.hpp"
+#include "mpcde/yaw_planner/yaw_planner_module.hpp"
 
 #include <stdexcept>
 
@@ -37,23 +37,23 @@ StackModule row(const std::string& name, const std::string& executable) {
 const std::map<std::string, std::vector<StackModule>>& stacks() {
   static const std::map<std::string, std::vector<StackModule>> table = {
       // Straight lines to the goal, blind: the floor every planner must beat.
-      {"scripted", {row<scripted_pilot::ScriptedPilot>("scripted_pilot", "mpcde-scripted-pilot")}},
+      {"scripted", {row<scripted_pilot::ScriptedPilotModule>("scripted_pilot", "mpcde-scripted-pilot")}},
       // The MP-CDE pipeline.
       {"mpcde",
-       {row<depth_mapper::DepthMapper>("depth_mapper", "mpcde-depth-mapper"),
-        row<detector::Detector>("detector", "mpcde-detector"),
+       {row<depth_mapper::DepthMapperModule>("depth_mapper", "mpcde-depth-mapper"),
+        row<detector::DetectorModule>("detector", "mpcde-detector"),
         row<tracker::TrackerModule>("tracker", "mpcde-tracker"),
         row<yaw_planner::YawPlannerModule>("yaw_planner", "mpcde-yaw-planner"),
-        row<traj_optimizer::TrajOptimizer>("traj_optimizer", "mpcde-traj-optimizer"),
-        row<flight_bridge::FlightBridge>("flight_bridge", "mpcde-flight-bridge")}},
+        row<traj_optimizer::TrajOptimizerModule>("traj_optimizer", "mpcde-traj-optimizer"),
+        row<flight_bridge::FlightBridgeModule>("flight_bridge", "mpcde-flight-bridge")}},
       // The baselines of Fig. 6: neighbours known only from trajectories the comm model delivers
       // (run with modules.traj_optimizer.neighbour_source=shared and a comm model), so neither
       // detector nor tracker is needed.
       {"sharing",
-       {row<depth_mapper::DepthMapper>("depth_mapper", "mpcde-depth-mapper"),
+       {row<depth_mapper::DepthMapperModule>("depth_mapper", "mpcde-depth-mapper"),
         row<yaw_planner::YawPlannerModule>("yaw_planner", "mpcde-yaw-planner"),
-        row<traj_optimizer::TrajOptimizer>("traj_optimizer", "mpcde-traj-optimizer"),
-        row<flight_bridge::FlightBridge>("flight_bridge", "mpcde-flight-bridge")}},
+        row<traj_optimizer::TrajOptimizerModule>("traj_optimizer", "mpcde-traj-optimizer"),
+        row<flight_bridge::FlightBridgeModule>("flight_bridge", "mpcde-flight-bridge")}},
   };
   return table;
 }

@@ -1,0 +1,104 @@
+// The front end: a collision-free guide path through the map window, by weighted A* on the map's
+// own cell lattice (26-connected), then shortened by line-of-sight shortcuts. Its vertices seed
+// MINCO's waypoints. Unknown cells are traversable at an extra cost per metre, so the path keeps
+// to observed free space when it can and crosses unknown space only when that is much shorter.
+// Neighbours block the cells they are predicted to occupy when the drone would get there, so the
+// guide already passes them on one side: the swarm penalty alone has no sideways gradient when a
+// neighbour sits on the straight line (hovering there, or coming head-on).
+#pragma once
+
+#include "mpcde/traj_optimizer/environment.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace mpcde::traj_optimizer {
+
+struct GuidePathParams {
+  double clearance = 0.4;         // m, cells whose centre is nearer an obstacle are blocked
+  // m: the search first keeps this much farther from obstacles, and passes gaps only the
+  // clearance leaves open when that finds no path to the target. Through a gap barely wider than
+  // two clearances every smooth trajectory comes nearer than the clearance, so its plans fail.
+  double gap_margin = 0.05;
+  double unknown_cost = 1.0;      // extra cost per metre through unknown space (0: as free)
+  double heuristic_weight = 2.0;  // A* heuristic inflation: path cost within this factor of best
+  int max_expansions = 200000;    // nodes expanded before the search gives up on the target
+  double neighbour_margin = 0.1;  // m, cells nearer a neighbour than its clearance + this block
+  double ellipsoid_c = 4.0;       // the swarm metric E = diag(1, 1, 1/c)
+};
+
+struct GuidePath {
+  std::vector<Eigen::Vector3d> points;  // from the start to the end, at least two
+  bool reached_target = false;          // the end is the target (else the closest reachable node)
+};
+
+class GuidePathSearch {
+ public:
+  explicit GuidePathSearch(GuidePathParams params) : params_(params) {}
+
+  // A path from START towards TARGET inside FIELD's window: the first search keeps the clearance
+  // plus the gap margin; if it does not reach the target, a second keeps the clearance alone. A target on a blocked cell is moved
+  // to the nearest open cell within two clearances; an unreachable one is replaced by the
+  // reached node nearest to it. Nullopt when the start lies outside the window or in an
+  // obstacle, or no other node can be reached. When the start is nearer an obstacle than the
+  // clearance (or the clearance plus the gap margin), cells at least as clear as the start count
+  // as open, so the path can lead out.
+  // NEIGHBOURS are looked up at the time the drone reaches a cell at SPEED (m/s, > 0) along the
+  // path; one already nearer the start than its clearance blocks only what is nearer still.
+  std::optional<GuidePath> search(const DistanceField& field, const Eigen::Vector3d& start,
+                                  const Eigen::Vector3d& target,
+                                  const std::vector<PredictedNeighbour>& neighbours = {},
+                                  double speed = 1.0);
+
+ private:
+  struct Node {
+    float cost = 0;          // from the start
+    int32_t parent = -1;
+    uint32_t search_id = 0;  // the search that last touched the node; older values are stale
+    uint8_t state = 0;       // one of the kState constants of guide_path.cpp
+  };
+  // The search proper, with cells nearer an obstacle than THRESHOLD (m) blocked, but the target
+  // and its cell only when nearer than TARGET_THRESHOLD; FIELD_, WINDOW_, SPEED_ and SCHEDULES_
+  // are set.
+  std::optional<GuidePath> search_at(double threshold, double target_threshold,
+                                     const Eigen::Vector3d& start, const Eigen::Vector3d& target);
+  Node& touch(int64_t index);
+  // A neighbour's positions at the schedule's steps, and the distance to keep from them.
+  struct Schedule {
+    std::vector<Eigen::Vector3d> positions;
+    double required;
+    Eigen::Vector3d min, max;  // the positions' bounds, grown by what blocks around them
+  };
+  bool open_cell(const Eigen::Vector3i& cell);
+  void schedule(const std::vector<PredictedNeighbour>& neighbours, const Eigen::Vector3d& start);
+  // True when a neighbour is in the way at P, reached at path cost COST.
+  bool neighbour_in_way(const Eigen::Vector3d& p, double cost) const;
+  std::optional<Eigen::Vector3i> nearest_open_cell(const Eigen::Vector3i& cell, int radius);
+  // The length of unknown space along the straight segment A-B entered at path cost COST_AT_A,
+  // or nullopt when it passes a blocked point.
+  std::optional<double> unknown_along(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                      double cost_at_a) const;
+  // POINTS with the path cost and the unknown length from the start at each.
+  std::vector<Eigen::Vector3d> shortcut(const std::vector<Eigen::Vector3d>& points,
+                                        const std::vector<double>& costs,
+                                        const std::vector<double>& unknown) const;
+  int64_t index_of(const Eigen::Vector3i& cell) const {
+    return cell.x() + int64_t(window_.size.x()) * (cell.y() + int64_t(window_.size.y()) * cell.z());
+  }
+  Eigen::Vector3i cell_of(int64_t index) const;
+
+  GuidePathParams params_;
+  // The search in progress.
+  const DistanceField* field_ = nullptr;
+  MapWindow window_;
+  double threshold_ = 0;  // m, cells nearer an obstacle are blocked
+  double speed_ = 1;
+  std::vector<Schedule> schedules_;
+  uint32_t search_id_ = 0;
+  std::vector<Node> nodes_;  // one per cell, kept between searches
+};
+
+}  // namespace mpcde::traj_optimizer

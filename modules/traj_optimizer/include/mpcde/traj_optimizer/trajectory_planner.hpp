@@ -1,0 +1,133 @@
+// One replan (paper Sec. IV-C): guide path through the local map, MINCO seeded from it and
+// optimised by L-BFGS on the cost of Eq. 15, a dense check of the result, a retry with heavier
+// penalties when the check fails, and a stop when that fails too: straight braking, or an evasive
+// stop to the side where a neighbour is predicted to come nearer. Never returns an optimised
+// trajectory that failed the check.
+#pragma once
+
+#include "mpcde/traj_optimizer/environment.hpp"
+#include "mpcde/traj_optimizer/guide_path.hpp"
+#include "mpcde/traj_optimizer/lbfgs.hpp"
+#include "mpcde/traj_optimizer/minco.hpp"
+#include "mpcde/trajectory/polynomial_trajectory.hpp"
+#include "mpcde/traj_optimizer/trajectory_check.hpp"
+#include "mpcde/traj_optimizer/trajectory_cost.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mpcde::traj_optimizer {
+
+struct PlannerParams {
+  double obstacle_clearance = 0.4;  // m, least distance from the drone's centre to an obstacle
+  double clearance_margin = 0.1;    // m, the penalties act this far outside each clearance
+  double ellipsoid_c = 4.0;         // swarm metric E = diag(1, 1, 1/c)
+  double gap_margin = 0.05;         // m, front end: keeps this much more than the clearance first
+  double unknown_cost = 1.0;        // front end: extra cost per metre through unknown space
+  double heuristic_weight = 2.0;    // front end: weighted A* (>= 1 + unknown_cost: greedy in unknown space)
+  int max_expansions = 200000;      // front end: A* budget, per search
+  double waypoint_spacing = 1.5;    // m, between MINCO waypoints on the guide path
+  double time_margin = 1.3;         // initial durations: length / v_max times this
+  CostWeights weights;
+  int samples_per_piece = 8;
+  LbfgsOptions solver;
+  int retries = 2;                  // optimisations again, with heavier penalties, after a failed check
+  double retry_weight_factor = 10;  // the failed terms' weights multiply by this with every retry
+  double limit_tolerance = 0.05;    // the check allows speed and acceleration this much above limits
+  double check_step = 0.02;         // s, between the check's samples
+  // m: the check's obstacle slack and floor (CheckLimits); without the slack a drone before a
+  // tight gap failed every plan by a millimetre and hovered for good.
+  double obstacle_slack = 0.02;
+  double obstacle_floor = 0.25;  // m: the 0.15 m frame plus one map cell
+  // s: the check of a plan looks this far ahead only (0: the whole trajectory); what lies beyond
+  // is replanned (every 0.5 s at least) before the drone gets there.
+  double check_horizon = 3.0;
+  // A last optimum that failed on speed or acceleration alone is flown with its durations
+  // stretched, if by at most this factor, instead of stopping (1: never).
+  double max_time_stretch = 1.2;
+  // Evasive stops: rest points this far (m) and half as far to the side of the straight stop, in
+  // evasion_directions horizontal directions; 0 disables them (always brake straight).
+  double evasion_distance = 1.0;
+  int evasion_directions = 8;
+  double evasion_horizon = 2.0;  // s, a stop's neighbour distance is judged over this long
+  double evasion_gain = 0.05;    // m, an evasive stop must keep neighbours this much farther
+
+  // The check's limits on clearances alone (no speed or acceleration): what a plan and the
+  // trajectory being flown are both checked against.
+  CheckLimits collision_limits() const;
+};
+
+struct PlanRequest {
+  int64_t start_utime = 0;  // us, stamps the output; the planner's t = 0
+  BoundaryState start;      // the state at t = 0
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  double max_velocity = 1.0;      // m/s
+  double max_acceleration = 2.0;  // m/s^2
+  const DistanceField* map = nullptr;  // null: no map yet
+  std::vector<PredictedNeighbour> neighbours;
+};
+
+enum class PlanOutcome {
+  kOptimised,  // the first optimisation passed the check
+  kRetried,    // a retry with heavier penalties passed it, or the last optimum slowed down
+  kBraking,    // no plan: stopping along the current velocity
+  kEvading,    // no plan: stopping to the side, away from a neighbour's predicted path
+};
+
+// True for the fallbacks, the outcomes that stop instead of flying on.
+inline bool is_stop(PlanOutcome outcome) {
+  return outcome == PlanOutcome::kBraking || outcome == PlanOutcome::kEvading;
+}
+
+struct PlanResult {
+  PlanOutcome outcome = PlanOutcome::kBraking;
+  std::string reason;  // why not kOptimised ("" when it is)
+  trajectory::PolynomialTrajectory trajectory;
+  bool reaches_goal = false;  // ends at rest at the goal (else at a local target, or a stop)
+  CheckReport check;          // of the optimised trajectory (empty when none was optimised)
+  int iterations = 0;         // L-BFGS iterations, all attempts
+  int evaluations = 0;        // cost evaluations, all attempts
+};
+
+const char* to_string(PlanOutcome outcome);
+
+class TrajectoryPlanner {
+ public:
+  explicit TrajectoryPlanner(PlannerParams params);
+
+  // Throws std::invalid_argument on a non-finite start or limits that are not positive and
+  // finite; every other problem (non-finite goal, no map, goal in an obstacle, no path, no
+  // feasible optimum) is a stop (see stop()) with its reason.
+  PlanResult plan(const PlanRequest& request);
+
+  // The stop for REQUEST with REASON: what plan() returns when it finds no plan, and what a
+  // caller flies when it has no request worth planning (e.g. a stale map). Straight braking, or,
+  // with a map and neighbours, the evasive stop that keeps the neighbours farthest when that
+  // beats braking by evasion_gain, passes the check but for the neighbours and ends in seen
+  // space. An evasive stop may still come within a neighbour's clearance: it is the better stop,
+  // not a safe plan.
+  PlanResult stop(const PlanRequest& request, std::string reason) const;
+
+ private:
+  struct InitialGuess {
+    Eigen::Matrix3Xd inner_points;
+    Eigen::VectorXd durations;
+    Eigen::Vector3d end;
+  };
+  InitialGuess initial_guess(const GuidePath& path, const PlanRequest& request) const;
+  CostParams cost_params(const PlanRequest& request, const CostWeights& weights) const;
+  CheckLimits check_limits(const PlanRequest& request) const;
+  PlanResult braking(const PlanRequest& request, std::string reason) const;
+  // Over evasion_horizon from the stop's start (at rest after its end), the least ellipsoidal
+  // distance to a neighbour less that neighbour's clearance (m; +inf without neighbours).
+  double stop_neighbour_gap(const trajectory::PolynomialTrajectory& stop,
+                            const std::vector<PredictedNeighbour>& neighbours) const;
+
+  PlannerParams params_;
+  GuidePathSearch guide_;
+};
+
+}  // namespace mpcde::traj_optimizer

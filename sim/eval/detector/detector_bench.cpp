@@ -1,0 +1,35 @@
+// Time per RGB frame at the simulator's default resolution (320 x 240) with the committed model on
+// one thread: letterbox, inference, thresholding and NMS, then the 3-D positions.
+#include "mpcde/detector/box_detector.hpp"
+#include "mpcde/detector/localization.hpp"
+#include "mpcde/eval/scene_sampler.hpp"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using namespace mpcde::detector;
+
+void BM_DetectAndLocate(benchmark::State& state) {
+  const SceneSpec spec;
+  const Scene scene = sample_scene(spec, 31337, 0);
+  const mpcde::sim::RgbFrame frame = render_rgb(spec, scene);
+  const mpcde::sim::DepthFrame depth = render_depth(spec, scene, 1);
+  const mpcde::sim::Intrinsics K = mpcde::sim::intrinsics_of(spec.camera, frame.width, frame.height);
+  BoxDetectorConfig config;
+  config.model_path = committed_model_path();
+  BoxDetector detector(config);
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const auto boxes = detector.detect({frame.rgb.data(), frame.width, frame.height});
+    const auto drones = locate_all(boxes, {K.width, K.height, K.fx, K.fy, K.cx, K.cy},
+                                   {depth.depth_m.data(), depth.width, depth.height}, scene.camera_pose, {});
+    found = drones.size();
+    benchmark::DoNotOptimize(drones.data());
+  }
+  state.counters["drones"] = double(found);
+  state.counters["visible"] = double(frame.drones.size());
+}
+BENCHMARK(BM_DetectAndLocate)->Unit(benchmark::kMillisecond)->Repetitions(10)->ReportAggregatesOnly(true);
+
+}  // namespace
