@@ -1,6 +1,6 @@
 # The `mpcde` command: run a scenario (hosted or live), run a suite (batch), generate encounters,
 # list the channels. It sits above the simulator, the log tools and procman.
-add_executable(mpcde mpcde_main.cpp batch.cpp child_process.cpp live_launcher.cpp)
+add_executable(mpcde mpcde_main.cpp batch.cpp live_launcher.cpp)
 # mpcde_analysis: batch tables count encounters from the logs; mpcde_procman: run --live
 # orders the deputies.
 target_link_libraries(mpcde PRIVATE mpcde_sim mpcde_analysis mpcde_procman)

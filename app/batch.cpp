@@ -1,6 +1,6 @@
 #include "batch.hpp"
 
-#include "child_process.hpp"
+#include "children.hpp"
 
 #include "mpcde/analysis/run_analysis.hpp"
 #include "mpcde/runtime/config.hpp"

@@ -1,6 +1,6 @@
 #include "live_launcher.hpp"
 
-#include "child_process.hpp"
+#include "children.hpp"
 
 #include "mpcde/procman/wall_clock.hpp"
 #include "mpcde/procman_order_t.hpp"

@@ -1,8 +1,10 @@
 # procman, after libbot2's: a deputy per drone runs and respawns that drone's processes and
 # reports them; the mpcde-procman CLI shows their state and sends start/stop/restart/exit orders.
-# The library holds the logic without system calls on children, so tests can drive it in-process.
+# The library holds the logic without system calls on children, so tests can drive it in-process,
+# and the one way of starting a child process (child_process.hpp), which the mpcde command uses too.
 add_library(mpcde_procman
   src/backoff.cpp
+  src/child_process.cpp
   src/command_log.cpp
   src/deputy_config.cpp
   src/proc_usage.cpp
@@ -11,14 +13,14 @@ add_library(mpcde_procman
 target_include_directories(mpcde_procman PUBLIC include)
 target_link_libraries(mpcde_procman PUBLIC mpcde_runtime)
 
-add_executable(mpcde-deputy src/deputy_main.cpp src/deputy.cpp src/child_process.cpp)
+add_executable(mpcde-deputy src/deputy_main.cpp src/deputy.cpp)
 target_link_libraries(mpcde-deputy PRIVATE mpcde_procman)
 
 add_executable(mpcde-procman src/procman_main.cpp)
 target_link_libraries(mpcde-procman PRIVATE mpcde_procman)
 
 mpcde_add_test(procman_test
-  SOURCES test/backoff_test.cpp test/command_log_test.cpp test/deputy_config_test.cpp
+  SOURCES test/backoff_test.cpp test/child_process_test.cpp test/command_log_test.cpp test/deputy_config_test.cpp
           test/proc_usage_test.cpp test/process_table_test.cpp test/status_table_test.cpp
   LIBS mpcde_procman)
 

@@ -1,4 +1,4 @@
-#include "child_process.hpp"
+#include "mpcde/procman/child_process.hpp"
 
 #include <fcntl.h>
 #include <sys/prctl.h>
@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <thread>
 
 extern char** environ;
 
@@ -35,14 +36,14 @@ std::vector<char*> c_strings(std::vector<std::string>& strings) {
   return pointers;
 }
 
-// Runs in the child, between fork() and exec: async-signal-safe calls only, because the deputy
+// Runs in the child, between fork() and exec: async-signal-safe calls only, because the parent
 // has other threads (LCM's) whose locks may be held at the moment of the fork.
-[[noreturn]] void exec_in_child(char* const argv[], char* const envp[], int out_fd, int err_fd,
-                                int exec_error_fd, pid_t deputy) {
-  setpgid(0, 0);
-  // A deputy killed outright takes its commands along rather than leaving them unsupervised.
-  prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (getppid() != deputy) _exit(127);  // it died before prctl()
+[[noreturn]] void exec_in_child(const ChildSpec& spec, char* const argv[], char* const envp[],
+                                int out_fd, int err_fd, int exec_error_fd, pid_t parent) {
+  if (spec.own_process_group) setpgid(0, 0);
+  // A parent killed outright takes its children along rather than leaving them unsupervised.
+  prctl(PR_SET_PDEATHSIG, spec.death_signal);
+  if (getppid() != parent) _exit(127);  // it died before prctl()
   const int null_fd = open("/dev/null", O_RDONLY);
   dup2(null_fd, STDIN_FILENO);
   dup2(out_fd, STDOUT_FILENO);
@@ -80,28 +81,39 @@ void UniqueFd::reset() {
   fd_ = -1;
 }
 
-SpawnedChild spawn_child(const CommandSpec& spec, const std::vector<std::string>& environment) {
+SpawnedChild spawn_child(const ChildSpec& spec) {
+  if (spec.argv.empty()) throw SpawnError("no program to start");
   // Everything the child needs is allocated before fork(), see exec_in_child().
-  std::vector<std::string> args = {spec.exec};
-  args.insert(args.end(), spec.args.begin(), spec.args.end());
-  std::vector<std::string> env = environment;
+  std::vector<std::string> args = spec.argv;
+  std::vector<std::string> env = spec.environment;
   const std::vector<char*> argv = c_strings(args);
   const std::vector<char*> envp = c_strings(env);
-  Pipe out = make_pipe();
-  Pipe err = make_pipe();
+  Pipe out, err;
+  if (spec.output == ChildSpec::Output::kPipes) {
+    out = make_pipe();
+    err = make_pipe();
+  } else if (spec.output == ChildSpec::Output::kFile) {
+    const int fd = open(spec.output_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      throw SpawnError("cannot open '" + spec.output_path + "': " + std::strerror(errno));
+    }
+    out.write = UniqueFd(fd);
+  }
+  const bool inherit = spec.output == ChildSpec::Output::kInherit;
+  const int out_fd = inherit ? STDOUT_FILENO : out.write.get();
+  const int err_fd = inherit ? STDERR_FILENO : err.write.get() >= 0 ? err.write.get() : out_fd;
   // A successful exec closes it (O_CLOEXEC), so the read below sees its end; a failed one
   // writes errno into it.
   Pipe exec_error = make_pipe();
 
-  const pid_t deputy = getpid();
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw SpawnError(std::string("cannot fork: ") + std::strerror(errno));
   if (pid == 0) {
-    exec_in_child(argv.data(), envp.data(), out.write.get(), err.write.get(), exec_error.write.get(),
-                  deputy);
+    exec_in_child(spec, argv.data(), envp.data(), out_fd, err_fd, exec_error.write.get(), parent);
   }
   // The child does the same: whichever runs first, a signal to the group -pid reaches it.
-  setpgid(pid, pid);
+  if (spec.own_process_group) setpgid(pid, pid);
   out.write.reset();
   err.write.reset();
   exec_error.write.reset();
@@ -113,10 +125,10 @@ SpawnedChild spawn_child(const CommandSpec& spec, const std::vector<std::string>
   } while (n < 0 && errno == EINTR);
   if (n > 0) {
     waitpid(pid, nullptr, 0);
-    throw SpawnError("cannot execute '" + spec.exec + "': " + std::strerror(child_errno));
+    throw SpawnError("cannot execute '" + spec.argv[0] + "': " + std::strerror(child_errno));
   }
-  set_nonblocking(out.read);
-  set_nonblocking(err.read);
+  if (out.read.get() >= 0) set_nonblocking(out.read);
+  if (err.read.get() >= 0) set_nonblocking(err.read);
   return {pid, std::move(out.read), std::move(err.read)};
 }
 
@@ -128,6 +140,27 @@ std::vector<std::string> environment_with(const std::map<std::string, std::strin
   }
   for (const auto& [key, value] : overrides) env.push_back(key + "=" + value);
   return env;
+}
+
+bool wait_for(pid_t pid, std::chrono::milliseconds timeout, int* exit_status) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  do {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      if (exit_status) *exit_status = status;
+      return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  } while (std::chrono::steady_clock::now() < until);
+  return false;
+}
+
+void stop(pid_t pid, int signal) {
+  kill(pid, signal);
+  if (!wait_for(pid, std::chrono::seconds(5))) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+  }
 }
 
 }  // namespace mpcde::procman

@@ -232,7 +232,11 @@ void Deputy::spawn(std::size_t i) {
   const CommandSpec& spec = table_.command(i).spec;
   status_changed_ = true;
   try {
-    SpawnedChild child = spawn_child(spec, environments_[i]);
+    ChildSpec child_spec;
+    child_spec.argv = {spec.exec};
+    child_spec.argv.insert(child_spec.argv.end(), spec.args.begin(), spec.args.end());
+    child_spec.environment = environments_[i];
+    SpawnedChild child = spawn_child(child_spec);
     table_.on_spawned(i, child.pid, Clock::now());
     usage_[i] = UsageMeter();
     pipes_.push_back({std::move(child.stdout_fd), i, "stdout", {}});

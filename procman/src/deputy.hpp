@@ -2,7 +2,7 @@
 // the LCM socket, a signalfd (SIGCHLD, SIGINT, SIGTERM) and the pipes of the children's output.
 #pragma once
 
-#include "child_process.hpp"
+#include "mpcde/procman/child_process.hpp"
 #include "mpcde/procman/command_log.hpp"
 #include "mpcde/procman/deputy_config.hpp"
 #include "mpcde/procman/proc_usage.hpp"

@@ -233,6 +233,157 @@ FaultSpec parse_fault(const ConfigNode& node, const Scenario& s) {
   return f;
 }
 
+
+// world: bounds and obstacles into S; the random forest's node, placed once the drones are known.
+std::optional<ConfigNode> parse_world(const ConfigNode& root, Scenario& s) {
+  const ConfigNode world = root.child("world");
+  {
+    const ConfigNode b = world.child("bounds");
+    s.bounds.min = vec3(b, "min");
+    s.bounds.max = vec3(b, "max");
+    if (!(s.bounds.max.array() > s.bounds.min.array()).all()) b.fail("max must exceed min on every axis");
+    b.finish();
+  }
+  world.touch("obstacles");
+  if (world.has("obstacles")) {
+    for (const ConfigNode& o : world.list("obstacles")) s.obstacles.push_back(parse_obstacle(o, s.bounds));
+  }
+  auto forest_node = world.optional_child("random_forest");
+  world.finish();
+  return forest_node;
+}
+
+void parse_vehicle(const ConfigNode& v, VehicleSpec& vehicle) {
+  vehicle.radius_m = positive(v, "radius", vehicle.radius_m);
+  vehicle.max_vel_mps = positive(v, "max_vel", vehicle.max_vel_mps);
+  vehicle.max_acc_mps2 = positive(v, "max_acc", vehicle.max_acc_mps2);
+  vehicle.max_yaw_rate_rad_s = positive(v, "max_yaw_rate", vehicle.max_yaw_rate_rad_s);
+  v.finish();
+}
+
+// drones: into S; their nodes are returned, for errors found later (a start inside the forest).
+std::vector<ConfigNode> parse_drones(const ConfigNode& root, Scenario& s) {
+  std::vector<ConfigNode> drones = root.list("drones");
+  if (drones.empty()) root.fail_key("drones", "at least one drone is needed");
+  std::set<int> ids;
+  for (const ConfigNode& d : drones) {
+    DroneSpec drone;
+    drone.id = d.get<int>("id");
+    if (drone.id < 1 || drone.id > 250) d.fail_key("id", "must be in [1, 250]");
+    if (!ids.insert(drone.id).second) d.fail_key("id", "duplicate drone id " + std::to_string(drone.id));
+    drone.start = vec3(d, "start");
+    drone.goal = vec3(d, "goal");
+    drone.yaw = d.get_or<double>("yaw", 0.0);
+    drone.max_vel_mps = positive(d, "max_vel", s.vehicle.max_vel_mps);
+    if (!inside(s.bounds, drone.start)) d.fail_key("start", text_of(drone.start) + " is outside world.bounds");
+    if (!inside(s.bounds, drone.goal)) d.fail_key("goal", text_of(drone.goal) + " is outside world.bounds");
+    d.finish();
+    s.drones.push_back(drone);
+  }
+  return drones;
+}
+
+void parse_camera(const ConfigNode& c, CameraConfig& camera) {
+  CameraSpec& spec = camera.depth;
+  spec.hfov_deg = positive(c, "hfov_deg", spec.hfov_deg);
+  spec.vfov_deg = positive(c, "vfov_deg", spec.vfov_deg);
+  if (spec.hfov_deg >= 170 || spec.vfov_deg >= 170) c.fail("fields of view must be under 170 degrees");
+  spec.width = c.get_or<int>("width", spec.width);
+  spec.height = c.get_or<int>("height", spec.height);
+  if (spec.width < 8 || spec.height < 8 || spec.width > 1920 || spec.height > 1080) {
+    c.fail("width and height must be within [8, 1920] x [8, 1080]");
+  }
+  spec.min_range_m = positive(c, "min_range", spec.min_range_m);
+  spec.max_range_m = positive(c, "max_range", spec.max_range_m);
+  if (spec.max_range_m <= spec.min_range_m) c.fail_key("max_range", "must exceed min_range");
+  spec.depth_noise_per_m2 = non_negative(c, "depth_noise", spec.depth_noise_per_m2);
+  spec.dropout_probability = non_negative(c, "dropout", spec.dropout_probability);
+  if (spec.dropout_probability > 1) c.fail_key("dropout", "must be a probability in [0, 1]");
+  camera.depth_rate_hz = positive(c, "rate_hz", camera.depth_rate_hz);
+  camera.rgb_rate_hz = non_negative(c, "rgb_rate_hz", camera.rgb_rate_hz);
+  camera.rgb_width = c.get_or<int>("rgb_width", camera.rgb_width);
+  camera.rgb_height = c.get_or<int>("rgb_height", camera.rgb_height);
+  if (camera.rgb_width < 8 || camera.rgb_height < 8) c.fail("rgb_width and rgb_height must be at least 8");
+  c.finish();
+}
+
+void parse_odometry(const ConfigNode& o, OdometrySpec& odometry) {
+  odometry.rate_hz = positive(o, "rate_hz", odometry.rate_hz);
+  odometry.position_noise_m = non_negative(o, "position_noise_m", odometry.position_noise_m);
+  odometry.velocity_noise_mps = non_negative(o, "velocity_noise_mps", odometry.velocity_noise_mps);
+  odometry.drift_mps = non_negative(o, "drift_mps", odometry.drift_mps);
+  o.finish();
+}
+
+void parse_comm(const ConfigNode& c, CommSpec& comm) {
+  const std::string model = c.get_or<std::string>("model", "denied");
+  if (model == "denied") comm.model = CommModel::kDenied;
+  else if (model == "fov") comm.model = CommModel::kFov;
+  else if (model == "delayed") comm.model = CommModel::kDelayed;
+  else if (model == "ideal") comm.model = CommModel::kIdeal;
+  else c.fail_key("model", "'" + model + "' is not one of: denied, fov, delayed, ideal");
+  comm.delay_s = non_negative(c, "delay_s", comm.model == CommModel::kFov ? 0.0 : comm.delay_s);
+  comm.range_m = positive(c, "range_m", comm.range_m);
+  c.finish();
+}
+
+// latency_s and modules: per module of the scenario's pilot.
+void parse_module_sections(const ConfigNode& root, Scenario& s) {
+  if (auto l = root.optional_child("latency_s")) {
+    for (const std::string& module : l->keys()) {
+      pilot_module(s, *l, module, module);
+      s.latency_s[module] = non_negative(*l, module, 0);
+    }
+    l->finish();
+  }
+  if (auto m = root.optional_child("modules")) {
+    for (const std::string& module : m->keys()) {
+      const StackModule& row = pilot_module(s, *m, module, module);
+      const ConfigNode params = m->child(module);
+      row.check(params);  // errors name the scenario file and line
+      YAML::Emitter text;
+      text << params.yaml();
+      s.module_params[module] = text.c_str();
+    }
+    m->finish();
+  }
+}
+
+// The random forest, kept clear of every drone's start and goal.
+void place_forest(const ConfigNode& node, Scenario& s) {
+  const ForestConfig forest = parse_forest(node, s.bounds);
+  ForestSpec spec = forest.spec;
+  for (const DroneSpec& d : s.drones) {
+    spec.keep_out.emplace_back(d.start.head<2>(), forest.keep_out_m);
+    spec.keep_out.emplace_back(d.goal.head<2>(), forest.keep_out_m);
+  }
+  const auto pillars = generate_forest(spec, s.seed, s.obstacles);
+  s.forest_requested = spec.count > 0
+                           ? spec.count
+                           : int(std::lround(spec.density_per_m2 *
+                                             (spec.region_max - spec.region_min).prod()));
+  s.forest_placed = int(pillars.size());
+  s.obstacles.insert(s.obstacles.end(), pillars.begin(), pillars.end());
+}
+
+// Drones must start and end clear of every obstacle.
+void check_drones_clear(const Scenario& s, const std::vector<ConfigNode>& drones) {
+  const World check(s.bounds, s.obstacles);
+  for (std::size_t i = 0; i < s.drones.size(); ++i) {
+    const ConfigNode& d = drones[i];
+    for (const char* key : {"start", "goal"}) {
+      const Eigen::Vector3d p = std::string(key) == "start" ? s.drones[i].start : s.drones[i].goal;
+      const double clearance = check.obstacle_distance(p);
+      if (clearance < s.vehicle.radius_m) {
+        d.fail_key(key, text_of(p) + " is inside obstacle " +
+                            std::to_string(check.nearest_obstacle(p)) + " (clearance " +
+                            std::to_string(clearance) + " m < radius " +
+                            std::to_string(s.vehicle.radius_m) + " m)");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 bool FaultSpec::applies_to(int drone_id) const {
@@ -280,110 +431,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
     root.fail_key("pilot", std::string(e.what()) + " (known: " + pilot_names() + ")");
   }
 
-  const ConfigNode world = root.child("world");
-  {
-    const ConfigNode b = world.child("bounds");
-    s.bounds.min = vec3(b, "min");
-    s.bounds.max = vec3(b, "max");
-    if (!(s.bounds.max.array() > s.bounds.min.array()).all()) b.fail("max must exceed min on every axis");
-    b.finish();
-  }
-  world.touch("obstacles");
-  if (world.has("obstacles")) {
-    for (const ConfigNode& o : world.list("obstacles")) s.obstacles.push_back(parse_obstacle(o, s.bounds));
-  }
-  const auto forest_node = world.optional_child("random_forest");
-  world.finish();
-
-  if (auto v = root.optional_child("vehicle")) {
-    s.vehicle.radius_m = positive(*v, "radius", s.vehicle.radius_m);
-    s.vehicle.max_vel_mps = positive(*v, "max_vel", s.vehicle.max_vel_mps);
-    s.vehicle.max_acc_mps2 = positive(*v, "max_acc", s.vehicle.max_acc_mps2);
-    s.vehicle.max_yaw_rate_rad_s = positive(*v, "max_yaw_rate", s.vehicle.max_yaw_rate_rad_s);
-    v->finish();
-  }
-
-  const auto drones = root.list("drones");
-  if (drones.empty()) root.fail_key("drones", "at least one drone is needed");
-  std::set<int> ids;
-  for (const ConfigNode& d : drones) {
-    DroneSpec drone;
-    drone.id = d.get<int>("id");
-    if (drone.id < 1 || drone.id > 250) d.fail_key("id", "must be in [1, 250]");
-    if (!ids.insert(drone.id).second) d.fail_key("id", "duplicate drone id " + std::to_string(drone.id));
-    drone.start = vec3(d, "start");
-    drone.goal = vec3(d, "goal");
-    drone.yaw = d.get_or<double>("yaw", 0.0);
-    drone.max_vel_mps = positive(d, "max_vel", s.vehicle.max_vel_mps);
-    if (!inside(s.bounds, drone.start)) d.fail_key("start", text_of(drone.start) + " is outside world.bounds");
-    if (!inside(s.bounds, drone.goal)) d.fail_key("goal", text_of(drone.goal) + " is outside world.bounds");
-    d.finish();
-    s.drones.push_back(drone);
-  }
-
-  if (auto c = root.optional_child("camera")) {
-    CameraSpec& spec = s.camera.depth;
-    spec.hfov_deg = positive(*c, "hfov_deg", spec.hfov_deg);
-    spec.vfov_deg = positive(*c, "vfov_deg", spec.vfov_deg);
-    if (spec.hfov_deg >= 170 || spec.vfov_deg >= 170) c->fail("fields of view must be under 170 degrees");
-    spec.width = c->get_or<int>("width", spec.width);
-    spec.height = c->get_or<int>("height", spec.height);
-    if (spec.width < 8 || spec.height < 8 || spec.width > 1920 || spec.height > 1080) {
-      c->fail("width and height must be within [8, 1920] x [8, 1080]");
-    }
-    spec.min_range_m = positive(*c, "min_range", spec.min_range_m);
-    spec.max_range_m = positive(*c, "max_range", spec.max_range_m);
-    if (spec.max_range_m <= spec.min_range_m) c->fail_key("max_range", "must exceed min_range");
-    spec.depth_noise_per_m2 = non_negative(*c, "depth_noise", spec.depth_noise_per_m2);
-    spec.dropout_probability = non_negative(*c, "dropout", spec.dropout_probability);
-    if (spec.dropout_probability > 1) c->fail_key("dropout", "must be a probability in [0, 1]");
-    s.camera.depth_rate_hz = positive(*c, "rate_hz", s.camera.depth_rate_hz);
-    s.camera.rgb_rate_hz = non_negative(*c, "rgb_rate_hz", s.camera.rgb_rate_hz);
-    s.camera.rgb_width = c->get_or<int>("rgb_width", s.camera.rgb_width);
-    s.camera.rgb_height = c->get_or<int>("rgb_height", s.camera.rgb_height);
-    if (s.camera.rgb_width < 8 || s.camera.rgb_height < 8) c->fail("rgb_width and rgb_height must be at least 8");
-    c->finish();
-  }
+  const auto forest_node = parse_world(root, s);
+  if (auto v = root.optional_child("vehicle")) parse_vehicle(*v, s.vehicle);
+  const std::vector<ConfigNode> drones = parse_drones(root, s);
+  if (auto c = root.optional_child("camera")) parse_camera(*c, s.camera);
   s.comm.range_m = s.camera.depth.max_range_m;
-
-  if (auto o = root.optional_child("odometry")) {
-    s.odometry.rate_hz = positive(*o, "rate_hz", s.odometry.rate_hz);
-    s.odometry.position_noise_m = non_negative(*o, "position_noise_m", s.odometry.position_noise_m);
-    s.odometry.velocity_noise_mps = non_negative(*o, "velocity_noise_mps", s.odometry.velocity_noise_mps);
-    s.odometry.drift_mps = non_negative(*o, "drift_mps", s.odometry.drift_mps);
-    o->finish();
-  }
-
-  if (auto c = root.optional_child("comm")) {
-    const std::string model = c->get_or<std::string>("model", "denied");
-    if (model == "denied") s.comm.model = CommModel::kDenied;
-    else if (model == "fov") s.comm.model = CommModel::kFov;
-    else if (model == "delayed") s.comm.model = CommModel::kDelayed;
-    else if (model == "ideal") s.comm.model = CommModel::kIdeal;
-    else c->fail_key("model", "'" + model + "' is not one of: denied, fov, delayed, ideal");
-    s.comm.delay_s = non_negative(*c, "delay_s", s.comm.model == CommModel::kFov ? 0.0 : s.comm.delay_s);
-    s.comm.range_m = positive(*c, "range_m", s.comm.range_m);
-    c->finish();
-  }
-
-  if (auto l = root.optional_child("latency_s")) {
-    for (const std::string& module : l->keys()) {
-      pilot_module(s, *l, module, module);
-      s.latency_s[module] = non_negative(*l, module, 0);
-    }
-    l->finish();
-  }
-  if (auto m = root.optional_child("modules")) {
-    for (const std::string& module : m->keys()) {
-      const StackModule& row = pilot_module(s, *m, module, module);
-      const ConfigNode params = m->child(module);
-      row.check(params);  // errors name the scenario file and line
-      YAML::Emitter text;
-      text << params.yaml();
-      s.module_params[module] = text.c_str();
-    }
-    m->finish();
-  }
+  if (auto o = root.optional_child("odometry")) parse_odometry(*o, s.odometry);
+  if (auto c = root.optional_child("comm")) parse_comm(*c, s.comm);
+  parse_module_sections(root, s);
   if (auto l = root.optional_child("log")) {
     s.log_images = l->get_or<bool>("images", false);
     s.log_maps = l->get_or<bool>("maps", false);
@@ -392,38 +447,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
   if (root.has("faults")) {
     for (const ConfigNode& f : root.list("faults")) s.faults.push_back(parse_fault(f, s));
   }
-
-  if (forest_node) {
-    const ForestConfig forest = parse_forest(*forest_node, s.bounds);
-    ForestSpec spec = forest.spec;
-    for (const DroneSpec& d : s.drones) {
-      spec.keep_out.emplace_back(d.start.head<2>(), forest.keep_out_m);
-      spec.keep_out.emplace_back(d.goal.head<2>(), forest.keep_out_m);
-    }
-    const auto pillars = generate_forest(spec, s.seed, s.obstacles);
-    s.forest_requested = spec.count > 0
-                             ? spec.count
-                             : int(std::lround(spec.density_per_m2 *
-                                               (spec.region_max - spec.region_min).prod()));
-    s.forest_placed = int(pillars.size());
-    s.obstacles.insert(s.obstacles.end(), pillars.begin(), pillars.end());
-  }
-
-  // Drones must start and end clear of every obstacle.
-  const World check(s.bounds, s.obstacles);
-  for (std::size_t i = 0; i < s.drones.size(); ++i) {
-    const ConfigNode& d = drones[i];
-    for (const char* key : {"start", "goal"}) {
-      const Eigen::Vector3d p = std::string(key) == "start" ? s.drones[i].start : s.drones[i].goal;
-      const double clearance = check.obstacle_distance(p);
-      if (clearance < s.vehicle.radius_m) {
-        d.fail_key(key, text_of(p) + " is inside obstacle " +
-                            std::to_string(check.nearest_obstacle(p)) + " (clearance " +
-                            std::to_string(clearance) + " m < radius " +
-                            std::to_string(s.vehicle.radius_m) + " m)");
-      }
-    }
-  }
+  if (forest_node) place_forest(*forest_node, s);
+  check_drones_clear(s, drones);
   root.finish();
   return s;
 }
