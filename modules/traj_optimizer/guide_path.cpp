@@ -75,13 +75,13 @@ void GuidePathSearch::schedule(const std::vector<PredictedNeighbour>& neighbours
   // Long enough for any path through the window at its cost per metre.
   const double longest = (window_.max_corner() - window_.origin).norm() * (1 + params_.unknown_cost);
   const int steps = int(std::ceil(longest / speed_ / kScheduleStep));
-  const Eigen::Vector3d metric(1, 1, std::sqrt(params_.ellipsoid_c));  // |E^1/2 d| < r: |d_z| < r sqrt(c)
+  const Eigen::Vector3d metric(1, 1, std::sqrt(clearances_.ellipsoid_c));  // |E^1/2 d| < r: |d_z| < r sqrt(c)
   schedules_.clear();
   for (const PredictedNeighbour& n : neighbours) {
     Schedule s;
     for (int k = 0; k <= steps; ++k) s.positions.push_back(n.position_at(k * kScheduleStep, nullptr));
-    s.required = std::min(n.clearance + params_.neighbour_margin,
-                          ellipsoidal_distance(start, s.positions.front(), params_.ellipsoid_c));
+    s.required = std::min(n.clearance + clearances_.margin,
+                          ellipsoidal_distance(start, s.positions.front(), clearances_.ellipsoid_c));
     s.min = s.max = s.positions.front();
     for (const Eigen::Vector3d& p : s.positions) {
       s.min = s.min.cwiseMin(p);
@@ -97,7 +97,7 @@ bool GuidePathSearch::neighbour_in_way(const Eigen::Vector3d& p, double cost) co
   for (const Schedule& s : schedules_) {
     if ((p.array() < s.min.array()).any() || (p.array() > s.max.array()).any()) continue;
     const std::size_t k = std::min(s.positions.size() - 1, std::size_t(cost / speed_ / kScheduleStep + 0.5));
-    if (ellipsoidal_distance(p, s.positions[k], params_.ellipsoid_c) < s.required) return true;
+    if (ellipsoidal_distance(p, s.positions[k], clearances_.ellipsoid_c) < s.required) return true;
   }
   return false;
 }
@@ -154,8 +154,8 @@ std::optional<GuidePath> GuidePathSearch::search(const DistanceField& field,
   if (start_distance <= 0) return std::nullopt;
   speed_ = speed;
   schedule(neighbours, start);
-  const double least = std::min(params_.clearance, start_distance);
-  const double preferred = std::min(params_.clearance + params_.gap_margin, start_distance);
+  const double least = std::min(clearances_.obstacle, start_distance);
+  const double preferred = std::min(clearances_.obstacle + params_.gap_margin, start_distance);
   if (preferred > least) {
     auto wide = search_at(preferred, least, start, target);
     if (wide && wide->reached_target) return wide;
@@ -190,7 +190,7 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
     open_cell(goal_cell);  // evaluates the unknown flag
     touch(index_of(goal_cell)).state |= kOpen;
   } else {
-    if (auto moved = nearest_open_cell(goal_cell, int(std::ceil(2 * params_.clearance / res)))) {
+    if (auto moved = nearest_open_cell(goal_cell, int(std::ceil(2 * clearances_.obstacle / res)))) {
       goal_cell = *moved;
     }
   }

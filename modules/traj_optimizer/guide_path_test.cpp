@@ -37,7 +37,7 @@ TEST(GuidePath, FindsAClearShortPathThroughAPillarWall) {
     if (std::abs(y - 1.0) > 0.6) wall.push_back({Eigen::Vector2d(4, y), 0.3});
   }
   const PillarField field(kWindow, wall);
-  GuidePathSearch search(GuidePathParams{});
+  GuidePathSearch search(Clearances{});
   const auto path = search.search(field, kStart, kTarget);
   ASSERT_TRUE(path);
   EXPECT_TRUE(path->reached_target);
@@ -54,7 +54,7 @@ TEST(GuidePath, PrefersObservedSpaceUnlessUnknownIsFree) {
   const PillarField field(kWindow, {}, {Box{{3, -1, 0}, {5, 1, 2}}});
   GuidePathParams optimal;
   optimal.heuristic_weight = 1;
-  GuidePathSearch careful(optimal);
+  GuidePathSearch careful(Clearances{}, optimal);
   const auto around = careful.search(field, kStart, kTarget);
   ASSERT_TRUE(around);
   bool unknown = true;
@@ -63,7 +63,7 @@ TEST(GuidePath, PrefersObservedSpaceUnlessUnknownIsFree) {
 
   GuidePathParams blind;
   blind.unknown_cost = 0;
-  const auto straight = GuidePathSearch(blind).search(field, kStart, kTarget);
+  const auto straight = GuidePathSearch(Clearances{}, blind).search(field, kStart, kTarget);
   ASSERT_TRUE(straight);
   EXPECT_EQ(straight->points.size(), 2u);
 }
@@ -76,7 +76,7 @@ TEST(GuidePath, EndsNearestToAnEnclosedTargetAndMovesABlockedOne) {
     ring.push_back({Eigen::Vector2d(6 + 1.2 * std::cos(a), 1.2 * std::sin(a)), 0.3});
   }
   const PillarField enclosed(kWindow, ring);
-  GuidePathSearch search(GuidePathParams{});
+  GuidePathSearch search(Clearances{});
   const auto partial = search.search(enclosed, kStart, {6, 0, 1});
   ASSERT_TRUE(partial);
   EXPECT_FALSE(partial->reached_target);
@@ -95,7 +95,7 @@ TEST(GuidePath, EndsNearestToAnEnclosedTargetAndMovesABlockedOne) {
 
 TEST(GuidePath, PassesNeighboursWhereTheyWillBe) {
   const PillarField open(kWindow, {});
-  GuidePathSearch search(GuidePathParams{});
+  GuidePathSearch search(Clearances{});
   auto least_distance = [](const GuidePath& path, const Eigen::Vector3d& p) {
     double least = 1e9;
     for (std::size_t i = 1; i < path.points.size(); ++i) {
@@ -140,7 +140,7 @@ TEST(GuidePath, TakesAWideGapOverOneBarelyWiderThanTwoClearances) {
     return std::nan("");
   };
   const PillarField two_gaps = wall({0.77, 1.37, 2.97});
-  GuidePathSearch search(GuidePathParams{});
+  GuidePathSearch search(Clearances{});
   const auto wide = search.search(two_gaps, kStart, kTarget);
   ASSERT_TRUE(wide);
   EXPECT_TRUE(wide->reached_target);
@@ -148,7 +148,7 @@ TEST(GuidePath, TakesAWideGapOverOneBarelyWiderThanTwoClearances) {
 
   GuidePathParams no_margin;
   no_margin.gap_margin = 0;
-  const auto straight = GuidePathSearch(no_margin).search(two_gaps, kStart, kTarget);
+  const auto straight = GuidePathSearch(Clearances{}, no_margin).search(two_gaps, kStart, kTarget);
   ASSERT_TRUE(straight);
   EXPECT_NEAR(crossing_y(*straight), 0.05, 0.06);
 

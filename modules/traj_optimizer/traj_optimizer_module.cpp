@@ -60,18 +60,18 @@ void Params::declare(ParamSet& p) {
            "clearance factor for tracks unseen for t_hold (paper reading R13)")
       .add("brake_deceleration_mps2", brake_deceleration_mps2, "m/s^2", 0.1, 20,
            "braking deceleration before any valid mission gave a_max")
-      .add("obstacle_clearance_m", o.obstacle_clearance, "m", 0, 5,
+      .add("obstacle_clearance_m", o.clearances.obstacle, "m", 0, 5,
            "least distance from the drone's centre to an occupied cell")
-      .add("clearance_margin_m", o.clearance_margin, "m", 0, 2,
+      .add("clearance_margin_m", o.clearances.margin, "m", 0, 2,
            "obstacle and swarm penalties act this far outside the clearances")
-      .add("ellipsoid_c", o.ellipsoid_c, "", 1, 100, "swarm metric E = diag(1, 1, 1/c) (paper reading R12)")
-      .add("gap_margin_m", o.gap_margin, "m", 0, 1,
+      .add("ellipsoid_c", o.clearances.ellipsoid_c, "", 1, 100, "swarm metric E = diag(1, 1, 1/c) (paper reading R12)")
+      .add("gap_margin_m", o.guide.gap_margin, "m", 0, 1,
            "front end: keeps this much more than the clearance from obstacles first, and passes "
            "narrower gaps only when that finds no path to the target")
-      .add("unknown_cost", o.unknown_cost, "", 0, 100,
+      .add("unknown_cost", o.guide.unknown_cost, "", 0, 100,
            "front end: extra cost per metre through unknown space")
-      .add("heuristic_weight", o.heuristic_weight, "", 1, 10, "front end: A* heuristic inflation")
-      .add("max_expansions", o.max_expansions, "nodes", 100, 100000000,
+      .add("heuristic_weight", o.guide.heuristic_weight, "", 1, 10, "front end: A* heuristic inflation")
+      .add("max_expansions", o.guide.max_expansions, "nodes", 100, 100000000,
            "front end: A* budget, per search")
       .add("waypoint_spacing_m", o.waypoint_spacing, "m", 0.2, 10,
            "MINCO waypoints along the guide path at most this far apart")

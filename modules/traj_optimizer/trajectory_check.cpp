@@ -52,13 +52,13 @@ CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory,
     const double start = field->distance(first.position, nullptr);
     obstacle_required =
         std::max(std::min(start, limits.obstacle_floor),
-                 std::min(start, limits.obstacle_clearance) - limits.obstacle_slack);
+                 std::min(start, limits.clearances.obstacle) - limits.obstacle_slack);
   }
   std::vector<double> neighbour_required;
   for (const PredictedNeighbour& n : neighbours) {
     neighbour_required.push_back(std::min(
         n.clearance,
-        ellipsoidal_distance(first.position, n.position_at(t_from, nullptr), limits.ellipsoid_c)));
+        ellipsoidal_distance(first.position, n.position_at(t_from, nullptr), limits.clearances.ellipsoid_c)));
   }
 
   Violation speed{"speed", ">", "m/s"}, acceleration{"acceleration", ">", "m/s^2"},
@@ -79,7 +79,7 @@ CheckReport check_trajectory(const trajectory::PolynomialTrajectory& trajectory,
     }
     for (std::size_t k = 0; k < neighbours.size(); ++k) {
       const double d = ellipsoidal_distance(s.position, neighbours[k].position_at(t, nullptr),
-                                            limits.ellipsoid_c);
+                                            limits.clearances.ellipsoid_c);
       report.min_swarm_distance = std::min(report.min_swarm_distance, d);
       neighbour.add(d, neighbour_required[k], t);
     }

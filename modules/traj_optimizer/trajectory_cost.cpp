@@ -64,19 +64,19 @@ void TrajectoryCost::penalty(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
   }
 
   Eigen::Vector3d distance_gradient;
-  const double obstacle_violation = params_.obstacle_distance - field_.distance(p, &distance_gradient);
+  const double obstacle_violation = params_.clearances.obstacle + params_.clearances.margin - field_.distance(p, &distance_gradient);
   if (obstacle_violation > 0) {
     const CubicPenalty c = cubic(obstacle_violation);
     terms.obstacle = w.obstacle * c.value;
     g.position -= w.obstacle * c.slope * distance_gradient;
   }
 
-  const Eigen::Vector3d metric(1, 1, 1 / params_.ellipsoid_c);
+  const Eigen::Vector3d metric(1, 1, 1 / params_.clearances.ellipsoid_c);
   for (const PredictedNeighbour& neighbour : neighbours_) {
     Eigen::Vector3d neighbour_velocity;
     const Eigen::Vector3d offset = p - neighbour.position_at(t, &neighbour_velocity);
     const Eigen::Vector3d scaled = metric.cwiseProduct(offset);
-    const double reach = neighbour.clearance + params_.swarm_margin;
+    const double reach = neighbour.clearance + params_.clearances.margin;
     const double violation = reach * reach - offset.dot(scaled);
     if (violation <= 0) continue;
     const CubicPenalty c = cubic(violation);

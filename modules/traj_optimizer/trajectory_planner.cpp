@@ -41,26 +41,13 @@ Eigen::Vector3d local_target(const MapWindow& window, const Eigen::Vector3d& sta
 
 bool positive_finite(double x) { return std::isfinite(x) && x > 0; }
 
-GuidePathParams guide_params(const PlannerParams& params) {
-  GuidePathParams guide;
-  guide.clearance = params.obstacle_clearance;
-  guide.gap_margin = params.gap_margin;
-  guide.unknown_cost = params.unknown_cost;
-  guide.heuristic_weight = params.heuristic_weight;
-  guide.max_expansions = params.max_expansions;
-  guide.neighbour_margin = params.clearance_margin;
-  guide.ellipsoid_c = params.ellipsoid_c;
-  return guide;
-}
-
 }  // namespace
 
 CheckLimits PlannerParams::collision_limits() const {
   CheckLimits limits;
-  limits.obstacle_clearance = obstacle_clearance;
+  limits.clearances = clearances;
   limits.obstacle_slack = obstacle_slack;
   limits.obstacle_floor = obstacle_floor;
-  limits.ellipsoid_c = ellipsoid_c;
   limits.step = check_step;
   if (check_horizon > 0) limits.horizon = check_horizon;
   return limits;
@@ -78,7 +65,7 @@ const char* to_string(PlanOutcome outcome) {
 
 TrajectoryPlanner::TrajectoryPlanner(PlannerParams params)
     : params_(params),
-      guide_(guide_params(params)) {}
+      guide_(params.clearances, params.guide) {}
 
 CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
                                           const CostWeights& weights) const {
@@ -86,9 +73,7 @@ CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
   p.weights = weights;
   p.max_velocity = request.max_velocity;
   p.max_acceleration = request.max_acceleration;
-  p.obstacle_distance = params_.obstacle_clearance + params_.clearance_margin;
-  p.swarm_margin = params_.clearance_margin;
-  p.ellipsoid_c = params_.ellipsoid_c;
+  p.clearances = params_.clearances;
   p.samples_per_piece = params_.samples_per_piece;
   return p;
 }
@@ -148,7 +133,7 @@ double TrajectoryPlanner::stop_neighbour_gap(const trajectory::PolynomialTraject
     const double t = params_.evasion_horizon * i / steps;
     const Eigen::Vector3d p = stop.at(std::min(t, stop.duration())).position;
     for (const PredictedNeighbour& n : neighbours) {
-      gap = std::min(gap, ellipsoidal_distance(p, n.position_at(t, nullptr), params_.ellipsoid_c) -
+      gap = std::min(gap, ellipsoidal_distance(p, n.position_at(t, nullptr), params_.clearances.ellipsoid_c) -
                               n.clearance);
     }
   }
@@ -200,13 +185,13 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   const DistanceField& map = *request.map;
   const MapWindow window = map.window();
   const bool goal_in_window = window.contains(request.goal);
-  if (goal_in_window && map.distance(request.goal, nullptr) < params_.obstacle_clearance) {
+  if (goal_in_window && map.distance(request.goal, nullptr) < params_.clearances.obstacle) {
     return stop(request, "goal inside an obstacle (or nearer one than the clearance)");
   }
   const Eigen::Vector3d target =
       goal_in_window ? request.goal
                      : local_target(window, start.position, request.goal,
-                                    params_.obstacle_clearance + window.resolution);
+                                    params_.clearances.obstacle + window.resolution);
   const auto path = guide_.search(map, start.position, target, request.neighbours,
                                   request.max_velocity / params_.time_margin);
   if (!path) {

@@ -115,7 +115,7 @@ TEST(TrajectoryCheck, LooksOnlyAsFarAsItsHorizon) {
                         {{Eigen::Vector2d(5, 0), 0.2}});
   const mpcde::trajectory::PolynomialTrajectory line = straight_flight({1, 0, 0}, 8.0);
   CheckLimits limits;
-  limits.obstacle_clearance = kClearance;
+  limits.clearances.obstacle = kClearance;
   EXPECT_FALSE(check_trajectory(line, 0, &map, {}, limits).collision_free);
   limits.horizon = 3;
   const CheckReport near = check_trajectory(line, 0, &map, {}, limits);
@@ -130,7 +130,7 @@ TEST(TrajectoryCheck, ReportsTheWorstSampleOfTheFirstViolation) {
                         {{Eigen::Vector2d(3, 0.3), 0.2}});
   const mpcde::trajectory::PolynomialTrajectory line = straight_flight({1, 0, 0}, 5.0);
   CheckLimits limits;
-  limits.obstacle_clearance = kClearance;
+  limits.clearances.obstacle = kClearance;
   limits.max_velocity = 2;
   const CheckReport report = check_trajectory(line, 0, &map, {}, limits);
   EXPECT_FALSE(report.collision_free);
@@ -155,7 +155,7 @@ TEST(TrajectoryCheck, AllowsOnlyTheSlackNearerThanTheClearanceOrTheStartNeverBel
     return check_trajectory(straight_flight({0, speed, 0}, t), 0, &map, {}, limits);
   };
   CheckLimits limits = PlannerParams{}.collision_limits();  // the planner's: slack 2 cm, floor 0.25 m
-  ASSERT_EQ(limits.obstacle_clearance, kClearance);
+  ASSERT_EQ(limits.clearances.obstacle, kClearance);
   EXPECT_TRUE(report(0.35, 0.1, limits).ok());             // 1 cm nearer
   EXPECT_FALSE(report(0.35, 0.3, limits).collision_free);  // 3 cm nearer
   EXPECT_FALSE(report(0.26, 0.15, limits).collision_free); // 1.5 cm, but below the floor

@@ -37,6 +37,15 @@ class DistanceField {
   virtual MapWindow window() const = 0;
 };
 
+// The clearances the planner keeps, one home for the front end, the cost and the check.
+struct Clearances {
+  double obstacle = 0.4;  // m, least distance from the drone's centre to an obstacle
+  // m: the penalties act this far outside each clearance (obstacles and neighbours), and the
+  // front end blocks the cells this near a neighbour's clearance.
+  double margin = 0.1;
+  double ellipsoid_c = 4.0;  // the swarm metric E = diag(1, 1, 1/c) (paper reading R12)
+};
+
 // The distance |E^1/2 (a - b)| of paper Eq. 16 with E = diag(1, 1, 1/c): a neighbour's
 // clearance reaches sqrt(c) times as far vertically, against the downwash of its rotors.
 inline double ellipsoidal_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,

@@ -17,8 +17,10 @@
 
 namespace mpcde::traj_optimizer {
 
+// The search's own settings; the clearances it keeps are the planner's (Clearances): cells whose
+// centre is nearer an obstacle than clearances.obstacle are blocked, and those nearer a
+// neighbour than its clearance plus clearances.margin.
 struct GuidePathParams {
-  double clearance = 0.4;         // m, cells whose centre is nearer an obstacle are blocked
   // m: the search first keeps this much farther from obstacles, and passes gaps only the
   // clearance leaves open when that finds no path to the target. Through a gap barely wider than
   // two clearances every smooth trajectory comes nearer than the clearance, so its plans fail.
@@ -26,8 +28,6 @@ struct GuidePathParams {
   double unknown_cost = 1.0;      // extra cost per metre through unknown space (0: as free)
   double heuristic_weight = 2.0;  // A* heuristic inflation: path cost within this factor of best
   int max_expansions = 200000;    // nodes expanded before the search gives up on the target
-  double neighbour_margin = 0.1;  // m, cells nearer a neighbour than its clearance + this block
-  double ellipsoid_c = 4.0;       // the swarm metric E = diag(1, 1, 1/c)
 };
 
 struct GuidePath {
@@ -37,7 +37,8 @@ struct GuidePath {
 
 class GuidePathSearch {
  public:
-  explicit GuidePathSearch(GuidePathParams params) : params_(params) {}
+  explicit GuidePathSearch(Clearances clearances, GuidePathParams params = {})
+      : clearances_(clearances), params_(params) {}
 
   // A path from START towards TARGET inside FIELD's window: the first search keeps the clearance
   // plus the gap margin; if it does not reach the target, a second keeps the clearance alone. A target on a blocked cell is moved
@@ -90,6 +91,7 @@ class GuidePathSearch {
   }
   Eigen::Vector3i cell_of(int64_t index) const;
 
+  Clearances clearances_;
   GuidePathParams params_;
   // The search in progress.
   const DistanceField* field_ = nullptr;

@@ -15,14 +15,14 @@ namespace mpcde::traj_optimizer {
 struct CheckLimits {
   double max_velocity = std::numeric_limits<double>::infinity();      // m/s
   double max_acceleration = std::numeric_limits<double>::infinity();  // m/s^2
-  double obstacle_clearance = 0;  // m, the least ESDF value allowed
+  // obstacle: the least ESDF value allowed (0 by default: none); ellipsoid_c: the swarm metric.
+  Clearances clearances{0, 0, 4.0};
   // m: the trajectory may come this much nearer an obstacle than the clearance, or than the
   // start where the start is nearer (the penalty's optimum lands on the clearance, and the map's
   // grid makes even a move away dip by a hair), but the slack never takes it below
   // obstacle_floor (a start already nearer may get no nearer).
   double obstacle_slack = 0;
   double obstacle_floor = 0;  // m
-  double ellipsoid_c = 4.0;       // the swarm metric E = diag(1, 1, 1/c)
   double step = 0.02;             // s, between checked samples
   // s after the first checked time beyond which nothing is checked (what lies farther is
   // replanned before it is reached); infinity: to the end.

@@ -26,9 +26,9 @@ struct CostParams {
   CostWeights weights;
   double max_velocity = 1.0;       // m/s
   double max_acceleration = 2.0;   // m/s^2
-  double obstacle_distance = 0.5;  // m, d_o: the ESDF value below which the penalty acts
-  double swarm_margin = 0.1;       // m, the swarm penalty acts below clearance + this
-  double ellipsoid_c = 4.0;        // E = diag(1, 1, 1/c) (paper reading R12)
+  // d_o = obstacle + margin: the ESDF value below which the obstacle penalty acts; the swarm
+  // penalty acts below each neighbour's clearance + margin, in the metric of ellipsoid_c.
+  Clearances clearances;
   int samples_per_piece = 8;       // trapezoidal intervals per piece
 };
 

@@ -22,13 +22,8 @@
 namespace mpcde::traj_optimizer {
 
 struct PlannerParams {
-  double obstacle_clearance = 0.4;  // m, least distance from the drone's centre to an obstacle
-  double clearance_margin = 0.1;    // m, the penalties act this far outside each clearance
-  double ellipsoid_c = 4.0;         // swarm metric E = diag(1, 1, 1/c)
-  double gap_margin = 0.05;         // m, front end: keeps this much more than the clearance first
-  double unknown_cost = 1.0;        // front end: extra cost per metre through unknown space
-  double heuristic_weight = 2.0;    // front end: weighted A* (>= 1 + unknown_cost: greedy in unknown space)
-  int max_expansions = 200000;      // front end: A* budget, per search
+  Clearances clearances;            // kept by the front end, the cost and the check alike
+  GuidePathParams guide;            // the front end's search
   double waypoint_spacing = 1.5;    // m, between MINCO waypoints on the guide path
   double time_margin = 1.3;         // initial durations: length / v_max times this
   CostWeights weights;
