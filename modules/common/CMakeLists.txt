@@ -1,5 +1,6 @@
 # Readers of the messages that several modules share: each consumer links these instead of
 # reaching into the folder of the module that produces the data.
+add_subdirectory(geometry)
 add_subdirectory(trajectory)
 add_subdirectory(local_map)
 add_subdirectory(neighbour_prediction)

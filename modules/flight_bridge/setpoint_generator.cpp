@@ -1,5 +1,6 @@
 #include "mpcde/flight_bridge/setpoint_generator.hpp"
 
+#include "mpcde/geometry/angles.hpp"
 #include "mpcde/runtime/messages.hpp"
 
 #include <algorithm>
@@ -7,11 +8,7 @@
 
 namespace mpcde::flight_bridge {
 
-double wrap_angle(double angle) {
-  angle = std::fmod(angle + M_PI, 2 * M_PI);
-  if (angle <= 0) angle += 2 * M_PI;
-  return angle - M_PI;
-}
+using geometry::wrap_angle;
 
 flight_setpoint_t to_message(const Setpoint& sp, int64_t utime) {
   flight_setpoint_t out{};

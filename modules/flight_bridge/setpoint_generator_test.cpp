@@ -149,10 +149,3 @@ TEST(SetpointGenerator, StaleOdometryHoldsTheLastPositionThenLands) {
   EXPECT_EQ(sp->reason, "odometry stale; landing");
   EXPECT_TRUE(sp->position.isApprox(Eigen::Vector3d(0, 0, 1.2 - 0.5 * p.land_speed_mps)));
 }
-
-TEST(WrapAngle, IntoMinusPiPi) {
-  EXPECT_NEAR(wrap_angle(3 * M_PI / 2), -M_PI / 2, 1e-12);
-  EXPECT_NEAR(wrap_angle(-3 * M_PI / 2), M_PI / 2, 1e-12);
-  EXPECT_NEAR(wrap_angle(M_PI), M_PI, 1e-12);
-  EXPECT_NEAR(wrap_angle(-M_PI), M_PI, 1e-12);
-}

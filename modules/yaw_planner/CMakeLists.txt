@@ -6,8 +6,7 @@ add_library(mpcde_yaw_planner_algo
   bearing_watch.cpp yaw_planner.cpp)
 target_include_directories(mpcde_yaw_planner_algo PUBLIC include)
 target_link_libraries(mpcde_yaw_planner_algo
-  PUBLIC mpcde_local_map mpcde_neighbour_prediction mpcde_trajectory
-  PRIVATE mpcde_flight_bridge_algo)
+  PUBLIC mpcde_local_map mpcde_neighbour_prediction mpcde_trajectory mpcde_geometry)
 
 add_library(mpcde_yaw_planner yaw_planner_module.cpp)
 target_link_libraries(mpcde_yaw_planner PUBLIC mpcde_yaw_planner_algo mpcde_runtime)

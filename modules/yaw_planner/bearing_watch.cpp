@@ -31,7 +31,7 @@ BearingWatch::BearingWatch(double horizontal_fov_rad, WatchParams params) : para
   in_view_since_.assign(params.bearings, kNever);
 }
 
-double BearingWatch::centre(int bin) const { return wrap_yaw((bin + 0.5) * bin_width_); }
+double BearingWatch::centre(int bin) const { return wrap_angle((bin + 0.5) * bin_width_); }
 
 int BearingWatch::bin_of(double bearing) const {
   double a = std::fmod(bearing, 2 * M_PI);
@@ -66,7 +66,7 @@ double BearingWatch::time_left_s(const WatchSituation& situation, double bearing
 
 double BearingWatch::aim(double bearing, double heading, double reach_rad) const {
   // Centred, the look takes in the bearings either side of it too.
-  return wrap_yaw(heading + std::clamp(yaw_difference(bearing, heading), -reach_rad, reach_rad));
+  return wrap_angle(heading + std::clamp(yaw_difference(bearing, heading), -reach_rad, reach_rad));
 }
 
 std::optional<WatchNeed> BearingWatch::most_urgent(const WatchSituation& w) const {

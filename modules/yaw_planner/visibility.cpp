@@ -49,7 +49,7 @@ std::optional<double> observing_yaw(const std::vector<Sighting>& targets, double
     total += weight;
   }
   if (!(std::hypot(x, y) > kMinResultantShare * total)) return std::nullopt;
-  return wrap_yaw(std::atan2(y, x));
+  return wrap_angle(std::atan2(y, x));
 }
 
 }  // namespace mpcde::yaw_planner

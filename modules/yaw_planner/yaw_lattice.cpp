@@ -17,7 +17,7 @@ constexpr double kTurnTolerance = 1e-9;
 
 double YawLattice::spacing() const { return 2 * M_PI / candidates; }
 
-double YawLattice::yaw(int candidate) const { return wrap_yaw(start_yaw + candidate * spacing()); }
+double YawLattice::yaw(int candidate) const { return wrap_angle(start_yaw + candidate * spacing()); }
 
 std::vector<int> YawLattice::step_offsets() const {
   std::vector<int> offsets;

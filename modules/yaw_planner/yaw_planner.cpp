@@ -23,7 +23,7 @@ std::optional<double> YawPlan::yaw_at(int64_t utime) const {
   if (s < 0 || s > last) return std::nullopt;
   const std::size_t k = std::min(std::size_t(s), yaw.size() - 1);
   if (k + 1 == yaw.size()) return yaw.back();
-  return wrap_yaw(yaw[k] + (s - double(k)) * yaw_difference(yaw[k + 1], yaw[k]));
+  return wrap_angle(yaw[k] + (s - double(k)) * yaw_difference(yaw[k + 1], yaw[k]));
 }
 
 YawPlanner::YawPlanner(PlannerParams params)
@@ -60,7 +60,7 @@ YawPlanner::Horizon YawPlanner::sample_horizon(const trajectory::PolynomialTraje
 }
 
 std::vector<double> YawPlanner::follow(double start, const std::vector<double>& targets) const {
-  std::vector<double> yaws{wrap_yaw(start)};
+  std::vector<double> yaws{wrap_angle(start)};
   for (std::size_t i = 1; i < targets.size(); ++i) {
     yaws.push_back(step_towards(yaws.back(), targets[i], params_.max_step_rad()));
   }
@@ -88,7 +88,7 @@ std::vector<double> YawPlanner::observing_yaws(const PlannerInput& input, const 
             .value_or(targets.back());
     const double heading = horizon.headings[i];
     targets.push_back(
-        wrap_yaw(heading + std::clamp(yaw_difference(target, heading), -envelope, envelope)));
+        wrap_angle(heading + std::clamp(yaw_difference(target, heading), -envelope, envelope)));
   }
   return follow(start, targets);
 }
@@ -235,7 +235,7 @@ void YawPlanner::set_samples(YawPlan& plan, std::vector<double> yaws) const {
 YawPlan YawPlanner::plan(const PlannerInput& input) {
   const int64_t now = input.now_utime;
   const double start =
-      (last_plan_ ? last_plan_->yaw_at(now) : std::nullopt).value_or(wrap_yaw(input.measured_yaw));
+      (last_plan_ ? last_plan_->yaw_at(now) : std::nullopt).value_or(wrap_angle(input.measured_yaw));
   coverage_.record_view(now, input.position, input.measured_yaw);
   watch_.record(now, input.measured_yaw);
 

@@ -89,9 +89,6 @@ class SetpointGenerator {
   double last_yaw_ = 0;
 };
 
-// Wraps ANGLE to (-pi, pi].
-double wrap_angle(double angle);
-
 // The SETPOINT message for SP at UTIME.
 flight_setpoint_t to_message(const Setpoint& sp, int64_t utime);
 
