@@ -2,5 +2,6 @@
 # reaching into the folder of the module that produces the data.
 add_subdirectory(geometry)
 add_subdirectory(trajectory)
+add_subdirectory(setpoint)
 add_subdirectory(local_map)
 add_subdirectory(neighbour_prediction)

@@ -1,6 +1,6 @@
 add_library(mpcde_flight_bridge_algo setpoint_generator.cpp)
 target_include_directories(mpcde_flight_bridge_algo PUBLIC include)
-target_link_libraries(mpcde_flight_bridge_algo PUBLIC mpcde_trajectory PRIVATE mpcde_geometry)
+target_link_libraries(mpcde_flight_bridge_algo PUBLIC mpcde_trajectory mpcde_setpoint PRIVATE mpcde_geometry)
 
 add_library(mpcde_flight_bridge flight_bridge_module.cpp)
 target_link_libraries(mpcde_flight_bridge PUBLIC mpcde_flight_bridge_algo mpcde_runtime)

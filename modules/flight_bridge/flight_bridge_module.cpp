@@ -81,7 +81,7 @@ void FlightBridgeModule::publish_setpoint(int64_t now) {
   last_setpoint_utime_ = now;
   if (sp->reason != last_reason_ && !sp->reason.empty()) warn(sp->reason);
   last_reason_ = sp->reason;
-  publish(channels::kSetpoint, to_message(*sp, now));
+  publish(channels::kSetpoint, setpoint::to_message(*sp, now));
 }
 
 }  // namespace mpcde::flight_bridge

@@ -10,24 +10,6 @@ namespace mpcde::flight_bridge {
 
 using geometry::wrap_angle;
 
-flight_setpoint_t to_message(const Setpoint& sp, int64_t utime) {
-  flight_setpoint_t out{};
-  out.utime = utime;
-  for (int i = 0; i < 3; ++i) {
-    out.position[i] = sp.position[i];
-    out.velocity[i] = sp.velocity[i];
-    out.acceleration[i] = sp.acceleration[i];
-    out.jerk[i] = sp.jerk[i];
-  }
-  out.yaw = sp.yaw;
-  out.yaw_rate = sp.yaw_rate;
-  out.mode = sp.mode == Mode::kTrack   ? flight_setpoint_t::MODE_TRACK
-             : sp.mode == Mode::kBrake ? flight_setpoint_t::MODE_BRAKE
-             : sp.mode == Mode::kLand  ? flight_setpoint_t::MODE_LAND
-                                       : flight_setpoint_t::MODE_HOVER;
-  return out;
-}
-
 void SetpointGenerator::set_odometry(int64_t utime, const Eigen::Vector3d& position,
                                      const Eigen::Vector3d& velocity, double yaw) {
   if (!odometry_utime_) last_yaw_ = yaw;
@@ -67,8 +49,8 @@ std::optional<double> SetpointGenerator::planned_yaw(int64_t now, double* rate) 
   return wrap_angle(plan.yaw[k] + f * delta);
 }
 
-Setpoint SetpointGenerator::holding(const Eigen::Vector3d& position, const std::string& reason) const {
-  Setpoint sp;
+Command SetpointGenerator::holding(const Eigen::Vector3d& position, const std::string& reason) const {
+  Command sp;
   sp.position = position;
   sp.velocity = sp.acceleration = sp.jerk = Eigen::Vector3d::Zero();
   sp.yaw = last_yaw_;
@@ -78,7 +60,7 @@ Setpoint SetpointGenerator::holding(const Eigen::Vector3d& position, const std::
   return sp;
 }
 
-Setpoint SetpointGenerator::braking(int64_t now, const std::string& reason) {
+Command SetpointGenerator::braking(int64_t now, const std::string& reason) {
   // From where the drone is, as it moves: an expired trajectory's end state is where the flight
   // was meant to be, not where it is.
   if (!brake_) brake_ = Brake{now, odometry_position_, odometry_velocity_};
@@ -91,7 +73,7 @@ Setpoint SetpointGenerator::braking(int64_t now, const std::string& reason) {
     return holding(stop, reason);
   }
   const Eigen::Vector3d direction = brake_->velocity / speed;
-  Setpoint sp;
+  Command sp;
   sp.position = brake_->position + direction * (speed * t - 0.5 * params_.brake_decel_mps2 * t * t);
   sp.velocity = direction * (speed - params_.brake_decel_mps2 * t);
   sp.acceleration = -direction * params_.brake_decel_mps2;
@@ -108,7 +90,7 @@ void SetpointGenerator::end_failsafe() {
   land_from_.reset();
 }
 
-Setpoint SetpointGenerator::escalated(int64_t now, Setpoint sp, bool lands) {
+Command SetpointGenerator::escalated(int64_t now, Command sp, bool lands) {
   if (!lands) {
     end_failsafe();
     return sp;
@@ -119,13 +101,14 @@ Setpoint SetpointGenerator::escalated(int64_t now, Setpoint sp, bool lands) {
   const double descent_s = utime_to_seconds(now - *failsafe_since_) - params_.land_after_s;
   const double z = std::max(params_.land_height_m, land_from_->z() - params_.land_speed_mps * descent_s);
   const bool landed = z <= params_.land_height_m;
-  Setpoint land = holding({land_from_->x(), land_from_->y(), z}, sp.reason + (landed ? "; landed" : "; landing"));
+  Command land =
+      holding({land_from_->x(), land_from_->y(), z}, sp.reason + (landed ? "; landed" : "; landing"));
   land.velocity.z() = landed ? 0.0 : -params_.land_speed_mps;
   land.mode = Mode::kLand;
   return land;
 }
 
-std::optional<Setpoint> SetpointGenerator::update(int64_t now) {
+std::optional<Command> SetpointGenerator::update(int64_t now) {
   if (!odometry_utime_) return std::nullopt;
   if (utime_to_seconds(now - *odometry_utime_) > params_.odometry_timeout_s) {
     brake_.reset();
@@ -142,7 +125,7 @@ std::optional<Setpoint> SetpointGenerator::update(int64_t now) {
   if (now > trajectory_->end_utime()) return escalated(now, braking(now, "trajectory expired"), false);
   end_failsafe();
   const auto state = trajectory_->at_utime(now);
-  Setpoint sp;
+  Command sp;
   sp.position = state.position;
   sp.velocity = state.velocity;
   sp.acceleration = state.acceleration;

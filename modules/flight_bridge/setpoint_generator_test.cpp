@@ -21,7 +21,7 @@ SetpointGenerator with_odometry(int64_t utime) {
   return g;
 }
 
-int flight_setpoint_t_mode(const Setpoint& sp) { return to_message(sp, 0).mode; }
+int flight_setpoint_t_mode(const Command& sp) { return mpcde::setpoint::to_message(sp, 0).mode; }
 
 }  // namespace
 
@@ -108,7 +108,7 @@ TEST(SetpointGenerator, APlannerSilentBrakesThenLandsAndAPlanTakesOverAgain) {
     g.set_odometry(t, {stop_x, 0, 1.2}, {0, 0, 0}, 0.0);
     return *g.update(t);
   };
-  Setpoint flown = at(p.land_after_s - 0.01);
+  Command flown = at(p.land_after_s - 0.01);
   EXPECT_EQ(flown.mode, Mode::kHover);
   EXPECT_NEAR(flown.position.x(), stop_x, 1e-9);
   flown = at(p.land_after_s + 1.0);

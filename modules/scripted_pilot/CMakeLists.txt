@@ -1,6 +1,6 @@
 add_library(mpcde_scripted_pilot_algo straight_line.cpp)
 target_include_directories(mpcde_scripted_pilot_algo PUBLIC include)
-target_link_libraries(mpcde_scripted_pilot_algo PUBLIC mpcde_flight_bridge_algo)
+target_link_libraries(mpcde_scripted_pilot_algo PUBLIC mpcde_setpoint)
 
 add_library(mpcde_scripted_pilot scripted_pilot_module.cpp)
 target_link_libraries(mpcde_scripted_pilot PUBLIC mpcde_scripted_pilot_algo mpcde_runtime)

@@ -39,7 +39,7 @@ void ScriptedPilotModule::on_odometry(const odometry_t& msg) {
     hold_ = Setpoint{Eigen::Vector3d(msg.pose.position[0], msg.pose.position[1],
                                      msg.pose.position[2]),
                      Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
-                     yaw_of(msg.pose), 0.0, flight_bridge::Mode::kHover, "no mission"};
+                     yaw_of(msg.pose), 0.0, setpoint::Mode::kHover};
   }
   if (mission_ && !line_) {
     line_.emplace(hold_->position, Eigen::Vector3d(mission_->goal[0], mission_->goal[1],
@@ -52,7 +52,7 @@ void ScriptedPilotModule::on_odometry(const odometry_t& msg) {
   if (last_setpoint_utime_ >= 0 && msg.utime - last_setpoint_utime_ < period - period / 10) return;
   last_setpoint_utime_ = msg.utime;
   if (line_) hold_ = line_->sample(utime_to_seconds(msg.utime - line_start_utime_));
-  publish(channels::kSetpoint, flight_bridge::to_message(*hold_, msg.utime));
+  publish(channels::kSetpoint, setpoint::to_message(*hold_, msg.utime));
 }
 
 }  // namespace mpcde::scripted_pilot

@@ -50,7 +50,7 @@ Setpoint StraightLine::sample(double t) const {
   double speed = 0, accel = 0;
   const double s = distance_at(t, &speed, &accel);
   Setpoint sp;
-  sp.mode = flight_bridge::Mode::kTrack;
+  sp.mode = setpoint::Mode::kTrack;
   sp.position = start_ + direction_ * s;
   sp.velocity = direction_ * speed;
   sp.acceleration = direction_ * accel;

@@ -89,15 +89,6 @@ obstacle_t to_message(const Prism& p) {
   return o;
 }
 
-bool all_finite(const flight_setpoint_t& s) {
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(s.position[i]) || !std::isfinite(s.velocity[i]) ||
-        !std::isfinite(s.acceleration[i]) || !std::isfinite(s.jerk[i])) {
-      return false;
-    }
-  }
-  return std::isfinite(s.yaw) && std::isfinite(s.yaw_rate);
-}
 
 }  // namespace
 
@@ -314,26 +305,19 @@ struct Simulator::Impl {
 
   void apply_setpoint(Drone& drone, const lcm::ReceiveBuffer* buffer) {
     flight_setpoint_t msg{};
-    if (msg.decode(buffer->data, 0, int(buffer->data_size)) < 0 || !all_finite(msg)) {
+    std::optional<Setpoint> sp;
+    if (msg.decode(buffer->data, 0, int(buffer->data_size)) >= 0) sp = setpoint::from_message(msg);
+    if (!sp) {
       // The flight controller ignores what it cannot fly and keeps the last good setpoint.
       if (++drone.setpoints_rejected <= 10) {
         spdlog::warn("sim: drone {} sent an invalid setpoint; keeping the last one", drone.spec.id);
       }
       return;
     }
-    Setpoint sp;
-    for (int i = 0; i < 3; ++i) {
-      sp.position[i] = msg.position[i];
-      sp.velocity[i] = msg.velocity[i];
-      sp.acceleration[i] = msg.acceleration[i];
-      sp.jerk[i] = msg.jerk[i];
-    }
-    sp.yaw = msg.yaw;
-    sp.yaw_rate = msg.yaw_rate;
     if (drone.link.holding()) {
       spdlog::info("sim: drone {}: setpoints again at {:.2f} s", drone.spec.id, utime_to_seconds(now));
     }
-    drone.link.receive(sp, msg.utime);
+    drone.link.receive(*sp, msg.utime);
   }
 
   // A drone offered its trajectory: deliver it to the others as the comm model allows.

@@ -5,9 +5,8 @@
 // real flight stack's bridge (PX4 offboard) both wrap this same class.
 #pragma once
 
+#include "mpcde/setpoint/setpoint.hpp"
 #include "mpcde/trajectory/polynomial_trajectory.hpp"
-
-#include "mpcde/flight_setpoint_t.hpp"
 
 #include <Eigen/Core>
 
@@ -33,13 +32,11 @@ struct GeneratorParams {
   double land_height_m = 0.3;
 };
 
-enum class Mode { kTrack, kHover, kBrake, kLand };
+using setpoint::Mode;
 
-struct Setpoint {
-  Eigen::Vector3d position, velocity, acceleration, jerk;
-  double yaw = 0, yaw_rate = 0;
-  Mode mode = Mode::kHover;
-  std::string reason;  // why not tracking ("" when tracking)
+// What the generator commands: the setpoint, and why it is not tracking ("" when it is).
+struct Command : setpoint::Setpoint {
+  std::string reason;
 };
 
 struct YawPlan {
@@ -60,7 +57,7 @@ class SetpointGenerator {
   void set_planner_alive(int64_t utime);
 
   // The setpoint for NOW; nullopt before the first odometry (nowhere to hover yet).
-  std::optional<Setpoint> update(int64_t now);
+  std::optional<Command> update(int64_t now);
 
  private:
   struct Brake {
@@ -69,11 +66,11 @@ class SetpointGenerator {
   };
   std::optional<double> planned_yaw(int64_t now, double* rate) const;
   // Brakes from the measured state (latched at the first call) and hovers where it stops.
-  Setpoint braking(int64_t now, const std::string& reason);
-  Setpoint holding(const Eigen::Vector3d& position, const std::string& reason) const;
+  Command braking(int64_t now, const std::string& reason);
+  Command holding(const Eigen::Vector3d& position, const std::string& reason) const;
   // SP, a failsafe that NOW has lasted since failsafe_since_: after land_after_s (when LANDS),
   // the descent from where SP holds.
-  Setpoint escalated(int64_t now, Setpoint sp, bool lands);
+  Command escalated(int64_t now, Command sp, bool lands);
   void end_failsafe();  // no failsafe that would land is under way
 
   GeneratorParams params_;
@@ -88,8 +85,5 @@ class SetpointGenerator {
   std::optional<Eigen::Vector3d> land_from_; // where the descent began
   double last_yaw_ = 0;
 };
-
-// The SETPOINT message for SP at UTIME.
-flight_setpoint_t to_message(const Setpoint& sp, int64_t utime);
 
 }  // namespace mpcde::flight_bridge

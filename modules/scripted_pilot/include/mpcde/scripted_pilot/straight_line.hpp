@@ -2,13 +2,13 @@
 // stand-in for the planners, used by simulator tests, benchmarks and as the dumbest baseline.
 #pragma once
 
-#include "mpcde/flight_bridge/setpoint_generator.hpp"
+#include "mpcde/setpoint/setpoint.hpp"
 
 #include <Eigen/Core>
 
 namespace mpcde::scripted_pilot {
 
-using flight_bridge::Setpoint;
+using setpoint::Setpoint;
 
 class StraightLine {
  public:

@@ -3,20 +3,14 @@
 // takes. Stateless; call it at the model's rate.
 #pragma once
 
+#include "mpcde/setpoint/setpoint.hpp"
 #include "mpcde/sim/quadrotor.hpp"
 
 #include <Eigen/Core>
 
 namespace mpcde::sim {
 
-struct Setpoint {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();      // m, W
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // m/s, W
-  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // m/s^2, W, feed-forward
-  Eigen::Vector3d jerk = Eigen::Vector3d::Zero();          // m/s^3, W, feed-forward
-  double yaw = 0;                                          // rad
-  double yaw_rate = 0;                                     // rad/s, feed-forward
-};
+using setpoint::Setpoint;  // what SETPOINT carries; the controller flies every mode alike
 
 struct ControllerGains {
   // Per-axis PD gains; each axis is a second-order loop with w = sqrt(kp), zeta = kv / (2 w):
