@@ -4,7 +4,7 @@ add_library(mpcde_analysis src/run_analysis.cpp src/plot_scripts.cpp)
 target_include_directories(mpcde_analysis PUBLIC include PRIVATE src)
 target_link_libraries(mpcde_analysis
   PUBLIC mpcde_logs
-  PRIVATE mpcde_sim mpcde_traj_optimizer mpcde_neighbour_prediction mpcde_lcmtypes nlohmann_json::nlohmann_json)
+  PRIVATE mpcde_sim mpcde_neighbour_prediction mpcde_lcmtypes nlohmann_json::nlohmann_json)
 # The scripts run from the source tree: they are edited and rerun without a rebuild.
 target_compile_definitions(mpcde_analysis PRIVATE MPCDE_ANALYSIS_SCRIPT_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

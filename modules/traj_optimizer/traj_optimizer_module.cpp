@@ -13,10 +13,10 @@ namespace {
 
 Eigen::Vector3d vector_of(const double* v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
-bool same_mission(const mission_t& a, const mission_t& b) {
+bool same_mission(const mission_v2_t& a, const mission_v2_t& b) {
   return (vector_of(a.goal) - vector_of(b.goal)).norm() < 1e-6 &&
          a.max_velocity_mps == b.max_velocity_mps &&
-         a.max_acceleration_mps2 == b.max_acceleration_mps2;
+         a.max_acceleration_mps2 == b.max_acceleration_mps2 && a.swarm_clearance_m == b.swarm_clearance_m;
 }
 
 // A broadcast trajectory as a neighbour: held at its ends, like the tracker's prediction.
@@ -54,8 +54,6 @@ void Params::declare(ParamSet& p) {
       .add("map_timeout_s", map_timeout_s, "s", 0.05, 10, "an older local map is not planned with: brake")
       .add("prediction_horizon_s", prediction_horizon_s, "s", 0.05, 10,
            "neighbour predictions are held beyond this (paper reading R7)")
-      .add("swarm_clearance_m", swarm_clearance_m, "m", 0.05, 5,
-           "C_s: ellipsoidal clearance to a neighbour (Eq. 16, Table II)")
       .add("unseen_clearance_factor", unseen_clearance_factor, "", 1, 5,
            "clearance factor for tracks unseen for t_hold (paper reading R13)")
       .add("brake_deceleration_mps2", brake_deceleration_mps2, "m/s^2", 0.1, 20,
@@ -137,7 +135,7 @@ void TrajOptimizerModule::on_odometry(const odometry_t& msg) {
   update(std::max(now_utime(), msg.utime));
 }
 
-void TrajOptimizerModule::on_mission(const mission_t& msg) {
+void TrajOptimizerModule::on_mission(const mission_v2_t& msg) {
   const int64_t now = std::max(now_utime(), msg.utime);
   if (const std::string why = mission_problem(msg); !why.empty()) {
     // A valid mission already held is kept; without one, hold still rather than drift.
@@ -249,16 +247,19 @@ void TrajOptimizerModule::check_current(int64_t now) {
 
 std::vector<PredictedNeighbour> TrajOptimizerModule::neighbours(int64_t reference_utime) const {
   std::vector<PredictedNeighbour> out;
+  // C_s comes with the mission; before a valid one the drone only ever brakes where it is.
+  if (!mission_) return out;
+  const double clearance = mission_->swarm_clearance_m;
   if (tracks_) {
     const double t_k = utime_to_seconds(tracks_->utime() - reference_utime);
     for (const neighbour_prediction::Neighbour& n : tracks_->neighbours()) {
       const double factor = n.unseen ? params_.unseen_clearance_factor : 1.0;
       out.push_back(PredictedNeighbour::constant_velocity(
-          n.position, n.velocity, t_k, params_.prediction_horizon_s, factor * params_.swarm_clearance_m));
+          n.position, n.velocity, t_k, params_.prediction_horizon_s, factor * clearance));
     }
   }
   for (const auto& [sender, trajectory] : shared_) {
-    out.push_back(shared_neighbour(trajectory, reference_utime, params_.swarm_clearance_m));
+    out.push_back(shared_neighbour(trajectory, reference_utime, clearance));
   }
   return out;
 }

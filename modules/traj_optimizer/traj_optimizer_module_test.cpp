@@ -57,13 +57,15 @@ odometry_t odometry(int64_t utime, const Eigen::Vector3d& p, const Eigen::Vector
   return o;
 }
 
-mission_t mission(int64_t utime, const Eigen::Vector3d& goal) {
-  mission_t m{};
+mission_v2_t mission(int64_t utime, const Eigen::Vector3d& goal) {
+  mission_v2_t m{};
   m.utime = utime;
   for (int a = 0; a < 3; ++a) m.goal[a] = goal[a];
   m.goal_tolerance_m = 0.2;
   m.max_velocity_mps = 1.5;
   m.max_acceleration_mps2 = 2.0;
+  m.max_yaw_rate_rad_s = 2.0;
+  m.swarm_clearance_m = 0.7;
   return m;
 }
 

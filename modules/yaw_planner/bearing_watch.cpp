@@ -85,9 +85,9 @@ std::optional<WatchNeed> BearingWatch::most_urgent(const WatchSituation& w) cons
     if (!(left < params_.lead_s)) continue;
     const double aimed = aim(bearing, w.heading, w.reach_rad);
     const double turn = std::abs(yaw_difference(aimed, w.current_yaw));
-    if (!ahead(b) && w.yaw_rate_rps > 0) {
+    if (!ahead(b) && w.yaw_rate_rad_s > 0) {
       const double back = std::abs(yaw_difference(w.heading, aimed));
-      if ((turn + back) / w.yaw_rate_rps + params_.dwell_s > ahead_left) continue;
+      if ((turn + back) / w.yaw_rate_rad_s + params_.dwell_s > ahead_left) continue;
     }
     if (!best || left < best->time_left_s || (left == best->time_left_s && turn < best_turn)) {
       best = WatchNeed{bearing, left};

@@ -13,7 +13,7 @@
 namespace mpcde::yaw_planner {
 
 double PlannerParams::switching_threshold_s() const {
-  return switch_epsilon * M_PI / max_yaw_rate_rps;
+  return switch_epsilon * M_PI / max_yaw_rate_rad_s;
 }
 
 std::optional<double> YawPlan::yaw_at(int64_t utime) const {
@@ -31,7 +31,7 @@ YawPlanner::YawPlanner(PlannerParams params)
       margin_switch_(params.switching_threshold_s(), params.hysteresis_s),
       coverage_(params.camera.horizontal_fov_rad, params.coverage),
       watch_(params.camera.horizontal_fov_rad, params.watch) {
-  if (!(params.max_yaw_rate_rps > 0) || !(params.step_s > 0) || params.horizon_steps < 1 ||
+  if (!(params.max_yaw_rate_rad_s > 0) || !(params.step_s > 0) || params.horizon_steps < 1 ||
       params.candidate_yaws < 1 || !(params.safety.sample_step_s > 0)) {
     throw std::invalid_argument(
         "yaw planner: yaw rate, step, horizon, candidates and sample step must be positive");
@@ -42,6 +42,16 @@ YawPlanner::YawPlanner(PlannerParams params)
         "yaw planner: the tight-margin glance must be at least 0 and under half the horizontal "
         "field of view, or the way ahead leaves the image");
   }
+}
+
+void YawPlanner::set_limits(double max_yaw_rate_rad_s, double swarm_clearance_m) {
+  if (!(max_yaw_rate_rad_s > 0) || !std::isfinite(max_yaw_rate_rad_s) || !(swarm_clearance_m > 0) ||
+      !std::isfinite(swarm_clearance_m)) {
+    throw std::invalid_argument("yaw planner: the yaw-rate limit and C_s must be positive and finite");
+  }
+  params_.max_yaw_rate_rad_s = max_yaw_rate_rad_s;
+  params_.swarm_clearance_m = swarm_clearance_m;
+  margin_switch_.set_threshold(params_.switching_threshold_s());
 }
 
 YawPlanner::Horizon YawPlanner::sample_horizon(const trajectory::PolynomialTrajectory& trajectory,
@@ -145,7 +155,7 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
   }
   // An empty bearing, if what may come from it comes sooner than any neighbour in view could.
   const std::optional<WatchNeed> need =
-      watch_.most_urgent({now, heading, start, reach, params_.max_yaw_rate_rps, speed, v_n,
+      watch_.most_urgent({now, heading, start, reach, params_.max_yaw_rate_rad_s, speed, v_n,
                           params_.camera.range_m, params_.swarm_clearance_m});
   if (need && need->time_left_s < seen.left && keeps_near_in_view(need->bearing)) {
     return need->bearing;

@@ -37,15 +37,13 @@ void Params::declare(ParamSet& p) {
       .add("enable_exploring", q.rules.enable_exploring, "false: never explore (ablation)")
       .add("enable_observing", q.rules.enable_observing, "false: never observe (ablation)")
       .add("plan_rate_hz", plan_rate_hz, "Hz", 1, 100, "planning rate in module time, on odometry")
-      .add("max_yaw_rate_rps", q.max_yaw_rate_rps, "rad/s", 0.1, 20,
-           "yaw_rate_max: holds between every two samples of every plan")
       .add("step_s", q.step_s, "s", 0.01, 1,
            "t_psi: spacing of the plan's samples and lattice layers")
       .add("horizon_steps", q.horizon_steps, "", 1, 100,
            "n: samples after the first, lattice layers")
       .add(
           "candidate_yaws", q.candidate_yaws, "", 1, 1024,
-          "m: candidate yaws per lattice layer; 2 pi / m must be under max_yaw_rate * step to turn")
+          "m: candidate yaws per lattice layer; 2 pi / m must be under the mission's yaw-rate limit times step_s to turn")
       .add("switch_epsilon", q.switch_epsilon, "", 0.1, 10,
            "epsilon of tau_t = epsilon pi / yaw_rate_max (Eq. 2)")
       .add("hysteresis_s", q.hysteresis_s, "s", 0, 5,
@@ -78,8 +76,6 @@ void Params::declare(ParamSet& p) {
            "executed views this recent count as covered (Eq. 3's window)")
       .add("hold_time_s", q.hold_time_s, "s", 0, 10,
            "t_hold: a neighbour seen this recently is in V")
-      .add("swarm_clearance_m", q.swarm_clearance_m, "m", 0, 10,
-           "C_s: a neighbour nearer asks for a replan")
       .add("distance_epsilon_m", q.distance_epsilon_m, "m", 0.001, 10,
            "epsilon of the weights 1 / (d + epsilon) of Eqs. 4 and 6")
       .add("tight_glance_deg", tight_glance_deg, "deg", 0, 90,
@@ -88,13 +84,13 @@ void Params::declare(ParamSet& p) {
            "image); 0: the heading alone (the paper)")
       .add("enable_watching", enable_watching,
            "mpcde only: glance at the bearing from which an unseen neighbour could soonest be "
-           "within swarm_clearance_m (false: the paper's modes alone)")
+           "within the mission's C_s (false: the paper's modes alone)")
       .add("watch_lead_s", q.watch.lead_s, "s", 0, 10,
            "look at a bearing when a neighbour unseen there, at the speed limit, could be within "
-           "swarm_clearance_m this soon (camera_range_m seen at the last look)")
+           "the mission's C_s this soon (camera_range_m seen at the last look)")
       .add("watch_known_lead_s", q.watch.known_lead_s, "s", 0, 10,
            "look at a tracked neighbour lost from view (unseen for hold_time_s) when it could be "
-           "within swarm_clearance_m this soon, before any empty bearing")
+           "within the mission's C_s this soon, before any empty bearing")
       .add("watch_dwell_s", q.watch.dwell_s, "s", 0, 2,
            "a bearing held this long in view counts as seen")
       .add("watch_max_offset_deg", watch_max_offset_deg, "deg", 0, 180,
@@ -147,10 +143,13 @@ YawPlannerModule::YawPlannerModule(ModuleContext context, Params params)
   subscribe(channels::kMission, &YawPlannerModule::on_mission);
 }
 
-void YawPlannerModule::on_mission(const mission_t& msg) {
-  // v_max of Eq. 1 is the speed limit the drone is flying under.
+void YawPlannerModule::on_mission(const mission_v2_t& msg) {
+  // v_max of Eq. 1 is the speed limit the drone is flying under; yaw_rate_max and C_s are the
+  // flight's too.
   if (const std::string why = mission_problem(msg); !why.empty()) throw BadInput(why);
-  speed_limit_mps_ = msg.max_velocity_mps;  // a rejected mission leaves the previous limit
+  // A rejected mission leaves the previous limits.
+  speed_limit_mps_ = msg.max_velocity_mps;
+  planner_.set_limits(msg.max_yaw_rate_rad_s, msg.swarm_clearance_m);
 }
 
 void YawPlannerModule::on_local_map(const local_map_t& msg) {

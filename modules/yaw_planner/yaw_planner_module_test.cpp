@@ -2,7 +2,7 @@
 
 #include "mpcde/yaw_planner/test_support.hpp"
 
-#include "mpcde/mission_t.hpp"
+#include "mpcde/mission_v2_t.hpp"
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
@@ -59,12 +59,14 @@ class Shell : public ::testing::Test {
     bus.drain();
   }
   void send_mission(double max_velocity_mps) {
-    mission_t m{};
+    mission_v2_t m{};
     m.utime = clock;
     m.goal[0] = 6;
     m.goal_tolerance_m = 0.5;
     m.max_velocity_mps = max_velocity_mps;
     m.max_acceleration_mps2 = 2;
+    m.max_yaw_rate_rad_s = 2;
+    m.swarm_clearance_m = 0.7;
     send(channels::kMission, m);
   }
   // Wide open: free space 5 m round the drone, so the margin is generous at 1 m/s.

@@ -65,7 +65,7 @@ void expect_well_formed(const YawPlan& plan, const PlannerParams& params) {
   for (std::size_t k = 0; k < plan.yaw.size(); ++k) {
     EXPECT_GT(plan.yaw[k], -M_PI);
     EXPECT_LE(plan.yaw[k], M_PI);
-    EXPECT_LE(std::abs(plan.yaw_rate[k]), params.max_yaw_rate_rps + 1e-9);
+    EXPECT_LE(std::abs(plan.yaw_rate[k]), params.max_yaw_rate_rad_s + 1e-9);
     if (k + 1 < plan.yaw.size()) {
       const double turn = yaw_difference(plan.yaw[k + 1], plan.yaw[k]);
       EXPECT_LE(std::abs(turn), params.max_step_rad() + 1e-9);
@@ -253,7 +253,7 @@ TEST(YawPlanner, TheWatchLooksAsideOftenEnoughForANeighbourAtTheSpeedLimit) {
   const PlannerParams defaults;
   const double limit = (defaults.camera.range_m - defaults.swarm_clearance_m) / 1.0 -
                        defaults.watch.lead_s + defaults.watch.max_offset_rad /
-                       defaults.max_yaw_rate_rps + defaults.watch.dwell_s + 0.2;
+                       defaults.max_yaw_rate_rad_s + defaults.watch.dwell_s + 0.2;
   EXPECT_LT(unseen_with, limit);
   EXPECT_GT(share_with, 0);
   EXPECT_LT(share_with, 0.7);  // the camera is back on the way ahead between looks

@@ -12,7 +12,6 @@
 #include "mpcde/world_truth_t.hpp"
 #include "mpcde/yaw_plan_t.hpp"
 #include "mpcde/neighbour_prediction/neighbour_predictor.hpp"
-#include "mpcde/traj_optimizer/traj_optimizer_module.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -109,19 +108,6 @@ sim::Scenario rebuild_scenario(const RunResult& result, const std::string& scena
   } catch (const std::exception& e) {  // ConfigError names the file, line and key
     throw AnalysisError(std::string("rebuilding the run's scenario: ") + e.what());
   }
-}
-
-// C_s, the neighbour clearance the trajectory optimiser flew with: its default unless the
-// scenario's modules.traj_optimizer sets it.
-double swarm_clearance_m(const sim::Scenario& scenario) {
-  traj_optimizer::Params params;
-  ParamSet set("traj_optimizer");
-  params.declare(set);
-  const auto given = scenario.module_params.find("traj_optimizer");
-  if (given != scenario.module_params.end()) {
-    set.load(ConfigNode::load_string(given->second, "modules.traj_optimizer"));
-  }
-  return params.swarm_clearance_m;
 }
 
 // ---- run.lcmlog ----------------------------------------------------------------------------
@@ -424,7 +410,7 @@ void write_facts(const sim::Scenario& scenario, const RunResult& result, const L
                      {"max", {scenario.bounds.max.x(), scenario.bounds.max.y(), scenario.bounds.max.z()}}};
   facts["drone_radius_m"] = scenario.vehicle.radius_m;
   facts["collision_distance_m"] = 2 * scenario.vehicle.radius_m;
-  facts["swarm_clearance_m"] = swarm_clearance_m(scenario);
+  facts["swarm_clearance_m"] = scenario.vehicle.swarm_clearance_m;  // every drone's MISSION
   facts["camera"] = {{"hfov_rad", scenario.camera.depth.hfov_deg * M_PI / 180},
                      {"max_range_m", scenario.camera.depth.max_range_m}};
   // observed.csv's grid: cell centres at min + cell_m * (i + 0.5), i < nx (x) or ny (y).

@@ -25,12 +25,13 @@ std::string odometry_problem(const odometry_t& msg, int64_t last_utime) {
   return "";
 }
 
-std::string mission_problem(const mission_t& msg) {
+std::string mission_problem(const mission_v2_t& msg) {
   auto in_range = [](double x, double max) { return x >= kMinPlausibleLimit && x <= max; };
   if (!is_finite3(msg.goal) || !within(msg.goal, kMaxPlausibleDistanceM) ||
       !in_range(msg.max_velocity_mps, kMaxPlausibleSpeedMps) ||
       !in_range(msg.max_acceleration_mps2, kMaxPlausibleAccelerationMps2) ||
-      !(msg.goal_tolerance_m >= 0)) {
+      !in_range(msg.max_yaw_rate_rad_s, kMaxPlausibleYawRateRadS) ||
+      !in_range(msg.swarm_clearance_m, kMaxPlausibleClearanceM) || !(msg.goal_tolerance_m >= 0)) {
     return "mission with a non-finite or implausible goal, or limits outside [0.001, 100]";
   }
   return "";

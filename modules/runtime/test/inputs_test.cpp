@@ -19,12 +19,14 @@ odometry_t odometry_at(int64_t utime) {
   return msg;
 }
 
-mission_t good_mission() {
-  mission_t m{};
+mission_v2_t good_mission() {
+  mission_v2_t m{};
   m.goal[0] = 5;
   m.goal_tolerance_m = 0.5;
   m.max_velocity_mps = 1;
   m.max_acceleration_mps2 = 2;
+  m.max_yaw_rate_rad_s = 2;
+  m.swarm_clearance_m = 0.7;
   return m;
 }
 
@@ -55,21 +57,26 @@ TEST(Inputs, OdometryMustBeFiniteAndInTimeOrder) {
 TEST(Inputs, MissionNeedsAFiniteGoalAndPositiveLimits) {
   EXPECT_EQ(mission_problem(good_mission()), "");
   auto broken = [](auto change) {
-    mission_t m = good_mission();
+    mission_v2_t m = good_mission();
     change(m);
     return !mission_problem(m).empty();
   };
-  EXPECT_TRUE(broken([](mission_t& m) { m.goal[1] = std::nan(""); }));
-  EXPECT_TRUE(broken([](mission_t& m) { m.max_velocity_mps = 0; }));
-  EXPECT_TRUE(broken([](mission_t& m) { m.max_velocity_mps = INFINITY; }));
-  EXPECT_TRUE(broken([](mission_t& m) { m.max_acceleration_mps2 = -1; }));
-  EXPECT_TRUE(broken([](mission_t& m) { m.goal_tolerance_m = -0.1; }));
-  EXPECT_TRUE(broken([](mission_t& m) { m.max_acceleration_mps2 = 1e-300; }));
-  EXPECT_TRUE(broken([](mission_t& m) { m.max_velocity_mps = 101; }));
-  EXPECT_TRUE(broken([](mission_t& m) { m.goal[0] = 1e6; }));
-  EXPECT_FALSE(broken([](mission_t& m) { m.max_velocity_mps = 100; }));
-  EXPECT_FALSE(broken([](mission_t& m) { m.max_acceleration_mps2 = 0.001; }));
-  EXPECT_FALSE(broken([](mission_t& m) { m.goal_tolerance_m = 0; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.goal[1] = std::nan(""); }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_velocity_mps = 0; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_velocity_mps = INFINITY; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_acceleration_mps2 = -1; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.goal_tolerance_m = -0.1; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_acceleration_mps2 = 1e-300; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_velocity_mps = 101; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.goal[0] = 1e6; }));
+  EXPECT_FALSE(broken([](mission_v2_t& m) { m.max_velocity_mps = 100; }));
+  EXPECT_FALSE(broken([](mission_v2_t& m) { m.max_acceleration_mps2 = 0.001; }));
+  EXPECT_FALSE(broken([](mission_v2_t& m) { m.goal_tolerance_m = 0; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_yaw_rate_rad_s = 0; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_yaw_rate_rad_s = std::nan(""); }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.swarm_clearance_m = -0.7; }));
+  EXPECT_TRUE(broken([](mission_v2_t& m) { m.swarm_clearance_m = 1e9; }));
+  EXPECT_FALSE(broken([](mission_v2_t& m) { m.max_yaw_rate_rad_s = 100; }));
 }
 
 TEST(Inputs, RateScheduleHoldsItsRateOnAFasterJitteryInputAndRestartsAfterAGap) {

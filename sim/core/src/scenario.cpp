@@ -258,6 +258,7 @@ void parse_vehicle(const ConfigNode& v, VehicleSpec& vehicle) {
   vehicle.max_vel_mps = positive(v, "max_vel", vehicle.max_vel_mps);
   vehicle.max_acc_mps2 = positive(v, "max_acc", vehicle.max_acc_mps2);
   vehicle.max_yaw_rate_rad_s = positive(v, "max_yaw_rate", vehicle.max_yaw_rate_rad_s);
+  vehicle.swarm_clearance_m = positive(v, "swarm_clearance", vehicle.swarm_clearance_m);
   v.finish();
 }
 

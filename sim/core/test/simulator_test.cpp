@@ -1,6 +1,6 @@
 #include "mpcde/sim/simulator.hpp"
 
-#include "mpcde/mission_t.hpp"
+#include "mpcde/mission_v2_t.hpp"
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/shared_trajectory_t.hpp"
@@ -16,6 +16,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <vector>
 
 using namespace mpcde;
 using namespace mpcde::sim;
@@ -105,7 +106,7 @@ TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
   EXPECT_GE(counts.at("D1/STATUS_FLIGHT_BRIDGE"), 3);
 }
 
-TEST(Simulator, EachDronesMissionCarriesItsOwnSpeedLimit) {
+TEST(Simulator, EachDronesMissionCarriesItsOwnSpeedLimitAndTheVehiclesOtherLimits) {
   RunOptions options;
   options.out_dir = temp_dir("speed_limits");
   const Scenario scenario = parse_scenario(R"(name: two_speeds
@@ -116,16 +117,20 @@ drones:
   - {id: 1, start: [-4, -2, 1.2], goal: [4, -2, 1.2]}
   - {id: 2, start: [-4, 2, 1.2], goal: [4, 2, 1.2], max_vel: 0.5}
 camera: {width: 64, height: 48, rgb_width: 64, rgb_height: 48}
+vehicle: {max_acc: 1.5, max_yaw_rate: 1.25, swarm_clearance: 0.9}
 )", "two_speeds.yaml");
   const auto r = Simulator(scenario, options).run();
   std::map<std::string, std::set<double>> limits;
+  std::set<std::vector<double>> others;
   lcm::LogFile log(options.out_dir + "/run.lcmlog", "r");
   while (const lcm::LogEvent* e = log.readNextEvent()) {
     if (e->channel != "D1/MISSION" && e->channel != "D2/MISSION") continue;
-    mission_t m;
+    mission_v2_t m;
     ASSERT_EQ(m.decode(e->data, 0, e->datalen), e->datalen);
     limits[e->channel].insert(m.max_velocity_mps);
+    others.insert({m.max_acceleration_mps2, m.max_yaw_rate_rad_s, m.swarm_clearance_m});
   }
+  EXPECT_EQ(others, (std::set<std::vector<double>>{{1.5, 1.25, 0.9}}));
   EXPECT_EQ(limits["D1/MISSION"], std::set<double>{1.0});
   EXPECT_EQ(limits["D2/MISSION"], std::set<double>{0.5});
   // The scripted pilot flies at its mission's limit: the slower drone covers about half the way.
@@ -320,7 +325,7 @@ TEST(Simulator, InjectsTheMessageFaultsOnTheWayToTheBus) {
       undecodable_2 += o.decode(e->data, 0, e->datalen) < 0;
     }
     if (channel == "D1/MISSION") {
-      mission_t m;
+      mission_v2_t m;
       ASSERT_GT(m.decode(e->data, 0, e->datalen), 0);
       mission_1_stamps.push_back(m.utime);
     }

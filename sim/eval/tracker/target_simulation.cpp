@@ -37,7 +37,7 @@ Trajectory manoeuvring_target(const ManoeuvreProfile& profile, double duration_s
     if (t >= segment_end) {
       segment_end = t + uniform(profile.min_segment_s, profile.max_segment_s);
       speed_goal = uniform(profile.min_speed_mps, profile.max_speed_mps);
-      turn_goal = uniform(-profile.max_turn_rate_rps, profile.max_turn_rate_rps);
+      turn_goal = uniform(-profile.max_turn_rate_rad_s, profile.max_turn_rate_rad_s);
       climb_goal = uniform(-profile.max_climb_rate_mps, profile.max_climb_rate_mps);
     }
     // Stay within a room's height: climb back towards the band.

@@ -2,7 +2,7 @@
 // messages in the same words, and the fixed-rate schedule of module-time outputs.
 #pragma once
 
-#include "mpcde/mission_t.hpp"
+#include "mpcde/mission_v2_t.hpp"
 #include "mpcde/odometry_t.hpp"
 
 #include <cstdint>
@@ -18,7 +18,9 @@ bool is_finite3(const double* v);
 inline constexpr double kMaxPlausibleDistanceM = 1e5;       // |position|, |goal| per axis
 inline constexpr double kMaxPlausibleSpeedMps = 100;        // |velocity|, the speed limit
 inline constexpr double kMaxPlausibleAccelerationMps2 = 100;
-inline constexpr double kMinPlausibleLimit = 1e-3;          // speed (m/s) and acceleration (m/s^2) limits
+inline constexpr double kMaxPlausibleYawRateRadS = 100;     // the yaw-rate limit
+inline constexpr double kMaxPlausibleClearanceM = 100;      // C_s
+inline constexpr double kMinPlausibleLimit = 1e-3;          // every limit above (m/s, m/s^2, rad/s, m)
 
 // Whether each of V's three components is within BOUND of 0.
 bool within(const double* v, double bound);
@@ -28,8 +30,9 @@ bool within(const double* v, double bound);
 std::string odometry_problem(const odometry_t& msg, int64_t last_utime);
 
 // Why a mission cannot be flown, "" when it can: a non-finite or implausible goal, speed or
-// acceleration limits outside the plausible ranges, a negative goal tolerance.
-std::string mission_problem(const mission_t& msg);
+// acceleration, yaw-rate limits or a swarm clearance outside the plausible ranges, a negative goal
+// tolerance.
+std::string mission_problem(const mission_v2_t& msg);
 
 // An output due at a fixed rate of message time. Scheduled rather than spaced, so that the rate
 // holds whatever the rate and jitter of the input it rides on; after a gap of more than a period

@@ -3,7 +3,7 @@
 
 #include "mpcde/scripted_pilot/straight_line.hpp"
 
-#include "mpcde/mission_t.hpp"
+#include "mpcde/mission_v2_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/runtime/module.hpp"
 #include "mpcde/runtime/params.hpp"
@@ -24,11 +24,11 @@ class ScriptedPilotModule : public Module {
 
  private:
   void on_odometry(const odometry_t& msg);
-  void on_mission(const mission_t& msg);
+  void on_mission(const mission_v2_t& msg);
 
   Params params_;
   std::optional<odometry_t> last_odometry_;
-  std::optional<mission_t> mission_;
+  std::optional<mission_v2_t> mission_;
   std::optional<StraightLine> line_;
   int64_t line_start_utime_ = 0;
   int64_t last_setpoint_utime_ = -1;

@@ -9,7 +9,7 @@
 #include "mpcde/traj_optimizer/trajectory_planner.hpp"
 
 #include "mpcde/local_map_t.hpp"
-#include "mpcde/mission_t.hpp"
+#include "mpcde/mission_v2_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/module.hpp"
@@ -32,7 +32,6 @@ struct Params {
   double max_tracking_error_m = 0.5;    // m, farther off the trajectory: plan from odometry
   double map_timeout_s = 1.0;           // s, an older map is not planned with: brake
   double prediction_horizon_s = 1.2;    // s, neighbour predictions are held beyond (paper reading R7)
-  double swarm_clearance_m = 0.7;       // m, C_s (Table II)
   double unseen_clearance_factor = 1.2; // clearance factor for unseen tracks (paper reading R13)
   double brake_deceleration_mps2 = 2.0; // m/s^2, braking before any valid mission gave a limit
   std::string neighbour_source = "tracker";  // tracker | shared (communicating baselines)
@@ -50,7 +49,7 @@ class TrajOptimizerModule : public Module {
 
  private:
   void on_odometry(const odometry_t& msg);
-  void on_mission(const mission_t& msg);
+  void on_mission(const mission_v2_t& msg);
   void on_local_map(const local_map_t& msg);
   void on_tracks(const track_list_t& msg);
   void on_swarm_trajectory(const shared_trajectory_t& msg);
@@ -74,7 +73,7 @@ class TrajOptimizerModule : public Module {
   Params params_;
   TrajectoryPlanner planner_;
   std::optional<odometry_t> odometry_;
-  std::optional<mission_t> mission_;
+  std::optional<mission_v2_t> mission_;
   std::shared_ptr<const LocalMapField> map_;
   int64_t map_utime_ = 0;
   std::optional<neighbour_prediction::NeighbourPredictor> tracks_;

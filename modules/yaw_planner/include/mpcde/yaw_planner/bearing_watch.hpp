@@ -38,7 +38,7 @@ struct WatchSituation {
   double heading = 0;                // rad, in W, of the trajectory
   double current_yaw = 0;            // rad, in W, of the camera
   double reach_rad = 0;              // the most a look may turn off the heading
-  double yaw_rate_rps = 0;           // rad/s the camera turns at
+  double yaw_rate_rad_s = 0;           // rad/s the camera turns at
   double speed_mps = 0;              // v: the drone's, along the heading
   double neighbour_speed_mps = 0;    // v_n
   double range_m = 0;                // how far a look sees a neighbour

@@ -29,6 +29,7 @@ class MarginSwitch {
   // Returns whether the margin now allows looking away; NaN counts as tight.
   bool update(double margin_s);
   bool generous() const { return generous_; }
+  void set_threshold(double threshold_s) { threshold_s_ = threshold_s; }  // the state is kept
 
  private:
   double threshold_s_, band_s_;

@@ -44,7 +44,7 @@ struct RewardWeights {
 
 struct PlannerParams {
   ModeRules rules;
-  double max_yaw_rate_rps = 2.0;  // Table II
+  double max_yaw_rate_rad_s = 2.0;  // Table II
   double step_s = 0.1;            // t_psi (Table II)
   int horizon_steps = 12;         // n (Table II)
   int candidate_yaws = 64;        // m (paper reading R10)
@@ -66,7 +66,7 @@ struct PlannerParams {
 
   // tau_t = epsilon pi / yaw_rate_max (Eq. 2): 1.885 s by default.
   double switching_threshold_s() const;
-  double max_step_rad() const { return max_yaw_rate_rps * step_s; }
+  double max_step_rad() const { return max_yaw_rate_rad_s * step_s; }
 };
 
 // What one cycle plans with. The pointers may be null (none, or too old to use); what they point
@@ -109,6 +109,11 @@ class YawPlanner {
   // One cycle. The plan starts at the yaw the previous plan commands now (so that the command is
   // continuous), or at the measured yaw when there is none.
   YawPlan plan(const PlannerInput& input);
+
+  // The flight's limits, from its mission: yaw_rate_max (rad/s; tau_t of Eq. 2 follows it) and
+  // C_s (m). The hysteresis and the views are kept. Throws std::invalid_argument unless both are
+  // positive and finite.
+  void set_limits(double max_yaw_rate_rad_s, double swarm_clearance_m);
 
   const PlannerParams& params() const { return params_; }
 

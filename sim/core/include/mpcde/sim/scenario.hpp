@@ -27,7 +27,8 @@ struct VehicleSpec {
   double radius_m = 0.15;         // collision radius (the paper's 180 mm frame)
   double max_vel_mps = 1.0;       // mission speed limit of every drone without its own
   double max_acc_mps2 = 2.0;      // mission acceleration limit
-  double max_yaw_rate_rad_s = 2.0;
+  double max_yaw_rate_rad_s = 2.0;  // the body's (and camera's) yaw-rate limit, in the mission too
+  double swarm_clearance_m = 0.7;   // C_s (Table II), in the mission: what every module keeps
 };
 
 struct CameraConfig {

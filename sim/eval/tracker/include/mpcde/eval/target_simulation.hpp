@@ -25,7 +25,7 @@ using Trajectory = std::vector<TruthSample>;
 struct ManoeuvreProfile {
   double min_speed_mps;
   double max_speed_mps;
-  double max_turn_rate_rps;
+  double max_turn_rate_rad_s;
   double max_climb_rate_mps;
   double min_segment_s = 1.5;
   double max_segment_s = 4.0;
