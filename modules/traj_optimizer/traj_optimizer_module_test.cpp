@@ -57,7 +57,7 @@ odometry_t odometry(int64_t utime, const Eigen::Vector3d& p, const Eigen::Vector
   return o;
 }
 
-mission_v2_t mission(int64_t utime, const Eigen::Vector3d& goal) {
+mission_v2_t mission(int64_t utime, const Eigen::Vector3d& goal, double swarm_clearance_m = 0.7) {
   mission_v2_t m{};
   m.utime = utime;
   for (int a = 0; a < 3; ++a) m.goal[a] = goal[a];
@@ -65,7 +65,7 @@ mission_v2_t mission(int64_t utime, const Eigen::Vector3d& goal) {
   m.max_velocity_mps = 1.5;
   m.max_acceleration_mps2 = 2.0;
   m.max_yaw_rate_rad_s = 2.0;
-  m.swarm_clearance_m = 0.7;
+  m.swarm_clearance_m = swarm_clearance_m;
   return m;
 }
 
@@ -187,6 +187,30 @@ TEST_F(TrajOptimizerTest, ReplansWhenAPredictedNeighbourCrossesTheTrajectory) {
   for (double s = 0; s <= wider.duration(); s += 0.01) {
     EXPECT_GE(traj_optimizer::ellipsoidal_distance(wider.at(s).position, in_the_way, 4.0), 0.84);
   }
+}
+
+TEST_F(TrajOptimizerTest, KeepsTheMissionsClearanceAndReplansWhenItChanges) {
+  send(channels::kLocalMap, map_with_pillar(1000000, {2.5, 2.5}, 0.3));
+  send(channels::kOdometry, odometry(1000000, kStart));
+  send(channels::kMission, mission(1000000, {6, 0, 1}, 1.0));
+  const Eigen::Vector3d in_the_way = recorder.last().at(2.0).position;
+  send(channels::kTracks, one_track(1020000, in_the_way, Eigen::Vector3d::Zero()));
+  ASSERT_EQ(recorder.trajectories.size(), 2u);
+  ASSERT_FALSE(is_stop(module.last_plan()->outcome)) << module.last_plan()->reason;
+  auto least_distance = [&] {
+    const PolynomialTrajectory t = recorder.last();
+    double least = 1e9;
+    for (double s = 0; s <= t.duration(); s += 0.01) {
+      least = std::min(least, traj_optimizer::ellipsoidal_distance(t.at(s).position, in_the_way, 4.0));
+    }
+    return least;
+  };
+  EXPECT_GE(least_distance(), 1.0);
+  send(channels::kMission, mission(1030000, {6, 0, 1}, 1.3));
+  ASSERT_EQ(recorder.trajectories.size(), 3u) << "a new C_s is a new mission";
+  EXPECT_GE(least_distance(), 1.3);
+  send(channels::kMission, mission(1040000, {6, 0, 1}, 1.3));
+  EXPECT_EQ(recorder.trajectories.size(), 3u) << "the same mission again is no reason to replan";
 }
 
 TEST_F(TrajOptimizerTest, HoversWithAClearStatusOnANonFiniteGoal) {

@@ -58,15 +58,16 @@ class Shell : public ::testing::Test {
     bus.lcm().publish(channel, &msg);
     bus.drain();
   }
-  void send_mission(double max_velocity_mps) {
+  void send_mission(double max_velocity_mps, double max_yaw_rate_rad_s = 2,
+                    double swarm_clearance_m = 0.7) {
     mission_v2_t m{};
     m.utime = clock;
     m.goal[0] = 6;
     m.goal_tolerance_m = 0.5;
     m.max_velocity_mps = max_velocity_mps;
     m.max_acceleration_mps2 = 2;
-    m.max_yaw_rate_rad_s = 2;
-    m.swarm_clearance_m = 0.7;
+    m.max_yaw_rate_rad_s = max_yaw_rate_rad_s;
+    m.swarm_clearance_m = swarm_clearance_m;
     send(channels::kMission, m);
   }
   // Wide open: free space 5 m round the drone, so the margin is generous at 1 m/s.
@@ -170,6 +171,46 @@ TEST_F(Shell, TheMarginIsJudgedAtTheMissionsSpeedLimit) {
   send_world();  // the first map is about to be too old
   fly(0.5, 0.0);
   EXPECT_EQ(out.plans.back().mode, yaw_plan_t::MODE_EXPLORING);
+}
+
+TEST_F(Shell, TheYawRateLimitAndCsAreTheMissions) {
+  auto fastest_turn = [&] {
+    double fastest = 0;
+    for (const yaw_plan_t& p : out.plans) {
+      for (double rate : p.yaw_rate) fastest = std::max(fastest, std::abs(rate));
+    }
+    return fastest;
+  };
+  // At 20 m/s the margin is tight: the camera turns back to the heading, at the limit.
+  send_mission(20.0, 1.0, 0.4);
+  send_world();
+  send(channels::kTrajectory, straight(kStart, {1.0, 0, 0}, 30, clock).to_message(clock, 2));
+  fly(0.5, 1.5);
+  ASSERT_EQ(out.plans.back().mode, yaw_plan_t::MODE_TRACKING);
+  EXPECT_LE(fastest_turn(), 1.0 + 1e-9);
+  EXPECT_GT(fastest_turn(), 0.9) << "tracking turns at the mission's limit";
+  // A neighbour 0.5 m off is beyond this mission's C_s: no replan for it.
+  const auto neighbour_at_half_a_metre = [&] {
+    send(channels::kTracks,
+         track_list(clock, {track(2, track_t::STATUS_ACTIVE, kStart + Eigen::Vector3d(0.4, 0.3, 0),
+                                  Eigen::Vector3d::Zero(), clock)}));
+  };
+  out.requests.clear();
+  neighbour_at_half_a_metre();
+  fly(0.2, 0.0);
+  for (const replan_request_t& r : out.requests) {
+    EXPECT_FALSE(r.reasons & replan_request_t::REASON_NEIGHBOUR_CLOSE);
+  }
+  send_mission(20.0, 2.0, 0.7);
+  neighbour_at_half_a_metre();
+  fly(0.2, 0.0);
+  ASSERT_FALSE(out.requests.empty());
+  EXPECT_TRUE(out.requests.back().reasons & replan_request_t::REASON_NEIGHBOUR_CLOSE);
+  out.plans.clear();
+  send(channels::kTrajectory, straight(kStart, {0, -1.0, 0}, 30, clock).to_message(clock, 3));
+  fly(0.5, 0.0);
+  EXPECT_LE(fastest_turn(), 2.0 + 1e-9);
+  EXPECT_GT(fastest_turn(), 1.9) << "the new mission's limit holds at once";
 }
 
 TEST_F(Shell, EmptyMapIsRejectedAndTheCameraTracks) {

@@ -77,6 +77,18 @@ void expect_well_formed(const YawPlan& plan, const PlannerParams& params) {
 
 }  // namespace
 
+TEST(YawPlanner, TheMissionsLimitsMustBePositiveAndFinite) {
+  YawPlanner planner{PlannerParams{}};
+  EXPECT_THROW(planner.set_limits(0, 0.7), std::invalid_argument);
+  EXPECT_THROW(planner.set_limits(2, -0.7), std::invalid_argument);
+  EXPECT_THROW(planner.set_limits(std::nan(""), 0.7), std::invalid_argument);
+  EXPECT_THROW(planner.set_limits(2, INFINITY), std::invalid_argument);
+  planner.set_limits(1.5, 0.9);
+  EXPECT_EQ(planner.params().max_yaw_rate_rad_s, 1.5);
+  EXPECT_EQ(planner.params().swarm_clearance_m, 0.9);
+  EXPECT_NEAR(planner.params().switching_threshold_s(), 1.2 * M_PI / 1.5, 1e-12);
+}
+
 TEST(YawPlanner, TrackingTurnsToTheHeadingAtTheRateLimit) {
   const LocalMap map = narrow_corridor();
   const auto t = forward();
