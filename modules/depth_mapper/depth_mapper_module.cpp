@@ -62,10 +62,7 @@ DepthMapperModule::DepthMapperModule(ModuleContext context, Params params)
 }
 
 void DepthMapperModule::on_odometry(const odometry_t& msg) {
-  if (const std::string why = odometry_problem(msg, last_odometry_utime_); !why.empty()) {
-    throw BadInput(why);
-  }
-  last_odometry_utime_ = msg.utime;
+  if (const std::string why = odometry_gate_.check(msg); !why.empty()) throw BadInput(why);
   vehicle_position_ =
       Eigen::Vector3d(msg.pose.position[0], msg.pose.position[1], msg.pose.position[2]);
 }

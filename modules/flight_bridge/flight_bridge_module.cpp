@@ -40,10 +40,7 @@ FlightBridgeModule::FlightBridgeModule(ModuleContext context, Params params)
 void FlightBridgeModule::on_planner_status(const module_status_t& msg) { generator_.set_planner_alive(msg.utime); }
 
 void FlightBridgeModule::on_odometry(const odometry_t& msg) {
-  if (const std::string why = odometry_problem(msg, last_odometry_utime_); !why.empty()) {
-    throw BadInput(why);
-  }
-  last_odometry_utime_ = msg.utime;
+  if (const std::string why = odometry_gate_.check(msg); !why.empty()) throw BadInput(why);
   generator_.set_odometry(msg.utime, to_isometry(msg.pose).translation(),
                           Eigen::Vector3d(msg.velocity[0], msg.velocity[1], msg.velocity[2]),
                           yaw_of(msg.pose));

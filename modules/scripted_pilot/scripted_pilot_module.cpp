@@ -29,12 +29,7 @@ void ScriptedPilotModule::on_mission(const mission_v2_t& msg) {
 }
 
 void ScriptedPilotModule::on_odometry(const odometry_t& msg) {
-  const int64_t last_utime =
-      last_odometry_ ? last_odometry_->utime : std::numeric_limits<int64_t>::min();
-  if (const std::string why = odometry_problem(msg, last_utime); !why.empty()) {
-    throw BadInput(why);
-  }
-  last_odometry_ = msg;
+  if (const std::string why = odometry_gate_.check(msg); !why.empty()) throw BadInput(why);
   if (!hold_) {
     hold_ = Setpoint{Eigen::Vector3d(msg.pose.position[0], msg.pose.position[1],
                                      msg.pose.position[2]),

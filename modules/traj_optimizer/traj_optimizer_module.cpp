@@ -127,10 +127,7 @@ TrajOptimizerModule::TrajOptimizerModule(ModuleContext context, Params params)
 }
 
 void TrajOptimizerModule::on_odometry(const odometry_t& msg) {
-  const int64_t last_utime = odometry_ ? odometry_->utime : std::numeric_limits<int64_t>::min();
-  if (const std::string why = odometry_problem(msg, last_utime); !why.empty()) {
-    throw BadInput(why);
-  }
+  if (const std::string why = odometry_gate_.check(msg); !why.empty()) throw BadInput(why);
   odometry_ = msg;
   update(std::max(now_utime(), msg.utime));
 }

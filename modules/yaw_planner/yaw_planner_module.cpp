@@ -181,10 +181,7 @@ void YawPlannerModule::on_trajectory(const polynomial_trajectory_t& msg) {
 }
 
 void YawPlannerModule::on_odometry(const odometry_t& msg) {
-  if (const std::string why = odometry_problem(msg, last_odometry_utime_); !why.empty()) {
-    throw BadInput(why);
-  }
-  last_odometry_utime_ = msg.utime;
+  if (const std::string why = odometry_gate_.check(msg); !why.empty()) throw BadInput(why);
   if (!plan_schedule_.due(msg.utime)) return;
   plan(std::max(now_utime(), msg.utime), msg);
 }

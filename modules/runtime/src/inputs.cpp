@@ -25,6 +25,40 @@ std::string odometry_problem(const odometry_t& msg, int64_t last_utime) {
   return "";
 }
 
+namespace {
+
+// Whether the drone can have moved from A's position to B's in their time apart.
+bool reachable(const odometry_t& a, const odometry_t& b) {
+  const double dt = std::abs(utime_to_seconds(b.utime - a.utime));
+  const Eigen::Vector3d pa(a.pose.position[0], a.pose.position[1], a.pose.position[2]);
+  const Eigen::Vector3d pb(b.pose.position[0], b.pose.position[1], b.pose.position[2]);
+  return (pb - pa).norm() <= kMaxPlausibleSpeedMps * dt + kOdometryJumpSlackM;
+}
+
+}  // namespace
+
+std::string OdometryGate::check(const odometry_t& msg) {
+  const int64_t last = accepted_ ? accepted_->utime : std::numeric_limits<int64_t>::min();
+  if (std::string why = odometry_problem(msg, last); !why.empty()) return why;
+  if (!accepted_ || reachable(*accepted_, msg)) {
+    accepted_ = msg;
+    jumped_.reset();
+    agreeing_ = 0;
+    return "";
+  }
+  agreeing_ = jumped_ && reachable(*jumped_, msg) ? agreeing_ + 1 : 1;
+  jumped_ = msg;
+  if (agreeing_ >= kOdometryJumpConfirmations) {
+    accepted_ = msg;
+    jumped_.reset();
+    agreeing_ = 0;
+    return "";
+  }
+  return "odometry position jumped farther than the drone can fly (" +
+         std::to_string(agreeing_) + " of " + std::to_string(kOdometryJumpConfirmations) +
+         " in a row to follow it)";
+}
+
 std::string mission_problem(const mission_v2_t& msg) {
   auto in_range = [](double x, double max) { return x >= kMinPlausibleLimit && x <= max; };
   if (!is_finite3(msg.goal) || !within(msg.goal, kMaxPlausibleDistanceM) ||

@@ -12,10 +12,10 @@ using namespace mpcde;
 
 namespace {
 
-odometry_t odometry_at(int64_t utime) {
+odometry_t odometry_at(int64_t utime, const Eigen::Vector3d& position = {1, 2, 1}) {
   odometry_t msg{};
   msg.utime = utime;
-  msg.pose = make_pose({1, 2, 1}, Eigen::Quaterniond::Identity());
+  msg.pose = make_pose(position, Eigen::Quaterniond::Identity());
   return msg;
 }
 
@@ -52,6 +52,36 @@ TEST(Inputs, OdometryMustBeFiniteAndInTimeOrder) {
   EXPECT_EQ(odometry_problem(bad, 1000), "");
   bad.pose.position[2] = 2e5;
   EXPECT_NE(odometry_problem(bad, 1000), "");
+}
+
+TEST(Inputs, TheGateRefusesAPositionTheDroneCannotHaveReachedUntilItHolds) {
+  OdometryGate gate;
+  const Eigen::Vector3d here(1, 2, 1);
+  EXPECT_EQ(gate.check(odometry_at(1000000, here)), "");
+  // 10 ms later: 100 m/s times 0.01 s plus the 1 m slack is 2 m of reach.
+  EXPECT_EQ(gate.check(odometry_at(1010000, here + Eigen::Vector3d(1.9, 0, 0))), "");
+  EXPECT_EQ(gate.check(odometry_at(1020000, here)), "");
+  // One corrupted position 5 m off is refused; the true one after it is taken.
+  EXPECT_NE(gate.check(odometry_at(1030000, here + Eigen::Vector3d(0, 5, 0))).find("jumped"),
+            std::string::npos);
+  EXPECT_EQ(gate.check(odometry_at(1040000, here)), "");
+  // An estimator that relocalised 20 m away: refused four times, followed from the fifth.
+  const Eigen::Vector3d there = here + Eigen::Vector3d(0, 20, 0);
+  for (int k = 1; k < kOdometryJumpConfirmations; ++k) {
+    EXPECT_NE(gate.check(odometry_at(1040000 + 10000 * k, there)), "") << k;
+  }
+  EXPECT_EQ(gate.check(odometry_at(1040000 + 10000 * kOdometryJumpConfirmations, there)), "");
+  EXPECT_EQ(gate.check(odometry_at(1040000 + 10000 * (kOdometryJumpConfirmations + 1), there)), "");
+  // Jumps that do not agree with each other never confirm one another.
+  const int64_t relocalised = 1040000 + 10000 * (kOdometryJumpConfirmations + 1);
+  for (int k = 1; k <= 3 * kOdometryJumpConfirmations; ++k) {
+    const Eigen::Vector3d away = there + Eigen::Vector3d(k % 2 ? 50 : -50, 0, 0);
+    EXPECT_NE(gate.check(odometry_at(relocalised + 1000 * k, away)), "") << k;
+  }
+  // After a gap the reach grows with the time: 2.4 s is 241 m.
+  EXPECT_EQ(gate.check(odometry_at(3500000, there + Eigen::Vector3d(150, 0, 0))), "");
+  // What odometry_problem() refuses, the gate refuses.
+  EXPECT_EQ(gate.check(odometry_at(3400000, there)), "odometry time went backwards");
 }
 
 TEST(Inputs, MissionNeedsAFiniteGoalAndPositiveLimits) {

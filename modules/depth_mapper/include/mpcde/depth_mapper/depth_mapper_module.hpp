@@ -41,7 +41,7 @@ class DepthMapperModule : public Module {
   Mapper mapper_;
   std::optional<Eigen::Vector3d> vehicle_position_;  // newest odometry
   int64_t last_depth_utime_ = std::numeric_limits<int64_t>::min();
-  int64_t last_odometry_utime_ = std::numeric_limits<int64_t>::min();
+  OdometryGate odometry_gate_;
   RateSchedule publish_schedule_;
 };
 

@@ -8,6 +8,7 @@
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/module.hpp"
 #include "mpcde/runtime/params.hpp"
 #include "mpcde/yaw_plan_t.hpp"
@@ -34,7 +35,7 @@ class FlightBridgeModule : public Module {
 
   Params params_;
   SetpointGenerator generator_;
-  int64_t last_odometry_utime_ = -1;
+  OdometryGate odometry_gate_;
   int64_t last_setpoint_utime_ = -1;
   std::string last_reason_;
 };

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 
 namespace mpcde {
@@ -28,6 +29,26 @@ bool within(const double* v, double bound);
 // Why odometry cannot be used after one stamped LAST_UTIME, "" when it can: a non-finite or
 // implausible pose or velocity, or time going backwards.
 std::string odometry_problem(const odometry_t& msg, int64_t last_utime);
+
+// Odometry a module may use, message by message: what odometry_problem() accepts, at a position
+// the drone can have reached from the last accepted one. A position farther from it than
+// kMaxPlausibleSpeedMps allows over their time apart, plus kOdometryJumpSlackM, is a corrupted
+// estimate (no drone here flies 2 m in 10 ms) and is refused, unless kOdometryJumpConfirmations
+// messages in a row agree with each other there: an estimator that relocalised is followed after
+// them. (A corrupted position otherwise within the bounds flew a drone out of them, issue 20.)
+inline constexpr double kOdometryJumpSlackM = 1.0;
+inline constexpr int kOdometryJumpConfirmations = 5;
+
+class OdometryGate {
+ public:
+  // Why MSG cannot be used, "" when it can; then it is the last accepted.
+  std::string check(const odometry_t& msg);
+
+ private:
+  std::optional<odometry_t> accepted_;   // the last accepted
+  std::optional<odometry_t> jumped_;     // the last refused jump
+  int agreeing_ = 0;                     // jumps in a row that agree with each other
+};
 
 // Why a mission cannot be flown, "" when it can: a non-finite or implausible goal, speed or
 // acceleration, yaw-rate limits or a swarm clearance outside the plausible ranges, a negative goal

@@ -5,6 +5,7 @@
 
 #include "mpcde/mission_v2_t.hpp"
 #include "mpcde/odometry_t.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/module.hpp"
 #include "mpcde/runtime/params.hpp"
 
@@ -27,7 +28,7 @@ class ScriptedPilotModule : public Module {
   void on_mission(const mission_v2_t& msg);
 
   Params params_;
-  std::optional<odometry_t> last_odometry_;
+  OdometryGate odometry_gate_;
   std::optional<mission_v2_t> mission_;
   std::optional<StraightLine> line_;
   int64_t line_start_utime_ = 0;

@@ -12,6 +12,7 @@
 #include "mpcde/mission_v2_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/replan_request_t.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/module.hpp"
 #include "mpcde/runtime/params.hpp"
 #include "mpcde/shared_trajectory_t.hpp"
@@ -73,6 +74,7 @@ class TrajOptimizerModule : public Module {
   Params params_;
   TrajectoryPlanner planner_;
   std::optional<odometry_t> odometry_;
+  OdometryGate odometry_gate_;
   std::optional<mission_v2_t> mission_;
   std::shared_ptr<const LocalMapField> map_;
   int64_t map_utime_ = 0;

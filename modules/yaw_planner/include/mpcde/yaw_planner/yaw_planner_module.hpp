@@ -69,7 +69,7 @@ class YawPlannerModule : public Module {
   std::optional<neighbour_prediction::NeighbourPredictor> tracks_;
   double speed_limit_mps_ = 0;  // m/s, the mission's; 0 before the first
   bool tracks_rejected_ = false;  // the newest TRACKS could not be used
-  int64_t last_odometry_utime_ = std::numeric_limits<int64_t>::min();
+  OdometryGate odometry_gate_;
   RateSchedule plan_schedule_;
   std::string last_shortcomings_;
   std::optional<YawPlan> last_plan_;
