@@ -10,10 +10,6 @@ constexpr double kEps = 1e-9;
 
 }  // namespace
 
-double wrap_angle(double angle_rad) {
-  return angle_rad - 2 * kPi * std::floor((angle_rad + kPi) / (2 * kPi));
-}
-
 double yaw_of(const Eigen::Quaterniond& attitude) {
   const Eigen::Matrix3d r = attitude.toRotationMatrix();
   if (std::hypot(r(0, 0), r(1, 0)) > kEps) return std::atan2(r(1, 0), r(0, 0));

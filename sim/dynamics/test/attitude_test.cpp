@@ -13,33 +13,10 @@ namespace {
 
 using test::kPi;
 
-struct WrapCase {
-  const char* name;
-  double angle;
-  double wrapped;
-};
-
-void PrintTo(const WrapCase& c, std::ostream* os) { *os << c.angle << " wraps to " << c.wrapped; }
-
-class WrapAngle : public ::testing::TestWithParam<WrapCase> {};
-
-TEST_P(WrapAngle, LandsInHalfOpenRange) {
-  EXPECT_NEAR(wrap_angle(GetParam().angle), GetParam().wrapped, 1e-12);
-}
-
 template <typename Case>
 std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   return info.param.name;
 }
-
-INSTANTIATE_TEST_SUITE_P(sim_dynamics, WrapAngle,
-                         ::testing::Values(WrapCase{"zero", 0, 0}, WrapCase{"in_range", 3.0, 3.0},
-                                           WrapCase{"below", -6.0, 2 * kPi - 6.0},
-                                           WrapCase{"above", 6.0, 6.0 - 2 * kPi},
-                                           WrapCase{"pi", kPi, -kPi},
-                                           WrapCase{"minus_pi", -kPi, -kPi},
-                                           WrapCase{"many_turns", 7 * kPi + 0.5, -kPi + 0.5}),
-                         case_name<WrapCase>);
 
 struct Orientation {
   const char* name;

@@ -3,12 +3,13 @@
 // Yaw is the heading of body x about W's z; tilt is the angle between z_B and W's z.
 #pragma once
 
+#include "mpcde/geometry/angles.hpp"
+
 #include <Eigen/Geometry>
 
 namespace mpcde::sim {
 
-// ANGLE wrapped to [-pi, pi).
-double wrap_angle(double angle_rad);
+using geometry::wrap_angle;  // to (-pi, pi]
 
 // Heading of body x in W's horizontal plane (rad, [-pi, pi]). Where body x is vertical it has
 // no heading, and the heading of body y less a quarter turn is used.
