@@ -44,7 +44,7 @@ YawPlanner::YawPlanner(PlannerParams params)
   }
 }
 
-void YawPlanner::set_limits(double max_yaw_rate_rad_s, double swarm_clearance_m) {
+std::string YawPlanner::set_limits(double max_yaw_rate_rad_s, double swarm_clearance_m) {
   if (!(max_yaw_rate_rad_s > 0) || !std::isfinite(max_yaw_rate_rad_s) || !(swarm_clearance_m > 0) ||
       !std::isfinite(swarm_clearance_m)) {
     throw std::invalid_argument("yaw planner: the yaw-rate limit and C_s must be positive and finite");
@@ -52,6 +52,12 @@ void YawPlanner::set_limits(double max_yaw_rate_rad_s, double swarm_clearance_m)
   params_.max_yaw_rate_rad_s = max_yaw_rate_rad_s;
   params_.swarm_clearance_m = swarm_clearance_m;
   margin_switch_.set_threshold(params_.switching_threshold_s());
+  const double finest_turn = 2 * M_PI / params_.candidate_yaws;
+  if (params_.max_step_rad() >= finest_turn) return "";
+  return "the mission's yaw-rate limit " + std::to_string(max_yaw_rate_rad_s) +
+         " rad/s turns less per step than the lattice's finest turn: exploring and observing "
+         "cannot turn (raise candidate_yaws to at least " +
+         std::to_string(int(std::ceil(2 * M_PI / params_.max_step_rad()))) + ")";
 }
 
 YawPlanner::Horizon YawPlanner::sample_horizon(const trajectory::PolynomialTrajectory& trajectory,

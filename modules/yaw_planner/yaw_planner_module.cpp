@@ -149,7 +149,10 @@ void YawPlannerModule::on_mission(const mission_v2_t& msg) {
   if (const std::string why = mission_problem(msg); !why.empty()) throw BadInput(why);
   // A rejected mission leaves the previous limits.
   speed_limit_mps_ = msg.max_velocity_mps;
-  planner_.set_limits(msg.max_yaw_rate_rad_s, msg.swarm_clearance_m);
+  if (const std::string w = planner_.set_limits(msg.max_yaw_rate_rad_s, msg.swarm_clearance_m);
+      !w.empty()) {
+    warn(w);
+  }
 }
 
 void YawPlannerModule::on_local_map(const local_map_t& msg) {

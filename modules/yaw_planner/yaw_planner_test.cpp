@@ -83,10 +83,12 @@ TEST(YawPlanner, TheMissionsLimitsMustBePositiveAndFinite) {
   EXPECT_THROW(planner.set_limits(2, -0.7), std::invalid_argument);
   EXPECT_THROW(planner.set_limits(std::nan(""), 0.7), std::invalid_argument);
   EXPECT_THROW(planner.set_limits(2, INFINITY), std::invalid_argument);
-  planner.set_limits(1.5, 0.9);
+  EXPECT_EQ(planner.set_limits(1.5, 0.9), "");
   EXPECT_EQ(planner.params().max_yaw_rate_rad_s, 1.5);
   EXPECT_EQ(planner.params().swarm_clearance_m, 0.9);
   EXPECT_NEAR(planner.params().switching_threshold_s(), 1.2 * M_PI / 1.5, 1e-12);
+  // 0.8 rad/s over 0.1 s is 0.08 rad, under the 64-yaw lattice's 0.098: the planner says so.
+  EXPECT_NE(planner.set_limits(0.8, 0.7).find("raise candidate_yaws to at least 79"), std::string::npos);
 }
 
 TEST(YawPlanner, TrackingTurnsToTheHeadingAtTheRateLimit) {

@@ -2,6 +2,7 @@
 
 #include "mpcde/runtime/messages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -29,7 +30,7 @@ namespace {
 
 // Whether the drone can have moved from A's position to B's in their time apart.
 bool reachable(const odometry_t& a, const odometry_t& b) {
-  const double dt = std::abs(utime_to_seconds(b.utime - a.utime));
+  const double dt = std::min(std::abs(utime_to_seconds(b.utime - a.utime)), kOdometryJumpMaxGapS);
   const Eigen::Vector3d pa(a.pose.position[0], a.pose.position[1], a.pose.position[2]);
   const Eigen::Vector3d pb(b.pose.position[0], b.pose.position[1], b.pose.position[2]);
   return (pb - pa).norm() <= kMaxPlausibleSpeedMps * dt + kOdometryJumpSlackM;
@@ -46,7 +47,7 @@ std::string OdometryGate::check(const odometry_t& msg) {
     agreeing_ = 0;
     return "";
   }
-  agreeing_ = jumped_ && reachable(*jumped_, msg) ? agreeing_ + 1 : 1;
+  agreeing_ = jumped_ && msg.utime > jumped_->utime && reachable(*jumped_, msg) ? agreeing_ + 1 : 1;
   jumped_ = msg;
   if (agreeing_ >= kOdometryJumpConfirmations) {
     accepted_ = msg;

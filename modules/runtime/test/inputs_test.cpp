@@ -78,8 +78,18 @@ TEST(Inputs, TheGateRefusesAPositionTheDroneCannotHaveReachedUntilItHolds) {
     const Eigen::Vector3d away = there + Eigen::Vector3d(k % 2 ? 50 : -50, 0, 0);
     EXPECT_NE(gate.check(odometry_at(relocalised + 1000 * k, away)), "") << k;
   }
-  // After a gap the reach grows with the time: 2.4 s is 241 m.
-  EXPECT_EQ(gate.check(odometry_at(3500000, there + Eigen::Vector3d(150, 0, 0))), "");
+  // After a gap the reach grows with the time, up to 0.1 s of it: 11 m at once, farther only
+  // after the confirmations.
+  EXPECT_EQ(gate.check(odometry_at(3500000, there + Eigen::Vector3d(10, 0, 0))), "");
+  EXPECT_NE(gate.check(odometry_at(6000000, there + Eigen::Vector3d(40, 0, 0))), "");
+  // A stamp corrupted 0.4 s ahead does not widen the reach to its position 30 m off, and the true
+  // message after it is taken.
+  EXPECT_NE(gate.check(odometry_at(6400000, there + Eigen::Vector3d(0, 30, 0))), "");
+  EXPECT_EQ(gate.check(odometry_at(6010000, there + Eigen::Vector3d(10, 0, 0))), "");
+  // Copies of one corrupted message (the same stamp) confirm nothing.
+  for (int k = 0; k < 2 * kOdometryJumpConfirmations; ++k) {
+    EXPECT_NE(gate.check(odometry_at(6020000, there + Eigen::Vector3d(0, 30, 0))), "") << k;
+  }
   // What odometry_problem() refuses, the gate refuses.
   EXPECT_EQ(gate.check(odometry_at(3400000, there)), "odometry time went backwards");
 }

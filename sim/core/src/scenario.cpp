@@ -2,6 +2,7 @@
 
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/config.hpp"
+#include "mpcde/runtime/inputs.hpp"
 #include "mpcde/sim/drone_stack.hpp"
 #include "mpcde/sim/forest.hpp"
 
@@ -28,6 +29,17 @@ Eigen::Vector2d vec2(const ConfigNode& node, const std::string& key) {
 double positive(const ConfigNode& node, const std::string& key, double fallback) {
   const double v = node.get_or<double>(key, fallback);
   if (!(v > 0) || !std::isfinite(v)) node.fail_key(key, "must be a positive number");
+  return v;
+}
+
+// A limit that goes into every MISSION: within the range every module's mission check accepts
+// (a mission outside it is refused by all of them, and the drone would not fly).
+double mission_limit(const ConfigNode& node, const std::string& key, double fallback, double max) {
+  const double v = node.get_or<double>(key, fallback);
+  if (!(v >= kMinPlausibleLimit && v <= max)) {
+    node.fail_key(key, "must be within [" + std::to_string(kMinPlausibleLimit) + ", " +
+                           std::to_string(max) + "] (what a MISSION may carry)");
+  }
   return v;
 }
 
@@ -255,10 +267,13 @@ std::optional<ConfigNode> parse_world(const ConfigNode& root, Scenario& s) {
 
 void parse_vehicle(const ConfigNode& v, VehicleSpec& vehicle) {
   vehicle.radius_m = positive(v, "radius", vehicle.radius_m);
-  vehicle.max_vel_mps = positive(v, "max_vel", vehicle.max_vel_mps);
-  vehicle.max_acc_mps2 = positive(v, "max_acc", vehicle.max_acc_mps2);
-  vehicle.max_yaw_rate_rad_s = positive(v, "max_yaw_rate", vehicle.max_yaw_rate_rad_s);
-  vehicle.swarm_clearance_m = positive(v, "swarm_clearance", vehicle.swarm_clearance_m);
+  vehicle.max_vel_mps = mission_limit(v, "max_vel", vehicle.max_vel_mps, kMaxPlausibleSpeedMps);
+  vehicle.max_acc_mps2 =
+      mission_limit(v, "max_acc", vehicle.max_acc_mps2, kMaxPlausibleAccelerationMps2);
+  vehicle.max_yaw_rate_rad_s =
+      mission_limit(v, "max_yaw_rate", vehicle.max_yaw_rate_rad_s, kMaxPlausibleYawRateRadS);
+  vehicle.swarm_clearance_m =
+      mission_limit(v, "swarm_clearance", vehicle.swarm_clearance_m, kMaxPlausibleClearanceM);
   v.finish();
 }
 
@@ -275,7 +290,7 @@ std::vector<ConfigNode> parse_drones(const ConfigNode& root, Scenario& s) {
     drone.start = vec3(d, "start");
     drone.goal = vec3(d, "goal");
     drone.yaw = d.get_or<double>("yaw", 0.0);
-    drone.max_vel_mps = positive(d, "max_vel", s.vehicle.max_vel_mps);
+    drone.max_vel_mps = mission_limit(d, "max_vel", s.vehicle.max_vel_mps, kMaxPlausibleSpeedMps);
     if (!inside(s.bounds, drone.start)) d.fail_key("start", text_of(drone.start) + " is outside world.bounds");
     if (!inside(s.bounds, drone.goal)) d.fail_key("goal", text_of(drone.goal) + " is outside world.bounds");
     d.finish();

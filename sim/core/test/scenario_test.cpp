@@ -66,6 +66,22 @@ TEST(Scenario, PerDroneSpeedLimitDefaultsToTheVehicles) {
             "s.yaml:11: key 'drones[1].max_vel': must be a positive number");
 }
 
+TEST(Scenario, TheMissionsLimitsAreWithinWhatAMissionMayCarry) {
+  // Limits every module's mission check would refuse fail here, naming the key, rather than
+  // leaving every drone without a mission it may fly.
+  EXPECT_NE(error_of(kBase, {"vehicle.swarm_clearance=0.0005"}).find("vehicle.swarm_clearance"),
+            std::string::npos);
+  EXPECT_NE(error_of(kBase, {"vehicle.max_yaw_rate=150"}).find("vehicle.max_yaw_rate"),
+            std::string::npos);
+  EXPECT_NE(error_of(kBase, {"vehicle.max_vel=101"}).find("what a MISSION may carry"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(kBase, "goal: [5, 0, 1.2]}", "goal: [5, 0, 1.2], max_vel: 0}")), "");
+  const Scenario s = parse_scenario(kBase, "s.yaml", {"vehicle.swarm_clearance=0.9",
+                                                      "vehicle.max_yaw_rate=1.5"});
+  EXPECT_DOUBLE_EQ(s.vehicle.swarm_clearance_m, 0.9);
+  EXPECT_DOUBLE_EQ(s.vehicle.max_yaw_rate_rad_s, 1.5);
+}
+
 TEST(Scenario, UnknownKey) {
   EXPECT_EQ(error_of(replace(kBase, "duration_s: 30", "duration: 30")),
             "s.yaml:3: key 'duration': unknown key");

@@ -36,7 +36,12 @@ std::string odometry_problem(const odometry_t& msg, int64_t last_utime);
 // estimate (no drone here flies 2 m in 10 ms) and is refused, unless kOdometryJumpConfirmations
 // messages in a row agree with each other there: an estimator that relocalised is followed after
 // them. (A corrupted position otherwise within the bounds flew a drone out of them, issue 20.)
+// The time apart counts for at most kOdometryJumpMaxGapS: a stamp corrupted far ahead must not
+// widen the reach to where its corrupted position lies (after a longer gap a drone flies on at
+// once up to 11 m from where it was, farther after the confirmations). Jumps agree with each
+// other only in time order, so copies of one corrupted message confirm nothing.
 inline constexpr double kOdometryJumpSlackM = 1.0;
+inline constexpr double kOdometryJumpMaxGapS = 0.1;
 inline constexpr int kOdometryJumpConfirmations = 5;
 
 class OdometryGate {

@@ -15,8 +15,9 @@ namespace mpcde::traj_optimizer {
 struct CheckLimits {
   double max_velocity = std::numeric_limits<double>::infinity();      // m/s
   double max_acceleration = std::numeric_limits<double>::infinity();  // m/s^2
-  // obstacle: the least ESDF value allowed; ellipsoid_c: the swarm metric (margin: unused here).
-  Clearances clearances;
+  // obstacle: the least ESDF value allowed (none by default); ellipsoid_c: the swarm metric
+  // (margin: unused here).
+  Clearances clearances{0, 0, Clearances{}.ellipsoid_c};
   // m: the trajectory may come this much nearer an obstacle than the clearance, or than the
   // start where the start is nearer (the penalty's optimum lands on the clearance, and the map's
   // grid makes even a move away dip by a hair), but the slack never takes it below

@@ -28,6 +28,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <optional>
 #include <vector>
 
@@ -112,8 +113,10 @@ class YawPlanner {
 
   // The flight's limits, from its mission: yaw_rate_max (rad/s; tau_t of Eq. 2 follows it) and
   // C_s (m). The hysteresis and the views are kept. Throws std::invalid_argument unless both are
-  // positive and finite.
-  void set_limits(double max_yaw_rate_rad_s, double swarm_clearance_m);
+  // positive and finite. Returns a warning, "" if none: a limit under which the lattice's finest
+  // turn (2 pi / candidate_yaws per step) does not fit, so that exploring and observing cannot
+  // turn (tracking still does).
+  std::string set_limits(double max_yaw_rate_rad_s, double swarm_clearance_m);
 
   const PlannerParams& params() const { return params_; }
 
