@@ -37,8 +37,9 @@ double positive(const ConfigNode& node, const std::string& key, double fallback)
 double mission_limit(const ConfigNode& node, const std::string& key, double fallback, double max) {
   const double v = node.get_or<double>(key, fallback);
   if (!(v >= kMinPlausibleLimit && v <= max)) {
-    node.fail_key(key, "must be within [" + std::to_string(kMinPlausibleLimit) + ", " +
-                           std::to_string(max) + "] (what a MISSION may carry)");
+    std::ostringstream range;
+    range << "must be within [" << kMinPlausibleLimit << ", " << max << "] (what a MISSION may carry)";
+    node.fail_key(key, range.str());
   }
   return v;
 }

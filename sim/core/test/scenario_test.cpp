@@ -63,7 +63,8 @@ TEST(Scenario, PerDroneSpeedLimitDefaultsToTheVehicles) {
   EXPECT_DOUBLE_EQ(s.drones[0].max_vel_mps, 2.0);
   EXPECT_DOUBLE_EQ(s.drones[1].max_vel_mps, 0.4);
   EXPECT_EQ(error_of(replace(kBase, "goal: [0, 5, 1.2]}", "goal: [0, 5, 1.2], max_vel: 0}")),
-            "s.yaml:11: key 'drones[1].max_vel': must be a positive number");
+            "s.yaml:11: key 'drones[1].max_vel': must be within [0.001, 100] (what a MISSION may "
+            "carry)");
 }
 
 TEST(Scenario, TheMissionsLimitsAreWithinWhatAMissionMayCarry) {
