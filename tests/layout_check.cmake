@@ -18,7 +18,7 @@ foreach(f ${flight_code})
 endforeach()
 
 set(code "")
-foreach(top modules sim logs procman app tests)
+foreach(top modules sim logs procman tests)
   file(GLOB_RECURSE found RELATIVE ${SOURCE} ${SOURCE}/${top}/*.cpp ${SOURCE}/${top}/*.hpp)
   list(APPEND code ${found})
 endforeach()

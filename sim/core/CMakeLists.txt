@@ -1,5 +1,5 @@
 # The simulator: scenarios, the step loop over every drone's bus, sensors, comm models, metrics,
-# the hosted drone stack (the `mpcde` command that runs it is in app/).
+# the hosted drone stack (the `mpcde` command that runs it is in sim/app/).
 add_library(mpcde_sim
   src/comm_model.cpp
   src/drone_stack.cpp

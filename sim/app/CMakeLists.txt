@@ -1,5 +1,5 @@
 # The `mpcde` command: run a scenario (hosted or live), run a suite (batch), generate encounters,
-# list the channels. It sits above the simulator, the log tools and procman.
+# list the channels. It sits above the rest of sim/, the log tools and procman.
 add_executable(mpcde mpcde_main.cpp batch.cpp live_launcher.cpp)
 # mpcde_analysis: batch tables count encounters from the logs; mpcde_procman: run --live
 # orders the deputies.
