@@ -19,4 +19,23 @@ PredictedNeighbour PredictedNeighbour::constant_velocity(const Eigen::Vector3d& 
   return neighbour;
 }
 
+PredictedNeighbour passing_on_the_right(const PredictedNeighbour& neighbour,
+                                        const Eigen::Vector3d& own_velocity, double offset,
+                                        double full_at_speed) {
+  // Its mean velocity over the next second: a prediction's derivative at t = 0 can be that of
+  // the held start (constant_velocity reports none at its own t_k).
+  const Eigen::Vector3d velocity = neighbour.position_at(1.0, nullptr) - neighbour.position_at(0.0, nullptr);
+  const Eigen::Vector2d relative = (own_velocity - velocity).head<2>();
+  const double speed = relative.norm();
+  if (!(offset > 0) || !(full_at_speed > 0) || !(speed > 0) || !relative.allFinite()) return neighbour;
+  const double scale = offset * std::min(1.0, speed / full_at_speed);
+  const Eigen::Vector3d shift(-relative.y() / speed * scale, relative.x() / speed * scale, 0.0);
+  PredictedNeighbour passed;
+  passed.clearance = neighbour.clearance + scale;
+  passed.position_at = [inner = neighbour.position_at, shift](double t, Eigen::Vector3d* v) {
+    return Eigen::Vector3d(inner(t, v) + shift);
+  };
+  return passed;
+}
+
 }  // namespace mpcde::traj_optimizer

@@ -108,7 +108,17 @@ void Params::declare(ParamSet& p) {
       .add("evasion_horizon_s", o.evasion_horizon, "s", 0.1, 10,
            "a stop's least distance to the predicted neighbours is judged over this long")
       .add("evasion_gain_m", o.evasion_gain, "m", 0, 1,
-           "an evasive stop is taken only if it keeps the neighbours this much farther than braking");
+           "an evasive stop is taken only if it keeps the neighbours this much farther than braking")
+      .add("passing_offset_m", o.passing_offset, "m", 0, 1,
+           "the front end and the cost widen each neighbour's clearance by this on the side that "
+           "would pass it on the drone's left (in full from a relative speed of the speed limit), "
+           "so that two drones pass each other on the right; 0: symmetric")
+      .add("keep_right_deg", o.keep_right_deg, "deg", 0, 45,
+           "a goal beyond the map is headed for this far right of its bearing, so that drones "
+           "converging on a point wheel round it one way; 0: straight for the goal")
+      .add("keep_right_detour", o.keep_right_detour, "", 1, 10,
+           "keep right only where the guide path reaches that target within this times the "
+           "straight distance; else head along the goal's bearing");
 }
 
 TrajOptimizerModule::TrajOptimizerModule(ModuleContext context, Params params)

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace mpcde::traj_optimizer {
@@ -37,6 +38,19 @@ Eigen::Vector3d local_target(const MapWindow& window, const Eigen::Vector3d& sta
                                         : 0.5 * (window.origin[axis] + window.max_corner()[axis]);
   }
   return target;
+}
+
+// GOAL turned ANGLE (rad) clockwise about START, horizontally: the bearing the drone heads for.
+Eigen::Vector3d keep_right(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double angle) {
+  const Eigen::Vector3d d = goal - start;
+  const double c = std::cos(angle), s = std::sin(angle);
+  return start + Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+}
+
+double length(const std::vector<Eigen::Vector3d>& points) {
+  double sum = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) sum += (points[i] - points[i - 1]).norm();
+  return sum;
 }
 
 bool positive_finite(double x) { return std::isfinite(x) && x > 0; }
@@ -188,12 +202,36 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   if (goal_in_window && map.distance(request.goal, nullptr) < params_.clearances.obstacle) {
     return stop(request, "goal inside an obstacle (or nearer one than the clearance)");
   }
-  const Eigen::Vector3d target =
-      goal_in_window ? request.goal
-                     : local_target(window, start.position, request.goal,
-                                    params_.clearances.obstacle + window.resolution);
-  const auto path = guide_.search(map, start.position, target, request.neighbours,
-                                  request.max_velocity / params_.time_margin);
+  // What the front end and the cost keep clear of; the check keeps the predictions' clearances.
+  std::vector<PredictedNeighbour> passed;
+  passed.reserve(request.neighbours.size());
+  for (const PredictedNeighbour& n : request.neighbours) {
+    passed.push_back(passing_on_the_right(n, start.velocity, params_.passing_offset,
+                                          request.max_velocity));
+  }
+  const double speed = request.max_velocity / params_.time_margin;
+  const auto search_to = [&](const Eigen::Vector3d& target) {
+    return guide_.search(map, start.position, target, passed, speed);
+  };
+  const double target_margin = params_.clearances.obstacle + window.resolution;
+  std::optional<GuidePath> path;
+  if (goal_in_window) {
+    path = search_to(request.goal);
+  } else {
+    // Right of the goal's bearing where that way is open and nearly straight; else (a wall, a
+    // corridor heading elsewhere) the goal's bearing itself.
+    if (params_.keep_right_deg > 0) {
+      const Eigen::Vector3d right = local_target(
+          window, start.position,
+          keep_right(start.position, request.goal, params_.keep_right_deg * M_PI / 180), target_margin);
+      path = search_to(right);
+      if (path && !(path->reached_target &&
+                    length(path->points) <= params_.keep_right_detour * (right - start.position).norm())) {
+        path.reset();
+      }
+    }
+    if (!path) path = search_to(local_target(window, start.position, request.goal, target_margin));
+  }
   if (!path) {
     return stop(request, "no guide path: the start is outside the map, in an obstacle or enclosed");
   }
@@ -209,7 +247,7 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   Eigen::VectorXd durations;
   CostWeights weights = params_.weights;
   for (int attempt = 0; attempt <= params_.retries; ++attempt) {
-    TrajectoryCost cost(start, tail, pieces, map, request.neighbours, cost_params(request, weights));
+    TrajectoryCost cost(start, tail, pieces, map, passed, cost_params(request, weights));
     // A retry starts where the last attempt ended: near feasible, it needs few iterations.
     if (attempt == 0 || !x.allFinite()) x = cost.pack(guess.inner_points, guess.durations);
     const LbfgsReport solve = minimise_lbfgs(

@@ -45,6 +45,53 @@ TEST(TrajectoryPlanner, KeepsSwarmClearanceFromACrossingNeighbour) {
   EXPECT_TRUE(avoiding.reaches_goal);
 }
 
+TEST(PassingRule, ShiftsTheKeepOutLeftOfTheRelativeMotionAndAgreesForBothDrones) {
+  const Eigen::Vector3d a(0, 0, 1), b(6, 0.2, 1), va(1, 0, 0), vb(-1, 0, 0);
+  const auto as_seen = [](const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+    return PredictedNeighbour::constant_velocity(p, v, 0.0, 10, 0.7);
+  };
+  // A sees B head-on at a relative 2 m/s, over the 1 m/s at which the offset is full.
+  const PredictedNeighbour b_for_a = passing_on_the_right(as_seen(b, vb), va, 0.3, 1.0);
+  EXPECT_NEAR(b_for_a.clearance, 1.0, 1e-12);
+  EXPECT_TRUE(b_for_a.position_at(0.0, nullptr).isApprox(b + Eigen::Vector3d(0, 0.3, 0)));
+  Eigen::Vector3d velocity;
+  EXPECT_TRUE(b_for_a.position_at(2.0, &velocity).isApprox(b + 2 * vb + Eigen::Vector3d(0, 0.3, 0)));
+  EXPECT_TRUE(velocity.isApprox(vb));
+  // B sees A shifted the other way: both keep out of the same relative ball.
+  const PredictedNeighbour a_for_b = passing_on_the_right(as_seen(a, va), vb, 0.3, 1.0);
+  EXPECT_TRUE((a - b_for_a.position_at(0.0, nullptr))
+                  .isApprox(-(b - a_for_b.position_at(0.0, nullptr))));
+  // The widened ball holds the true one: no point within 0.7 m of B is outside 1.0 m of its centre.
+  EXPECT_LE((b - b_for_a.position_at(0.0, nullptr)).norm() + 0.7, b_for_a.clearance + 1e-12);
+  // Half the relative speed, half the offset; none with no relative motion (drones abreast).
+  const PredictedNeighbour slower = passing_on_the_right(as_seen(b, {0.5, 0, 0}), va, 0.3, 1.0);
+  EXPECT_NEAR(slower.clearance, 0.85, 1e-12);
+  EXPECT_TRUE(slower.position_at(0.0, nullptr).isApprox(b + Eigen::Vector3d(0, 0.15, 0)));
+  const PredictedNeighbour abreast = passing_on_the_right(as_seen(b, va), va, 0.3, 1.0);
+  EXPECT_EQ(abreast.clearance, 0.7);
+  EXPECT_TRUE(abreast.position_at(1.0, nullptr).isApprox(b + va));
+}
+
+TEST(TrajectoryPlanner, PassesANeighbourComingHeadOnOnTheRight) {
+  const PillarField open(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1), {});
+  // Head-on on the straight line, in flight at 1 m/s: the symmetric clearance leaves the side to
+  // chance; the passing rule takes the drone's right (y < 0), as it takes the neighbour's.
+  PlanRequest request = request_to({10, 0, 1}, open, 1.0, 2.0);
+  request.start.velocity = Eigen::Vector3d(1, 0, 0);
+  request.neighbours = {PredictedNeighbour::constant_velocity({8, 0, 1}, {-1, 0, 0}, 0.0, 100, 0.7)};
+  const PlanResult passing = TrajectoryPlanner{PlannerParams{}}.plan(request);
+  ASSERT_FALSE(is_stop(passing.outcome)) << passing.reason;
+  // Where the two are nearest, the drone is to the right of the neighbour's line.
+  double nearest = 1e9, side = 0;
+  for (double s = 0; s <= passing.trajectory.duration(); s += 1e-2) {
+    const Eigen::Vector3d p = passing.trajectory.at(s).position;
+    const double d = (p - request.neighbours[0].position_at(s, nullptr)).norm();
+    if (d < nearest) nearest = d, side = p.y();
+  }
+  EXPECT_LT(side, -0.3);
+  EXPECT_GE(measure(passing.trajectory, open, request.neighbours).min_neighbour, 0.7);
+}
+
 TEST(TrajectoryPlanner, StopsToTheSideOfANeighbourComingStraightAtIt) {
   // Hovering with a pillar 0.9 m to the left while a neighbour comes straight at it at 1 m/s:
   // the stop that plan() falls back on when it finds no plan.
@@ -169,22 +216,41 @@ TEST(TrajectoryCheck, AllowsOnlyTheSlackNearerThanTheClearanceOrTheStartNeverBel
 
 TEST(TrajectoryPlanner, TakesTheLocalTargetOnTheLineToAGoalBeyondTheWindow) {
   // The goal 22 m ahead and 1.6 m to the side, the window 11 m deep: the plan ends where the
-  // straight line to the goal leaves the window (y = 0.76 m at its far edge less the margin), not
-  // level with the goal's side offset, which would turn the drone across a neighbour abreast.
+  // line it heads along leaves the window, not level with the goal's side offset, which would
+  // turn the drone across a neighbour abreast. Straight for the goal (keep_right_deg 0) the line
+  // is the bearing to the goal; by default it is turned keep_right_deg to the right of it.
   const PillarField open(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1), {});
-  TrajectoryPlanner planner{PlannerParams{}};
   const Eigen::Vector3d start(0, 0, 1), goal(22, 1.6, 1);
-  const PlanResult r = planner.plan(request_to(goal, open, 1.0, 2.0));
-  ASSERT_FALSE(is_stop(r.outcome)) << r.reason;
-  EXPECT_FALSE(r.reaches_goal);
-  const Eigen::Vector3d end = r.trajectory.at(r.trajectory.duration()).position;
-  const Eigen::Vector3d direction = (goal - start).normalized();
-  const Eigen::Vector3d off_line = (end - start) - (end - start).dot(direction) * direction;
-  EXPECT_LT(off_line.norm(), 0.1);
-  EXPECT_GT(end.x(), 10.0);
-  // On the way, the drone never strays more than a cell from that line.
-  for (double t = 0; t <= r.trajectory.duration(); t += 0.05) {
-    const Eigen::Vector3d p = r.trajectory.at(t).position - start;
-    EXPECT_LT((p - p.dot(direction) * direction).norm(), 0.1) << "t = " << t;
+  for (const double keep_right_deg : {0.0, 20.0}) {
+    PlannerParams params;
+    params.keep_right_deg = keep_right_deg;
+    const PlanResult r = TrajectoryPlanner{params}.plan(request_to(goal, open, 1.0, 2.0));
+    ASSERT_FALSE(is_stop(r.outcome)) << r.reason;
+    EXPECT_FALSE(r.reaches_goal);
+    const double bearing = std::atan2(goal.y() - start.y(), goal.x() - start.x()) -
+                           keep_right_deg * M_PI / 180;
+    const Eigen::Vector3d direction(std::cos(bearing), std::sin(bearing), 0);
+    const Eigen::Vector3d end = r.trajectory.at(r.trajectory.duration()).position - start;
+    EXPECT_LT((end - end.dot(direction) * direction).norm(), 0.1) << keep_right_deg;
+    EXPECT_GT(end.x(), 10.0);
+    // On the way, the drone never strays more than a cell from that line.
+    for (double t = 0; t <= r.trajectory.duration(); t += 0.05) {
+      const Eigen::Vector3d p = r.trajectory.at(t).position - start;
+      EXPECT_LT((p - p.dot(direction) * direction).norm(), 0.1) << "t = " << t;
+    }
   }
+}
+
+TEST(TrajectoryPlanner, HeadsAlongTheGoalsBearingWhereAWallBarsTheWayToTheRight) {
+  // A wall of pillars 1.5 m to the right, along the whole window: the target 20 deg right of the
+  // goal lies behind it, out of reach, so the plan heads for the goal's bearing instead.
+  std::vector<Pillar> wall;
+  for (double x = -1; x <= 11.5; x += 0.3) wall.push_back({Eigen::Vector2d(x, -1.5), 0.2});
+  const PillarField walled(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1), wall);
+  const PlanResult r = TrajectoryPlanner{PlannerParams{}}.plan(request_to({22, 0, 1}, walled, 1.0, 2.0));
+  ASSERT_FALSE(is_stop(r.outcome)) << r.reason;
+  const Eigen::Vector3d end = r.trajectory.at(r.trajectory.duration()).position;
+  EXPECT_GT(end.x(), 10.0);
+  EXPECT_NEAR(end.y(), 0.0, 0.1);
+  EXPECT_GE(measure(r.trajectory, walled).min_obstacle, kClearance);
 }

@@ -31,9 +31,10 @@ cut_log() {
 }
 mkdir -p "$here/data"
 
-# As scenario: drone 2's first tentative tracks come at 7.0 s; one is confirmed at 8.8 s and
-# unseen from 10.8 s.
-record default 12
+# Straight for the goals (keep_right_deg=0): keeping right, the two drones pass 4.6 m apart and
+# drone 2 tracks nothing; straight, they meet and drone 2 tracks drone 1 within the 12 s
+# (replay.tracker.parameter_change fails on a log without tracks).
+record default 12 --set modules.traj_optimizer.keep_right_deg=0
 cut_log default 2 12 --module tracker --out "$here/data/tracker.lcmlog"
 cut_log default 2 5 --module flight_bridge --out "$here/data/flight_bridge.lcmlog"
 

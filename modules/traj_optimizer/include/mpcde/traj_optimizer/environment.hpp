@@ -67,4 +67,15 @@ struct PredictedNeighbour {
                                               double horizon, double clearance);
 };
 
+// The passing rule (not in the paper): NEIGHBOUR as the planner's front end and cost see it, its
+// clearance widened by OFFSET (m) on the side on which OWN_VELOCITY (m/s, the drone's) would pass
+// it with the neighbour on the drone's right: the keep-out ball moves OFFSET towards the left of
+// the horizontal relative motion (own velocity less the neighbour's over its first second) and
+// grows by OFFSET, so it still holds the true one. Two drones that both apply it see the same shifted geometry
+// (the shift is antisymmetric in the pair), so both pass on the right. It scales down linearly
+// below a relative speed of FULL_AT_SPEED (m/s): drones abreast at one speed are not moved.
+PredictedNeighbour passing_on_the_right(const PredictedNeighbour& neighbour,
+                                        const Eigen::Vector3d& own_velocity, double offset,
+                                        double full_at_speed);
+
 }  // namespace mpcde::traj_optimizer

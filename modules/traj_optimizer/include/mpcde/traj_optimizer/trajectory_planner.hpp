@@ -49,6 +49,17 @@ struct PlannerParams {
   int evasion_directions = 8;
   double evasion_horizon = 2.0;  // s, a stop's neighbour distance is judged over this long
   double evasion_gain = 0.05;    // m, an evasive stop must keep neighbours this much farther
+  // m: the front end and the cost see each neighbour through passing_on_the_right with this
+  // offset, in full from a relative speed of the mission's speed limit; the check sees it as
+  // predicted. 0: no passing rule (the paper's symmetric clearance).
+  double passing_offset = 0.3;
+  // deg: a goal beyond the map is headed for this far to the right of its bearing (the local
+  // target on that line), so that drones converging on one point wheel round it the same way
+  // instead of meeting there; within the map the goal itself. 0: straight for the goal...
+  double keep_right_deg = 20;
+  // ...only where the guide path to that target reaches it within this times the straight
+  // distance; else the local target on the goal's bearing (a wall or corridor in the way).
+  double keep_right_detour = 1.3;
 
   // The check's limits on clearances alone (no speed or acceleration): what a plan and the
   // trajectory being flown are both checked against.
