@@ -6,7 +6,7 @@ add_library(mpcde_traj_optimizer_algo
   banded_lu.cpp minco.cpp environment.cpp trajectory_cost.cpp guide_path.cpp lbfgs.cpp
   trajectory_check.cpp braking.cpp trajectory_planner.cpp)
 target_include_directories(mpcde_traj_optimizer_algo PUBLIC include)
-target_link_libraries(mpcde_traj_optimizer_algo PUBLIC mpcde_trajectory Eigen3::Eigen
+target_link_libraries(mpcde_traj_optimizer_algo PUBLIC mpcde_trajectory mpcde_geometry Eigen3::Eigen
                       PRIVATE Ceres::ceres)
 
 # The LCM shell, with thin adapters to the shared map and the neighbour predictions.

@@ -2,6 +2,10 @@
 
 #include "mpcde/traj_optimizer/braking.hpp"
 
+#include "mpcde/geometry/angles.hpp"
+
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -42,9 +46,7 @@ Eigen::Vector3d local_target(const MapWindow& window, const Eigen::Vector3d& sta
 
 // GOAL turned ANGLE (rad) clockwise about START, horizontally: the bearing the drone heads for.
 Eigen::Vector3d keep_right(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double angle) {
-  const Eigen::Vector3d d = goal - start;
-  const double c = std::cos(angle), s = std::sin(angle);
-  return start + Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  return start + Eigen::AngleAxisd(-angle, Eigen::Vector3d::UnitZ()) * (goal - start);
 }
 
 double length(const std::vector<Eigen::Vector3d>& points) {
@@ -223,7 +225,7 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
     if (params_.keep_right_deg > 0) {
       const Eigen::Vector3d right = local_target(
           window, start.position,
-          keep_right(start.position, request.goal, params_.keep_right_deg * M_PI / 180), target_margin);
+          keep_right(start.position, request.goal, params_.keep_right_deg * geometry::kDegree), target_margin);
       path = search_to(right);
       if (path && !(path->reached_target &&
                     length(path->points) <= params_.keep_right_detour * (right - start.position).norm())) {

@@ -1,5 +1,7 @@
 #include "mpcde/yaw_planner/yaw_planner_module.hpp"
 
+#include "mpcde/geometry/angles.hpp"
+
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
@@ -11,7 +13,7 @@
 namespace mpcde::yaw_planner {
 namespace {
 
-constexpr double kDegree = M_PI / 180;
+using geometry::kDegree;
 
 yaw_plan_t to_message(const YawPlan& plan) {
   yaw_plan_t msg{};

@@ -28,8 +28,8 @@
 
 #include <cstdint>
 #include <limits>
-#include <string>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace mpcde::yaw_planner {

@@ -6,6 +6,8 @@
 
 namespace mpcde::geometry {
 
+inline constexpr double kDegree = M_PI / 180;  // rad: parameters in degrees multiply by this
+
 // ANGLE (rad) wrapped to (-pi, pi].
 inline double wrap_angle(double angle) {
   angle = std::fmod(angle + M_PI, 2 * M_PI);
