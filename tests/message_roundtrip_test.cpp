@@ -9,7 +9,7 @@
 #include "mpcde/drone_truth_t.hpp"
 #include "mpcde/flight_setpoint_t.hpp"
 #include "mpcde/local_map_t.hpp"
-#include "mpcde/mission_v2_t.hpp"
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/obstacle_t.hpp"
 #include "mpcde/odometry_t.hpp"
@@ -192,7 +192,7 @@ void planning_types() {
   setpoint.mode = flight_setpoint_t::MODE_BRAKE;
   EXPECT_DOUBLE_EQ(round_trip(setpoint).jerk[2], -0.5);
 
-  mission_v2_t mission{};
+  mission_v3_t mission{};
   mission.utime = 11;
   mission.goal[0] = 10.0;
   mission.max_velocity_mps = 1.0;

@@ -18,7 +18,7 @@ ScriptedPilotModule::ScriptedPilotModule(ModuleContext context, Params params)
   subscribe(channels::kMission, &ScriptedPilotModule::on_mission);
 }
 
-void ScriptedPilotModule::on_mission(const mission_v2_t& msg) {
+void ScriptedPilotModule::on_mission(const mission_v3_t& msg) {
   if (const std::string why = mission_problem(msg); !why.empty()) throw BadInput(why);
   const bool same_goal = mission_ && Eigen::Vector3d(mission_->goal[0] - msg.goal[0],
                                                      mission_->goal[1] - msg.goal[1],

@@ -38,4 +38,33 @@ PredictedNeighbour passing_on_the_right(const PredictedNeighbour& neighbour,
   return passed;
 }
 
+double GeofencedField::distance(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
+  // Inside the box, the distance to its nearest face; outside, minus the distance to the box.
+  const Eigen::Vector3d outside = (min_ - p).cwiseMax(p - max_).cwiseMax(0.0);
+  double fence;
+  Eigen::Vector3d fence_gradient = Eigen::Vector3d::Zero();
+  if (outside.squaredNorm() > 0) {
+    fence = -outside.norm();
+    // Back towards the box: minus the direction out of it.
+    for (int axis = 0; axis < 3; ++axis) {
+      if (outside[axis] > 0) fence_gradient[axis] = (p[axis] < min_[axis] ? 1.0 : -1.0) * outside[axis] / -fence;
+    }
+  } else {
+    const Eigen::Vector3d to_min = p - min_, to_max = max_ - p;
+    int axis_min, axis_max;
+    const double near_min = to_min.minCoeff(&axis_min), near_max = to_max.minCoeff(&axis_max);
+    fence = std::min(near_min, near_max);
+    if (near_min <= near_max) fence_gradient[axis_min] = 1.0;
+    else fence_gradient[axis_max] = -1.0;
+  }
+  Eigen::Vector3d map_gradient;
+  const double obstacle = map_.distance(p, gradient ? &map_gradient : nullptr);
+  if (obstacle <= fence) {
+    if (gradient) *gradient = map_gradient;
+    return obstacle;
+  }
+  if (gradient) *gradient = fence_gradient;
+  return fence;
+}
+
 }  // namespace mpcde::traj_optimizer

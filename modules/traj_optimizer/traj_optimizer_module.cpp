@@ -13,10 +13,13 @@ namespace {
 
 Eigen::Vector3d vector_of(const double* v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
-bool same_mission(const mission_v2_t& a, const mission_v2_t& b) {
+bool same_mission(const mission_v3_t& a, const mission_v3_t& b) {
   return (vector_of(a.goal) - vector_of(b.goal)).norm() < 1e-6 &&
          a.max_velocity_mps == b.max_velocity_mps &&
-         a.max_acceleration_mps2 == b.max_acceleration_mps2 && a.swarm_clearance_m == b.swarm_clearance_m;
+         a.max_acceleration_mps2 == b.max_acceleration_mps2 && a.swarm_clearance_m == b.swarm_clearance_m &&
+         a.has_geofence == b.has_geofence &&
+         (!a.has_geofence || ((vector_of(a.geofence_min) - vector_of(b.geofence_min)).norm() < 1e-6 &&
+                              (vector_of(a.geofence_max) - vector_of(b.geofence_max)).norm() < 1e-6));
 }
 
 // A broadcast trajectory as a neighbour: held at its ends, like the tracker's prediction.
@@ -118,7 +121,12 @@ void Params::declare(ParamSet& p) {
            "converging on a point wheel round it one way; 0: straight for the goal")
       .add("keep_right_detour", o.keep_right_detour, "", 1, 10,
            "keep right only where the guide path reaches that target within this times the "
-           "straight distance; else head along the goal's bearing");
+           "straight distance; else head along the goal's bearing")
+      .add("keep_right_stall_s", o.keep_right_stall, "s", 1, 600,
+           "keep right is dropped until the goal changes once the drone has flown this long "
+           "without coming keep_right_progress_m nearer the goal")
+      .add("keep_right_progress_m", o.keep_right_progress, "m", 0.01, 100,
+           "the approach to the goal that counts as progress for keep_right_stall_s");
 }
 
 TrajOptimizerModule::TrajOptimizerModule(ModuleContext context, Params params)
@@ -142,7 +150,7 @@ void TrajOptimizerModule::on_odometry(const odometry_t& msg) {
   update(std::max(now_utime(), msg.utime));
 }
 
-void TrajOptimizerModule::on_mission(const mission_v2_t& msg) {
+void TrajOptimizerModule::on_mission(const mission_v3_t& msg) {
   const int64_t now = std::max(now_utime(), msg.utime);
   if (const std::string why = mission_problem(msg); !why.empty()) {
     // A valid mission already held is kept; without one, hold still rather than drift.
@@ -151,6 +159,7 @@ void TrajOptimizerModule::on_mission(const mission_v2_t& msg) {
   }
   if (!mission_ || !same_mission(*mission_, msg)) replan_requested_ = true;
   mission_ = msg;
+  update_fence();
   update(now);
 }
 
@@ -161,6 +170,7 @@ void TrajOptimizerModule::on_local_map(const local_map_t& msg) {
     throw BadInput(e.what());
   }
   map_utime_ = msg.utime;
+  update_fence();
   const int64_t now = std::max(now_utime(), msg.utime);
   // A stop may have lacked only this map: try again at once.
   if (last_plan_ && is_stop(last_plan_->outcome)) replan_requested_ = true;
@@ -238,7 +248,7 @@ void TrajOptimizerModule::fly(int64_t now, PlanResult result) {
   }
   const bool news = !last_plan_ || last_plan_->outcome != result.outcome ||
                     last_plan_->reason != result.reason;
-  if (result.outcome != PlanOutcome::kOptimised && news) {
+  if ((result.outcome != PlanOutcome::kOptimised || !result.reason.empty()) && news) {
     warn(std::string("plan ") + to_string(result.outcome) + ": " + result.reason);
   }
   last_plan_ = std::move(result);
@@ -273,7 +283,15 @@ std::vector<PredictedNeighbour> TrajOptimizerModule::neighbours(int64_t referenc
 
 const DistanceField* TrajOptimizerModule::fresh_map(int64_t now) const {
   const bool fresh = map_ && now - map_utime_ <= seconds_to_utime(params_.map_timeout_s);
-  return fresh ? map_.get() : nullptr;
+  if (!fresh) return nullptr;
+  return fenced_map_ ? static_cast<const DistanceField*>(&*fenced_map_) : map_.get();
+}
+
+void TrajOptimizerModule::update_fence() {
+  fenced_map_.reset();
+  if (map_ && mission_ && mission_->has_geofence) {
+    fenced_map_.emplace(*map_, vector_of(mission_->geofence_min), vector_of(mission_->geofence_max));
+  }
 }
 
 BoundaryState TrajOptimizerModule::state_at(int64_t utime) const {

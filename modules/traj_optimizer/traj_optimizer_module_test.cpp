@@ -57,8 +57,8 @@ odometry_t odometry(int64_t utime, const Eigen::Vector3d& p, const Eigen::Vector
   return o;
 }
 
-mission_v2_t mission(int64_t utime, const Eigen::Vector3d& goal, double swarm_clearance_m = 0.7) {
-  mission_v2_t m{};
+mission_v3_t mission(int64_t utime, const Eigen::Vector3d& goal, double swarm_clearance_m = 0.7) {
+  mission_v3_t m{};
   m.utime = utime;
   for (int a = 0; a < 3; ++a) m.goal[a] = goal[a];
   m.goal_tolerance_m = 0.2;
@@ -226,17 +226,24 @@ TEST_F(TrajOptimizerTest, HoversWithAClearStatusOnANonFiniteGoal) {
   EXPECT_LT(hover.at(0).velocity.norm() + hover.at(hover.duration()).velocity.norm(), 1e-9);
 }
 
-TEST_F(TrajOptimizerTest, HoversWithAClearStatusWhenTheGoalIsInsideAnObstacle) {
+TEST_F(TrajOptimizerTest, ApproachesAGoalTheMapHoldsBlockedAndSaysSo) {
+  // The goal in a pillar of radius 0.5 m: the plan ends at rest where the obstacle clearance
+  // (0.4 m) allows, and the status says why it does not reach the goal.
   send(channels::kLocalMap, map_with_pillar(1000000, {4, 0}, 0.5));
   send(channels::kOdometry, odometry(1000000, kStart, {0.5, 0, 0}));
   send(channels::kMission, mission(1000000, {4, 0, 1}));
   ASSERT_EQ(recorder.trajectories.size(), 1u);
-  EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kBraking);
-  EXPECT_NE(module.status().last_error.find("goal inside an obstacle"), std::string::npos)
+  EXPECT_FALSE(is_stop(module.last_plan()->outcome)) << module.last_plan()->reason;
+  EXPECT_FALSE(module.last_plan()->reaches_goal);
+  EXPECT_NE(module.status().last_error.find("goal blocked in the map: approaching the nearest free point"),
+            std::string::npos)
       << module.status().last_error;
-  const PolynomialTrajectory stop = recorder.last();
-  EXPECT_LT(stop.at(stop.duration()).velocity.norm(), 1e-9);
-  EXPECT_LT((stop.at(0).velocity - Eigen::Vector3d(0.5, 0, 0)).norm(), 1e-9);
+  const PolynomialTrajectory approach = recorder.last();
+  const auto end = approach.at(approach.duration());
+  EXPECT_LT(end.velocity.norm(), 1e-6);
+  // The map's pillar reaches 0.6 m from its centre (whole 0.2 m cells); 0.4 m clear of that.
+  EXPECT_GT((end.position.head<2>() - Eigen::Vector2d(4, 0)).norm(), 0.95);
+  EXPECT_LT((end.position - Eigen::Vector3d(4, 0, 1)).norm(), 1.6) << end.position.transpose();
 }
 
 TEST_F(TrajOptimizerTest, HoversWithAClearStatusOnAnEmptyMap) {
@@ -337,4 +344,25 @@ TEST_F(TrajOptimizerTest, PlansAsSoonAsTheFirstMapArrivesAfterHovering) {
   send(channels::kReplanRequest, replan_request_t{2200000, replan_request_t::REASON_NEIGHBOUR_CLOSE, 0, 0.5});
   EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kBraking);
   EXPECT_NE(module.last_plan()->reason.find("older than"), std::string::npos);
+}
+
+TEST_F(TrajOptimizerTest, PlansWithinTheMissionsGeofence) {
+  // The fence 0.9 m right of the line leaves 0.7 m beside the pillar on that side, less than two
+  // obstacle clearances: the plan passes the pillar on its left and keeps 0.4 m from the fence.
+  send(channels::kLocalMap, map_with_pillar(1000000, {2.5, 0.1}, 0.3));
+  send(channels::kOdometry, odometry(1000000, kStart));
+  mission_v3_t fenced = mission(1000000, {5, 0, 1});
+  fenced.has_geofence = true;
+  const double lo[3] = {-1, -0.9, 0}, hi[3] = {6, 3, 3};
+  for (int a = 0; a < 3; ++a) fenced.geofence_min[a] = lo[a], fenced.geofence_max[a] = hi[a];
+  send(channels::kMission, fenced);
+  ASSERT_NE(module.last_plan(), nullptr);
+  ASSERT_FALSE(is_stop(module.last_plan()->outcome)) << module.last_plan()->reason;
+  const PolynomialTrajectory t = recorder.last();
+  for (double s = 0; s <= t.duration(); s += 0.01) EXPECT_GE(t.at(s).position.y(), -0.9 + 0.4 - 0.02);
+  double y_at_pillar = 0;
+  for (double s = 0; s <= t.duration(); s += 0.01) {
+    if (std::abs(t.at(s).position.x() - 2.5) < 0.05) y_at_pillar = t.at(s).position.y();
+  }
+  EXPECT_GT(y_at_pillar, 0.4 + 0.4 - 0.02);
 }

@@ -187,6 +187,19 @@ PlanResult TrajectoryPlanner::stop(const PlanRequest& request, std::string reaso
   return best;
 }
 
+bool TrajectoryPlanner::keeps_right(const PlanRequest& request) {
+  const double distance = (request.goal - request.start.position).head<2>().norm();
+  if (request.goal != progress_.goal || request.start_utime < progress_.nearest_utime) {
+    progress_ = {request.goal, distance, request.start_utime, false};
+  } else if (distance <= progress_.nearest - params_.keep_right_progress) {
+    progress_.nearest = distance;
+    progress_.nearest_utime = request.start_utime;
+  } else if (request.start_utime - progress_.nearest_utime > params_.keep_right_stall * 1e6) {
+    progress_.stalled = true;
+  }
+  return params_.keep_right_deg > 0 && !progress_.stalled;
+}
+
 PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   const BoundaryState& start = request.start;
   if (!start.position.allFinite() || !start.velocity.allFinite() ||
@@ -201,9 +214,16 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   const DistanceField& map = *request.map;
   const MapWindow window = map.window();
   const bool goal_in_window = window.contains(request.goal);
-  if (goal_in_window && map.distance(request.goal, nullptr) < params_.clearances.obstacle) {
-    return stop(request, "goal inside an obstacle (or nearer one than the clearance)");
-  }
+  // A goal the map holds blocked is approached, not given up: the map may be wrong there (a
+  // neighbour that passed it is mapped until the camera sees the place free again), and only
+  // nearer can the camera see it. The guide path ends at the nearest open cell it reaches.
+  const bool goal_blocked =
+      goal_in_window && map.distance(request.goal, nullptr) < params_.clearances.obstacle;
+  const auto noted = [goal_blocked](PlanResult& r) {
+    static const std::string kApproach = "goal blocked in the map: approaching the nearest free point";
+    if (goal_blocked) r.reason = r.reason.empty() ? kApproach : kApproach + "; " + r.reason;
+    return std::move(r);
+  };
   // What the front end and the cost keep clear of; the check keeps the predictions' clearances.
   std::vector<PredictedNeighbour> passed;
   passed.reserve(request.neighbours.size());
@@ -222,7 +242,7 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   } else {
     // Right of the goal's bearing where that way is open and nearly straight; else (a wall, a
     // corridor heading elsewhere) the goal's bearing itself.
-    if (params_.keep_right_deg > 0) {
+    if (keeps_right(request)) {
       const Eigen::Vector3d right = local_target(
           window, start.position,
           keep_right(start.position, request.goal, params_.keep_right_deg * geometry::kDegree), target_margin);
@@ -263,7 +283,7 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
     if (result.check.ok()) {
       result.outcome = attempt == 0 ? PlanOutcome::kOptimised : PlanOutcome::kRetried;
       result.trajectory = std::move(candidate);
-      return result;
+      return noted(result);
     }
     result.reason = (attempt == 0 ? "first optimum failed the check: " : "retry failed the check: ") +
                     result.check.violation;
@@ -296,7 +316,7 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
         result.reason += "; flown slower (durations stretched)";
         result.check = check;
         result.trajectory = std::move(slower);
-        return result;
+        return noted(result);
       }
     }
   }
@@ -304,7 +324,7 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   failed.check = result.check;
   failed.iterations = result.iterations;
   failed.evaluations = result.evaluations;
-  return failed;
+  return noted(failed);
 }
 
 }  // namespace mpcde::traj_optimizer

@@ -254,3 +254,67 @@ TEST(TrajectoryPlanner, HeadsAlongTheGoalsBearingWhereAWallBarsTheWayToTheRight)
   EXPECT_NEAR(end.y(), 0.0, 0.1);
   EXPECT_GE(measure(r.trajectory, walled).min_obstacle, kClearance);
 }
+
+TEST(TrajectoryPlanner, DropsKeepRightForAGoalOnceTheFlightStalls) {
+  // Replans every 0.5 s towards a goal 22 m ahead, beyond the window: the plan's end lies right
+  // of the bearing (y < 0) while the drone comes nearer, and on it (y = 0) once it has gone
+  // keep_right_stall (10 s) without coming keep_right_progress (1 m) nearer, until the goal moves.
+  const PillarField open(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1), {});
+  TrajectoryPlanner planner{PlannerParams{}};
+  const auto end_y = [&](double t, const Eigen::Vector3d& goal, double x) {
+    PlanRequest request = request_to(goal, open, 1.0, 2.0);
+    request.start_utime = int64_t(t * 1e6);
+    request.start.position.x() = x;
+    const PlanResult r = planner.plan(request);
+    EXPECT_FALSE(is_stop(r.outcome)) << r.reason;
+    return r.trajectory.at(r.trajectory.duration()).position.y();
+  };
+  const Eigen::Vector3d goal(22, 0, 1);
+  // 1.2 m of progress at 8 s restarts the 10 s: still turned at 17.5 s.
+  for (double t = 0; t <= 17.5; t += 0.5) EXPECT_LT(end_y(t, goal, t < 8 ? 0 : 1.2), -1.0) << t;
+  for (double t = 18.5; t <= 25; t += 0.5) EXPECT_NEAR(end_y(t, goal, 1.2), 0.0, 0.1) << t;
+  // Coming nearer again does not bring keep right back for this goal; a new goal does.
+  EXPECT_NEAR(end_y(25.5, goal, 3), 0.0, 0.1);
+  EXPECT_LT(end_y(26, Eigen::Vector3d(22, 0.5, 1), 3), -1.0);
+}
+
+TEST(GeofencedField, IsTheNearerOfTheMapAndTheFencesFacesWithItsGradient) {
+  const PillarField pillars(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1),
+                            {Pillar{Eigen::Vector2d(5, 0), 0.3}});
+  const GeofencedField fenced(pillars, {0, -2, 0}, {10, 2, 3});
+  // Inside, near a face; outside, minus the distance to the box (to an edge, diagonally).
+  EXPECT_NEAR(fenced.distance({2, 1.5, 1}, nullptr), 0.5, 1e-12);
+  EXPECT_NEAR(fenced.distance({2, -2.5, 1}, nullptr), -0.5, 1e-12);
+  EXPECT_NEAR(fenced.distance({-3, 6, 1}, nullptr), -5.0, 1e-12);
+  // Near the pillar, the pillar's distance.
+  EXPECT_NEAR(fenced.distance({5, 0.8, 1}, nullptr), pillars.distance({5, 0.8, 1}, nullptr), 1e-12);
+  // The gradient against central differences, inside and outside, away from the kinks.
+  for (const Eigen::Vector3d p : {Eigen::Vector3d(2, 1.5, 1), Eigen::Vector3d(2, -2.5, 1),
+                                  Eigen::Vector3d(-3, 6, 1), Eigen::Vector3d(5, 0.8, 1),
+                                  Eigen::Vector3d(9.7, 0.2, 1.5)}) {
+    Eigen::Vector3d gradient, numeric;
+    fenced.distance(p, &gradient);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d h = 1e-6 * Eigen::Vector3d::Unit(k);
+      numeric[k] = (fenced.distance(p + h, nullptr) - fenced.distance(p - h, nullptr)) / 2e-6;
+    }
+    EXPECT_TRUE(gradient.isApprox(numeric, 1e-5)) << p.transpose() << ": " << gradient.transpose();
+  }
+}
+
+TEST(TrajectoryPlanner, KeepsTheObstacleClearanceFromTheGeofence) {
+  // A geofence 1.2 m to the right of the drone's line, the goal 22 m ahead: keep right would
+  // take the plan across the fence, so it heads along the bearing, inside the fence by the
+  // obstacle clearance all the way.
+  const PillarField open(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1), {});
+  const GeofencedField fenced(open, {-5, -1.2, 0}, {30, 5, 3});
+  const PlanResult r = TrajectoryPlanner{PlannerParams{}}.plan(request_to({22, 0, 1}, fenced, 1.0, 2.0));
+  ASSERT_FALSE(is_stop(r.outcome)) << r.reason;
+  EXPECT_GT(r.trajectory.at(r.trajectory.duration()).position.x(), 10.0);
+  EXPECT_GE(measure(r.trajectory, fenced).min_obstacle, kClearance);
+  double least_y = 0;
+  for (double t = 0; t <= r.trajectory.duration(); t += 0.01) {
+    least_y = std::min(least_y, r.trajectory.at(t).position.y());
+  }
+  EXPECT_GE(least_y, -1.2 + kClearance);
+}

@@ -145,7 +145,7 @@ YawPlannerModule::YawPlannerModule(ModuleContext context, Params params)
   subscribe(channels::kMission, &YawPlannerModule::on_mission);
 }
 
-void YawPlannerModule::on_mission(const mission_v2_t& msg) {
+void YawPlannerModule::on_mission(const mission_v3_t& msg) {
   // v_max of Eq. 1 is the speed limit the drone is flying under; yaw_rate_max and C_s are the
   // flight's too.
   if (const std::string why = mission_problem(msg); !why.empty()) throw BadInput(why);

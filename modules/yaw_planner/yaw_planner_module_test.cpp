@@ -2,7 +2,7 @@
 
 #include "mpcde/yaw_planner/test_support.hpp"
 
-#include "mpcde/mission_v2_t.hpp"
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
@@ -60,7 +60,7 @@ class Shell : public ::testing::Test {
   }
   void send_mission(double max_velocity_mps, double max_yaw_rate_rad_s = 2,
                     double swarm_clearance_m = 0.7) {
-    mission_v2_t m{};
+    mission_v3_t m{};
     m.utime = clock;
     m.goal[0] = 6;
     m.goal_tolerance_m = 0.5;

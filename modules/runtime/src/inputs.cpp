@@ -60,7 +60,7 @@ std::string OdometryGate::check(const odometry_t& msg) {
          " in a row to follow it)";
 }
 
-std::string mission_problem(const mission_v2_t& msg) {
+std::string mission_problem(const mission_v3_t& msg) {
   auto in_range = [](double x, double max) { return x >= kMinPlausibleLimit && x <= max; };
   if (!is_finite3(msg.goal) || !within(msg.goal, kMaxPlausibleDistanceM) ||
       !in_range(msg.max_velocity_mps, kMaxPlausibleSpeedMps) ||
@@ -68,6 +68,20 @@ std::string mission_problem(const mission_v2_t& msg) {
       !in_range(msg.max_yaw_rate_rad_s, kMaxPlausibleYawRateRadS) ||
       !in_range(msg.swarm_clearance_m, kMaxPlausibleClearanceM) || !(msg.goal_tolerance_m >= 0)) {
     return "mission with a non-finite or implausible goal, or limits outside [0.001, 100]";
+  }
+  if (msg.has_geofence) {
+    if (!within(msg.geofence_min, kMaxPlausibleDistanceM) ||
+        !within(msg.geofence_max, kMaxPlausibleDistanceM)) {
+      return "mission with a non-finite or implausible geofence";
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!(msg.geofence_min[axis] < msg.geofence_max[axis])) {
+        return "mission with an empty geofence (its least corner not below its greatest)";
+      }
+      if (!(msg.geofence_min[axis] <= msg.goal[axis] && msg.goal[axis] <= msg.geofence_max[axis])) {
+        return "mission with its goal outside its geofence";
+      }
+    }
   }
   return "";
 }

@@ -19,8 +19,8 @@ odometry_t odometry_at(int64_t utime, const Eigen::Vector3d& position = {1, 2, 1
   return msg;
 }
 
-mission_v2_t good_mission() {
-  mission_v2_t m{};
+mission_v3_t good_mission() {
+  mission_v3_t m{};
   m.goal[0] = 5;
   m.goal_tolerance_m = 0.5;
   m.max_velocity_mps = 1;
@@ -97,26 +97,48 @@ TEST(Inputs, TheGateRefusesAPositionTheDroneCannotHaveReachedUntilItHolds) {
 TEST(Inputs, MissionNeedsAFiniteGoalAndPositiveLimits) {
   EXPECT_EQ(mission_problem(good_mission()), "");
   auto broken = [](auto change) {
-    mission_v2_t m = good_mission();
+    mission_v3_t m = good_mission();
     change(m);
     return !mission_problem(m).empty();
   };
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.goal[1] = std::nan(""); }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_velocity_mps = 0; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_velocity_mps = INFINITY; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_acceleration_mps2 = -1; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.goal_tolerance_m = -0.1; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_acceleration_mps2 = 1e-300; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_velocity_mps = 101; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.goal[0] = 1e6; }));
-  EXPECT_FALSE(broken([](mission_v2_t& m) { m.max_velocity_mps = 100; }));
-  EXPECT_FALSE(broken([](mission_v2_t& m) { m.max_acceleration_mps2 = 0.001; }));
-  EXPECT_FALSE(broken([](mission_v2_t& m) { m.goal_tolerance_m = 0; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_yaw_rate_rad_s = 0; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.max_yaw_rate_rad_s = std::nan(""); }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.swarm_clearance_m = -0.7; }));
-  EXPECT_TRUE(broken([](mission_v2_t& m) { m.swarm_clearance_m = 1e9; }));
-  EXPECT_FALSE(broken([](mission_v2_t& m) { m.max_yaw_rate_rad_s = 100; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.goal[1] = std::nan(""); }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.max_velocity_mps = 0; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.max_velocity_mps = INFINITY; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.max_acceleration_mps2 = -1; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.goal_tolerance_m = -0.1; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.max_acceleration_mps2 = 1e-300; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.max_velocity_mps = 101; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.goal[0] = 1e6; }));
+  EXPECT_FALSE(broken([](mission_v3_t& m) { m.max_velocity_mps = 100; }));
+  EXPECT_FALSE(broken([](mission_v3_t& m) { m.max_acceleration_mps2 = 0.001; }));
+  EXPECT_FALSE(broken([](mission_v3_t& m) { m.goal_tolerance_m = 0; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.max_yaw_rate_rad_s = 0; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.max_yaw_rate_rad_s = std::nan(""); }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.swarm_clearance_m = -0.7; }));
+  EXPECT_TRUE(broken([](mission_v3_t& m) { m.swarm_clearance_m = 1e9; }));
+  EXPECT_FALSE(broken([](mission_v3_t& m) { m.max_yaw_rate_rad_s = 100; }));
+}
+
+TEST(Inputs, AMissionsGeofenceMustBeAFiniteBoxAroundItsGoal) {
+  const auto with_fence = [](Eigen::Vector3d lo, Eigen::Vector3d hi) {
+    mission_v3_t m = good_mission();  // goal (5, 0, 0)
+    m.has_geofence = true;
+    for (int k = 0; k < 3; ++k) m.geofence_min[k] = lo[k], m.geofence_max[k] = hi[k];
+    return mission_problem(m);
+  };
+  EXPECT_EQ(with_fence({-10, -10, -1}, {10, 10, 3}), "");
+  EXPECT_EQ(with_fence({-10, -10, 0}, {5, 10, 3}), "");  // the goal on a face
+  EXPECT_EQ(with_fence({-10, -10, -1}, {4, 10, 3}), "mission with its goal outside its geofence");
+  EXPECT_EQ(with_fence({-10, -10, -1}, {10, -10, 3}),
+            "mission with an empty geofence (its least corner not below its greatest)");
+  EXPECT_EQ(with_fence({-10, std::nan(""), -1}, {10, 10, 3}),
+            "mission with a non-finite or implausible geofence");
+  EXPECT_EQ(with_fence({-10, -10, -1}, {10, 10, 1e6}),
+            "mission with a non-finite or implausible geofence");
+  // Not read without has_geofence.
+  mission_v3_t m = good_mission();
+  m.geofence_min[0] = std::nan("");
+  EXPECT_EQ(mission_problem(m), "");
 }
 
 TEST(Inputs, RateScheduleHoldsItsRateOnAFasterJitteryInputAndRestartsAfterAGap) {

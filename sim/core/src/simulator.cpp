@@ -3,7 +3,7 @@
 #include "mpcde/depth_image_t.hpp"
 #include "mpcde/procman_status_t.hpp"
 #include "mpcde/flight_setpoint_t.hpp"
-#include "mpcde/mission_v2_t.hpp"
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/rgb_image_t.hpp"
 #include "mpcde/shared_trajectory_t.hpp"
 #include "mpcde/world_obstacles_t.hpp"
@@ -458,7 +458,7 @@ struct Simulator::Impl {
   }
 
   static void poison(odometry_t& msg) { msg.pose.position[0] = std::nan(""); }
-  static void poison(mission_v2_t& msg) { msg.goal[0] = std::nan(""); }
+  static void poison(mission_v3_t& msg) { msg.goal[0] = std::nan(""); }
   template <class Msg>
   static void poison(Msg&) {}  // nan faults are parsed for ODOMETRY and MISSION only
 
@@ -623,13 +623,19 @@ struct Simulator::Impl {
 
   void publish_missions() {
     for (Drone& d : drones) {
-      mission_v2_t m{};
+      mission_v3_t m{};
       for (int k = 0; k < 3; ++k) m.goal[k] = d.spec.goal[k];
       m.goal_tolerance_m = scenario.goal_tolerance_m;
       m.max_velocity_mps = d.spec.max_vel_mps;
       m.max_acceleration_mps2 = scenario.vehicle.max_acc_mps2;
       m.max_yaw_rate_rad_s = scenario.vehicle.max_yaw_rate_rad_s;
       m.swarm_clearance_m = scenario.vehicle.swarm_clearance_m;
+      // The operator's geofence: the world's bounds, which the metrics count leaving as a collision.
+      m.has_geofence = true;
+      for (int k = 0; k < 3; ++k) {
+        m.geofence_min[k] = scenario.bounds.min[k];
+        m.geofence_max[k] = scenario.bounds.max[k];
+      }
       send(d, channels::kMission, m);
     }
   }

@@ -1,6 +1,6 @@
 #include "mpcde/sim/simulator.hpp"
 
-#include "mpcde/mission_v2_t.hpp"
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/shared_trajectory_t.hpp"
@@ -106,7 +106,7 @@ TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
   EXPECT_GE(counts.at("D1/STATUS_FLIGHT_BRIDGE"), 3);
 }
 
-TEST(Simulator, EachDronesMissionCarriesItsOwnSpeedLimitAndTheVehiclesOtherLimits) {
+TEST(Simulator, EachDronesMissionCarriesItsOwnSpeedLimitTheVehiclesOtherLimitsAndTheGeofence) {
   RunOptions options;
   options.out_dir = temp_dir("speed_limits");
   const Scenario scenario = parse_scenario(R"(name: two_speeds
@@ -125,12 +125,15 @@ vehicle: {max_acc: 1.5, max_yaw_rate: 1.25, swarm_clearance: 0.9}
   lcm::LogFile log(options.out_dir + "/run.lcmlog", "r");
   while (const lcm::LogEvent* e = log.readNextEvent()) {
     if (e->channel != "D1/MISSION" && e->channel != "D2/MISSION") continue;
-    mission_v2_t m;
+    mission_v3_t m;
     ASSERT_EQ(m.decode(e->data, 0, e->datalen), e->datalen);
     limits[e->channel].insert(m.max_velocity_mps);
     others.insert({m.max_acceleration_mps2, m.max_yaw_rate_rad_s, m.swarm_clearance_m});
+    // The geofence is the world's bounds.
+    others.insert({double(m.has_geofence), m.geofence_min[0], m.geofence_min[1], m.geofence_min[2],
+                   m.geofence_max[0], m.geofence_max[1], m.geofence_max[2]});
   }
-  EXPECT_EQ(others, (std::set<std::vector<double>>{{1.5, 1.25, 0.9}}));
+  EXPECT_EQ(others, (std::set<std::vector<double>>{{1.5, 1.25, 0.9}, {1, -6, -6, 0, 6, 6, 3}}));
   EXPECT_EQ(limits["D1/MISSION"], std::set<double>{1.0});
   EXPECT_EQ(limits["D2/MISSION"], std::set<double>{0.5});
   // The scripted pilot flies at its mission's limit: the slower drone covers about half the way.
@@ -325,7 +328,7 @@ TEST(Simulator, InjectsTheMessageFaultsOnTheWayToTheBus) {
       undecodable_2 += o.decode(e->data, 0, e->datalen) < 0;
     }
     if (channel == "D1/MISSION") {
-      mission_v2_t m;
+      mission_v3_t m;
       ASSERT_GT(m.decode(e->data, 0, e->datalen), 0);
       mission_1_stamps.push_back(m.utime);
     }

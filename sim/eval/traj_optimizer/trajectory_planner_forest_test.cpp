@@ -67,20 +67,17 @@ TEST(TrajectoryPlanner, BrakesWithAReasonWhenThereIsNoSafePlan) {
     EXPECT_LT(last.velocity.norm(), 1e-9);
     EXPECT_LT(last.acceleration.norm(), 1e-9);
   };
-  const auto& pillar = map.pillars().front();
-  PlanRequest in_obstacle = request_to({pillar.center.x(), pillar.center.y(), 1}, map, 1, 2);
-  in_obstacle.start.velocity = Eigen::Vector3d(1, 0, 0);
-  const PlanResult blocked = planner.plan(in_obstacle);
-  expect_braking(blocked, "goal inside an obstacle", in_obstacle.start);
-  // Stopping from 1 m/s within a_max = 2 m/s^2.
-  for (double t = 0; t <= blocked.trajectory.duration(); t += 0.01) {
-    EXPECT_LE(blocked.trajectory.at(t).acceleration.norm(), 2.0 * (1 + 1e-6));
-  }
   const PlanRequest nan_goal = request_to({std::nan(""), 0, 1}, map, 1, 2);
   expect_braking(planner.plan(nan_goal), "non-finite goal", nan_goal.start);
   PlanRequest no_map = request_to({10, 0, 1}, map, 1, 2);
   no_map.map = nullptr;
-  expect_braking(planner.plan(no_map), "no local map", no_map.start);
+  no_map.start.velocity = Eigen::Vector3d(1, 0, 0);
+  const PlanResult blind = planner.plan(no_map);
+  expect_braking(blind, "no local map", no_map.start);
+  // Stopping from 1 m/s within a_max = 2 m/s^2.
+  for (double t = 0; t <= blind.trajectory.duration(); t += 0.01) {
+    EXPECT_LE(blind.trajectory.at(t).acceleration.norm(), 2.0 * (1 + 1e-6));
+  }
   EXPECT_THROW(planner.plan(request_to({10, 0, 1}, map, 0, 2)), std::invalid_argument);
 }
 

@@ -2,7 +2,7 @@
 // messages in the same words, and the fixed-rate schedule of module-time outputs.
 #pragma once
 
-#include "mpcde/mission_v2_t.hpp"
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/odometry_t.hpp"
 
 #include <cstdint>
@@ -58,7 +58,7 @@ class OdometryGate {
 // Why a mission cannot be flown, "" when it can: a non-finite or implausible goal, speed or
 // acceleration, yaw-rate limits or a swarm clearance outside the plausible ranges, a negative goal
 // tolerance.
-std::string mission_problem(const mission_v2_t& msg);
+std::string mission_problem(const mission_v3_t& msg);
 
 // An output due at a fixed rate of message time. Scheduled rather than spaced, so that the rate
 // holds whatever the rate and jitter of the input it rides on; after a gap of more than a period

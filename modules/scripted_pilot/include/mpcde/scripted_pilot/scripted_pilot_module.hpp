@@ -3,7 +3,7 @@
 
 #include "mpcde/scripted_pilot/straight_line.hpp"
 
-#include "mpcde/mission_v2_t.hpp"
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/runtime/inputs.hpp"
 #include "mpcde/runtime/module.hpp"
@@ -25,11 +25,11 @@ class ScriptedPilotModule : public Module {
 
  private:
   void on_odometry(const odometry_t& msg);
-  void on_mission(const mission_v2_t& msg);
+  void on_mission(const mission_v3_t& msg);
 
   Params params_;
   OdometryGate odometry_gate_;
-  std::optional<mission_v2_t> mission_;
+  std::optional<mission_v3_t> mission_;
   std::optional<StraightLine> line_;
   int64_t line_start_utime_ = 0;
   int64_t last_setpoint_utime_ = -1;

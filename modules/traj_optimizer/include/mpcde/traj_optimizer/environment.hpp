@@ -78,4 +78,21 @@ PredictedNeighbour passing_on_the_right(const PredictedNeighbour& neighbour,
                                         const Eigen::Vector3d& own_velocity, double offset,
                                         double full_at_speed);
 
+// A map seen through a geofence (the mission's box, [min, max] per axis): the distance is the
+// nearer of the map's obstacles and the fence's faces, negative outside the box, so the front
+// end, the cost and the check all keep the obstacle clearance from the fence as from a wall.
+// Unknown space and the window are the map's. MAP must outlive this.
+class GeofencedField : public DistanceField {
+ public:
+  GeofencedField(const DistanceField& map, const Eigen::Vector3d& min, const Eigen::Vector3d& max)
+      : map_(map), min_(min), max_(max) {}
+  double distance(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
+  bool is_unknown(const Eigen::Vector3d& p) const override { return map_.is_unknown(p); }
+  MapWindow window() const override { return map_.window(); }
+
+ private:
+  const DistanceField& map_;
+  Eigen::Vector3d min_, max_;
+};
+
 }  // namespace mpcde::traj_optimizer

@@ -9,7 +9,7 @@
 #include "mpcde/traj_optimizer/trajectory_planner.hpp"
 
 #include "mpcde/local_map_t.hpp"
-#include "mpcde/mission_v2_t.hpp"
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/replan_request_t.hpp"
 #include "mpcde/runtime/inputs.hpp"
@@ -50,7 +50,7 @@ class TrajOptimizerModule : public Module {
 
  private:
   void on_odometry(const odometry_t& msg);
-  void on_mission(const mission_v2_t& msg);
+  void on_mission(const mission_v3_t& msg);
   void on_local_map(const local_map_t& msg);
   void on_tracks(const track_list_t& msg);
   void on_swarm_trajectory(const shared_trajectory_t& msg);
@@ -64,7 +64,9 @@ class TrajOptimizerModule : public Module {
   void check_current(int64_t now);
   // Neighbours on the clock of REFERENCE_UTIME (their t = 0).
   std::vector<PredictedNeighbour> neighbours(int64_t reference_utime) const;
+  // The map planned with (within the geofence) when it is no older than map_timeout_s.
   const DistanceField* fresh_map(int64_t now) const;
+  void update_fence();  // after a new map or mission
   // The state to plan from at UTIME: the trajectory being flown while the drone follows it,
   // else odometry.
   BoundaryState state_at(int64_t utime) const;
@@ -75,8 +77,9 @@ class TrajOptimizerModule : public Module {
   TrajectoryPlanner planner_;
   std::optional<odometry_t> odometry_;
   OdometryGate odometry_gate_;
-  std::optional<mission_v2_t> mission_;
+  std::optional<mission_v3_t> mission_;
   std::shared_ptr<const LocalMapField> map_;
+  std::optional<GeofencedField> fenced_map_;  // map_ within the mission's geofence, if it has one
   int64_t map_utime_ = 0;
   std::optional<neighbour_prediction::NeighbourPredictor> tracks_;
   std::map<int32_t, trajectory::PolynomialTrajectory> shared_;  // newest per sender

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,12 @@ struct PlannerParams {
   // ...only where the guide path to that target reaches it within this times the straight
   // distance; else the local target on the goal's bearing (a wall or corridor in the way).
   double keep_right_detour = 1.3;
+  // s, m: keep right yields to progress. Once the drone has gone this long without coming this
+  // much nearer the goal (horizontally) than it has been, it heads along the goal's bearing until
+  // the goal changes: a convention that stalls the flight (the turned target and the bearing
+  // alternating among obstacles) is dropped rather than flown for ever.
+  double keep_right_stall = 10;
+  double keep_right_progress = 1.0;
 
   // The check's limits on clearances alone (no speed or acceleration): what a plan and the
   // trajectory being flown are both checked against.
@@ -90,7 +97,9 @@ inline bool is_stop(PlanOutcome outcome) {
 
 struct PlanResult {
   PlanOutcome outcome = PlanOutcome::kBraking;
-  std::string reason;  // why not kOptimised ("" when it is)
+  // Why not kOptimised, and what the plan does instead of heading for the goal ("goal blocked in
+  // the map: approaching the nearest free point"); "" for a plan optimised towards the goal.
+  std::string reason;
   trajectory::PolynomialTrajectory trajectory;
   bool reaches_goal = false;  // ends at rest at the goal (else at a local target, or a stop)
   CheckReport check;          // of the optimised trajectory (empty when none was optimised)
@@ -105,8 +114,11 @@ class TrajectoryPlanner {
   explicit TrajectoryPlanner(PlannerParams params);
 
   // Throws std::invalid_argument on a non-finite start or limits that are not positive and
-  // finite; every other problem (non-finite goal, no map, goal in an obstacle, no path, no
-  // feasible optimum) is a stop (see stop()) with its reason.
+  // finite; every other problem (non-finite goal, no map, no path, no feasible optimum) is a
+  // stop (see stop()) with its reason. A goal nearer an obstacle in the map than the clearance
+  // is approached (the plan ends at the nearest free point), with that as its reason.
+  // Requests come in time order: plan() remembers the progress towards the goal
+  // (keep_right_stall).
   PlanResult plan(const PlanRequest& request);
 
   // The stop for REQUEST with REASON: what plan() returns when it finds no plan, and what a
@@ -132,8 +144,21 @@ class TrajectoryPlanner {
   double stop_neighbour_gap(const trajectory::PolynomialTrajectory& stop,
                             const std::vector<PredictedNeighbour>& neighbours) const;
 
+  // Whether REQUEST's goal, beyond the map, is headed for right of its bearing: keep_right_deg
+  // is on and the flight to this goal has not stalled. Updates progress_.
+  bool keeps_right(const PlanRequest& request);
+
+  // The progress towards the goal, for keep_right_stall.
+  struct Progress {
+    Eigen::Vector3d goal = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    double nearest = 0;         // m, the least horizontal distance to the goal so far
+    int64_t nearest_utime = 0;  // us, when the drone came that near
+    bool stalled = false;       // keep right dropped for this goal
+  };
+
   PlannerParams params_;
   GuidePathSearch guide_;
+  Progress progress_;
 };
 
 }  // namespace mpcde::traj_optimizer

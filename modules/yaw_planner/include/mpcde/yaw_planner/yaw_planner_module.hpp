@@ -6,7 +6,7 @@
 #include "mpcde/yaw_planner/yaw_planner.hpp"
 
 #include "mpcde/local_map_t.hpp"
-#include "mpcde/mission_v2_t.hpp"
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
 #include "mpcde/runtime/inputs.hpp"
@@ -56,7 +56,7 @@ class YawPlannerModule : public Module {
   void on_local_map(const local_map_t& msg);
   void on_tracks(const track_list_t& msg);
   void on_trajectory(const polynomial_trajectory_t& msg);
-  void on_mission(const mission_v2_t& msg);
+  void on_mission(const mission_v3_t& msg);
   void plan(int64_t now, const odometry_t& odometry);
   // What the plan had to do without, "" when nothing.
   std::string shortcomings(bool map_fresh, bool tracks_fresh) const;
