@@ -57,7 +57,8 @@ class OdometryGate {
 
 // Why a mission cannot be flown, "" when it can: a non-finite or implausible goal, speed or
 // acceleration, yaw-rate limits or a swarm clearance outside the plausible ranges, a negative goal
-// tolerance.
+// tolerance; with has_geofence, a fence that is not finite and plausible, is empty on an axis or
+// leaves the goal outside.
 std::string mission_problem(const mission_v3_t& msg);
 
 // An output due at a fixed rate of message time. Scheduled rather than spaced, so that the rate
