@@ -13,13 +13,14 @@ namespace {
 
 Eigen::Vector3d vector_of(const double* v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
+bool same_point(const double* a, const double* b) { return (vector_of(a) - vector_of(b)).norm() < 1e-6; }
+
 bool same_mission(const mission_v3_t& a, const mission_v3_t& b) {
-  return (vector_of(a.goal) - vector_of(b.goal)).norm() < 1e-6 &&
-         a.max_velocity_mps == b.max_velocity_mps &&
+  return same_point(a.goal, b.goal) && a.max_velocity_mps == b.max_velocity_mps &&
          a.max_acceleration_mps2 == b.max_acceleration_mps2 && a.swarm_clearance_m == b.swarm_clearance_m &&
          a.has_geofence == b.has_geofence &&
-         (!a.has_geofence || ((vector_of(a.geofence_min) - vector_of(b.geofence_min)).norm() < 1e-6 &&
-                              (vector_of(a.geofence_max) - vector_of(b.geofence_max)).norm() < 1e-6));
+         (!a.has_geofence || (same_point(a.geofence_min, b.geofence_min) &&
+                              same_point(a.geofence_max, b.geofence_max)));
 }
 
 // A broadcast trajectory as a neighbour: held at its ends, like the tracker's prediction.
