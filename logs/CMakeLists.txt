@@ -1,6 +1,7 @@
 # Log tools: reading run logs (with precise damage reports), the simulator's truth as a
 # timeline, and the `mpcde-log` command.
-add_library(mpcde_logs tools/src/log_reader.cpp tools/src/truth_timeline.cpp)
+add_library(mpcde_logs tools/src/log_dump.cpp tools/src/log_reader.cpp tools/src/message_fields.cpp
+            tools/src/truth_timeline.cpp)
 target_include_directories(mpcde_logs PUBLIC tools/include)
 target_link_libraries(mpcde_logs PUBLIC mpcde_lcmtypes Eigen3::Eigen)
 
@@ -10,6 +11,8 @@ target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_analysis PkgConfig::LCM
 # Run analysis and plots: `mpcde-log analyze | video | bars`.
 add_subdirectory(analysis)
 
-mpcde_add_test(logs_test SOURCES tools/test/log_reader_test.cpp tools/test/truth_timeline_test.cpp
-               LIBS mpcde_logs PkgConfig::LCM)
+mpcde_add_test(logs_test SOURCES tools/test/log_dump_test.cpp tools/test/log_reader_test.cpp
+               tools/test/message_fields_test.cpp
+               tools/test/truth_timeline_test.cpp
+               LIBS mpcde_logs mpcde_runtime PkgConfig::LCM)
 add_subdirectory(replay)

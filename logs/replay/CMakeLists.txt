@@ -1,7 +1,7 @@
 # Process replay: one module of the drone stack on a recorded log (`mpcde-replay run`), the
 # field-by-field comparison of replayed logs (`mpcde-replay diff`), and the cutting of simulator
 # logs into small replay inputs (`mpcde-replay cut`).
-add_library(mpcde_replay src/message_fields.cpp src/log_diff.cpp src/replay.cpp)
+add_library(mpcde_replay src/log_diff.cpp src/replay.cpp)
 target_include_directories(mpcde_replay PUBLIC include)
 target_link_libraries(mpcde_replay PUBLIC mpcde_logs mpcde_sim)
 
@@ -9,5 +9,5 @@ add_executable(mpcde-replay src/mpcde_replay_main.cpp)
 target_link_libraries(mpcde-replay PRIVATE mpcde_replay CLI11::CLI11)
 
 mpcde_add_test(replay_test
-  SOURCES test/message_fields_test.cpp test/log_diff_test.cpp test/replay_test.cpp
+  SOURCES test/log_diff_test.cpp test/replay_test.cpp
   LIBS mpcde_replay)

@@ -14,7 +14,14 @@
 namespace mpcde::replay {
 namespace {
 
+using logs::Field;
+using logs::Fields;
+using logs::FieldValue;
 using logs::LogEvent;
+using logs::MessageType;
+using logs::find_type;
+using logs::fingerprint_of;
+using logs::to_text;
 using ChannelEvents = std::map<std::string, std::vector<LogEvent>>;
 
 // The channel without a bus prefix of the simulator's log ("D2/TRACKS" -> "TRACKS").
@@ -228,54 +235,17 @@ class Comparer {
 
 }  // namespace
 
-std::optional<std::vector<FieldPattern::Segment>> FieldPattern::split(const std::string& path) {
-  std::vector<Segment> segments;
-  std::size_t pos = 0;
-  while (true) {
-    Segment s;
-    while (pos < path.size() && (std::isalnum((unsigned char)path[pos]) || path[pos] == '_')) {
-      s.name += path[pos++];
-    }
-    if (s.name.empty()) return std::nullopt;
-    while (pos < path.size() && path[pos] == '[') {
-      const auto close = path.find(']', pos);
-      if (close == std::string::npos || close == pos + 1) return std::nullopt;
-      const std::string index = path.substr(pos + 1, close - pos - 1);
-      if (!std::all_of(index.begin(), index.end(), [](unsigned char c) { return std::isdigit(c); })) {
-        return std::nullopt;
-      }
-      s.indices.push_back(index);
-      pos = close + 1;
-    }
-    segments.push_back(std::move(s));
-    if (pos == path.size()) return segments;
-    if (path[pos] != '.') return std::nullopt;
-    ++pos;
+namespace {
+
+logs::FieldPattern field_pattern(const std::string& text, const std::string& source) {
+  try {
+    return logs::FieldPattern::parse(text, source);
+  } catch (const std::invalid_argument& e) {
+    throw DiffError(e.what());
   }
 }
 
-FieldPattern FieldPattern::parse(const std::string& text, const std::string& source) {
-  if (text == "*") return FieldPattern{text, {}};  // no segment to match: every field
-  auto segments = split(text);
-  if (!segments) {
-    throw DiffError(source + ": '" + text +
-                    "' is not a field path (names and [index] joined by '.', e.g. "
-                    "tracks.position or tracks[0].position[2])");
-  }
-  return FieldPattern{text, std::move(*segments)};
-}
-
-bool FieldPattern::matches(const std::string& path) const {
-  const auto segments = split(path);
-  if (!segments || segments->size() < segments_.size()) return false;
-  for (std::size_t i = 0; i < segments_.size(); ++i) {
-    const Segment& want = segments_[i];
-    const Segment& have = (*segments)[i];
-    if (want.name != have.name || want.indices.size() > have.indices.size()) return false;
-    if (!std::equal(want.indices.begin(), want.indices.end(), have.indices.begin())) return false;
-  }
-  return true;
-}
+}  // namespace
 
 IgnoreRule parse_ignore(const std::string& option) {
   const std::string source = "--ignore '" + option + "'";
@@ -284,7 +254,7 @@ IgnoreRule parse_ignore(const std::string& option) {
   const auto dot = option.find('.');
   rule.channel = option.substr(0, dot);
   check_channel(rule.channel, source);
-  if (dot != std::string::npos) rule.field = FieldPattern::parse(option.substr(dot + 1), source);
+  if (dot != std::string::npos) rule.field = field_pattern(option.substr(dot + 1), source);
   return rule;
 }
 
@@ -303,7 +273,7 @@ Tolerance parse_tolerance(const std::string& option) {
   if (number.empty() || used != number.size() || !std::isfinite(abs) || abs < 0) {
     throw DiffError(source + ": '" + number + "' is not a finite, non-negative number");
   }
-  return {option, FieldPattern::parse(option.substr(0, eq), source), abs};
+  return {option, field_pattern(option.substr(0, eq), source), abs};
 }
 
 bool DiffReport::equal() const {

@@ -143,19 +143,6 @@ TEST(LogDiff, ToleranceAndIgnoreAcceptWhatTheyName) {
   EXPECT_EQ(r.channels.size(), 1u) << "an ignored channel is not compared";
 }
 
-TEST(LogDiff, PatternsMatchEveryIndexUnlessOneIsGiven) {
-  const FieldPattern p = FieldPattern::parse("tracks.position", "test");
-  EXPECT_TRUE(p.matches("tracks[3].position[0]"));
-  EXPECT_FALSE(p.matches("tracks[3].velocity[0]"));
-  EXPECT_FALSE(p.matches("tracks"));
-  EXPECT_TRUE(FieldPattern::parse("tracks", "test").matches("tracks[0].id"));
-  EXPECT_TRUE(FieldPattern::parse("tracks[3]", "test").matches("tracks[3].id"));
-  EXPECT_FALSE(FieldPattern::parse("tracks[3]", "test").matches("tracks[30].id"));
-  EXPECT_FALSE(FieldPattern::parse("track", "test").matches("tracks[0].id"));
-  EXPECT_TRUE(FieldPattern::parse("*", "test").matches("utime"));
-  EXPECT_TRUE(FieldPattern::parse("*", "test").matches("tracks[0].covariance[35]"));
-}
-
 TEST(LogDiff, MissingExtraMessagesAndArrayElementsAreDifferences) {
   auto out = reference_entries();
   out[3] = entry("TRACKS", tracks(40000, 1));  // one track fewer
@@ -194,16 +181,22 @@ TEST(LogDiff, AChannelOnlyOneLogHasIsADifference) {
 }
 
 TEST(LogDiff, UnknownTypesCompareByteByByte) {
-  odometry_t odom{};
-  odom.utime = 5;
-  std::vector<Entry> ref = {entry("ODOMETRY", odom)};
-  odom.velocity[1] = 1.0;
+  // A type of no lcmtypes/ file (another project's, on the same bus): its fingerprint altered.
+  auto unknown = [](double vy) {
+    odometry_t odom{};
+    odom.utime = 5;
+    odom.velocity[1] = vy;
+    Entry e = entry("ODOMETRY", odom);
+    e.bytes[0] ^= 0xff;
+    return e;
+  };
+  const std::vector<Entry> ref = {unknown(0.0)};
   const DiffReport same = diff_logs(write_log("mpcde_diff_b1.lcmlog", ref),
                                     write_log("mpcde_diff_b2.lcmlog", ref), {});
   EXPECT_TRUE(same.equal());
   EXPECT_EQ(same.channels[0].type, "bytes");
   const DiffReport r = diff_logs(write_log("mpcde_diff_b1.lcmlog", ref),
-                                 write_log("mpcde_diff_b2.lcmlog", {entry("ODOMETRY", odom)}), {});
+                                 write_log("mpcde_diff_b2.lcmlog", {unknown(1.0)}), {});
   ASSERT_EQ(r.first.size(), 1u);
   // 8 fingerprint + 8 utime + 7 * 8 pose + 8 velocity[0]
   EXPECT_EQ(r.first[0].field, "(encoded message, first difference at byte 80)");

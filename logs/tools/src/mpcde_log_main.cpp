@@ -7,10 +7,13 @@
 //   mpcde-log video RUN_DIR                  RUN_DIR/run.mp4, the animated top view
 //   mpcde-log bars TABLE.csv... --out PNG    success rates of `mpcde batch` tables
 //   mpcde-log encounters RUN_DIR...          mutual awareness at the drones' close approaches
+//   mpcde-log dump LOG [--channel 'D2/*'] [--field tracks.position] [--from S] [--to S]
+//                                            the messages, one line each, fields by name
 // A damaged or truncated log: every good event before the damage is used, the damage is
 // reported with its byte offset, and the exit code is 2.
 #include "mpcde/analysis/plot_scripts.hpp"
 #include "mpcde/analysis/run_analysis.hpp"
+#include "mpcde/logs/log_dump.hpp"
 #include "mpcde/logs/log_reader.hpp"
 
 #include <CLI/CLI.hpp>
@@ -153,6 +156,18 @@ int analyze(const std::string& run_dir, const mpcde::analysis::AnalysisOptions& 
   return 2;
 }
 
+int dump(const std::string& path, const mpcde::logs::DumpOptions& options) {
+  const mpcde::logs::DumpSummary summary = mpcde::logs::dump_log(path, options, std::cout);
+  std::cout.flush();
+  if (summary.undecoded) {
+    std::cerr << "mpcde-log: " << summary.undecoded << " of " << summary.printed
+              << " messages did not decode (printed as their size)\n";
+  }
+  if (summary.damage.empty()) return 0;
+  std::cerr << "mpcde-log: " << summary.damage << "\n";
+  return 2;
+}
+
 int bars(const std::vector<std::string>& tables, const std::string& png, const std::string& title) {
   std::vector<std::string> args = tables;
   args.insert(args.end(), {"--out", png, "--title", title});
@@ -197,8 +212,25 @@ int main(int argc, char** argv) {
   auto* encounters_cmd = app.add_subcommand(
       "encounters", "at each pair of drones' first close approach: did each hold a track of the other");
   encounters_cmd->add_option("run_dirs", run_dirs, "run folders (run.lcmlog)")->required();
+  mpcde::logs::DumpOptions dump_options;
+  std::vector<std::string> field_patterns;
+  double from_s = 0, to_s = 0;
+  auto* dump_cmd = app.add_subcommand("dump", "the messages, one line each with their fields by name");
+  dump_cmd->add_option("log", path, "log file")->required();
+  dump_cmd->add_option("--channel", dump_options.channels, "channel, or shell pattern ('D2/*'); repeatable");
+  dump_cmd->add_option("--field", field_patterns, "field path (tracks.position, pieces[0]); repeatable");
+  auto* from_opt = dump_cmd->add_option("--from", from_s, "first time [s] of the log's timestamps");
+  auto* to_opt = dump_cmd->add_option("--to", to_s, "last time [s]");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (app.got_subcommand(dump_cmd)) {
+      for (const std::string& f : field_patterns) {
+        dump_options.fields.push_back(mpcde::logs::FieldPattern::parse(f, "--field '" + f + "'"));
+      }
+      if (*from_opt) dump_options.from_s = from_s;
+      if (*to_opt) dump_options.to_s = to_s;
+      return dump(path, dump_options);
+    }
     if (app.got_subcommand(info_cmd)) return info(path);
     if (app.got_subcommand(analyze_cmd)) {
       const std::string out = analysis.out_dir.empty() ? path : analysis.out_dir;

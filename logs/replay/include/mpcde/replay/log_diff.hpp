@@ -2,7 +2,7 @@
 // a place in message_fields.hpp's registry; other types byte by byte).
 #pragma once
 
-#include "mpcde/replay/message_fields.hpp"
+#include "mpcde/logs/message_fields.hpp"
 
 #include <cstdint>
 #include <optional>
@@ -19,38 +19,16 @@ class DiffError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A field path pattern: "tracks.position" matches tracks[i].position[j] for every i and j (and
-// everything below it); an index in the pattern pins it: "tracks[0].position[2]"; "*" matches
-// every field.
-class FieldPattern {
- public:
-  // Throws DiffError naming SOURCE (the option as given) when TEXT is not a field path.
-  static FieldPattern parse(const std::string& text, const std::string& source);
-  bool matches(const std::string& path) const;
-  const std::string& text() const { return text_; }
-
- private:
-  struct Segment {
-    std::string name;
-    std::vector<std::string> indices;
-  };
-  FieldPattern(std::string text, std::vector<Segment> segments)
-      : text_(std::move(text)), segments_(std::move(segments)) {}
-  static std::optional<std::vector<Segment>> split(const std::string& path);
-  std::string text_;
-  std::vector<Segment> segments_;
-};
-
 // --ignore CHANNEL or CHANNEL.FIELD; CHANNEL may be '*' (every channel).
 struct IgnoreRule {
   std::string option;   // as given, for messages
   std::string channel;
-  std::optional<FieldPattern> field;  // nullopt: the whole channel
+  std::optional<logs::FieldPattern> field;  // nullopt: the whole channel
 };
 // --tolerance FIELD=ABS: numbers of matching fields (in every channel) may differ by ABS.
 struct Tolerance {
   std::string option;
-  FieldPattern field;
+  logs::FieldPattern field;
   double abs;
 };
 

@@ -1,7 +1,9 @@
-#include "mpcde/replay/message_fields.hpp"
+#include "mpcde/logs/message_fields.hpp"
 
+#include "mpcde/mission_v3_t.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
+#include "mpcde/procman_order_t.hpp"
 #include "mpcde/runtime/messages.hpp"
 #include "mpcde/track_list_t.hpp"
 
@@ -11,7 +13,7 @@
 #include <map>
 
 using namespace mpcde;
-using namespace mpcde::replay;
+using namespace mpcde::logs;
 
 namespace {
 
@@ -69,8 +71,9 @@ TEST(MessageFields, NestedStructsAndTwoDimensionalArrays) {
 }
 
 TEST(MessageFields, UnknownTypesAndDamagedMessagesAreNotDecoded) {
-  odometry_t odom{};  // an input type: no describe(), so it is compared byte by byte
-  EXPECT_EQ(find_type(encode(odom)), nullptr);
+  std::vector<uint8_t> unknown = encode(odometry_t{});
+  unknown[0] ^= 0xff;  // a fingerprint no type of lcmtypes/ has
+  EXPECT_EQ(find_type(unknown), nullptr);
   EXPECT_EQ(find_type({1, 2, 3}), nullptr);
   EXPECT_FALSE(fingerprint_of({1, 2, 3}));
 
@@ -80,6 +83,43 @@ TEST(MessageFields, UnknownTypesAndDamagedMessagesAreNotDecoded) {
   bytes.resize(bytes.size() - 4);  // truncated: the type is known, the message does not decode
   ASSERT_NE(find_type(bytes), nullptr);
   EXPECT_FALSE(find_type(bytes)->flatten(bytes));
+}
+
+TEST(MessageFields, EveryTypeOfTheBusesIsKnown) {
+  odometry_t odom{};
+  odom.utime = 5;
+  odom.pose.position[1] = -2.5;
+  const auto bytes = encode(odom);
+  ASSERT_NE(find_type(bytes), nullptr);
+  EXPECT_EQ(find_type(bytes)->name, "odometry_t");
+  const auto m = by_path(*find_type(bytes)->flatten(bytes));
+  EXPECT_EQ(std::get<double>(m.at("pose.position[1]")), -2.5);
+  EXPECT_EQ(find_type(encode(mission_v3_t{}))->name, "mission_v3_t");
+  EXPECT_EQ(find_type(encode(procman_order_t{}))->name, "procman_order_t");
+}
+
+TEST(MessageFields, PatternsMatchEveryIndexUnlessOneIsGiven) {
+  const FieldPattern p = FieldPattern::parse("tracks.position", "test");
+  EXPECT_TRUE(p.matches("tracks[3].position[0]"));
+  EXPECT_FALSE(p.matches("tracks[3].velocity[0]"));
+  EXPECT_FALSE(p.matches("tracks"));
+  EXPECT_TRUE(FieldPattern::parse("tracks", "test").matches("tracks[0].id"));
+  EXPECT_TRUE(FieldPattern::parse("tracks[3]", "test").matches("tracks[3].id"));
+  EXPECT_FALSE(FieldPattern::parse("tracks[3]", "test").matches("tracks[30].id"));
+  EXPECT_FALSE(FieldPattern::parse("track", "test").matches("tracks[0].id"));
+  EXPECT_TRUE(FieldPattern::parse("*", "test").matches("utime"));
+  EXPECT_TRUE(FieldPattern::parse("*", "test").matches("tracks[0].covariance[35]"));
+}
+
+TEST(MessageFields, APatternThatIsNoPathIsAnErrorNamingItsSource) {
+  try {
+    FieldPattern::parse("tracks..id", "--field 'tracks..id'");
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--field 'tracks..id': 'tracks..id' is not a field path"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(MessageFields, TextIsTheShortestExactForm) {

@@ -1,7 +1,7 @@
-// Decoded messages as flat lists of fields, for comparing logs field by field: the fields come
-// from the visitors the build generates from lcmtypes/*.lcm (mpcde/fields.hpp), so every field of
-// a type is compared; a registry keyed by the type's fingerprint (the first 8 bytes of every
-// message) says which types the replayed modules publish.
+// Decoded messages as flat lists of fields, for comparing logs field by field (`mpcde-replay
+// diff`) and printing them (`mpcde-log dump`): the fields come from the visitors the build
+// generates from lcmtypes/*.lcm (mpcde/fields.hpp), so every field of every type is there; a
+// registry keyed by the type's fingerprint (the first 8 bytes of every message) names the type.
 #pragma once
 
 #include "mpcde/fields.hpp"
@@ -13,7 +13,7 @@
 #include <variant>
 #include <vector>
 
-namespace mpcde::replay {
+namespace mpcde::logs {
 
 // Integers stay integers (utimes, ids and counts compare exactly), floats widen to double.
 using FieldValue = std::variant<int64_t, double, std::string>;
@@ -59,6 +59,29 @@ class FieldWriter {
   std::string prefix_;
 };
 
+// A field path pattern: "tracks.position" matches tracks[i].position[j] for every i and j (and
+// everything below it); an index in the pattern pins it: "tracks[0].position[2]"; "*" matches
+// every field.
+class FieldPattern {
+ public:
+  // Throws std::invalid_argument naming SOURCE (the option as given) when TEXT is not a field
+  // path.
+  static FieldPattern parse(const std::string& text, const std::string& source);
+  bool matches(const std::string& path) const;
+  const std::string& text() const { return text_; }
+
+ private:
+  struct Segment {
+    std::string name;
+    std::vector<std::string> indices;
+  };
+  FieldPattern(std::string text, std::vector<Segment> segments)
+      : text_(std::move(text)), segments_(std::move(segments)) {}
+  static std::optional<std::vector<Segment>> split(const std::string& path);
+  std::string text_;
+  std::vector<Segment> segments_;
+};
+
 struct MessageType {
   std::string name;  // lcm type name without the package, e.g. "track_list_t"
   int64_t fingerprint;
@@ -66,7 +89,7 @@ struct MessageType {
   std::optional<Fields> (*flatten)(const std::vector<uint8_t>& bytes);
 };
 
-// Every type the replayed modules publish, compared field by field.
+// Every type of lcmtypes/.
 const std::vector<MessageType>& message_types();
 // The registered type whose fingerprint BYTES start with, or nullptr (unknown type, or too short).
 const MessageType* find_type(const std::vector<uint8_t>& bytes);
@@ -77,4 +100,4 @@ std::optional<int64_t> fingerprint_of(const std::vector<uint8_t>& bytes);
 // strings quoted.
 std::string to_text(const FieldValue& value);
 
-}  // namespace mpcde::replay
+}  // namespace mpcde::logs
