@@ -196,7 +196,14 @@ void planning_types() {
   mission.utime = 11;
   mission.goal[0] = 10.0;
   mission.max_velocity_mps = 1.0;
-  EXPECT_DOUBLE_EQ(round_trip(mission).goal[0], 10.0);
+  mission.has_geofence = true;
+  mission.geofence_min[1] = -9.5;
+  mission.geofence_max[2] = 3.0;
+  const mission_v3_t back = round_trip(mission);
+  EXPECT_DOUBLE_EQ(back.goal[0], 10.0);
+  EXPECT_TRUE(back.has_geofence);
+  EXPECT_DOUBLE_EQ(back.geofence_min[1], -9.5);
+  EXPECT_DOUBLE_EQ(back.geofence_max[2], 3.0);
 }
 
 void supervision_and_world_types() {

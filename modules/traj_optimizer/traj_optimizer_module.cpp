@@ -84,6 +84,11 @@ void Params::declare(ParamSet& p) {
       .add("weight_acceleration", o.weights.acceleration, "", 0, 1e12, "acceleration limit penalty")
       .add("weight_obstacle", o.weights.obstacle, "", 0, 1e12, "obstacle clearance penalty")
       .add("weight_swarm", o.weights.swarm, "", 0, 1e12, "w_s: swarm clearance penalty (Eq. 16)")
+      .add("weight_comfort", o.weights.comfort, "", 0, 1e12,
+           "weak penalty on coming nearer a neighbour than comfort_distance_m")
+      .add("comfort_distance_m", o.comfort_distance, "m", 0, 10,
+           "the cost pushes gently away from neighbours nearer than this (in the swarm metric); 0: "
+           "no push")
       .add("samples_per_piece", o.samples_per_piece, "", 2, 128,
            "penalty samples (trapezoidal intervals) per piece")
       .add("max_iterations", o.solver.max_iterations, "", 1, 100000, "L-BFGS iterations per attempt")
@@ -221,6 +226,9 @@ void TrajOptimizerModule::replan(int64_t now) {
   const PlanRequest request = request_at(now);
   if (map_ && !request.map) {
     fly(now, planner_.stop(request, "local map older than map_timeout_s"));
+  } else if (fenced_map_ && !fenced_map_->contains(request.start.position)) {
+    // The front end would fail for the start "in an obstacle"; say what the obstacle is.
+    fly(now, planner_.stop(request, "outside the mission's geofence"));
   } else {
     fly(now, planner_.plan(request));
   }

@@ -163,7 +163,18 @@ TEST_F(TrajOptimizerTest, ReplansPeriodicallyTowardsAFarGoalContinuingTheTraject
   EXPECT_LT((before.acceleration - after.acceleration).norm(), 1e-9);
 }
 
-TEST_F(TrajOptimizerTest, ReplansWhenAPredictedNeighbourCrossesTheTrajectory) {
+// The paper's cost (no comfort term), so that the plans keep what the clearances ask and no more.
+class ClearanceOnlyTest : public TrajOptimizerTest {
+ protected:
+  static traj_optimizer::Params clearance_only() {
+    traj_optimizer::Params p;
+    p.planner.comfort_distance = 0;
+    return p;
+  }
+  ClearanceOnlyTest() : TrajOptimizerTest(clearance_only()) {}
+};
+
+TEST_F(ClearanceOnlyTest, ReplansWhenAPredictedNeighbourCrossesTheTrajectory) {
   send(channels::kLocalMap, map_with_pillar(1000000, {2.5, 2.5}, 0.3));
   send(channels::kOdometry, odometry(1000000, kStart));
   send(channels::kMission, mission(1000000, {6, 0, 1}));
@@ -365,4 +376,19 @@ TEST_F(TrajOptimizerTest, PlansWithinTheMissionsGeofence) {
     if (std::abs(t.at(s).position.x() - 2.5) < 0.05) y_at_pillar = t.at(s).position.y();
   }
   EXPECT_GT(y_at_pillar, 0.4 + 0.4 - 0.02);
+}
+
+TEST_F(TrajOptimizerTest, BrakesOutsideTheGeofenceAndSaysSo) {
+  send(channels::kLocalMap, map_with_pillar(1000000, {2.5, 2.5}, 0.3));
+  send(channels::kOdometry, odometry(1000000, kStart, {0.5, 0, 0}));
+  mission_v3_t fenced = mission(1000000, {5, 1, 1});
+  fenced.has_geofence = true;
+  const double lo[3] = {1, -1, 0}, hi[3] = {6, 3, 3};  // the start, x = 0, is behind it
+  for (int a = 0; a < 3; ++a) fenced.geofence_min[a] = lo[a], fenced.geofence_max[a] = hi[a];
+  send(channels::kMission, fenced);
+  ASSERT_NE(module.last_plan(), nullptr);
+  EXPECT_TRUE(is_stop(module.last_plan()->outcome));
+  EXPECT_EQ(module.last_plan()->reason, "outside the mission's geofence");
+  EXPECT_NE(module.status().last_error.find("outside the mission's geofence"), std::string::npos)
+      << module.status().last_error;
 }

@@ -77,14 +77,20 @@ void TrajectoryCost::penalty(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
     const Eigen::Vector3d offset = p - neighbour.position_at(t, &neighbour_velocity);
     const Eigen::Vector3d scaled = metric.cwiseProduct(offset);
     const double reach = neighbour.clearance + params_.clearances.margin;
-    const double violation = reach * reach - offset.dot(scaled);
-    if (violation <= 0) continue;
-    const CubicPenalty c = cubic(violation);
-    terms.swarm += w.swarm * c.value;
-    // The neighbour moves with time: d offset / dt = -v_neighbour.
-    const Eigen::Vector3d d_position = -w.swarm * c.slope * 2 * scaled;
-    g.position += d_position;
-    g.time -= d_position.dot(neighbour_velocity);
+    const double squared = offset.dot(scaled);
+    // Both terms are max(r^2 - |E^1/2 offset|^2, 0)^3, with the neighbour moving with time:
+    // d offset / dt = -v_neighbour.
+    const auto push = [&](double r, double weight, double& term) {
+      const double violation = r * r - squared;
+      if (violation <= 0) return;
+      const CubicPenalty c = cubic(violation);
+      term += weight * c.value;
+      const Eigen::Vector3d d_position = -weight * c.slope * 2 * scaled;
+      g.position += d_position;
+      g.time -= d_position.dot(neighbour_velocity);
+    };
+    push(reach, w.swarm, terms.swarm);
+    push(params_.comfort_distance, w.comfort, terms.comfort);
   }
 }
 
@@ -131,6 +137,7 @@ double TrajectoryCost::evaluate(const double* x, double* gradient) {
       breakdown_.acceleration += quadrature * terms.acceleration;
       breakdown_.obstacle += quadrature * terms.obstacle;
       breakdown_.swarm += quadrature * terms.swarm;
+      breakdown_.comfort += quadrature * terms.comfort;
       if (!gradient) continue;
       quintic_basis(3, t, b3);
       const Eigen::Vector3d jerk = (Row(b3) * ck).transpose();

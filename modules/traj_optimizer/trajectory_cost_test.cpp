@@ -37,6 +37,7 @@ TEST(TrajectoryCost, GradientMatchesFiniteDifferencesOnRandomProblems) {
     CostParams params;
     params.max_velocity = 1.0;
     params.max_acceleration = 1.0;
+    params.comfort_distance = 1.5;
     TrajectoryCost cost(head, tail, pieces, field, neighbours, params);
     Eigen::VectorXd x = cost.pack(q, durations);
     Eigen::VectorXd gradient(cost.num_variables());
@@ -44,6 +45,7 @@ TEST(TrajectoryCost, GradientMatchesFiniteDifferencesOnRandomProblems) {
     const CostBreakdown& terms = cost.breakdown();
     EXPECT_GT(terms.obstacle, 0) << trial;
     EXPECT_GT(terms.swarm, 0) << trial;
+    EXPECT_GT(terms.comfort, 0) << trial;
     EXPECT_GT(terms.velocity + terms.acceleration, 0) << trial;
 
     Eigen::VectorXd numeric(cost.num_variables());

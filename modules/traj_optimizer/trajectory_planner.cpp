@@ -90,6 +90,7 @@ CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
   p.max_velocity = request.max_velocity;
   p.max_acceleration = request.max_acceleration;
   p.clearances = params_.clearances;
+  p.comfort_distance = params_.comfort_distance;
   p.samples_per_piece = params_.samples_per_piece;
   return p;
 }
@@ -194,7 +195,8 @@ bool TrajectoryPlanner::keeps_right(const PlanRequest& request) {
   } else if (distance <= progress_.nearest - params_.keep_right_progress) {
     progress_.nearest = distance;
     progress_.nearest_utime = request.start_utime;
-  } else if (request.start_utime - progress_.nearest_utime > params_.keep_right_stall * 1e6) {
+  } else if (double(request.start_utime) - double(progress_.nearest_utime) >  // no overflow
+             params_.keep_right_stall * 1e6) {
     progress_.stalled = true;
   }
   return params_.keep_right_deg > 0 && !progress_.stalled;
@@ -263,7 +265,9 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
   BoundaryState tail;
   tail.position = guess.end;
   PlanResult result;
-  result.reaches_goal = goal_in_window && path->reached_target;
+  // A blocked goal is not reached by a plan that ends short of it: replans go on, and the map
+  // may show the goal free on the way.
+  result.reaches_goal = goal_in_window && path->reached_target && !goal_blocked;
   Eigen::VectorXd x;
   Eigen::Matrix3Xd inner_points;
   Eigen::VectorXd durations;

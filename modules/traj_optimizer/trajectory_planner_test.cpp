@@ -92,6 +92,36 @@ TEST(TrajectoryPlanner, PassesANeighbourComingHeadOnOnTheRight) {
   EXPECT_GE(measure(passing.trajectory, open, request.neighbours).min_neighbour, 0.7);
 }
 
+TEST(TrajectoryPlanner, EasesAwayFromANeighbourFlownBesideAtLittleMoreThanTheClearance) {
+  const PillarField open(test_support::make_window({-1, -5, 0}, {11, 5, 3}, 0.1), {});
+  // A neighbour abreast on the right, flying the same way at the same speed.
+  const auto beside = [&](double gap, double comfort_distance) {
+    PlanRequest request = request_to({10, 0, 1}, open, 1.0, 2.0);
+    request.start.velocity = Eigen::Vector3d(1, 0, 0);
+    request.neighbours = {PredictedNeighbour::constant_velocity({0, -gap, 1}, {1, 0, 0}, 0.0, 100, 0.7)};
+    PlannerParams params;
+    params.comfort_distance = comfort_distance;
+    const PlanResult plan = TrajectoryPlanner{params}.plan(request);
+    EXPECT_EQ(plan.outcome, PlanOutcome::kOptimised) << plan.reason;
+    return plan;
+  };
+  const auto gap_at = [](const PlanResult& plan, double t) { return plan.trajectory.at(t).position.y() + 1.0; };
+  // The paper's cost keeps C_s alone: the drone flies on at 1 m beside it.
+  const PlanResult paper = beside(1.0, 0);
+  EXPECT_NEAR(gap_at(paper, 4.0), 1.0, 0.05);
+  // The comfort term takes it out to most of d_c within a few metres, at almost no cost in time.
+  const PlanResult eased = beside(1.0, 1.5);
+  EXPECT_GT(gap_at(eased, 4.0), 1.3);
+  EXPECT_LT(eased.trajectory.duration(), 1.1 * paper.trajectory.duration());
+  EXPECT_TRUE(eased.reaches_goal);
+  // Farther than d_c, nothing changes.
+  const PlanResult far = beside(1.6, 1.5);
+  const PlanResult far_paper = beside(1.6, 0);
+  for (double t = 0; t <= far.trajectory.duration(); t += 0.1) {
+    EXPECT_NEAR(far.trajectory.at(t).position.y(), far_paper.trajectory.at(t).position.y(), 1e-9) << t;
+  }
+}
+
 TEST(TrajectoryPlanner, StopsToTheSideOfANeighbourComingStraightAtIt) {
   // Hovering with a pillar 0.9 m to the left while a neighbour comes straight at it at 1 m/s:
   // the stop that plan() falls back on when it finds no plan.

@@ -89,6 +89,9 @@ class GeofencedField : public DistanceField {
   double distance(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool is_unknown(const Eigen::Vector3d& p) const override { return map_.is_unknown(p); }
   MapWindow window() const override { return map_.window(); }
+  bool contains(const Eigen::Vector3d& p) const {
+    return (p.array() >= min_.array()).all() && (p.array() <= max_.array()).all();
+  }
 
  private:
   const DistanceField& map_;

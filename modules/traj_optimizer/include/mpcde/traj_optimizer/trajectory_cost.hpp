@@ -20,6 +20,9 @@ struct CostWeights {
   double acceleration = 1e4;  // on the time integral of max(|a|^2 - a_max^2, 0)^3
   double obstacle = 1e6;      // on the time integral of max(d_o - d(p), 0)^3
   double swarm = 1e6;         // w_s, on the time integral of max(d_s^2 - |E^1/2 (p - p_i)|^2, 0)^3
+  // Not in the paper: on the time integral of max(d_c^2 - |E^1/2 (p - p_i)|^2, 0)^3, a weak
+  // push away from neighbours nearer than the comfort distance d_c (CostParams).
+  double comfort = 20.0;
 };
 
 struct CostParams {
@@ -29,13 +32,16 @@ struct CostParams {
   // d_o = obstacle + margin: the ESDF value below which the obstacle penalty acts; the swarm
   // penalty acts below each neighbour's clearance + margin, in the metric of ellipsoid_c.
   Clearances clearances;
+  // m, d_c: the comfort term acts on neighbours nearer than this (in the metric of ellipsoid_c);
+  // 0: none.
+  double comfort_distance = 0;
   int samples_per_piece = 8;       // trapezoidal intervals per piece
 };
 
 // Each term's share of the last evaluated cost (weights applied).
 struct CostBreakdown {
-  double energy = 0, time = 0, velocity = 0, acceleration = 0, obstacle = 0, swarm = 0;
-  double total() const { return energy + time + velocity + acceleration + obstacle + swarm; }
+  double energy = 0, time = 0, velocity = 0, acceleration = 0, obstacle = 0, swarm = 0, comfort = 0;
+  double total() const { return energy + time + velocity + acceleration + obstacle + swarm + comfort; }
 };
 
 class TrajectoryCost {

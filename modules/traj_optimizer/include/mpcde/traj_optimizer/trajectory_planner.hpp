@@ -43,7 +43,7 @@ struct PlannerParams {
   double check_horizon = 3.0;
   // A last optimum that failed on speed or acceleration alone is flown with its durations
   // stretched, if by at most this factor, instead of stopping (1: never).
-  double max_time_stretch = 1.2;
+  double max_time_stretch = 2.0;
   // Evasive stops: rest points this far (m) and half as far to the side of the straight stop, in
   // evasion_directions horizontal directions; 0 disables them (always brake straight).
   double evasion_distance = 1.0;
@@ -54,6 +54,11 @@ struct PlannerParams {
   // offset, in full from a relative speed of the mission's speed limit; the check sees it as
   // predicted. 0: no passing rule (the paper's symmetric clearance).
   double passing_offset = 0.3;
+  // m: the cost's comfort distance d_c (CostParams; its weight is weights.comfort). A neighbour
+  // flown beside at little more than C_s sits where a camera looking ahead loses it (at 85 deg
+  // of field of view, abreast is outside); a weak push away keeps room to see it again or to
+  // react when it turns in. 0: none.
+  double comfort_distance = 1.5;
   // deg: a goal beyond the map is headed for this far to the right of its bearing (the local
   // target on that line), so that drones converging on one point wheel round it the same way
   // instead of meeting there; within the map the goal itself. 0: straight for the goal...
