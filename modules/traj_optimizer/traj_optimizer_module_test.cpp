@@ -163,18 +163,7 @@ TEST_F(TrajOptimizerTest, ReplansPeriodicallyTowardsAFarGoalContinuingTheTraject
   EXPECT_LT((before.acceleration - after.acceleration).norm(), 1e-9);
 }
 
-// The paper's cost (no comfort term), so that the plans keep what the clearances ask and no more.
-class ClearanceOnlyTest : public TrajOptimizerTest {
- protected:
-  static traj_optimizer::Params clearance_only() {
-    traj_optimizer::Params p;
-    p.planner.comfort_distance = 0;
-    return p;
-  }
-  ClearanceOnlyTest() : TrajOptimizerTest(clearance_only()) {}
-};
-
-TEST_F(ClearanceOnlyTest, ReplansWhenAPredictedNeighbourCrossesTheTrajectory) {
+TEST_F(TrajOptimizerTest, ReplansWhenAPredictedNeighbourCrossesTheTrajectory) {
   send(channels::kLocalMap, map_with_pillar(1000000, {2.5, 2.5}, 0.3));
   send(channels::kOdometry, odometry(1000000, kStart));
   send(channels::kMission, mission(1000000, {6, 0, 1}));

@@ -15,6 +15,38 @@ CubicPenalty cubic(double violation) {
   return {violation * violation * violation, 3 * violation * violation};
 }
 
+// The comfort term's weight by where the neighbour is: 0 within BEARINGS.from_rad of the
+// direction of flight V, 1 beyond BEARINGS.to_rad (and behind), a smoothstep in the cosine
+// between; horizontal bearings, TO_NEIGHBOUR = p_i - p. With its derivatives in p, v and t.
+struct BearingGate {
+  double value = 1;
+  Eigen::Vector3d d_position = Eigen::Vector3d::Zero(), d_velocity = Eigen::Vector3d::Zero();
+  double d_time = 0;
+};
+BearingGate bearing_gate(const Eigen::Vector3d& v, const Eigen::Vector3d& to_neighbour,
+                         const Eigen::Vector3d& neighbour_velocity, const ComfortBearings& bearings) {
+  // Regularised so that the gate is smooth at rest (the cosine is 0 there: a neighbour counts as
+  // beside a drone that hovers) and with the neighbour on top of the drone.
+  constexpr double kSpeedFloor = 0.1, kDistanceFloor = 0.01;  // m/s, m
+  const Eigen::Vector2d vh = v.head<2>(), qh = to_neighbour.head<2>();
+  const double a = std::sqrt(vh.squaredNorm() + kSpeedFloor * kSpeedFloor);
+  const double b = std::sqrt(qh.squaredNorm() + kDistanceFloor * kDistanceFloor);
+  const double cosine = vh.dot(qh) / (a * b);
+  const double c_in = std::cos(bearings.from_rad), c_out = std::cos(bearings.to_rad);
+  BearingGate gate;
+  if (cosine <= c_out) return gate;
+  if (cosine >= c_in) return {0, {}, {}, 0};
+  const double u = (c_in - cosine) / (c_in - c_out);
+  gate.value = u * u * (3 - 2 * u);
+  const double d_cosine = -6 * u * (1 - u) / (c_in - c_out);
+  const Eigen::Vector2d dc_dq = vh / (a * b) - cosine * qh / (b * b);
+  const Eigen::Vector2d dc_dv = qh / (a * b) - cosine * vh / (a * a);
+  gate.d_position.head<2>() = -d_cosine * dc_dq;  // to_neighbour = p_i(t) - p
+  gate.d_velocity.head<2>() = d_cosine * dc_dv;
+  gate.d_time = d_cosine * dc_dq.dot(neighbour_velocity.head<2>());
+  return gate;
+}
+
 }  // namespace
 
 TrajectoryCost::TrajectoryCost(const BoundaryState& head, const BoundaryState& tail, int pieces,
@@ -78,19 +110,23 @@ void TrajectoryCost::penalty(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
     const Eigen::Vector3d scaled = metric.cwiseProduct(offset);
     const double reach = neighbour.clearance + params_.clearances.margin;
     const double squared = offset.dot(scaled);
-    // Both terms are max(r^2 - |E^1/2 offset|^2, 0)^3, with the neighbour moving with time:
+    // Both terms are GATE max(r^2 - |E^1/2 offset|^2, 0)^3, with the neighbour moving with time:
     // d offset / dt = -v_neighbour.
-    const auto push = [&](double r, double weight, double& term) {
+    const auto push = [&](double r, double weight, double& term, const BearingGate& gate) {
       const double violation = r * r - squared;
-      if (violation <= 0) return;
+      if (violation <= 0 || gate.value == 0) return;
       const CubicPenalty c = cubic(violation);
-      term += weight * c.value;
-      const Eigen::Vector3d d_position = -weight * c.slope * 2 * scaled;
-      g.position += d_position;
-      g.time -= d_position.dot(neighbour_velocity);
+      term += weight * gate.value * c.value;
+      const Eigen::Vector3d d_position = -weight * gate.value * c.slope * 2 * scaled;
+      g.position += d_position + weight * c.value * gate.d_position;
+      g.velocity += weight * c.value * gate.d_velocity;
+      g.time += -d_position.dot(neighbour_velocity) + weight * c.value * gate.d_time;
     };
-    push(reach, w.swarm, terms.swarm);
-    push(params_.comfort_distance, w.comfort, terms.comfort);
+    push(reach, w.swarm, terms.swarm, BearingGate{});
+    if (params_.comfort_distance > 0) {
+      push(params_.comfort_distance, w.comfort, terms.comfort,
+           bearing_gate(v, -offset, neighbour_velocity, params_.comfort_bearings));
+    }
   }
 }
 

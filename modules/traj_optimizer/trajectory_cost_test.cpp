@@ -8,8 +8,8 @@
 using namespace mpcde::traj_optimizer;
 using mpcde::traj_optimizer::test_support::PillarField;
 
-// The full cost of Eq. 15 (energy, time, speed, acceleration, obstacle, swarm) against central
-// differences, on random problems chosen so that every penalty is active.
+// The full cost of Eq. 15 (energy, time, speed, acceleration, obstacle, swarm) and the comfort
+// term against central differences, on random problems chosen so that every penalty is active.
 TEST(TrajectoryCost, GradientMatchesFiniteDifferencesOnRandomProblems) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> unit(-1, 1);
@@ -72,4 +72,36 @@ TEST(TrajectoryCost, EnergyTermOfARestToRestPieceIs720) {
   TrajectoryCost cost(head, tail, 1, empty, {}, params);
   const Eigen::VectorXd x = cost.pack(Eigen::Matrix3Xd(3, 0), Eigen::VectorXd::Ones(1));
   EXPECT_NEAR(cost.evaluate(x.data(), nullptr), 720.0, 1e-9);
+}
+
+TEST(TrajectoryCost, TheComfortTermActsOnNeighboursBesideAndBehindNotAhead) {
+  const PillarField empty(test_support::make_window({-1, -4, 0}, {8, 4, 3}, 0.1), {});
+  // 4 s along x at 1 m/s, one piece; a neighbour flying with the drone 1 m off at BEARING (deg,
+  // from the direction of flight).
+  BoundaryState head, tail;
+  head.position = Eigen::Vector3d(0, 0, 1);
+  head.velocity = tail.velocity = Eigen::Vector3d(1, 0, 0);
+  tail.position = Eigen::Vector3d(4, 0, 1);
+  const auto comfort = [&](double bearing_deg) {
+    const double b = bearing_deg * M_PI / 180;
+    const std::vector<PredictedNeighbour> beside = {PredictedNeighbour::constant_velocity(
+        head.position + Eigen::Vector3d(std::cos(b), std::sin(b), 0), {1, 0, 0}, 0.0, 100, 0.7)};
+    CostParams params;
+    params.comfort_distance = 1.5;
+    TrajectoryCost cost(head, tail, 1, empty, beside, params);
+    const Eigen::VectorXd x = cost.pack(Eigen::Matrix3Xd(3, 0), Eigen::VectorXd::Constant(1, 4.0));
+    cost.evaluate(x.data(), nullptr);
+    EXPECT_EQ(cost.breakdown().swarm, 0) << "1 m is outside C_s + margin";
+    return cost.breakdown().comfort;
+  };
+  // (1.5^2 - 1^2)^3 over 4 s, weight 20, in full beside and behind.
+  const double full = 20 * std::pow(1.5 * 1.5 - 1.0, 3) * 4;
+  EXPECT_NEAR(comfort(90), full, 1e-6 * full);
+  EXPECT_NEAR(comfort(-90), full, 1e-6 * full);
+  EXPECT_NEAR(comfort(180), full, 1e-6 * full);
+  EXPECT_NEAR(comfort(76), full, 1e-6 * full);
+  EXPECT_EQ(comfort(0), 0);
+  EXPECT_EQ(comfort(44), 0);
+  EXPECT_GT(comfort(60), 0.2 * full);
+  EXPECT_LT(comfort(60), 0.8 * full);
 }

@@ -91,6 +91,8 @@ CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
   p.max_acceleration = request.max_acceleration;
   p.clearances = params_.clearances;
   p.comfort_distance = params_.comfort_distance;
+  p.comfort_bearings = {params_.comfort_from_deg * geometry::kDegree,
+                        params_.comfort_to_deg * geometry::kDegree};
   p.samples_per_piece = params_.samples_per_piece;
   return p;
 }

@@ -6,6 +6,7 @@
 #                receiver's field of view and line of sight; heading-locked camera
 #   share_fov_delay   the same with 0.5 s delay (the paper's R-MADER adjustment)
 #   watch        MP-CDE with the yaw planner's watch (off by default; modules/yaw_planner/README.md)
+#   comfort      MP-CDE with the optimiser's comfort term (off by default; modules/traj_optimizer/README.md)
 # The yaw planner judges Eq. 1 at the MISSION's speed limit (vehicle.max_vel) in every variant.
 # Time limits leave about twice the nominal flight time (18 m at the speed limit); at 0.5 m/s
 # more (120 s against 36 s nominal): six drones untangling in the centre took up to 71 s.
@@ -16,6 +17,7 @@ seeds: {first: 1, count: 30}
 variants:
   - {name: mpcde_v1.0, set: [vehicle.max_vel=1.0, duration_s=45]}
   - {name: watch_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.enable_watching=true]}
+  - {name: comfort_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.traj_optimizer.comfort_distance_m=1.5]}
   - {name: noyaw_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.planner=heading]}
   - name: share_fov_v1.0
     set: [vehicle.max_vel=1.0, duration_s=45, pilot=sharing, "latency_s={}", "modules={}",

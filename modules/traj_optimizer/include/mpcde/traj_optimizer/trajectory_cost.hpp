@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <vector>
 
 namespace mpcde::traj_optimizer {
@@ -25,6 +26,13 @@ struct CostWeights {
   double comfort = 20.0;
 };
 
+// Where the comfort term acts: nowhere within FROM_RAD of the direction of flight, in full
+// beyond TO_RAD, fading in between (horizontal bearings).
+struct ComfortBearings {
+  double from_rad = 45 * M_PI / 180;
+  double to_rad = 75 * M_PI / 180;
+};
+
 struct CostParams {
   CostWeights weights;
   double max_velocity = 1.0;       // m/s
@@ -32,9 +40,10 @@ struct CostParams {
   // d_o = obstacle + margin: the ESDF value below which the obstacle penalty acts; the swarm
   // penalty acts below each neighbour's clearance + margin, in the metric of ellipsoid_c.
   Clearances clearances;
-  // m, d_c: the comfort term acts on neighbours nearer than this (in the metric of ellipsoid_c);
-  // 0: none.
+  // m, d_c: the comfort term acts on neighbours nearer than this (in the metric of ellipsoid_c),
+  // and only on those beside or behind the direction of flight; 0: none.
   double comfort_distance = 0;
+  ComfortBearings comfort_bearings;
   int samples_per_piece = 8;       // trapezoidal intervals per piece
 };
 
