@@ -89,9 +89,9 @@ void Params::declare(ParamSet& p) {
       .add("comfort_distance_m", o.comfort_distance, "m", 0, 10,
            "the cost pushes gently away from neighbours nearer than this (in the swarm metric) "
            "and off the direction of flight; 0: no push")
-      .add("comfort_from_deg", o.comfort_from_deg, "deg", 0, 180,
+      .add("comfort_from_deg", o.comfort_bearings.from_deg, "deg", 0, 180,
            "the comfort push spares neighbours within this of the direction of flight...")
-      .add("comfort_to_deg", o.comfort_to_deg, "deg", 0, 180,
+      .add("comfort_to_deg", o.comfort_bearings.to_deg, "deg", 0, 180,
            "...and acts in full beyond this (more than comfort_from_deg)")
       .add("samples_per_piece", o.samples_per_piece, "", 2, 128,
            "penalty samples (trapezoidal intervals) per piece")
@@ -151,9 +151,6 @@ TrajOptimizerModule::TrajOptimizerModule(ModuleContext context, Params params)
     subscribe(channels::kSwarmTrajectoryIn, &TrajOptimizerModule::on_swarm_trajectory);
   } else {
     throw std::invalid_argument("traj_optimizer: neighbour_source must be tracker or shared");
-  }
-  if (!(params_.planner.comfort_from_deg < params_.planner.comfort_to_deg)) {
-    throw std::invalid_argument("traj_optimizer: comfort_from_deg must be less than comfort_to_deg");
   }
 }
 

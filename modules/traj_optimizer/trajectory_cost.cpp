@@ -15,9 +15,9 @@ CubicPenalty cubic(double violation) {
   return {violation * violation * violation, 3 * violation * violation};
 }
 
-// The comfort term's weight by where the neighbour is: 0 within BEARINGS.from_rad of the
-// direction of flight V, 1 beyond BEARINGS.to_rad (and behind), a smoothstep in the cosine
-// between; horizontal bearings, TO_NEIGHBOUR = p_i - p. With its derivatives in p, v and t.
+// The comfort term's weight by where the neighbour is: 0 within BEARINGS.from_deg of the
+// direction of flight V, 1 beyond BEARINGS.to_deg, a smoothstep in the cosine between;
+// horizontal bearings, TO_NEIGHBOUR = p_i - p. With its derivatives in p, v and t.
 struct BearingGate {
   double value = 1;
   Eigen::Vector3d d_position = Eigen::Vector3d::Zero(), d_velocity = Eigen::Vector3d::Zero();
@@ -25,17 +25,21 @@ struct BearingGate {
 };
 BearingGate bearing_gate(const Eigen::Vector3d& v, const Eigen::Vector3d& to_neighbour,
                          const Eigen::Vector3d& neighbour_velocity, const ComfortBearings& bearings) {
-  // Regularised so that the gate is smooth at rest (the cosine is 0 there: a neighbour counts as
-  // beside a drone that hovers) and with the neighbour on top of the drone.
+  // Regularised so that the gate is smooth at rest (the cosine is 0 there: every neighbour is as
+  // if at 90 deg from a drone that hovers) and with the neighbour on top of the drone.
   constexpr double kSpeedFloor = 0.1, kDistanceFloor = 0.01;  // m/s, m
   const Eigen::Vector2d vh = v.head<2>(), qh = to_neighbour.head<2>();
   const double a = std::sqrt(vh.squaredNorm() + kSpeedFloor * kSpeedFloor);
   const double b = std::sqrt(qh.squaredNorm() + kDistanceFloor * kDistanceFloor);
   const double cosine = vh.dot(qh) / (a * b);
-  const double c_in = std::cos(bearings.from_rad), c_out = std::cos(bearings.to_rad);
+  const double c_in = std::cos(bearings.from_deg * M_PI / 180);
+  const double c_out = std::cos(bearings.to_deg * M_PI / 180);
   BearingGate gate;
   if (cosine <= c_out) return gate;
-  if (cosine >= c_in) return {0, {}, {}, 0};
+  if (cosine >= c_in) {
+    gate.value = 0;
+    return gate;
+  }
   const double u = (c_in - cosine) / (c_in - c_out);
   gate.value = u * u * (3 - 2 * u);
   const double d_cosine = -6 * u * (1 - u) / (c_in - c_out);

@@ -81,7 +81,11 @@ const char* to_string(PlanOutcome outcome) {
 
 TrajectoryPlanner::TrajectoryPlanner(PlannerParams params)
     : params_(params),
-      guide_(params.clearances, params.guide) {}
+      guide_(params.clearances, params.guide) {
+  if (!(params.comfort_bearings.from_deg < params.comfort_bearings.to_deg)) {
+    throw std::invalid_argument("TrajectoryPlanner: comfort_from_deg must be less than comfort_to_deg");
+  }
+}
 
 CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
                                           const CostWeights& weights) const {
@@ -91,8 +95,7 @@ CostParams TrajectoryPlanner::cost_params(const PlanRequest& request,
   p.max_acceleration = request.max_acceleration;
   p.clearances = params_.clearances;
   p.comfort_distance = params_.comfort_distance;
-  p.comfort_bearings = {params_.comfort_from_deg * geometry::kDegree,
-                        params_.comfort_to_deg * geometry::kDegree};
+  p.comfort_bearings = params_.comfort_bearings;
   p.samples_per_piece = params_.samples_per_piece;
   return p;
 }
@@ -303,8 +306,8 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
       weights.swarm *= params_.retry_weight_factor;
     }
   }
-  // Failed on speed or acceleration alone, by a little: typically a peak between the penalty's
-  // samples, which heavier weights do not move. The same waypoints, slower, rather than a stop
+  // Failed on speed or acceleration alone: typically a peak between the penalty's samples, by a
+  // few per cent, which heavier weights do not move; in a tight forest, by up to a quarter. The same waypoints, slower, rather than a stop
   // (a drone at rest replans from rest and can fail the same way again, for good).
   if (result.check.collision_free && !result.check.dynamics_ok && durations.allFinite()) {
     const double stretch = 1.01 * std::max({1.0, result.check.max_speed / request.max_velocity,

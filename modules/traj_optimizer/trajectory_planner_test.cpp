@@ -114,6 +114,10 @@ TEST(TrajectoryPlanner, EasesAwayFromANeighbourFlownBesideAtLittleMoreThanTheCle
   EXPECT_GT(gap_at(eased, 4.0), 1.3);
   EXPECT_LT(eased.trajectory.duration(), 1.1 * paper.trajectory.duration());
   EXPECT_TRUE(eased.reaches_goal);
+  // The comfort bearings must fade in, not out.
+  PlannerParams reversed;
+  reversed.comfort_bearings = {75, 45};
+  EXPECT_THROW(TrajectoryPlanner{reversed}, std::invalid_argument);
   // Farther than d_c, nothing changes.
   const PlanResult far = beside(1.6, 1.5);
   const PlanResult far_paper = beside(1.6, 0);

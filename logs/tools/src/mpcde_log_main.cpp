@@ -159,6 +159,9 @@ int analyze(const std::string& run_dir, const mpcde::analysis::AnalysisOptions& 
 int dump(const std::string& path, const mpcde::logs::DumpOptions& options) {
   const mpcde::logs::DumpSummary summary = mpcde::logs::dump_log(path, options, std::cout);
   std::cout.flush();
+  for (const std::string& option : summary.unused) {
+    std::cerr << "mpcde-log: note: " << option << " matched nothing in the time span\n";
+  }
   if (summary.undecoded) {
     std::cerr << "mpcde-log: " << summary.undecoded << " of " << summary.printed
               << " messages did not decode (printed as their size)\n";

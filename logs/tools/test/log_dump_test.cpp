@@ -73,3 +73,32 @@ TEST(LogDump, EveryFieldByDefaultAndATruncatedLogSaysWhere) {
   EXPECT_NE(text.find("D1/REPLAN_REQUEST"), std::string::npos) << "the events before the damage";
   EXPECT_NE(summary.damage.find("truncated"), std::string::npos) << summary.damage;
 }
+
+TEST(LogDump, BareChannelNamesBoundsToTheMicrosecondAndWhatMatchedNothing) {
+  const std::string path = (std::filesystem::temp_directory_path() / "mpcde_dump_bare.lcmlog").string();
+  {
+    mpcde::testing::TestLog log(path);
+    odometry_t odom{};
+    odom.utime = 100000;  // 100000 * 1e-6 < 0.1 in doubles: the bound must still take it
+    log.write(odom.utime, "D1/ODOMETRY", odom);
+    log.write(odom.utime, "D2/ODOMETRY", odom);
+    log.write(odom.utime, "WORLD/WORLD_TRUTH_IMAGE", odom);
+  }
+  DumpOptions options;
+  options.channels = {"ODOMETRY", "MISSION"};
+  options.fields = {FieldPattern::parse("utime", "test"), FieldPattern::parse("tracks", "test")};
+  options.from_s = 0.1;
+  options.to_s = 0.1;
+  DumpSummary summary;
+  EXPECT_EQ(dumped(path, options, &summary),
+            "0.100 D1/ODOMETRY odometry_t utime=100000\n"
+            "0.100 D2/ODOMETRY odometry_t utime=100000\n");
+  EXPECT_EQ(summary.unused, (std::vector<std::string>{"--channel 'MISSION'", "--field 'tracks'"}));
+  // Every field by default, up to the cap.
+  DumpOptions capped;
+  capped.channels = {"D1/*"};
+  capped.max_fields = 2;
+  EXPECT_EQ(dumped(path, capped),
+            "0.100 D1/ODOMETRY odometry_t utime=100000 pose.position[0]=0 ... (21 more: choose with "
+            "--field)\n");
+}

@@ -21,16 +21,18 @@ struct CostWeights {
   double acceleration = 1e4;  // on the time integral of max(|a|^2 - a_max^2, 0)^3
   double obstacle = 1e6;      // on the time integral of max(d_o - d(p), 0)^3
   double swarm = 1e6;         // w_s, on the time integral of max(d_s^2 - |E^1/2 (p - p_i)|^2, 0)^3
-  // Not in the paper: on the time integral of max(d_c^2 - |E^1/2 (p - p_i)|^2, 0)^3, a weak
-  // push away from neighbours nearer than the comfort distance d_c (CostParams).
+  // Not in the paper: on the time integral of g max(d_c^2 - |E^1/2 (p - p_i)|^2, 0)^3, a weak
+  // push away from neighbours nearer than the comfort distance d_c, g in [0, 1] by the
+  // neighbour's bearing from the direction of flight (CostParams).
   double comfort = 20.0;
 };
 
-// Where the comfort term acts: nowhere within FROM_RAD of the direction of flight, in full
-// beyond TO_RAD, fading in between (horizontal bearings).
+// Where the comfort term acts: nowhere within FROM_DEG of the direction of flight, in full
+// beyond TO_DEG, fading in between (horizontal bearings). The defaults: half the camera's 85 deg
+// (always in view), and that with the yaw planner's 30 deg glance on top (never in view).
 struct ComfortBearings {
-  double from_rad = 45 * M_PI / 180;
-  double to_rad = 75 * M_PI / 180;
+  double from_deg = 45;
+  double to_deg = 75;
 };
 
 struct CostParams {

@@ -60,12 +60,9 @@ struct PlannerParams {
   // react when it turns in. 0: none, the default: not measurably better on the suites
   // (docs/experiments.md 6.5); 1.5 m is the value measured.
   double comfort_distance = 0;
-  // deg: only on a neighbour this far off the direction of flight: none within the first (half
-  // the camera's 85 deg, always in view), in full beyond the second (with the yaw planner's
-  // 30 deg glance on top, never in view), fading in between. Ahead, the camera sees, and crowds
-  // meet there: room is kept where it cannot.
-  double comfort_from_deg = 45;
-  double comfort_to_deg = 75;
+  // Only on a neighbour off the direction of flight: ahead, the camera sees, and crowds meet
+  // there; room is kept where it cannot see.
+  ComfortBearings comfort_bearings;
   // deg: a goal beyond the map is headed for this far to the right of its bearing (the local
   // target on that line), so that drones converging on one point wheel round it the same way
   // instead of meeting there; within the map the goal itself. 0: straight for the goal...
