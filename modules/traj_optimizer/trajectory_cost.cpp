@@ -15,8 +15,8 @@ CubicPenalty cubic(double violation) {
   return {violation * violation * violation, 3 * violation * violation};
 }
 
-// The comfort term's weight by where the neighbour is: 0 within BEARINGS.from_deg of the
-// direction of flight V, 1 beyond BEARINGS.to_deg, a smoothstep in the cosine between;
+// The comfort term's weight by where the neighbour is: 0 where the bearing's cosine from the
+// direction of flight V is at least C_IN, 1 at most C_OUT, a smoothstep between;
 // horizontal bearings, TO_NEIGHBOUR = p_i - p. With its derivatives in p, v and t.
 struct BearingGate {
   double value = 1;
@@ -24,7 +24,7 @@ struct BearingGate {
   double d_time = 0;
 };
 BearingGate bearing_gate(const Eigen::Vector3d& v, const Eigen::Vector3d& to_neighbour,
-                         const Eigen::Vector3d& neighbour_velocity, const ComfortBearings& bearings) {
+                         const Eigen::Vector3d& neighbour_velocity, double c_in, double c_out) {
   // Regularised so that the gate is smooth at rest (the cosine is 0 there: every neighbour is as
   // if at 90 deg from a drone that hovers) and with the neighbour on top of the drone.
   constexpr double kSpeedFloor = 0.1, kDistanceFloor = 0.01;  // m/s, m
@@ -32,8 +32,6 @@ BearingGate bearing_gate(const Eigen::Vector3d& v, const Eigen::Vector3d& to_nei
   const double a = std::sqrt(vh.squaredNorm() + kSpeedFloor * kSpeedFloor);
   const double b = std::sqrt(qh.squaredNorm() + kDistanceFloor * kDistanceFloor);
   const double cosine = vh.dot(qh) / (a * b);
-  const double c_in = std::cos(bearings.from_deg * M_PI / 180);
-  const double c_out = std::cos(bearings.to_deg * M_PI / 180);
   BearingGate gate;
   if (cosine <= c_out) return gate;
   if (cosine >= c_in) {
@@ -57,7 +55,9 @@ TrajectoryCost::TrajectoryCost(const BoundaryState& head, const BoundaryState& t
                                const DistanceField& field,
                                std::vector<PredictedNeighbour> neighbours,
                                const CostParams& params)
-    : pieces_(pieces), field_(field), neighbours_(std::move(neighbours)), params_(params) {
+    : pieces_(pieces), field_(field), neighbours_(std::move(neighbours)), params_(params),
+      comfort_cos_in_(std::cos(params.comfort_bearings.from_deg * M_PI / 180)),
+      comfort_cos_out_(std::cos(params.comfort_bearings.to_deg * M_PI / 180)) {
   minco_.set_boundary(head, tail, pieces);
 }
 
@@ -129,7 +129,7 @@ void TrajectoryCost::penalty(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
     push(reach, w.swarm, terms.swarm, BearingGate{});
     if (params_.comfort_distance > 0) {
       push(params_.comfort_distance, w.comfort, terms.comfort,
-           bearing_gate(v, -offset, neighbour_velocity, params_.comfort_bearings));
+           bearing_gate(v, -offset, neighbour_velocity, comfort_cos_in_, comfort_cos_out_));
     }
   }
 }

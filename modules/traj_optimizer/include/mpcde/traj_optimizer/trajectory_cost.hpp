@@ -87,6 +87,7 @@ class TrajectoryCost {
   const DistanceField& field_;
   std::vector<PredictedNeighbour> neighbours_;
   CostParams params_;
+  double comfort_cos_in_, comfort_cos_out_;  // of the comfort bearings, once, not per sample
   Minco minco_;
   CostBreakdown breakdown_;
   // Workspace reused across evaluations.
