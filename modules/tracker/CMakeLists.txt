@@ -3,7 +3,7 @@
 # AKF-versus-KF evaluation and the tests on simulated targets are in sim/eval/tracker/.
 add_library(mpcde_tracker_algo hungarian.cpp cv_filter.cpp neighbour_tracker.cpp)
 target_include_directories(mpcde_tracker_algo PUBLIC include)
-target_link_libraries(mpcde_tracker_algo PUBLIC Eigen3::Eigen)
+target_link_libraries(mpcde_tracker_algo PUBLIC Eigen3::Eigen mpcde_geometry)
 
 add_library(mpcde_tracker tracker_module.cpp)
 target_link_libraries(mpcde_tracker PUBLIC mpcde_tracker_algo mpcde_runtime)

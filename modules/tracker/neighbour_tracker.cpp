@@ -17,10 +17,12 @@ double seconds_between(int64_t from_utime, int64_t to_utime) {
 
 NeighbourTracker::NeighbourTracker(const TrackerConfig& config) : config_(config) {}
 
-int NeighbourTracker::update(int64_t utime, const std::vector<Measurement>& measurements) {
+int NeighbourTracker::update(int64_t utime, const std::vector<Measurement>& measurements,
+                             const std::optional<Eigen::Isometry3d>& camera_pose) {
   if (has_frame_ && utime <= utime_) {
     throw std::invalid_argument("NeighbourTracker::update: time did not advance");
   }
+  const int64_t dt_utime = has_frame_ ? utime - utime_ : 0;
   if (has_frame_) {
     const double dt = seconds_between(utime_, utime);
     for (Track& t : tracks_) t.filter.predict(dt);
@@ -33,6 +35,7 @@ int NeighbourTracker::update(int64_t utime, const std::vector<Measurement>& meas
   std::vector<bool> taken(measurements.size(), false);
   associate_and_update(true, measurements, taken);
   associate_and_update(false, measurements, taken);
+  count_misses(dt_utime, camera_pose);
   // Pruned first, so that the cap on tracks counts the live ones (new tracks are not pruned).
   flag_and_prune();
   return start_tracks(measurements, taken);
@@ -101,6 +104,7 @@ int NeighbourTracker::start_tracks(const std::vector<Measurement>& measurements,
 
 void NeighbourTracker::mark_seen(Track& t) const {
   t.last_seen_utime = utime_;
+  t.missed_in_view_utime = 0;
   t.last_seen_position = t.filter.position();
   t.last_seen_spread = std::sqrt(t.filter.covariance().topLeftCorner<3, 3>().trace());
 }
@@ -113,6 +117,17 @@ bool NeighbourTracker::reachable(const Track& t, const Measurement& m) const {
   return (m.position - t.last_seen_position).norm() <= reach;
 }
 
+void NeighbourTracker::count_misses(int64_t dt_utime,
+                                    const std::optional<Eigen::Isometry3d>& camera_pose) {
+  for (Track& t : tracks_) {
+    if (!t.confirmed() || t.last_seen_utime == utime_) continue;
+    if (!camera_pose || geometry::in_camera_view(config_.camera, *camera_pose, t.filter.position(),
+                                                 config_.view_edge_margin_rad)) {
+      t.missed_in_view_utime += dt_utime;
+    }
+  }
+}
+
 void NeighbourTracker::flag_and_prune() {
   for (Track& t : tracks_) {
     if (t.confirmed() && seconds_between(t.last_seen_utime, utime_) > config_.hold_s) {
@@ -122,8 +137,9 @@ void NeighbourTracker::flag_and_prune() {
   tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
                                [&](const Track& t) {
                                  const double unseen_s = seconds_between(t.last_seen_utime, utime_);
-                                 return unseen_s > (t.confirmed() ? config_.drop_s
-                                                                  : config_.tentative_timeout_s);
+                                 if (!t.confirmed()) return unseen_s > config_.tentative_timeout_s;
+                                 return t.missed_in_view_utime * 1e-6 > config_.drop_s ||
+                                        unseen_s > std::max(config_.drop_s, config_.max_coast_s);
                                }),
                 tracks_.end());
 }

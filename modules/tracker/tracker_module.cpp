@@ -64,7 +64,17 @@ void Params::declare(ParamSet& p) {
   p.add("hold_s", tracker.hold_s, "s", 0, 10,
         "t_hold: a confirmed track unseen for longer is flagged UNSEEN");
   p.add("drop_s", tracker.drop_s, "s", 0, 60,
-        "t_drop: a confirmed track unseen for longer is pruned");
+        "t_drop: a confirmed track undetected for longer while the camera looked where it "
+        "should be is pruned");
+  p.add("max_coast_s", tracker.max_coast_s, "s", 0, 60,
+        "a confirmed track out of the camera's view is kept, unseen for this long at most");
+  p.add("horizontal_fov_deg", horizontal_fov_deg, "deg", 1, 179,
+        "camera's horizontal field of view: which frames should have seen a track");
+  p.add("vertical_fov_deg", vertical_fov_deg, "deg", 1, 179, "camera's vertical field of view");
+  p.add("camera_range_m", tracker.camera.range_m, "m", 0.1, 100,
+        "neighbours farther are not detected: out of view");
+  p.add("view_edge_margin_deg", view_edge_margin_deg, "deg", 0, 45,
+        "a track counts as in view this far inside the field of view's edges");
   p.add("initial_speed_std_mps", tracker.initial_speed_std_mps, "m/s", 0.01, 100,
         "velocity standard deviation of a new track");
   p.add("max_target_speed_mps", tracker.max_target_speed_mps, "m/s", 0.1, 100,
@@ -77,8 +87,18 @@ void Params::declare(ParamSet& p) {
         "many drones)");
 }
 
+TrackerConfig Params::tracker_config() const {
+  TrackerConfig c = tracker;
+  c.camera.horizontal_fov_rad = horizontal_fov_deg * geometry::kDegree;
+  c.camera.vertical_fov_rad = vertical_fov_deg * geometry::kDegree;
+  c.view_edge_margin_rad = view_edge_margin_deg * geometry::kDegree;
+  return c;
+}
+
 TrackerModule::TrackerModule(ModuleContext context, Params params)
-    : Module("tracker", context), tracker_(params.tracker), max_detections_(params.max_detections) {
+    : Module("tracker", context),
+      tracker_(params.tracker_config()),
+      max_detections_(params.max_detections) {
   subscribe(channels::kDetections, &TrackerModule::on_detections);
 }
 
@@ -104,7 +124,15 @@ void TrackerModule::on_detections(const detection_list_t& msg) {
     measurements.push_back({Eigen::Map<const Eigen::Vector3d>(d.position),
                             Eigen::Map<const RowMajor3d>(d.position_covariance)});
   }
-  if (const int refused = tracker_.update(msg.utime, measurements); refused > 0) {
+  std::optional<Eigen::Isometry3d> camera_pose;
+  if (is_finite(msg.camera_pose)) {
+    camera_pose = to_isometry(msg.camera_pose);
+  } else {
+    // The detections carry their own world positions; only which tracks were missed is unknown.
+    warn(std::string(channels::kDetections) +
+         ": non-finite camera pose; every track counts as in view");
+  }
+  if (const int refused = tracker_.update(msg.utime, measurements, camera_pose); refused > 0) {
     warn(std::string(channels::kDetections) + ": " + std::to_string(refused) +
          " detection(s) started no track: max_tracks tracks held");
   }

@@ -159,3 +159,49 @@ TEST(TrackerModule, AFloodOfDetectionsGrowsNeitherTheTracksNorTheWork) {
   EXPECT_EQ(h.module.status().warnings, warnings);
   ASSERT_EQ(h.module.tracker().tracks().size(), 1u);
 }
+
+TEST(TrackerModule, ALinesCameraPoseDecidesWhichUndetectedTracksAreMissed) {
+  // Two neighbours tracked for 0.4 s by a camera looking along +x of W, one 2 m ahead, one 2 m
+  // to the left (outside the view); then nothing is detected for 1.5 s while the camera keeps
+  // looking along +x: the one ahead was missed and is pruned at t_drop; the one beside was out
+  // of view, so it coasts.
+  Harness h;
+  Eigen::Matrix3d along_x;
+  along_x.col(0) = -Eigen::Vector3d::UnitY();
+  along_x.col(1) = -Eigen::Vector3d::UnitZ();
+  along_x.col(2) = Eigen::Vector3d::UnitX();
+  const pose_t camera = make_pose(Eigen::Vector3d(0, 0, 1), Eigen::Quaterniond(along_x));
+  const Eigen::Vector3d ahead(2, 0, 1), beside(0, 2, 1);
+  int64_t utime = 0;
+  for (; utime < 400000; utime += kFrameUs) {
+    detection_list_t msg = list_at(utime, {detection_at(ahead), detection_at(beside)});
+    msg.camera_pose = camera;
+    h.send(msg);
+  }
+  ASSERT_EQ(h.module.tracker().tracks().size(), 2u);
+  for (; utime < 1900000; utime += kFrameUs) {
+    detection_list_t msg = list_at(utime, {});
+    msg.camera_pose = camera;
+    h.send(msg);
+  }
+  ASSERT_EQ(h.listener.heard.back().num_tracks, 1);
+  EXPECT_NEAR(h.listener.heard.back().tracks[0].position[1], 2, 0.1);
+  EXPECT_EQ(h.listener.heard.back().tracks[0].status, track_t::STATUS_UNSEEN);
+  EXPECT_EQ(h.module.status().warnings, 0);
+
+  // Lists whose camera pose is not finite are still used, each with a counted warning; not
+  // knowing where the camera looked, the tracker counts each such frame as a miss (the paper's
+  // rule): the coasting track goes once those frames pass t_drop.
+  int blind_frames = 0;
+  while (!h.module.tracker().tracks().empty() && blind_frames < 100) {
+    detection_list_t blind = list_at(utime, {});
+    blind.camera_pose = camera;
+    blind.camera_pose.orientation[0] = std::numeric_limits<double>::quiet_NaN();
+    h.send(blind);
+    utime += kFrameUs;
+    ++blind_frames;
+  }
+  EXPECT_EQ(h.module.status().warnings, blind_frames);
+  EXPECT_EQ(h.module.status().messages_rejected, 0);
+  EXPECT_EQ(blind_frames, 26);  // the first frame after 1 s of misses, 40 ms apart
+}

@@ -1,5 +1,5 @@
 # Generalisation: encounters nobody tuned the method on, generated per seed from six families
-# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), 70 seeds each,
+# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), 90 seeds each,
 # communication denied, the forest cycling through none, sparse, medium and dense with the seed.
 # The seeds were split before any result was seen:
 #   seeds 1-10   development: looked at, failures diagnosed, the method changed on them
@@ -7,15 +7,17 @@
 #                they are development seeds now (docs/experiments.md 6.2)
 #   seeds 31-50  the second report, run once (ea767c3); their failures were then diagnosed, so
 #                they are development seeds now (docs/experiments.md 6.4)
-#   seeds 51-70  the next report: never run before a version is reported on them
+#   seeds 51-70  the third report, run once (1b0532f); their failures were then diagnosed, so
+#                they are development seeds now (docs/experiments.md 6.6)
+#   seeds 71-90  the next report: never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
 # yaw planner's watch (off by default; modules/yaw_planner/README.md); comfort_*: MP-CDE with the
 # trajectory optimiser's comfort term (off by default; modules/traj_optimizer/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
-# Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 51-70
+# Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 71-90
 name: generalisation
 families: [crossing, converging, overtaking, corridor, circle, random]
-seeds: {first: 1, count: 70}
+seeds: {first: 1, count: 90}
 variants:
   - {name: mpcde_v1.0, max_vel: 1.0}
   - {name: noyaw_v1.0, max_vel: 1.0, set: [modules.yaw_planner.planner=heading]}

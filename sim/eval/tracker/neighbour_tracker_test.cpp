@@ -147,3 +147,88 @@ TEST(NeighbourTracker, ACoastingTrackDoesNotTakeADetectionFartherThanItsDroneCou
   EXPECT_TRUE(new_track);
   EXPECT_LT(fastest, 2.0);  // B's new track, from rest with the initial speed uncertainty
 }
+
+namespace {
+
+// A level camera at the origin looking along +x of W (optical z = x_W, x = -y_W, y = -z_W).
+Eigen::Isometry3d camera_along_x() {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear().col(0) = -Eigen::Vector3d::UnitY();
+  pose.linear().col(1) = -Eigen::Vector3d::UnitZ();
+  pose.linear().col(2) = Eigen::Vector3d::UnitX();
+  return pose;
+}
+
+// Frames of a camera along +x watching TARGET for 1 s, then none while the camera turns to
+// look along TURNED_YAW (rad, about z); returns how long the track lived after it was last seen
+// (s; kept longer than FOR_S: FOR_S).
+double unseen_lifetime(const StraightFlight& target, double turned_yaw, double for_s) {
+  NeighbourTracker tracker(TrackerConfig{});
+  const Eigen::Isometry3d ahead = camera_along_x();
+  Eigen::Isometry3d turned = ahead;
+  turned.prerotate(Eigen::AngleAxisd(turned_yaw, Eigen::Vector3d::UnitZ()));
+  int64_t utime = 0;
+  for (; utime < 1000000; utime += kFrameUs) {
+    tracker.update(utime, {at(target.at(utime * 1e-6).position)}, ahead);
+  }
+  const int64_t last_seen = tracker.tracks().at(0).last_seen_utime;
+  for (; utime - last_seen <= int64_t(for_s * 1e6); utime += kFrameUs) {
+    tracker.update(utime, {}, turned);
+    if (tracker.tracks().empty()) return (utime - last_seen) * 1e-6;
+  }
+  return for_s;
+}
+
+}  // namespace
+
+TEST(NeighbourTracker, ATrackOutOfTheCamerasViewCoastsToMaxCoastNotToDrop) {
+  // A neighbour 2 m ahead flying beside at 0.5 m/s; the camera then looks 90 deg away from it.
+  const StraightFlight beside{{2, 0, 0}, {0.5, 0, 0}};
+  const TrackerConfig config;
+  const double frame_s = kFrameUs * 1e-6;
+  // Looked away: no frame is evidence that the neighbour left, so it lives to max_coast_s.
+  const double away = unseen_lifetime(beside, M_PI / 2, 10);
+  EXPECT_GT(away, config.max_coast_s);
+  EXPECT_LE(away, config.max_coast_s + frame_s + 1e-9);
+  // Looked at where it should be and missed it: pruned at t_drop, the paper's rule.
+  const double looked = unseen_lifetime(beside, 0, 10);
+  EXPECT_GT(looked, config.drop_s);
+  EXPECT_LE(looked, config.drop_s + frame_s + 1e-9);
+}
+
+TEST(NeighbourTracker, OnlyFramesWhoseViewHeldTheTrackCountTowardsDrop) {
+  // The camera along +x sees the neighbour for 1 s, then alternates: 0.4 s looking at where it
+  // is and missing it, 0.4 s looking away (no evidence). The misses in view pass t_drop in the
+  // third look (0.4 + 0.4 + 0.2 s), about 1.8 s unseen: later than t_drop counted on every
+  // frame, sooner than max_coast_s.
+  NeighbourTracker tracker(TrackerConfig{});
+  const StraightFlight still{{2, 0, 0}, {0, 0, 0}};
+  const Eigen::Isometry3d ahead = camera_along_x();
+  Eigen::Isometry3d away = ahead;
+  away.prerotate(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()));
+  int64_t utime = 0;
+  for (; utime < 1000000; utime += kFrameUs) {
+    tracker.update(utime, {at(still.at(0).position)}, ahead);
+  }
+  const int64_t last_seen = tracker.tracks().at(0).last_seen_utime;
+  int64_t pruned_after = -1;
+  for (; utime - last_seen <= 4000000 && pruned_after < 0; utime += kFrameUs) {
+    const int64_t unseen = utime - last_seen;
+    const bool looking = ((unseen - 1) / 400000) % 2 == 0;  // (0, 0.4] in view, (0.4, 0.8] away...
+    tracker.update(utime, {}, looking ? ahead : away);
+    if (tracker.tracks().empty()) pruned_after = unseen;
+  }
+  EXPECT_GT(pruned_after, 1600000);
+  EXPECT_LE(pruned_after, 2000000);
+}
+
+TEST(NeighbourTracker, ATrackAtTheEdgeOfTheViewOrBeyondItsRangeIsOutOfView) {
+  const TrackerConfig config;
+  // 40 deg off the camera's axis: inside the 42.5 deg half field, outside the 10 deg margin.
+  const double edge = 40 * M_PI / 180;
+  const StraightFlight at_edge{{2 * std::cos(edge), 2 * std::sin(edge), 0}, {0, 0, 0}};
+  EXPECT_GT(unseen_lifetime(at_edge, 0, 10), config.max_coast_s);
+  // 6 m ahead: beyond the 5 m at which a neighbour is detected.
+  const StraightFlight far{{6, 0, 0}, {0, 0, 0}};
+  EXPECT_GT(unseen_lifetime(far, 0, 10), config.max_coast_s);
+}

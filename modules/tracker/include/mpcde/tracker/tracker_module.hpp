@@ -1,6 +1,7 @@
 // The tracker's LCM shell: DETECTIONS in, TRACKS out after every detection list.
 #pragma once
 
+#include "mpcde/geometry/angles.hpp"
 #include "mpcde/tracker/neighbour_tracker.hpp"
 
 #include "mpcde/detection_list_t.hpp"
@@ -10,9 +11,14 @@
 namespace mpcde::tracker {
 
 struct Params {
-  TrackerConfig tracker;
+  TrackerConfig tracker;  // its angles are set from the degrees below
   int max_detections = 64;
+  double horizontal_fov_deg = tracker.camera.horizontal_fov_rad / geometry::kDegree;
+  double vertical_fov_deg = tracker.camera.vertical_fov_rad / geometry::kDegree;
+  double view_edge_margin_deg = tracker.view_edge_margin_rad / geometry::kDegree;
   void declare(ParamSet& p);
+  // TRACKER with the angles above.
+  TrackerConfig tracker_config() const;
 };
 
 class TrackerModule : public Module {

@@ -2,6 +2,8 @@
 // (paper Eq. 4) and the observing yaw (Eq. 6 as a circular mean, paper reading R4).
 #pragma once
 
+#include "mpcde/geometry/camera_model.hpp"
+
 #include <Eigen/Core>
 
 #include <cmath>
@@ -10,12 +12,8 @@
 
 namespace mpcde::yaw_planner {
 
-// The simulator's camera looks along body x.
-struct CameraModel {
-  double horizontal_fov_rad = 85 * M_PI / 180;
-  double vertical_fov_rad = 58 * M_PI / 180;
-  double range_m = 5.0;
-};
+// The camera looks along body x: a yaw is where it looks.
+using geometry::CameraModel;
 
 // A target as seen from an observer, before any yaw is chosen.
 struct Sighting {

@@ -3,6 +3,7 @@
 // out.
 #pragma once
 
+#include "mpcde/geometry/angles.hpp"
 #include "mpcde/yaw_planner/yaw_planner.hpp"
 
 #include "mpcde/local_map_t.hpp"
@@ -26,8 +27,8 @@ struct Params {
   PlannerParams planner;
   std::string planner_kind = "mpcde";    // mpcde | zhou | heading
   std::string clearance = "horizontal";  // esdf | horizontal | volumetric
-  double horizontal_fov_deg = 85;
-  double vertical_fov_deg = 58;
+  double horizontal_fov_deg = planner.camera.horizontal_fov_rad / geometry::kDegree;
+  double vertical_fov_deg = planner.camera.vertical_fov_rad / geometry::kDegree;
   double tight_glance_deg = 30;
   bool enable_watching = false;  // the watch: measured, not yet the default (decisions.md)
   double watch_max_offset_deg = planner.watch.max_offset_rad * 180 / M_PI;
