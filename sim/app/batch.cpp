@@ -168,7 +168,7 @@ std::string all_families(const SuiteVariant& variant) {
 
 void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::path& out) {
   std::map<std::string, Summary> summaries;
-  std::ofstream runs(out / "runs.csv");
+  std::ostringstream runs, csv, md;
   runs << "variant,seed,success,collisions,min_interdrone_distance_m,sim_time_s,"
           "encounters,mutual_encounters,neither_encounters\n";
   for (const Job& job : jobs) {
@@ -189,8 +189,6 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
          << ((*r)["min_interdrone_distance_m"].is_null() ? "" : (*r)["min_interdrone_distance_m"].dump())
          << "," << (*r)["sim_time_s"].dump() << "," << encounter_columns << "\n";
   }
-  std::ofstream csv(out / "table.csv");
-  std::ofstream md(out / "table.md");
   csv << "variant,runs,success_rate,drones_arrived_rate,runs_with_collision,drone_collisions,"
          "min_interdrone_distance_m_min,min_interdrone_distance_m_median,"
          "time_to_goal_s_mean,observed_area_m2_mean,encounters,mutual_encounter_rate,neither_encounter_rate\n";
@@ -229,6 +227,20 @@ void write_tables(const Suite& suite, const std::vector<Job>& jobs, const fs::pa
        << number(mean(s.observed_areas), 1) << " | " << s.encounters << ": " << percent(mutual) << " / "
        << percent(neither) << " |\n";
   }
+  write_file_atomically((out / "runs.csv").string(), runs.str());
+  write_file_atomically((out / "table.csv").string(), csv.str());
+  write_file_atomically((out / "table.md").string(), md.str());
+}
+
+// Copies JOB's run from the batch folder FROM into JOB's folder if FROM holds a result of it
+// and JOB's folder does not; returns whether it did.
+bool merge_run(const Job& job, const fs::path& out, const fs::path& from) {
+  const Job there{job.variant, job.seed, from / fs::relative(job.dir, out)};
+  if (!fs::exists(there.dir / "result.json") || result_of(job) || !result_of(there)) return false;
+  fs::remove_all(job.dir);
+  fs::create_directories(job.dir.parent_path());
+  fs::copy(there.dir, job.dir, fs::copy_options::recursive);
+  return true;
 }
 
 }  // namespace
@@ -324,22 +336,44 @@ std::vector<std::pair<int, int>> parse_seed_ranges(const std::vector<std::string
   return ranges;
 }
 
+std::pair<int, int> parse_shard(const std::string& text) {
+  static const std::regex form(R"(([0-9]{1,4})/([0-9]{1,4}))");
+  std::smatch m;
+  if (!std::regex_match(text, m, form)) {
+    throw std::invalid_argument("'" + text + "': expected I/N, e.g. 2/8");
+  }
+  const int index = std::stoi(m[1]), count = std::stoi(m[2]);
+  if (count < 1 || index < 1 || index > count) {
+    throw std::invalid_argument("'" + text + "': I must be 1 to N");
+  }
+  return {index, count};
+}
+
 int run_batch(const Suite& suite, const BatchOptions& options) {
   const fs::path out = options.out_dir.empty() ? fs::path("out") / suite.name : fs::path(options.out_dir);
   std::vector<Job> jobs, pending;
-  std::size_t done_before = 0;
+  std::size_t done_before = 0, merged = 0, selection = 0;
   // Seed by seed, every variant in turn: a suite stopped early has compared its variants on the
   // same seeds.
   for (int seed = suite.first_seed; seed < suite.first_seed + suite.seed_count; ++seed) {
     for (const SuiteVariant& v : suite.variants) {
       jobs.push_back({&v, seed, out / "runs" / v.name / ("seed" + std::to_string(seed))});
-      const bool selected =
+      for (const std::string& from : options.merge_dirs) {
+        if (merge_run(jobs.back(), out, from)) ++merged;
+      }
+      bool selected =
           (options.variant_patterns.empty() ||
            std::any_of(options.variant_patterns.begin(), options.variant_patterns.end(),
                        [&](const std::string& p) { return fnmatch(p.c_str(), v.name.c_str(), 0) == 0; })) &&
           (options.seed_ranges.empty() ||
            std::any_of(options.seed_ranges.begin(), options.seed_ranges.end(),
                        [&](const auto& r) { return r.first <= seed && seed <= r.second; }));
+      // The shard is taken of the selection, done runs included, so a resumed shard keeps its runs.
+      if (selected) {
+        selected = int(selection % std::size_t(options.shard_count)) == options.shard_index - 1 &&
+                   !options.tables_only;
+        ++selection;
+      }
       if (result_of(jobs.back())) {
         ++done_before;
       } else if (selected) {
@@ -347,8 +381,12 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
       }
     }
   }
-  std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run on %d cores\n",
-               suite.name.c_str(), jobs.size(), done_before, pending.size(),
+  if (!options.merge_dirs.empty()) std::fprintf(stderr, "batch %s: %zu runs merged\n", suite.name.c_str(), merged);
+  const std::string shard = options.shard_count > 1 ? " (shard " + std::to_string(options.shard_index) + "/" +
+                                                          std::to_string(options.shard_count) + ")"
+                                                    : "";
+  std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run%s on %d cores\n",
+               suite.name.c_str(), jobs.size(), done_before, pending.size(), shard.c_str(),
                options.cores);
   const auto started = std::chrono::steady_clock::now();
   std::map<pid_t, const Job*> running;

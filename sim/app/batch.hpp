@@ -23,6 +23,12 @@
 //   variants:
 //     - {name: mpcde_v1.0, max_vel: 1.0}
 //     - {name: noyaw_v1.0, max_vel: 1.0, set: [modules.yaw_planner.planner=heading]}
+//
+// Shards: `--shard I/N` runs every N-th run of the selection (the suite's runs in order, seed by
+// seed, that --variant and --seeds leave), from the I-th on, so N batches with the same
+// selection share a suite without overlap, into one folder (a shared file system) or each into
+// its own; `--merge DIR` then copies the runs of other folders into OUT, and `--tables-only`
+// writes the tables from what OUT holds without running anything.
 #pragma once
 
 #include <string>
@@ -56,13 +62,22 @@ struct BatchOptions {
   std::string mpcde_bin; // the `mpcde` executable that runs each scenario
   std::vector<std::string> variant_patterns;  // run only variants matching one (glob); all if empty
   std::vector<std::pair<int, int>> seed_ranges;  // run only seeds in one (first, last); all if empty
+  int shard_index = 1;   // run the selection's runs whose place (from 0) is shard_index - 1 mod
+  int shard_count = 1;   // shard_count
+  std::vector<std::string> merge_dirs;  // batch folders whose runs are copied into out first
+  bool tables_only = false;             // run nothing: only the tables
 };
+
+// "I/N" (1 <= I <= N) as (I, N); throws std::invalid_argument naming the text.
+std::pair<int, int> parse_shard(const std::string& text);
 
 // TEXTS ("24-30", "13") as (first, last) ranges; throws std::invalid_argument naming the text
 // that is malformed or outside SUITE's seeds.
 std::vector<std::pair<int, int>> parse_seed_ranges(const std::vector<std::string>& texts, const Suite& suite);
 
-// Runs what is missing, then writes OUT/table.csv, OUT/table.md and OUT/runs.csv.
+// Copies the runs of the merge folders that OUT lacks, runs what is missing of this shard of the
+// selection (nothing if tables_only), then writes OUT/table.csv, OUT/table.md and OUT/runs.csv
+// (each replaced whole, so shards finishing together in one folder leave whole tables).
 // Returns the number of runs that failed to produce a result.
 int run_batch(const Suite& suite, const BatchOptions& options);
 

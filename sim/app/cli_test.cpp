@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <tuple>
@@ -128,6 +129,81 @@ TEST(MpcdeCli, BatchRunsEverySeedOfEveryVariantAndResumes) {
   EXPECT_NE(o.output.find("4 runs, 2 done before, 1 to run"), std::string::npos) << o.output;
   EXPECT_FALSE(std::filesystem::exists("/tmp/mpcde_batch/runs/slow/seed2/result.json"));
   EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_batch/runs/fast/seed2/result.json"));
+}
+
+namespace {
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The (variant, seed) of every result under OUT/runs.
+std::set<std::string> results_in(const std::filesystem::path& out) {
+  std::set<std::string> found;
+  if (!std::filesystem::exists(out / "runs")) return found;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(out / "runs")) {
+    if (e.path().filename() == "result.json") {
+      found.insert(e.path().parent_path().parent_path().filename().string() + "/" +
+                   e.path().parent_path().filename().string());
+    }
+  }
+  return found;
+}
+
+}  // namespace
+
+TEST(MpcdeCli, ShardsShareASuiteWithoutOverlapAndMergeIntoTheTableOfOneBatch) {
+  // Three seeds of two variants: six runs; the reference is the same suite in one batch.
+  const std::string suite = write_tiny_suite("mpcde_shard_suite.yaml", 3, 1.0);
+  const std::filesystem::path whole = "/tmp/mpcde_shard_whole", merged = "/tmp/mpcde_shard_merged";
+  const std::filesystem::path shard[2] = {"/tmp/mpcde_shard_1", "/tmp/mpcde_shard_2"};
+  for (const auto& d : {whole, merged, shard[0], shard[1]}) std::filesystem::remove_all(d);
+  ASSERT_EQ(run("batch " + suite + " --cores 2 --out " + whole.string()).exit_code, 0);
+
+  // Each shard in its own folder: 3 runs each, disjoint, together the suite.
+  std::set<std::string> all;
+  for (int i = 0; i < 2; ++i) {
+    const Outcome o = run("batch " + suite + " --cores 2 --shard " + std::to_string(i + 1) +
+                          "/2 --out " + shard[i].string());
+    ASSERT_EQ(o.exit_code, 0) << o.output;
+    EXPECT_NE(o.output.find("6 runs, 0 done before, 3 to run (shard " + std::to_string(i + 1) + "/2)"),
+              std::string::npos) << o.output;
+    const std::set<std::string> mine = results_in(shard[i]);
+    EXPECT_EQ(mine.size(), 3u);
+    for (const std::string& r : mine) EXPECT_TRUE(all.insert(r).second) << r << " in both shards";
+  }
+  EXPECT_EQ(all, results_in(whole));
+  // A shard resumed runs nothing it has; one run removed is run again, and only it.
+  const std::string removed = *results_in(shard[1]).begin();
+  std::filesystem::remove_all(shard[1] / "runs" / removed);
+  Outcome o = run("batch " + suite + " --cores 2 --shard 2/2 --out " + shard[1].string());
+  EXPECT_NE(o.output.find("6 runs, 2 done before, 1 to run (shard 2/2)"), std::string::npos) << o.output;
+
+  // Merged, the tables are those of the one batch (runs are deterministic), and nothing ran.
+  o = run("batch " + suite + " --tables-only --out " + merged.string() + " --merge " +
+          shard[0].string() + " --merge " + shard[1].string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("6 runs merged"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("6 runs, 6 done before, 0 to run"), std::string::npos) << o.output;
+  EXPECT_EQ(read_text(merged / "table.csv"), read_text(whole / "table.csv"));
+  EXPECT_EQ(read_text(merged / "runs.csv"), read_text(whole / "runs.csv"));
+  // Tables only: nothing runs for a missing run, and the table counts what is there.
+  std::filesystem::remove_all(merged / "runs" / removed);
+  o = run("batch " + suite + " --tables-only --out " + merged.string());
+  EXPECT_NE(o.output.find("6 runs, 5 done before, 0 to run"), std::string::npos) << o.output;
+  EXPECT_EQ(results_in(merged).size(), 5u);
+
+  for (const std::string bad : {"0/2", "3/2", "1/0", "2", "a/b", "1/2/3"}) {
+    o = run("batch " + suite + " --shard " + bad + " --out " + merged.string());
+    EXPECT_EQ(o.exit_code, 2) << bad << ": " << o.output;
+    EXPECT_NE(o.output.find("mpcde batch: --shard '" + bad + "'"), std::string::npos) << o.output;
+  }
+  o = run("batch " + suite + " --merge /tmp/mpcde_no_such_folder --out " + merged.string());
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("--merge '/tmp/mpcde_no_such_folder' is not a folder"), std::string::npos);
 }
 
 TEST(MpcdeCli, BatchSeedsRunsOnlyThoseSeedsAndRefusesSeedsOutsideTheSuite) {

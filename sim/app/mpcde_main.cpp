@@ -1,6 +1,7 @@
 // `mpcde`: the command line of the framework.
 //   mpcde run SCENARIO.yaml [--seed N] [--out DIR] [--realtime] [--set KEY=VALUE ...]
 //   mpcde batch SUITE.yaml [--cores N] [--out DIR] [--variant GLOB] [--seeds FIRST-LAST]
+//               [--shard I/N] [--merge DIR] [--tables-only]
 //   mpcde generate FAMILY --seed N [--max-vel V] [--out FILE]
 //   mpcde channels
 // Exit codes: 0 the command completed (whatever the run's outcome), 2 bad input, 1 other failure.
@@ -17,6 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <tuple>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -78,6 +80,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> seed_ranges;
   batch->add_option("--seeds", seed_ranges,
                     "run only these of the suite's seeds, N or FIRST-LAST (repeatable); tables cover all");
+  std::string shard;
+  batch->add_option("--shard", shard,
+                    "I/N: run every N-th run of the selection from the I-th (shards of one suite)");
+  batch->add_option("--merge", batch_options.merge_dirs,
+                    "copy the runs of this batch folder that --out lacks first (repeatable)");
+  batch->add_flag("--tables-only", batch_options.tables_only, "run nothing, write the tables");
 
   auto* generate = app.add_subcommand("generate", "write a scenario of an encounter family, drawn from a seed");
   std::string family, generate_out;
@@ -106,6 +114,20 @@ int main(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {
       std::cerr << "mpcde batch: --seeds " << e.what() << "\n";
       return 2;
+    }
+    if (!shard.empty()) {
+      try {
+        std::tie(batch_options.shard_index, batch_options.shard_count) = mpcde::sim::parse_shard(shard);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "mpcde batch: --shard " << e.what() << "\n";
+        return 2;
+      }
+    }
+    for (const std::string& dir : batch_options.merge_dirs) {
+      if (!std::filesystem::is_directory(dir)) {
+        std::cerr << "mpcde batch: --merge '" << dir << "' is not a folder\n";
+        return 2;
+      }
     }
     batch_options.mpcde_bin = std::filesystem::read_symlink("/proc/self/exe").string();
     return mpcde::sim::run_batch(suite, batch_options) == 0 ? 0 : 1;
