@@ -22,3 +22,9 @@ endforeach()
 # Flight code (modules/) includes nothing from the layers above it.
 add_test(NAME layout_check COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
                                    -P ${CMAKE_CURRENT_SOURCE_DIR}/layout_check.cmake)
+
+# A suite on a real single-node Slurm cluster matches the same suite run locally (issue 22).
+add_test(NAME slurm.batch_matches_local
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_batch_test.sh $<TARGET_FILE:mpcde>
+                 ${PROJECT_SOURCE_DIR}/sim/scenarios)
+set_tests_properties(slurm.batch_matches_local PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)

@@ -15,6 +15,7 @@ packages=(
   libceres-dev
   python3-matplotlib ffmpeg
   iproute2 procps
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

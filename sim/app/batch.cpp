@@ -351,6 +351,7 @@ std::pair<int, int> parse_shard(const std::string& text) {
 
 int run_batch(const Suite& suite, const BatchOptions& options) {
   const fs::path out = options.out_dir.empty() ? fs::path("out") / suite.name : fs::path(options.out_dir);
+  fs::create_directories(out);
   std::vector<Job> jobs, pending;
   std::size_t done_before = 0, merged = 0, selection = 0;
   // Seed by seed, every variant in turn: a suite stopped early has compared its variants on the
