@@ -6,6 +6,9 @@
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
 #include <string>
 
 namespace mpcde::tracker {
@@ -13,6 +16,8 @@ namespace {
 
 // Relative asymmetry a detector's covariance may have from rounding.
 constexpr double kSymmetryTolerance = 1e-6;
+// How far from 1 a camera pose's quaternion norm may be (the detector's own check).
+constexpr double kUnitTolerance = 1e-2;
 
 using RowMajor3d = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 using RowMajor6d = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
@@ -87,11 +92,24 @@ void Params::declare(ParamSet& p) {
         "many drones)");
 }
 
+Params Params::with(const TrackerConfig& config) {
+  Params p;
+  p.tracker = config;
+  p.horizontal_fov_deg = config.camera.horizontal_fov_rad / geometry::kDegree;
+  p.vertical_fov_deg = config.camera.vertical_fov_rad / geometry::kDegree;
+  p.view_edge_margin_deg = config.view_edge_margin_rad / geometry::kDegree;
+  return p;
+}
+
 TrackerConfig Params::tracker_config() const {
   TrackerConfig c = tracker;
   c.camera.horizontal_fov_rad = horizontal_fov_deg * geometry::kDegree;
   c.camera.vertical_fov_rad = vertical_fov_deg * geometry::kDegree;
   c.view_edge_margin_rad = view_edge_margin_deg * geometry::kDegree;
+  if (2 * view_edge_margin_deg >= std::min(horizontal_fov_deg, vertical_fov_deg)) {
+    throw std::invalid_argument("tracker: view_edge_margin_deg must be under half of each field "
+                                "of view (no frame would ever count as a miss)");
+  }
   return c;
 }
 
@@ -125,12 +143,12 @@ void TrackerModule::on_detections(const detection_list_t& msg) {
                             Eigen::Map<const RowMajor3d>(d.position_covariance)});
   }
   std::optional<Eigen::Isometry3d> camera_pose;
-  if (is_finite(msg.camera_pose)) {
+  if (is_finite(msg.camera_pose) && std::abs(quaternion_norm_error(msg.camera_pose)) <= kUnitTolerance) {
     camera_pose = to_isometry(msg.camera_pose);
   } else {
     // The detections carry their own world positions; only which tracks were missed is unknown.
     warn(std::string(channels::kDetections) +
-         ": non-finite camera pose; every track counts as in view");
+         ": non-finite camera pose or non-unit orientation; every track counts as in view");
   }
   if (const int refused = tracker_.update(msg.utime, measurements, camera_pose); refused > 0) {
     warn(std::string(channels::kDetections) + ": " + std::to_string(refused) +

@@ -166,11 +166,8 @@ TEST(TrackerModule, ALinesCameraPoseDecidesWhichUndetectedTracksAreMissed) {
   // looking along +x: the one ahead was missed and is pruned at t_drop; the one beside was out
   // of view, so it coasts.
   Harness h;
-  Eigen::Matrix3d along_x;
-  along_x.col(0) = -Eigen::Vector3d::UnitY();
-  along_x.col(1) = -Eigen::Vector3d::UnitZ();
-  along_x.col(2) = Eigen::Vector3d::UnitX();
-  const pose_t camera = make_pose(Eigen::Vector3d(0, 0, 1), Eigen::Quaterniond(along_x));
+  const pose_t camera = make_pose(Eigen::Vector3d(0, 0, 1),
+                                  Eigen::Quaterniond(geometry::body_to_optical_rotation()));
   const Eigen::Vector3d ahead(2, 0, 1), beside(0, 2, 1);
   int64_t utime = 0;
   for (; utime < 400000; utime += kFrameUs) {
@@ -189,14 +186,16 @@ TEST(TrackerModule, ALinesCameraPoseDecidesWhichUndetectedTracksAreMissed) {
   EXPECT_EQ(h.listener.heard.back().tracks[0].status, track_t::STATUS_UNSEEN);
   EXPECT_EQ(h.module.status().warnings, 0);
 
-  // Lists whose camera pose is not finite are still used, each with a counted warning; not
+  // Lists whose camera pose is not finite (or its orientation not a unit quaternion) are still
+  // used, each with a counted warning; not
   // knowing where the camera looked, the tracker counts each such frame as a miss (the paper's
   // rule): the coasting track goes once those frames pass t_drop.
   int blind_frames = 0;
   while (!h.module.tracker().tracks().empty() && blind_frames < 100) {
     detection_list_t blind = list_at(utime, {});
     blind.camera_pose = camera;
-    blind.camera_pose.orientation[0] = std::numeric_limits<double>::quiet_NaN();
+    blind.camera_pose.orientation[0] =
+        blind_frames % 2 ? std::numeric_limits<double>::quiet_NaN() : 3.0;
     h.send(blind);
     utime += kFrameUs;
     ++blind_frames;
@@ -204,4 +203,19 @@ TEST(TrackerModule, ALinesCameraPoseDecidesWhichUndetectedTracksAreMissed) {
   EXPECT_EQ(h.module.status().warnings, blind_frames);
   EXPECT_EQ(h.module.status().messages_rejected, 0);
   EXPECT_EQ(blind_frames, 26);  // the first frame after 1 s of misses, 40 ms apart
+}
+
+TEST(TrackerModule, AMarginThatLeavesNoViewIsRefused) {
+  TrackerModule::Params params;
+  params.view_edge_margin_deg = 29;  // half of the 58 deg vertical field: nothing is ever in view
+  EXPECT_THROW(params.tracker_config(), std::invalid_argument);
+  params.view_edge_margin_deg = 28;
+  EXPECT_NO_THROW(params.tracker_config());
+  // The parameters of a configuration keep its angles.
+  mpcde::tracker::TrackerConfig config;
+  config.camera.horizontal_fov_rad = 1.0;
+  config.view_edge_margin_rad = 0.1;
+  const auto kept = TrackerModule::Params::with(config).tracker_config();
+  EXPECT_NEAR(kept.camera.horizontal_fov_rad, 1.0, 1e-12);
+  EXPECT_NEAR(kept.view_edge_margin_rad, 0.1, 1e-12);
 }

@@ -352,17 +352,26 @@ std::pair<int, int> parse_shard(const std::string& text) {
 int run_batch(const Suite& suite, const BatchOptions& options) {
   const fs::path out = options.out_dir.empty() ? fs::path("out") / suite.name : fs::path(options.out_dir);
   fs::create_directories(out);
+  std::vector<std::string> merge_dirs;
+  for (const std::string& dir : options.merge_dirs) {
+    // A shard that never started has no folder: the tables then count the runs that are there.
+    if (fs::is_directory(dir)) {
+      merge_dirs.push_back(dir);
+    } else {
+      std::fprintf(stderr, "batch %s: --merge %s is not a folder: skipped\n", suite.name.c_str(), dir.c_str());
+    }
+  }
   std::vector<Job> jobs, pending;
-  std::size_t done_before = 0, merged = 0, selection = 0;
+  std::size_t done_before = 0, merged = 0, selection = 0, selected_missing = 0;
   // Seed by seed, every variant in turn: a suite stopped early has compared its variants on the
   // same seeds.
   for (int seed = suite.first_seed; seed < suite.first_seed + suite.seed_count; ++seed) {
     for (const SuiteVariant& v : suite.variants) {
       jobs.push_back({&v, seed, out / "runs" / v.name / ("seed" + std::to_string(seed))});
-      for (const std::string& from : options.merge_dirs) {
+      for (const std::string& from : merge_dirs) {
         if (merge_run(jobs.back(), out, from)) ++merged;
       }
-      bool selected =
+      const bool in_selection =
           (options.variant_patterns.empty() ||
            std::any_of(options.variant_patterns.begin(), options.variant_patterns.end(),
                        [&](const std::string& p) { return fnmatch(p.c_str(), v.name.c_str(), 0) == 0; })) &&
@@ -370,15 +379,15 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
            std::any_of(options.seed_ranges.begin(), options.seed_ranges.end(),
                        [&](const auto& r) { return r.first <= seed && seed <= r.second; }));
       // The shard is taken of the selection, done runs included, so a resumed shard keeps its runs.
-      if (selected) {
-        selected = int(selection % std::size_t(options.shard_count)) == options.shard_index - 1 &&
-                   !options.tables_only;
-        ++selection;
-      }
+      const bool selected = in_selection && !options.tables_only &&
+                            int(selection % std::size_t(options.shard_count)) == options.shard_index - 1;
+      if (in_selection) ++selection;
       if (result_of(jobs.back())) {
         ++done_before;
       } else if (selected) {
         pending.push_back(jobs.back());
+      } else if (in_selection && options.tables_only) {
+        ++selected_missing;
       }
     }
   }
@@ -432,7 +441,11 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
                wall > 0 ? double(pending.size()) * 3600.0 / wall : 0.0);
   write_tables(suite, jobs, out);
   std::printf("tables: %s/table.md, %s/table.csv, %s/runs.csv\n", out.c_str(), out.c_str(), out.c_str());
-  return failures;
+  if (selected_missing > 0) {
+    std::fprintf(stderr, "batch %s: %zu runs of the selection have no result\n", suite.name.c_str(),
+                 selected_missing);
+  }
+  return failures + int(selected_missing);
 }
 
 }  // namespace mpcde::sim

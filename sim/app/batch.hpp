@@ -27,8 +27,9 @@
 // Shards: `--shard I/N` runs every N-th run of the selection (the suite's runs in order, seed by
 // seed, that --variant and --seeds leave), from the I-th on, so N batches with the same
 // selection share a suite without overlap, into one folder (a shared file system) or each into
-// its own; `--merge DIR` then copies the runs of other folders into OUT, and `--tables-only`
-// writes the tables from what OUT holds without running anything.
+// its own; `--merge DIR` then copies the runs of other folders into OUT (a DIR that does not exist
+// is skipped with a note), and `--tables-only` writes the tables from what OUT holds without
+// running anything.
 #pragma once
 
 #include <string>
@@ -77,8 +78,11 @@ std::vector<std::pair<int, int>> parse_seed_ranges(const std::vector<std::string
 
 // Copies the runs of the merge folders that OUT lacks, runs what is missing of this shard of the
 // selection (nothing if tables_only), then writes OUT/table.csv, OUT/table.md and OUT/runs.csv
-// (each replaced whole, so shards finishing together in one folder leave whole tables).
-// Returns the number of runs that failed to produce a result.
+// (each replaced whole: shards finishing together in one folder leave one shard's whole tables,
+// which the last to finish, or a --tables-only, makes complete).
+// Returns the number of runs that failed to produce a result, with tables_only the number of
+// runs of the selection that have none. Throws std::filesystem_error or std::runtime_error on a
+// folder that cannot be read or written.
 int run_batch(const Suite& suite, const BatchOptions& options);
 
 }  // namespace mpcde::sim

@@ -190,20 +190,28 @@ TEST(MpcdeCli, ShardsShareASuiteWithoutOverlapAndMergeIntoTheTableOfOneBatch) {
   EXPECT_NE(o.output.find("6 runs, 6 done before, 0 to run"), std::string::npos) << o.output;
   EXPECT_EQ(read_text(merged / "table.csv"), read_text(whole / "table.csv"));
   EXPECT_EQ(read_text(merged / "runs.csv"), read_text(whole / "runs.csv"));
-  // Tables only: nothing runs for a missing run, and the table counts what is there.
+  // Tables only: nothing runs for a missing run, the table counts what is there, and the exit
+  // status says a run of the selection has no result.
   std::filesystem::remove_all(merged / "runs" / removed);
   o = run("batch " + suite + " --tables-only --out " + merged.string());
+  EXPECT_EQ(o.exit_code, 1) << o.output;
   EXPECT_NE(o.output.find("6 runs, 5 done before, 0 to run"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("1 runs of the selection have no result"), std::string::npos) << o.output;
   EXPECT_EQ(results_in(merged).size(), 5u);
+  // A shard folder that does not exist (a shard that never started) is skipped with a note.
+  o = run("batch " + suite + " --tables-only --out " + merged.string() + " --merge " +
+          shard[1].string() + " --merge /tmp/mpcde_no_such_folder");
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("--merge /tmp/mpcde_no_such_folder is not a folder: skipped"), std::string::npos)
+      << o.output;
+  EXPECT_NE(o.output.find("1 runs merged"), std::string::npos) << o.output;
+  EXPECT_EQ(read_text(merged / "table.csv"), read_text(whole / "table.csv"));
 
-  for (const std::string bad : {"0/2", "3/2", "1/0", "2", "a/b", "1/2/3"}) {
-    o = run("batch " + suite + " --shard " + bad + " --out " + merged.string());
+  for (const std::string bad : {"0/2", "3/2", "1/0", "2", "a/b", "1/2/3", ""}) {
+    o = run("batch " + suite + " --shard '" + bad + "' --out " + merged.string());
     EXPECT_EQ(o.exit_code, 2) << bad << ": " << o.output;
     EXPECT_NE(o.output.find("mpcde batch: --shard '" + bad + "'"), std::string::npos) << o.output;
   }
-  o = run("batch " + suite + " --merge /tmp/mpcde_no_such_folder --out " + merged.string());
-  EXPECT_EQ(o.exit_code, 2) << o.output;
-  EXPECT_NE(o.output.find("--merge '/tmp/mpcde_no_such_folder' is not a folder"), std::string::npos);
 }
 
 TEST(MpcdeCli, BatchSeedsRunsOnlyThoseSeedsAndRefusesSeedsOutsideTheSuite) {

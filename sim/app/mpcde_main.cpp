@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
       std::cerr << "mpcde batch: --seeds " << e.what() << "\n";
       return 2;
     }
-    if (!shard.empty()) {
+    if (batch->count("--shard") > 0) {
       try {
         std::tie(batch_options.shard_index, batch_options.shard_count) = mpcde::sim::parse_shard(shard);
       } catch (const std::invalid_argument& e) {
@@ -123,14 +123,13 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    for (const std::string& dir : batch_options.merge_dirs) {
-      if (!std::filesystem::is_directory(dir)) {
-        std::cerr << "mpcde batch: --merge '" << dir << "' is not a folder\n";
-        return 2;
-      }
-    }
     batch_options.mpcde_bin = std::filesystem::read_symlink("/proc/self/exe").string();
-    return mpcde::sim::run_batch(suite, batch_options) == 0 ? 0 : 1;
+    try {
+      return mpcde::sim::run_batch(suite, batch_options) == 0 ? 0 : 1;
+    } catch (const std::exception& e) {  // a folder that cannot be read or written
+      std::cerr << "\nmpcde batch: " << e.what() << "\n";
+      return 1;
+    }
   }
 
   if (app.got_subcommand("generate")) {

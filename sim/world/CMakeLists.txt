@@ -9,7 +9,7 @@ add_library(mpcde_sim_world
   src/prism_geometry.cpp
   src/world.cpp)
 target_include_directories(mpcde_sim_world PUBLIC include PRIVATE src)
-target_link_libraries(mpcde_sim_world PUBLIC Eigen3::Eigen PRIVATE box2d::box2d)
+target_link_libraries(mpcde_sim_world PUBLIC Eigen3::Eigen PRIVATE box2d::box2d mpcde_geometry)
 
 mpcde_add_test(sim_world_test
   SOURCES test/world_test.cpp test/forest_test.cpp test/camera_test.cpp test/observed_area_test.cpp

@@ -7,14 +7,10 @@ using mpcde::geometry::in_camera_view;
 
 namespace {
 
-// A camera at the origin looking along +x of W, level: optical z = x_W, x = -y_W, y = -z_W.
+// A camera at the origin of a level body facing +x of W.
 Eigen::Isometry3d looking_along_x() {
-  Eigen::Matrix3d r;
-  r.col(0) = -Eigen::Vector3d::UnitY();
-  r.col(1) = -Eigen::Vector3d::UnitZ();
-  r.col(2) = Eigen::Vector3d::UnitX();
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = r;
+  t.linear() = mpcde::geometry::body_to_optical_rotation();
   return t;
 }
 
@@ -24,6 +20,14 @@ Eigen::Vector3d at_bearing(double deg, double distance) {
 }
 
 }  // namespace
+
+TEST(CameraModel, TheOpticalFrameLooksAlongBodyXWithImageXRightAndYDown) {
+  const Eigen::Matrix3d r = mpcde::geometry::body_to_optical_rotation();
+  EXPECT_TRUE((r * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitX()));   // forward
+  EXPECT_TRUE((r * Eigen::Vector3d::UnitX()).isApprox(-Eigen::Vector3d::UnitY()));  // right
+  EXPECT_TRUE((r * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitZ()));  // down
+  EXPECT_NEAR(r.determinant(), 1, 1e-12);
+}
 
 TEST(CameraModel, APointIsInViewInsideTheHorizontalFieldByTheMargin) {
   const CameraModel camera;  // 85 deg wide: edges at +-42.5 deg

@@ -7,11 +7,13 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 namespace mpcde::sim {
 
 void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string part = path + ".part";
+  // A name of this process's own: batches sharing a folder (shards) never write one another's.
+  const std::string part = path + ".part." + std::to_string(::getpid());
   const int fd = ::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot write " + part + ": " + std::strerror(errno));
   std::size_t written = 0;

@@ -118,9 +118,7 @@ struct TrackerRun {
 TrackerRun run_tracker(const std::vector<std::vector<uint8_t>>& lists, int observer,
                        const TrackerConfig& config) {
   Bus bus("memq://");
-  TrackerModule::Params params;
-  params.tracker = config;
-  TrackerModule module({bus, observer}, params);
+  TrackerModule module({bus, observer}, TrackerModule::Params::with(config));
   TrackerRun run;
   for (const std::vector<uint8_t>& bytes : lists) {
     const int64_t accepted = module.status().messages_received;

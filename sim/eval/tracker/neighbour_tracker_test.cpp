@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 using namespace mpcde::tracker;
 
 namespace {
@@ -150,18 +152,16 @@ TEST(NeighbourTracker, ACoastingTrackDoesNotTakeADetectionFartherThanItsDroneCou
 
 namespace {
 
-// A level camera at the origin looking along +x of W (optical z = x_W, x = -y_W, y = -z_W).
+// The camera of a level drone at the origin facing +x of W.
 Eigen::Isometry3d camera_along_x() {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear().col(0) = -Eigen::Vector3d::UnitY();
-  pose.linear().col(1) = -Eigen::Vector3d::UnitZ();
-  pose.linear().col(2) = Eigen::Vector3d::UnitX();
+  pose.linear() = mpcde::geometry::body_to_optical_rotation();
   return pose;
 }
 
 // Frames of a camera along +x watching TARGET for 1 s, then none while the camera turns to
 // look along TURNED_YAW (rad, about z); returns how long the track lived after it was last seen
-// (s; kept longer than FOR_S: FOR_S).
+// (s), or infinity if it outlived FOR_S.
 double unseen_lifetime(const StraightFlight& target, double turned_yaw, double for_s) {
   NeighbourTracker tracker(TrackerConfig{});
   const Eigen::Isometry3d ahead = camera_along_x();
@@ -176,13 +176,13 @@ double unseen_lifetime(const StraightFlight& target, double turned_yaw, double f
     tracker.update(utime, {}, turned);
     if (tracker.tracks().empty()) return (utime - last_seen) * 1e-6;
   }
-  return for_s;
+  return std::numeric_limits<double>::infinity();
 }
 
 }  // namespace
 
 TEST(NeighbourTracker, ATrackOutOfTheCamerasViewCoastsToMaxCoastNotToDrop) {
-  // A neighbour 2 m ahead flying beside at 0.5 m/s; the camera then looks 90 deg away from it.
+  // A neighbour 2 m ahead flying away at 0.5 m/s; the camera then looks 90 deg away from it.
   const StraightFlight beside{{2, 0, 0}, {0.5, 0, 0}};
   const TrackerConfig config;
   const double frame_s = kFrameUs * 1e-6;
@@ -226,9 +226,12 @@ TEST(NeighbourTracker, ATrackAtTheEdgeOfTheViewOrBeyondItsRangeIsOutOfView) {
   const TrackerConfig config;
   // 40 deg off the camera's axis: inside the 42.5 deg half field, outside the 10 deg margin.
   const double edge = 40 * M_PI / 180;
+  const double frame_s = kFrameUs * 1e-6;
   const StraightFlight at_edge{{2 * std::cos(edge), 2 * std::sin(edge), 0}, {0, 0, 0}};
   EXPECT_GT(unseen_lifetime(at_edge, 0, 10), config.max_coast_s);
+  EXPECT_LE(unseen_lifetime(at_edge, 0, 10), config.max_coast_s + frame_s + 1e-9);
   // 6 m ahead: beyond the 5 m at which a neighbour is detected.
   const StraightFlight far{{6, 0, 0}, {0, 0, 0}};
   EXPECT_GT(unseen_lifetime(far, 0, 10), config.max_coast_s);
+  EXPECT_LE(unseen_lifetime(far, 0, 10), config.max_coast_s + frame_s + 1e-9);
 }

@@ -1,5 +1,6 @@
 #include "mpcde/sim/camera.hpp"
 
+#include "mpcde/geometry/camera_model.hpp"
 #include "mpcde/sim/portable_random.hpp"
 #include "prism_geometry.hpp"
 
@@ -419,9 +420,7 @@ Intrinsics intrinsics_of(const CameraSpec& spec, int width, int height) {
 
 Eigen::Isometry3d body_to_camera_optical(double forward_offset_m) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() << 0, 0, 1,  //
-      -1, 0, 0,           //
-      0, -1, 0;
+  T.linear() = geometry::body_to_optical_rotation();
   T.translation() = Eigen::Vector3d(forward_offset_m, 0, 0);
   return T;
 }

@@ -23,7 +23,8 @@ struct TrackerConfig {
   // looked where it should be (every frame counts when the camera's pose is not known).
   double drop_s = 1.0;
   // A confirmed track out of the camera's view is not evidence of absence, so it coasts, but
-  // for this long unseen at most (s; not in the paper, see the README's Decisions).
+  // for this long unseen at most, and never less than drop_s (s; not in the paper, see the
+  // README's Decisions).
   double max_coast_s = 3.0;
   geometry::CameraModel camera;  // which frames should have seen a track
   // rad: a track counts as in view this far inside the field of view's edges (a neighbour at

@@ -17,7 +17,9 @@ struct Params {
   double vertical_fov_deg = tracker.camera.vertical_fov_rad / geometry::kDegree;
   double view_edge_margin_deg = tracker.view_edge_margin_rad / geometry::kDegree;
   void declare(ParamSet& p);
-  // TRACKER with the angles above.
+  // Parameters that give CONFIG, its angles included.
+  static Params with(const TrackerConfig& config);
+  // TRACKER with the angles above. Throws std::invalid_argument on a margin that leaves no view.
   TrackerConfig tracker_config() const;
 };
 

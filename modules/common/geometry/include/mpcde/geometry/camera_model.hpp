@@ -15,6 +15,16 @@ struct CameraModel {
   double range_m = 5.0;  // m, farther neighbours are not detected
 };
 
+// The optical frame C in the body frame B (p_B = R_BC p_C): the camera looks along body x, image
+// x to body -y, image y to body -z (z_C = x_B, x_C = -y_B, y_C = -z_B).
+inline Eigen::Matrix3d body_to_optical_rotation() {
+  Eigen::Matrix3d r;
+  r << 0, 0, 1,  //
+      -1, 0, 0,  //
+      0, -1, 0;
+  return r;
+}
+
 // Whether POINT (in W) lies in the view of a camera at OPTICAL_TO_WORLD (optical frame: x right,
 // y down, z forward), within the range and at least EDGE_MARGIN_RAD inside every edge of the
 // field of view (occlusion aside).
