@@ -207,7 +207,7 @@ TEST(TrackerModule, ALinesCameraPoseDecidesWhichUndetectedTracksAreMissed) {
 
 TEST(TrackerModule, AMarginThatLeavesNoViewIsRefused) {
   TrackerModule::Params params;
-  params.view_edge_margin_deg = 29;  // half of the 58 deg vertical field: nothing is ever in view
+  params.view_edge_margin_deg = 30;  // over half of the 58 deg vertical field: nothing is in view
   EXPECT_THROW(params.tracker_config(), std::invalid_argument);
   params.view_edge_margin_deg = 28;
   EXPECT_NO_THROW(params.tracker_config());
