@@ -9,12 +9,14 @@
 #                they are development seeds now (docs/experiments.md 6.4)
 #   seeds 51-70  the third report, run once (1b0532f); their failures were then diagnosed, so
 #                they are development seeds now (docs/experiments.md 6.6)
-#   seeds 71-90  the next report: never run before a version is reported on them
+#   seeds 71-90  the fourth report, run once (1e8af30; docs/experiments.md 6.7); development
+#                seeds from the next change on
+#   seeds 91-    the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
 # yaw planner's watch (off by default; modules/yaw_planner/README.md); comfort_*: MP-CDE with the
 # trajectory optimiser's comfort term (off by default; modules/traj_optimizer/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
-# Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 71-90
+# Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 91-110
 name: generalisation
 families: [crossing, converging, overtaking, corridor, circle, random]
 seeds: {first: 1, count: 90}
