@@ -22,7 +22,7 @@ bool usable(const camera_intrinsics_t& k) {
 }
 
 void check_pose(const pose_t& pose) {
-  if (!is_finite(pose) || std::abs(quaternion_norm_error(pose)) > 1e-2) {
+  if (!is_usable_pose(pose)) {
     throw BadInput("non-finite camera pose or non-unit orientation");
   }
 }

@@ -16,8 +16,6 @@ namespace {
 
 // Relative asymmetry a detector's covariance may have from rounding.
 constexpr double kSymmetryTolerance = 1e-6;
-// How far from 1 a camera pose's quaternion norm may be (the detector's own check).
-constexpr double kUnitTolerance = 1e-2;
 
 using RowMajor3d = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 using RowMajor6d = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
@@ -143,7 +141,7 @@ void TrackerModule::on_detections(const detection_list_t& msg) {
                             Eigen::Map<const RowMajor3d>(d.position_covariance)});
   }
   std::optional<Eigen::Isometry3d> camera_pose;
-  if (is_finite(msg.camera_pose) && std::abs(quaternion_norm_error(msg.camera_pose)) <= kUnitTolerance) {
+  if (is_usable_pose(msg.camera_pose)) {
     camera_pose = to_isometry(msg.camera_pose);
   } else {
     // The detections carry their own world positions; only which tracks were missed is unknown.

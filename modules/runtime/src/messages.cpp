@@ -50,4 +50,8 @@ double quaternion_norm_error(const pose_t& pose) {
   return std::sqrt(sq) - 1.0;
 }
 
+bool is_usable_pose(const pose_t& pose) {
+  return is_finite(pose) && std::abs(quaternion_norm_error(pose)) <= 1e-2;
+}
+
 }  // namespace mpcde

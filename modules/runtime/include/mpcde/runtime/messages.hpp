@@ -37,6 +37,8 @@ bool is_finite(const pose_t& pose);
 double yaw_of(const pose_t& pose);
 // |q| - 1, the amount by which the quaternion is not a unit one.
 double quaternion_norm_error(const pose_t& pose);
+// Finite, its quaternion within 1e-2 of unit norm: a pose a module may take as it is.
+bool is_usable_pose(const pose_t& pose);
 
 constexpr int64_t seconds_to_utime(double s) { return int64_t(s * 1e6 + (s >= 0 ? 0.5 : -0.5)); }
 constexpr double utime_to_seconds(int64_t utime) { return double(utime) * 1e-6; }
