@@ -14,7 +14,7 @@ packages=(
   libpcl-dev
   libceres-dev
   python3-matplotlib ffmpeg
-  iproute2 procps
+  iproute2 procps linux-perf
   slurmctld slurmd slurm-client munge
 )
 

@@ -146,8 +146,9 @@ std::optional<GuidePath> GuidePathSearch::search(const DistanceField& field,
                                                  const Eigen::Vector3d& start,
                                                  const Eigen::Vector3d& target,
                                                  const std::vector<PredictedNeighbour>& neighbours,
-                                                 double speed) {
+                                                 double speed, double max_length) {
   field_ = &field;
+  max_length_ = max_length;
   window_ = field.window();
   if (!window_.contains(start)) return std::nullopt;
   const double start_distance = field.distance(start, nullptr);
@@ -206,6 +207,7 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
   double best_remaining = (window_.cell_center(start_cell) - goal_centre).norm();
   bool reached = false;
   int expansions = 0;
+  const bool bounded = std::isfinite(max_length_);
   while (!queue.empty()) {
     const QueueEntry top = queue.top();
     queue.pop();
@@ -229,6 +231,10 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
         for (int dx = -1; dx <= 1; ++dx) {
           if (dx == 0 && dy == 0 && dz == 0) continue;
           const Eigen::Vector3i next = cell + Eigen::Vector3i(dx, dy, dz);
+          if (bounded) {
+            const Eigen::Vector3d c = window_.cell_center(next);
+            if ((c - start).norm() + (target - c).norm() > max_length_) continue;
+          }
           if (!open_cell(next)) continue;
           Node& neighbour = touch(index_of(next));
           if (neighbour.state & kClosed) continue;

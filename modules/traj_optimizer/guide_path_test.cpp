@@ -48,6 +48,38 @@ TEST(GuidePath, FindsAClearShortPathThroughAPillarWall) {
   EXPECT_LE(path->points.size(), 5u);  // shortcut to a few vertices
 }
 
+TEST(GuidePath, AWayLongerThanTheBoundIsNotSought) {
+  // The wall's only gap is 2.25 m off the straight line: the way through it is about 9.3 m.
+  std::vector<test_support::Pillar> wall;
+  for (double y = -3; y <= 3.01; y += 0.5) {
+    if (std::abs(y - 2.25) > 0.6) wall.push_back({Eigen::Vector2d(4, y), 0.3});
+  }
+  const PillarField field(kWindow, wall);
+  GuidePathSearch search(Clearances{});
+  const auto free_length = search.search(field, kStart, kTarget);
+  ASSERT_TRUE(free_length);
+  ASSERT_TRUE(free_length->reached_target);
+  double way = 0;
+  for (std::size_t i = 1; i < free_length->points.size(); ++i) {
+    way += (free_length->points[i] - free_length->points[i - 1]).norm();
+  }
+  EXPECT_GT(way, 9.0);
+
+  // Bounded below that way, the target is not reached and nothing outside the ellipsoid is.
+  const double bound = 8.6;
+  const auto short_only = search.search(field, kStart, kTarget, {}, 1.0, bound);
+  ASSERT_TRUE(short_only);
+  EXPECT_FALSE(short_only->reached_target);
+  for (const Eigen::Vector3d& p : short_only->points) {
+    EXPECT_LE((p - kStart).norm() + (kTarget - p).norm(), bound + 1e-9);
+  }
+  // Bounded above it, the same way as without a bound.
+  const auto roomy = search.search(field, kStart, kTarget, {}, 1.0, way + 0.5);
+  ASSERT_TRUE(roomy);
+  EXPECT_TRUE(roomy->reached_target);
+  EXPECT_EQ(roomy->points, free_length->points);
+}
+
 TEST(GuidePath, PrefersObservedSpaceUnlessUnknownIsFree) {
   // Through the box costs 8 m + 2 m extra, around it about 8.4 m: the optimal search (no
   // heuristic inflation, which would bound the path only within a factor) goes round.

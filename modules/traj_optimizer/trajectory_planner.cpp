@@ -239,13 +239,14 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
                                           request.max_velocity));
   }
   const double speed = request.max_velocity / params_.time_margin;
-  const auto search_to = [&](const Eigen::Vector3d& target) {
-    return guide_.search(map, start.position, target, passed, speed);
+  const auto search_to = [&](const Eigen::Vector3d& target, double max_length) {
+    return guide_.search(map, start.position, target, passed, speed, max_length);
   };
+  constexpr double kAnyLength = std::numeric_limits<double>::infinity();
   const double target_margin = params_.clearances.obstacle + window.resolution;
   std::optional<GuidePath> path;
   if (goal_in_window) {
-    path = search_to(request.goal);
+    path = search_to(request.goal, kAnyLength);
   } else {
     // Right of the goal's bearing where that way is open and nearly straight; else (a wall, a
     // corridor heading elsewhere) the goal's bearing itself.
@@ -253,13 +254,15 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
       const Eigen::Vector3d right = local_target(
           window, start.position,
           keep_right(start.position, request.goal, params_.keep_right_deg * geometry::kDegree), target_margin);
-      path = search_to(right);
-      if (path && !(path->reached_target &&
-                    length(path->points) <= params_.keep_right_detour * (right - start.position).norm())) {
+      const double max_length = params_.keep_right_detour * (right - start.position).norm();
+      path = search_to(right, max_length);
+      if (path && !(path->reached_target && length(path->points) <= max_length)) {
         path.reset();
       }
     }
-    if (!path) path = search_to(local_target(window, start.position, request.goal, target_margin));
+    if (!path) {
+      path = search_to(local_target(window, start.position, request.goal, target_margin), kAnyLength);
+    }
   }
   if (!path) {
     return stop(request, "no guide path: the start is outside the map, in an obstacle or enclosed");

@@ -323,7 +323,7 @@ TEST(GeofencedField, IsTheNearerOfTheMapAndTheFencesFacesWithItsGradient) {
   // Near the pillar, the pillar's distance.
   EXPECT_NEAR(fenced.distance({5, 0.8, 1}, nullptr), pillars.distance({5, 0.8, 1}, nullptr), 1e-12);
   // The gradient against central differences, inside and outside, away from the kinks.
-  for (const Eigen::Vector3d p : {Eigen::Vector3d(2, 1.5, 1), Eigen::Vector3d(2, -2.5, 1),
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(2, 1.5, 1), Eigen::Vector3d(2, -2.5, 1),
                                   Eigen::Vector3d(-3, 6, 1), Eigen::Vector3d(5, 0.8, 1),
                                   Eigen::Vector3d(9.7, 0.2, 1.5)}) {
     Eigen::Vector3d gradient, numeric;

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -49,10 +50,14 @@ class GuidePathSearch {
   // as open, so the path can lead out.
   // NEIGHBOURS are looked up at the time the drone reaches a cell at SPEED (m/s, > 0) along the
   // path; one already nearer the start than its clearance blocks only what is nearer still.
+  // MAX_LENGTH (m) asks for a way no longer than that: a cell no such polyline can pass
+  // (|start - c| + |c - target| > MAX_LENGTH) is not entered, so the search for a short way
+  // ends within that ellipsoid instead of exploring the whole window when there is none.
   std::optional<GuidePath> search(const DistanceField& field, const Eigen::Vector3d& start,
                                   const Eigen::Vector3d& target,
                                   const std::vector<PredictedNeighbour>& neighbours = {},
-                                  double speed = 1.0);
+                                  double speed = 1.0,
+                                  double max_length = std::numeric_limits<double>::infinity());
 
  private:
   struct Node {
@@ -98,6 +103,7 @@ class GuidePathSearch {
   MapWindow window_;
   double threshold_ = 0;  // m, cells nearer an obstacle are blocked
   double speed_ = 1;
+  double max_length_ = std::numeric_limits<double>::infinity();
   std::vector<Schedule> schedules_;
   uint32_t search_id_ = 0;
   std::vector<Node> nodes_;  // one per cell, kept between searches
