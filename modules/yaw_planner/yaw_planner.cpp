@@ -159,6 +159,7 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
   if (lost.left < params_.watch.known_lead_s && keeps_near_in_view(lost.bearing)) {
     return lost.bearing;
   }
+  if (!params_.watch.empty_bearings) return std::nullopt;
   // An empty bearing, if what may come from it comes sooner than any neighbour in view could.
   const std::optional<WatchNeed> need =
       watch_.most_urgent({now, heading, start, reach, params_.max_yaw_rate_rad_s, speed, v_n,

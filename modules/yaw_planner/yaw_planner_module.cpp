@@ -93,6 +93,9 @@ void Params::declare(ParamSet& p) {
       .add("watch_known_lead_s", q.watch.known_lead_s, "s", 0, 10,
            "look at a tracked neighbour lost from view (unseen for hold_time_s) when it could be "
            "within the mission's C_s this soon, before any empty bearing")
+      .add("watch_empty_bearings", q.watch.empty_bearings,
+           "the watch also looks at bearings no track is at (false: only at tracked neighbours "
+           "lost from view)")
       .add("watch_dwell_s", q.watch.dwell_s, "s", 0, 2,
            "a bearing held this long in view counts as seen")
       .add("watch_max_offset_deg", watch_max_offset_deg, "deg", 0, 180,

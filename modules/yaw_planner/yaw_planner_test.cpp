@@ -328,6 +328,34 @@ TEST(YawPlanner, ANeighbourTheDroneKnowsOfComesBeforeBearingsThatMayHoldOne) {
   EXPECT_EQ(plan_with(other_side, 0, 4.0).mode, Mode::kWatching);
 }
 
+TEST(YawPlanner, WithoutEmptyBearingsTheWatchLooksOnlyAtKnownNeighbours) {
+  // Down the narrow corridor (tight margin) with no neighbour: the camera never watches. With a
+  // track lost from view a second ago 80 deg left, 1 m away, it looks there.
+  const LocalMap map = narrow_corridor();
+  const auto t = forward();
+  PlannerParams params;
+  params.tight_glance_rad = 30 * M_PI / 180;
+  params.rules.enable_watching = true;
+  params.watch.empty_bearings = false;
+  YawPlanner planner{params};
+  double yaw = 0;
+  int64_t now = kNow;
+  for (; now < kNow + 5000000; now += kCycle) {
+    const YawPlan plan = planner.plan(input_at(now, &map, &t, nullptr, yaw));
+    EXPECT_NE(plan.mode, Mode::kWatching);
+    yaw = *plan.yaw_at(now + kCycle);
+  }
+  const Eigen::Vector3d here = t.at_utime(now).position;
+  const double bearing = 80 * M_PI / 180;
+  const neighbour_prediction::NeighbourPredictor lost(track_list(
+      now, {track(7, track_t::STATUS_UNSEEN, here + Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0),
+                  Eigen::Vector3d::Zero(), now - 1000000)}));
+  const YawPlan looking = planner.plan(input_at(now, &map, &t, &lost, yaw));
+  expect_well_formed(looking, params);
+  EXPECT_EQ(looking.mode, Mode::kWatching);
+  EXPECT_GT(looking.yaw.back(), params.tight_glance_rad + 0.1);
+}
+
 TEST(YawPlanner, WithoutATrajectoryItHoldsTheYaw) {
   const LocalMap map = open_field();
   YawPlanner planner{PlannerParams{}};

@@ -13,7 +13,8 @@
 #                seeds from the next change on
 #   seeds 91-    the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
-# yaw planner's watch (off by default; modules/yaw_planner/README.md); comfort_*: MP-CDE with the
+# yaw planner's watch (off by default; modules/yaw_planner/README.md), watchknown_* its looks at
+# tracked neighbours alone; comfort_*: MP-CDE with the
 # trajectory optimiser's comfort term (off by default; modules/traj_optimizer/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 91-110
@@ -31,4 +32,5 @@ variants:
   - {name: mpcde_v2.0, max_vel: 2.0}
   - {name: watch_v1.0, max_vel: 1.0, set: [modules.yaw_planner.enable_watching=true]}
   - {name: watch_v2.0, max_vel: 2.0, set: [modules.yaw_planner.enable_watching=true]}
+  - {name: watchknown_v1.0, max_vel: 1.0, set: [modules.yaw_planner.enable_watching=true, modules.yaw_planner.watch_empty_bearings=false]}
   - {name: comfort_v1.0, max_vel: 1.0, set: [modules.traj_optimizer.comfort_distance_m=1.5]}

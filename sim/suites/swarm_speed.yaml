@@ -17,6 +17,7 @@ seeds: {first: 1, count: 30}
 variants:
   - {name: mpcde_v1.0, set: [vehicle.max_vel=1.0, duration_s=45]}
   - {name: watch_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.enable_watching=true]}
+  - {name: watchknown_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.enable_watching=true, modules.yaw_planner.watch_empty_bearings=false]}
   - {name: comfort_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.traj_optimizer.comfort_distance_m=1.5]}
   - {name: noyaw_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.planner=heading]}
   - name: share_fov_v1.0

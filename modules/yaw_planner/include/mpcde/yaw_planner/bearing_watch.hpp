@@ -27,6 +27,8 @@ struct WatchParams {
   double lead_s = 0.5;           // s: look when an unseen neighbour could be in reach this soon
   double known_lead_s = 1.5;     // s: the same for a tracked neighbour lost from view (the
                                  // planner's rule: it turns, sees, and the optimiser replans)
+  bool empty_bearings = true;    // look at bearings no track is at (false: only at tracked
+                                 // neighbours lost from view)
   // rad: under a tight margin a look turns at most this far off the heading (60 degrees: the
   // way ahead leaves the 85-degree image for a moment, the sides come into it out to 98 degrees)
   double max_offset_rad = 60 * M_PI / 180;
