@@ -75,6 +75,14 @@ void expect_well_formed(const YawPlan& plan, const PlannerParams& params) {
   EXPECT_EQ(plan.yaw_rate.back(), 0);
 }
 
+// The watch on, with the tight-margin glance of 30 deg the watch is measured against.
+PlannerParams watching_params() {
+  PlannerParams params;
+  params.tight_glance_rad = 30 * M_PI / 180;
+  params.rules.enable_watching = true;
+  return params;
+}
+
 }  // namespace
 
 TEST(YawPlanner, TheMissionsLimitsMustBePositiveAndFinite) {
@@ -285,9 +293,7 @@ TEST(YawPlanner, ANeighbourTheDroneKnowsOfComesBeforeBearingsThatMayHoldOne) {
   // And no look loses a near neighbour in view.
   const LocalMap map = narrow_corridor();
   const auto t = forward();
-  PlannerParams params;
-  params.tight_glance_rad = 30 * M_PI / 180;
-  params.rules.enable_watching = true;
+  const PlannerParams params = watching_params();
   // The first cycle after 3 s at which, without neighbours, a bearing comes due.
   YawPlanner warm{params};
   double yaw = 0, due_look = 0;
@@ -333,9 +339,7 @@ TEST(YawPlanner, WithoutEmptyBearingsTheWatchLooksOnlyAtKnownNeighbours) {
   // track lost from view a second ago 80 deg left, 1 m away, it looks there.
   const LocalMap map = narrow_corridor();
   const auto t = forward();
-  PlannerParams params;
-  params.tight_glance_rad = 30 * M_PI / 180;
-  params.rules.enable_watching = true;
+  PlannerParams params = watching_params();
   params.watch.empty_bearings = false;
   YawPlanner planner{params};
   double yaw = 0;
