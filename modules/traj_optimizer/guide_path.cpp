@@ -1,6 +1,7 @@
 #include "mpcde/traj_optimizer/guide_path.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -35,8 +36,8 @@ GuidePathSearch::Node& GuidePathSearch::touch(int64_t index) {
   return node;
 }
 
-bool GuidePathSearch::open_cell(const Eigen::Vector3i& cell) {
-  if ((cell.array() < 0).any() || (cell.array() >= window_.size.array()).any()) return false;
+GuidePathSearch::Node* GuidePathSearch::open_cell(const Eigen::Vector3i& cell) {
+  if ((cell.array() < 0).any() || (cell.array() >= window_.size.array()).any()) return nullptr;
   Node& node = touch(index_of(cell));
   if (!(node.state & kEvaluated)) {
     const Eigen::Vector3d centre = window_.cell_center(cell);
@@ -44,7 +45,7 @@ bool GuidePathSearch::open_cell(const Eigen::Vector3i& cell) {
     if (field_->distance(centre, nullptr) >= threshold_) node.state |= kOpen;
     if (field_->is_unknown(centre)) node.state |= kUnknown;
   }
-  return node.state & kOpen;
+  return (node.state & kOpen) ? &node : nullptr;
 }
 
 std::optional<Eigen::Vector3i> GuidePathSearch::nearest_open_cell(const Eigen::Vector3i& cell,
@@ -208,6 +209,22 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
   bool reached = false;
   int expansions = 0;
   const bool bounded = std::isfinite(max_length_);
+  // The 26 moves in a fixed order (ties in the queue are broken by the order of pushes).
+  struct Move {
+    Eigen::Vector3i offset;
+    double step;  // m
+  };
+  std::array<Move, 26> moves;
+  std::size_t filled = 0;
+  for (int dz = -1; dz <= 1; ++dz) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const double step = res * std::sqrt(double(dx * dx + dy * dy + dz * dz));
+        moves[filled++] = {Eigen::Vector3i(dx, dy, dz), step};
+      }
+    }
+  }
   while (!queue.empty()) {
     const QueueEntry top = queue.top();
     queue.pop();
@@ -226,30 +243,20 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
       best_index = top.index;
     }
     const float cost = node.cost;
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          const Eigen::Vector3i next = cell + Eigen::Vector3i(dx, dy, dz);
-          if (bounded) {
-            const Eigen::Vector3d c = window_.cell_center(next);
-            if ((c - start).norm() + (target - c).norm() > max_length_) continue;
-          }
-          if (!open_cell(next)) continue;
-          Node& neighbour = touch(index_of(next));
-          if (neighbour.state & kClosed) continue;
-          const double step = res * std::sqrt(double(dx * dx + dy * dy + dz * dz));
-          const double unknown = (neighbour.state & kUnknown) ? params_.unknown_cost : 0.0;
-          const float next_cost = float(cost + step * (1 + unknown));
-          if (next_cost >= neighbour.cost) continue;
-          if (neighbour_in_way(window_.cell_center(next), next_cost)) continue;
-          neighbour.cost = next_cost;
-          neighbour.parent = top.index;
-          const double heuristic =
-              params_.heuristic_weight * (window_.cell_center(next) - goal_centre).norm();
-          queue.push({float(next_cost + heuristic), int32_t(index_of(next))});
-        }
-      }
+    for (const Move& move : moves) {
+      const Eigen::Vector3i next = cell + move.offset;
+      const Eigen::Vector3d centre = window_.cell_center(next);
+      if (bounded && (centre - start).norm() + (target - centre).norm() > max_length_) continue;
+      Node* neighbour = open_cell(next);
+      if (!neighbour || (neighbour->state & kClosed)) continue;
+      const double unknown = (neighbour->state & kUnknown) ? params_.unknown_cost : 0.0;
+      const float next_cost = float(cost + move.step * (1 + unknown));
+      if (next_cost >= neighbour->cost) continue;
+      if (neighbour_in_way(centre, next_cost)) continue;
+      neighbour->cost = next_cost;
+      neighbour->parent = top.index;
+      const double heuristic = params_.heuristic_weight * (centre - goal_centre).norm();
+      queue.push({float(next_cost + heuristic), int32_t(index_of(next))});
     }
   }
 

@@ -78,7 +78,8 @@ class GuidePathSearch {
     double required;
     Eigen::Vector3d min, max;  // the positions' bounds, grown by what blocks around them
   };
-  bool open_cell(const Eigen::Vector3i& cell);
+  // The cell's node when the cell is inside the window and open, else null.
+  Node* open_cell(const Eigen::Vector3i& cell);
   void schedule(const std::vector<PredictedNeighbour>& neighbours, const Eigen::Vector3d& start);
   // True when a neighbour is in the way at P, reached at path cost COST.
   bool neighbour_in_way(const Eigen::Vector3d& p, double cost) const;
