@@ -2,19 +2,29 @@
 # Where a run spends its CPU time: samples one `mpcde run` with Debian's perf and prints the
 # share of each part of the pipeline (issue 22's profile table).
 #   tools/profile_run.sh SCENARIO [OUT] [-- mpcde run options...]
-# OUT (default out/profile) keeps the run, perf.data and the table (profile.md).
+# OUT (default out/profile) keeps the run, perf.data, the run's output (run.txt) and the table
+# (profile.md); options of `mpcde run` (--seed, --set) go after `--`.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 scenario=${1:?usage: tools/profile_run.sh SCENARIO [OUT] [-- RUN OPTIONS]}
 shift
 out=out/profile
-if [ $# -gt 0 ] && [ "$1" != "--" ]; then out=$1; shift; fi
+if [ $# -gt 0 ] && [ "$1" != "--" ]; then
+  case $1 in -*) echo "profile_run: run options go after --: $1" >&2; exit 2 ;; esac
+  out=$1
+  shift
+fi
 [ $# -gt 0 ] && [ "$1" = "--" ] && shift
 mpcde=${MPCDE_BIN:-$root/build/bin/mpcde}
 command -v perf >/dev/null || { echo "profile_run: perf is missing (tools/install_deps.sh installs linux-perf)" >&2; exit 1; }
 mkdir -p "$out"
 # Sampling needs the kernel's leave; as root it has it.
-perf record -q -F 249 -o "$out/perf.data" "$mpcde" run "$scenario" --out "$out/run" "$@" >"$out/run.txt" 2>&1
+if ! perf record -q -F 249 -o "$out/perf.data" "$mpcde" run "$scenario" --out "$out/run" "$@" \
+    >"$out/run.txt" 2>&1; then
+  echo "profile_run: the profiled run failed; the end of $out/run.txt:" >&2
+  tail -n 20 "$out/run.txt" >&2
+  exit 1
+fi
 perf report -i "$out/perf.data" --sort dso,sym --stdio 2>/dev/null | awk '
   # The part of the pipeline a sampled symbol belongs to; the first rule that matches.
   function part(dso, sym) {
@@ -33,11 +43,16 @@ perf report -i "$out/perf.data" --sort dso,sym --stdio 2>/dev/null | awk '
     return "other";
   }
   /^#/ || !/%/ { next }
-  { pct = $1; sub(/%/, "", pct); dso = $2; sym = $0; sub(/^[^]]*\] /, "", sym); share[part(dso, sym)] += pct }
+  # "  26.70%  mpcde  [.] mpcde::...": the share, the object, the symbol after its [.] or [k] tag.
+  {
+    pct = $1; sub(/%/, "", pct); dso = $2
+    sym = match($0, /\[[.k]\] /) ? substr($0, RSTART + RLENGTH) : ""
+    share[part(dso, sym)] += pct
+  }
   END {
     print "| part | share of samples |"; print "|---|---|"; fflush()
-    sorter = "sort -t\"|\" -k3 -nr"
+    sorter = "LC_ALL=C sort -t\"|\" -k3 -nr"
     for (p in share) printf "| %s | %.1f %% |\n", p, share[p] | sorter
     close(sorter)
   }' | tee "$out/profile.md"
-grep -E "real-time factor|wall" "$out/run.txt" | tail -2 || true
+grep "real-time factor" "$out/run.txt" | tail -1 || true

@@ -209,6 +209,10 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
   bool reached = false;
   int expansions = 0;
   const bool bounded = std::isfinite(max_length_);
+  // Cells are judged by their centres, up to half a cell diagonal from the polyline's vertices
+  // (the start and the target lie off their cells' centres): the bound is widened by a diagonal
+  // so that the target's cell always counts and a straight way within the bound is kept.
+  const double bound = max_length_ + std::sqrt(3.0) * res;
   // The 26 moves in a fixed order (ties in the queue are broken by the order of pushes).
   struct Move {
     Eigen::Vector3i offset;
@@ -246,7 +250,7 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
     for (const Move& move : moves) {
       const Eigen::Vector3i next = cell + move.offset;
       const Eigen::Vector3d centre = window_.cell_center(next);
-      if (bounded && (centre - start).norm() + (target - centre).norm() > max_length_) continue;
+      if (bounded && (centre - start).norm() + (target - centre).norm() > bound) continue;
       Node* neighbour = open_cell(next);
       if (!neighbour || (neighbour->state & kClosed)) continue;
       const double unknown = (neighbour->state & kUnknown) ? params_.unknown_cost : 0.0;

@@ -65,14 +65,21 @@ TEST(GuidePath, AWayLongerThanTheBoundIsNotSought) {
   }
   EXPECT_GT(way, 9.0);
 
-  // Bounded below that way, the target is not reached and nothing outside the ellipsoid is.
+  // Bounded below that way, the target is not reached and nothing outside the ellipsoid (grown
+  // by the cell diagonal the search allows for centres) is.
   const double bound = 8.6;
   const auto short_only = search.search(field, kStart, kTarget, {}, 1.0, bound);
   ASSERT_TRUE(short_only);
   EXPECT_FALSE(short_only->reached_target);
   for (const Eigen::Vector3d& p : short_only->points) {
-    EXPECT_LE((p - kStart).norm() + (kTarget - p).norm(), bound + 1e-9);
+    EXPECT_LE((p - kStart).norm() + (kTarget - p).norm(), bound + std::sqrt(3.0) * 0.1 + 1e-9);
   }
+  // Bounded at the straight distance, an open straight way is still found.
+  const PillarField open(kWindow, {});
+  const auto straight = search.search(open, kStart, kTarget, {}, 1.0, (kTarget - kStart).norm());
+  ASSERT_TRUE(straight);
+  EXPECT_TRUE(straight->reached_target);
+  EXPECT_EQ(straight->points.size(), 2u);
   // Bounded above it, the same way as without a bound.
   const auto roomy = search.search(field, kStart, kTarget, {}, 1.0, way + 0.5);
   ASSERT_TRUE(roomy);

@@ -261,7 +261,9 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
       }
     }
     if (!path) {
-      path = search_to(local_target(window, start.position, request.goal, target_margin), kAnyLength);
+      const Eigen::Vector3d target =
+          local_target(window, start.position, request.goal, target_margin);
+      path = search_to(target, kAnyLength);
     }
   }
   if (!path) {

@@ -346,18 +346,20 @@ TEST(YawPlanner, WithoutEmptyBearingsTheWatchLooksOnlyAtKnownNeighbours) {
   int64_t now = kNow;
   for (; now < kNow + 5000000; now += kCycle) {
     const YawPlan plan = planner.plan(input_at(now, &map, &t, nullptr, yaw));
+    expect_well_formed(plan, params);
     EXPECT_NE(plan.mode, Mode::kWatching);
     yaw = *plan.yaw_at(now + kCycle);
   }
   const Eigen::Vector3d here = t.at_utime(now).position;
   const double bearing = 80 * M_PI / 180;
+  const Eigen::Vector3d beside = here + Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0);
   const neighbour_prediction::NeighbourPredictor lost(track_list(
-      now, {track(7, track_t::STATUS_UNSEEN, here + Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0),
-                  Eigen::Vector3d::Zero(), now - 1000000)}));
+      now, {track(7, track_t::STATUS_UNSEEN, beside, Eigen::Vector3d::Zero(), now - 1000000)}));
   const YawPlan looking = planner.plan(input_at(now, &map, &t, &lost, yaw));
   expect_well_formed(looking, params);
   EXPECT_EQ(looking.mode, Mode::kWatching);
   EXPECT_GT(looking.yaw.back(), params.tight_glance_rad + 0.1);
+  EXPECT_LE(looking.yaw.back(), params.watch.max_offset_rad + 1e-9);
 }
 
 TEST(YawPlanner, WithoutATrajectoryItHoldsTheYaw) {

@@ -14,8 +14,8 @@
 #   seeds 91-    the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
 # yaw planner's watch (off by default; modules/yaw_planner/README.md), watchknown_* its looks at
-# tracked neighbours alone; comfort_*: MP-CDE with the
-# trajectory optimiser's comfort term (off by default; modules/traj_optimizer/README.md).
+# tracked neighbours alone; comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
+# by default; modules/traj_optimizer/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 91-110
 name: generalisation

@@ -51,8 +51,9 @@ class GuidePathSearch {
   // NEIGHBOURS are looked up at the time the drone reaches a cell at SPEED (m/s, > 0) along the
   // path; one already nearer the start than its clearance blocks only what is nearer still.
   // MAX_LENGTH (m) asks for a way no longer than that: a cell no such polyline can pass
-  // (|start - c| + |c - target| > MAX_LENGTH) is not entered, so the search for a short way
-  // ends within that ellipsoid instead of exploring the whole window when there is none.
+  // (|start - c| + |c - target| > MAX_LENGTH, plus a cell diagonal for cells judged by their
+  // centres) is not entered, so the search for a short way ends within that ellipsoid instead
+  // of exploring the whole window when there is none. The caller checks the length it needs.
   std::optional<GuidePath> search(const DistanceField& field, const Eigen::Vector3d& start,
                                   const Eigen::Vector3d& target,
                                   const std::vector<PredictedNeighbour>& neighbours = {},
