@@ -17,6 +17,27 @@ constexpr uint8_t kClosed = 8;
 
 constexpr double kScheduleStep = 0.1;  // s, between a neighbour's looked-up positions
 
+// The 26 moves of the lattice in a fixed order (ties in the queue are broken by the order of
+// pushes), each with its length in cells.
+struct Move {
+  Eigen::Vector3i offset;
+  double cells;
+};
+const std::array<Move, 26> kMoves = [] {
+  std::array<Move, 26> moves;
+  std::size_t filled = 0;
+  for (int dz = -1; dz <= 1; ++dz) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const double cells = std::sqrt(double(dx * dx + dy * dy + dz * dz));
+        moves[filled++] = {Eigen::Vector3i(dx, dy, dz), cells};
+      }
+    }
+  }
+  return moves;
+}();
+
 struct QueueEntry {
   float priority;
   int32_t index;
@@ -213,22 +234,6 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
   // (the start and the target lie off their cells' centres): the bound is widened by a diagonal
   // so that the target's cell always counts and a straight way within the bound is kept.
   const double bound = max_length_ + std::sqrt(3.0) * res;
-  // The 26 moves in a fixed order (ties in the queue are broken by the order of pushes).
-  struct Move {
-    Eigen::Vector3i offset;
-    double step;  // m
-  };
-  std::array<Move, 26> moves;
-  std::size_t filled = 0;
-  for (int dz = -1; dz <= 1; ++dz) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (dx == 0 && dy == 0 && dz == 0) continue;
-        const double step = res * std::sqrt(double(dx * dx + dy * dy + dz * dz));
-        moves[filled++] = {Eigen::Vector3i(dx, dy, dz), step};
-      }
-    }
-  }
   while (!queue.empty()) {
     const QueueEntry top = queue.top();
     queue.pop();
@@ -247,14 +252,14 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
       best_index = top.index;
     }
     const float cost = node.cost;
-    for (const Move& move : moves) {
+    for (const Move& move : kMoves) {
       const Eigen::Vector3i next = cell + move.offset;
       const Eigen::Vector3d centre = window_.cell_center(next);
       if (bounded && (centre - start).norm() + (target - centre).norm() > bound) continue;
       Node* neighbour = open_cell(next);
       if (!neighbour || (neighbour->state & kClosed)) continue;
       const double unknown = (neighbour->state & kUnknown) ? params_.unknown_cost : 0.0;
-      const float next_cost = float(cost + move.step * (1 + unknown));
+      const float next_cost = float(cost + res * move.cells * (1 + unknown));
       if (next_cost >= neighbour->cost) continue;
       if (neighbour_in_way(centre, next_cost)) continue;
       neighbour->cost = next_cost;
