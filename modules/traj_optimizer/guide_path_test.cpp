@@ -28,15 +28,21 @@ double least_clearance(const GuidePath& path, const DistanceField& field, bool* 
   return least;
 }
 
+// A wall of pillars (0.3 m radius, 0.5 m apart) across the window at x = 4, with the pillars
+// within 0.6 m of y = GAP_Y left out.
+std::vector<test_support::Pillar> wall_with_gap(double gap_y) {
+  std::vector<test_support::Pillar> wall;
+  for (double y = -3; y <= 3.01; y += 0.5) {
+    if (std::abs(y - gap_y) > 0.6) wall.push_back({Eigen::Vector2d(4, y), 0.3});
+  }
+  return wall;
+}
+
 }  // namespace
 
 TEST(GuidePath, FindsAClearShortPathThroughAPillarWall) {
-  // A wall of pillars at x = 4 with one gap of 1.4 m between surfaces, off the straight line.
-  std::vector<test_support::Pillar> wall;
-  for (double y = -3; y <= 3.01; y += 0.5) {
-    if (std::abs(y - 1.0) > 0.6) wall.push_back({Eigen::Vector2d(4, y), 0.3});
-  }
-  const PillarField field(kWindow, wall);
+  // One gap of 1.4 m between surfaces, off the straight line.
+  const PillarField field(kWindow, wall_with_gap(1.0));
   GuidePathSearch search(Clearances{});
   const auto path = search.search(field, kStart, kTarget);
   ASSERT_TRUE(path);
@@ -50,11 +56,7 @@ TEST(GuidePath, FindsAClearShortPathThroughAPillarWall) {
 
 TEST(GuidePath, AWayLongerThanTheBoundIsNotSought) {
   // The wall's only gap is 2.25 m off the straight line: the way through it is about 9.3 m.
-  std::vector<test_support::Pillar> wall;
-  for (double y = -3; y <= 3.01; y += 0.5) {
-    if (std::abs(y - 2.25) > 0.6) wall.push_back({Eigen::Vector2d(4, y), 0.3});
-  }
-  const PillarField field(kWindow, wall);
+  const PillarField field(kWindow, wall_with_gap(2.25));
   GuidePathSearch search(Clearances{});
   const auto free_length = search.search(field, kStart, kTarget);
   ASSERT_TRUE(free_length);
