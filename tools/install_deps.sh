@@ -10,7 +10,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
-  libopencv-dev
+  libopencv-dev libprotobuf-dev protobuf-compiler
   libpcl-dev
   libceres-dev
   python3-matplotlib ffmpeg

@@ -1,11 +1,25 @@
-# The detector: ONNX boxes by OpenCV DNN (only box_detector.cpp sees OpenCV), 3-D positions from
-# depth, the LCM shell. The tools that make its training data and evaluate it on simulator
-# scenes are in sim/eval/detector/.
+# The detector: ONNX boxes by the portable engine (portable/) or OpenCV DNN (only box_detector.cpp
+# sees OpenCV), 3-D positions from depth, the LCM shell. The tools that make its training data and
+# evaluate it on simulator scenes are in sim/eval/detector/.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc dnn)
+find_package(Protobuf REQUIRED)
 
-add_library(mpcde_detector_algo box_detector.cpp localization.cpp)
-target_include_directories(mpcde_detector_algo PUBLIC include)
-target_link_libraries(mpcde_detector_algo PUBLIC Eigen3::Eigen PRIVATE opencv_core opencv_imgproc opencv_dnn)
+# The portable engine's convolution, one source built per instruction set. No FMA and no
+# contraction in either, so that their results are bit-identical (portable/conv_kernel.hpp).
+add_library(mpcde_conv_baseline OBJECT portable/conv_kernel.cpp)
+target_compile_definitions(mpcde_conv_baseline PRIVATE MPCDE_CONV_KERNEL=conv_baseline MPCDE_CONV_LANES=4)
+target_compile_options(mpcde_conv_baseline PRIVATE -ffp-contract=off)
+add_library(mpcde_conv_avx2 OBJECT portable/conv_kernel.cpp)
+target_compile_definitions(mpcde_conv_avx2 PRIVATE MPCDE_CONV_KERNEL=conv_avx2 MPCDE_CONV_LANES=8)
+target_compile_options(mpcde_conv_avx2 PRIVATE -mavx2 -mno-fma -ffp-contract=off)
+set_target_properties(mpcde_conv_baseline mpcde_conv_avx2 PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(mpcde_detector_algo box_detector.cpp localization.cpp portable/portable_net.cpp portable/onnx_subset.proto
+  $<TARGET_OBJECTS:mpcde_conv_baseline> $<TARGET_OBJECTS:mpcde_conv_avx2>)
+protobuf_generate(TARGET mpcde_detector_algo LANGUAGE cpp)
+target_include_directories(mpcde_detector_algo PUBLIC include PRIVATE portable ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(mpcde_detector_algo PUBLIC Eigen3::Eigen
+  PRIVATE opencv_core opencv_imgproc opencv_dnn protobuf::libprotobuf)
 target_compile_definitions(mpcde_detector_algo PRIVATE
   MPCDE_DETECTOR_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/model/drone_detector.onnx")
 
@@ -15,4 +29,8 @@ target_link_libraries(mpcde_detector PUBLIC mpcde_detector_algo mpcde_runtime)
 add_executable(mpcde-detector main.cpp)
 target_link_libraries(mpcde-detector PRIVATE mpcde_detector)
 
-mpcde_add_test(detector_test SOURCES localization_test.cpp LIBS mpcde_detector_algo)
+mpcde_add_test(detector_test SOURCES localization_test.cpp portable/portable_net_test.cpp LIBS mpcde_detector_algo)
+target_compile_definitions(detector_test PRIVATE
+  MPCDE_DETECTOR_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/model/drone_detector.onnx")
+target_include_directories(detector_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(detector_test PRIVATE protobuf::libprotobuf opencv_dnn)

@@ -1,5 +1,7 @@
 #include "mpcde/detector/box_detector.hpp"
 
+#include "mpcde/detector/portable_net.hpp"
+
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/dnn.hpp>
@@ -42,9 +44,9 @@ class QuietOpenCv {
   cv::utils::logging::LogLevel previous_;
 };
 
-std::string shape_of(const cv::Mat& m) {
+std::string shape_of(const std::vector<int>& shape) {
   std::string s = "[";
-  for (int d = 0; d < m.dims; ++d) s += (d ? ", " : "") + std::to_string(m.size[d]);
+  for (std::size_t d = 0; d < shape.size(); ++d) s += (d ? ", " : "") + std::to_string(shape[d]);
   return s + "]";
 }
 
@@ -63,14 +65,43 @@ double iou(const ImageBox& a, const ImageBox& b) {
 
 struct BoxDetector::Impl {
   BoxDetectorConfig config;
-  cv::dnn::Net net;
+  std::unique_ptr<PortableNet> portable;  // engine "portable"
+  cv::dnn::Net net;                       // engine "opencv"
   int num_classes = 0;
+  int output_count = 0;  // N, the candidates
   cv::Mat canvas;  // the letterboxed input, reused
+  std::vector<float> blob;  // the canvas as the portable engine's input
+  cv::Mat opencv_output;
 
   explicit Impl(const BoxDetectorConfig& c) : config(c) {
     const std::string name = "detector model '" + config.model_path + "'";
     if (!std::filesystem::is_regular_file(config.model_path)) throw std::runtime_error(name + ": no such file");
     if (config.input_size <= 0) throw std::runtime_error(name + ": input_size must be positive");
+    std::vector<int> shape;
+    if (config.engine == "portable") {
+      try {
+        portable = std::make_unique<PortableNet>(config.model_path, config.input_size);
+      } catch (const std::runtime_error& e) {
+        const std::string why = e.what();
+        if (why.rfind("not a readable", 0) == 0) throw std::runtime_error(name + ": " + why);
+        throw std::runtime_error(name + ": does not run on a " + std::to_string(config.input_size) + " x " +
+                                 std::to_string(config.input_size) + " input (" + why + ")");
+      }
+      shape = portable->output_shape();
+    } else if (config.engine == "opencv") {
+      shape = open_with_opencv(name);
+    } else {
+      throw std::runtime_error("detector engine '" + config.engine + "' is neither portable nor opencv");
+    }
+    if (shape.size() != 3 || shape[0] != 1 || shape[1] < 5) {
+      throw std::runtime_error(name + ": output " + shape_of(shape) +
+                               " is not [1, 4 + classes, N] floats (the YOLOv8 / YOLO11 export layout)");
+    }
+    num_classes = shape[1] - 4;
+    output_count = shape[2];
+  }
+
+  std::vector<int> open_with_opencv(const std::string& name) {
     if (config.threads > 0) cv::setNumThreads(config.threads);
     try {
       net = cv::dnn::readNetFromONNX(config.model_path);
@@ -89,11 +120,29 @@ struct BoxDetector::Impl {
       throw std::runtime_error(name + ": does not run on a " + std::to_string(config.input_size) + " x " +
                                std::to_string(config.input_size) + " input (" + e.err + ")");
     }
-    if (output.dims != 3 || output.size[0] != 1 || output.size[1] < 5 || output.type() != CV_32F) {
-      throw std::runtime_error(name + ": output " + shape_of(output) +
-                               " is not [1, 4 + classes, N] floats (the YOLOv8 / YOLO11 export layout)");
+    if (output.type() != CV_32F) return {};
+    return std::vector<int>(output.size.p, output.size.p + output.dims);
+  }
+
+  // The letterboxed canvas through the network: [1, 4 + classes, n], row-major.
+  const float* infer(bool bgr) {
+    if (!portable) {
+      net.setInput(cv::dnn::blobFromImage(canvas, 1 / 255.0, cv::Size(), cv::Scalar(), bgr, false));
+      opencv_output = net.forward();
+      return opencv_output.ptr<float>();
     }
-    num_classes = output.size[1] - 4;
+    const int size = config.input_size, plane = size * size;
+    blob.resize(3 * std::size_t(plane));
+    for (int y = 0; y < size; ++y) {
+      const uint8_t* row = canvas.ptr<uint8_t>(y);
+      for (int x = 0; x < size; ++x) {
+        for (int c = 0; c < 3; ++c) {
+          const int channel = bgr ? 2 - c : c;  // the model takes RGB
+          blob[std::size_t(channel) * plane + y * size + x] = float(row[3 * x + c] / 255.0);
+        }
+      }
+    }
+    return portable->forward(blob).data();
   }
 
   std::vector<ImageBox> detect(const RgbView& image) {
@@ -109,12 +158,9 @@ struct BoxDetector::Impl {
     }
     cv::copyMakeBorder(resized, canvas, fit.top, size - fit.height - fit.top, fit.left,
                        size - fit.width - fit.left, cv::BORDER_CONSTANT, cv::Scalar::all(kLetterboxGrey));
-    net.setInput(cv::dnn::blobFromImage(canvas, 1 / 255.0, cv::Size(), cv::Scalar(), image.bgr, false));
-    const cv::Mat output = net.forward();
-
+    const float* attributes = infer(image.bgr);
     // Row r of the [1, 4 + classes, n] output holds attribute r of every candidate.
-    const int n = output.size[2];
-    const float* attributes = output.ptr<float>();
+    const int n = output_count;
     std::vector<ImageBox> candidates;
     std::vector<cv::Rect2d> rects;  // shifted apart per class, so one NMS call keeps classes apart
     std::vector<float> scores;

@@ -13,7 +13,7 @@ namespace {
 constexpr std::size_t kDepthImagesKept = 8;
 
 BoxDetectorConfig box_detector_config(const Params& p) {
-  return BoxDetectorConfig{p.model_path, p.input_size, p.score_threshold, p.nms_iou, p.threads};
+  return BoxDetectorConfig{p.model_path, p.input_size, p.score_threshold, p.nms_iou, p.threads, p.engine};
 }
 
 bool usable(const camera_intrinsics_t& k) {
@@ -51,7 +51,9 @@ void Params::declare(ParamSet& p) {
   p.add("input_size", input_size, "px", 32, 4096, "side of the model's square, letterboxed input");
   p.add("score_threshold", score_threshold, "", 0, 1, "best class score a box needs");
   p.add("nms_iou", nms_iou, "", 0, 1, "a box overlapping a better one of its class more than this is dropped");
-  p.add("threads", threads, "", 0, 64, "OpenCV inference threads, one setting per process (0: all cores)");
+  p.add("engine", engine, {"portable", "opencv"},
+        "portable: the same boxes on every x86-64 CPU (plain conv nets); opencv: OpenCV DNN, any operator, CPU-dependent");
+  p.add("threads", threads, "", 0, 64, "OpenCV inference threads, one setting per process (0: all cores; engine opencv)");
   p.add("max_pair_gap_s", max_pair_gap_s, "s", 0, 1,
         "largest capture time difference of an RGB image and the depth image it is paired with");
   p.add("body_half_depth_m", localizer.body_half_depth_m, "m", 0, 1,

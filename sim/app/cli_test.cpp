@@ -1,4 +1,5 @@
 // The `mpcde` command's contract: exit 2 with a precise message on bad input, 0 on a completed run.
+#include "mpcde/detection_list_t.hpp"
 #include "mpcde/track_list_t.hpp"
 #include "mpcde/world_truth_t.hpp"
 
@@ -6,6 +7,7 @@
 #include "mpcde/test_support/log.hpp"
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
@@ -79,6 +81,38 @@ TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
   EXPECT_NE(o.output.find("FAILURE"), std::string::npos) << "2 s is too short to arrive";
   EXPECT_NE(o.output.find("/tmp/mpcde_cli_ok/result.json"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_cli_ok/run.lcmlog"));
+}
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The same flight on every CPU: with every optimised kernel turned off (the detector's own
+// baseline build and OpenCV's dispatch) a run's log is byte-identical to the default one.
+TEST(MpcdeCli, ARunFliesTheSameWithTheOptimisedKernelsTurnedOff) {
+  const std::string scenario = std::string(MPCDE_SCENARIO_DIR) + "/cross2.yaml --set duration_s=5";
+  const Outcome fast = run("run " + scenario + " --out /tmp/mpcde_cli_kernels_default");
+  ASSERT_EQ(fast.exit_code, 0) << fast.output;
+  const Outcome slow = mpcde::testing::run_command(
+      "MPCDE_KERNELS=baseline OPENCV_CPU_DISABLE=AVX512F,AVX512-SKX,AVX2,FMA3,AVX,FP16,SSE4.2,SSE4.1 " +
+      std::string(MPCDE_BIN) + " run " + scenario + " --out /tmp/mpcde_cli_kernels_baseline");
+  ASSERT_EQ(slow.exit_code, 0) << slow.output;
+  const std::string log = file_bytes("/tmp/mpcde_cli_kernels_default/run.lcmlog");
+  EXPECT_TRUE(log == file_bytes("/tmp/mpcde_cli_kernels_baseline/run.lcmlog"));
+
+  // The run is one where the detector matters: the drones see each other.
+  int seen = 0;
+  lcm::LogFile in("/tmp/mpcde_cli_kernels_default/run.lcmlog", "r");
+  while (const lcm::LogEvent* e = in.readNextEvent()) {
+    mpcde::detection_list_t detections;
+    const std::string channel = e->channel;
+    if (channel.size() > 11 && channel.substr(channel.size() - 11) == "/DETECTIONS" &&
+        detections.decode(e->data, 0, e->datalen) > 0) {
+      seen += detections.num_detections;
+    }
+  }
+  EXPECT_GT(seen, 0);
 }
 
 TEST(MpcdeCli, LiveModeRunsModulesUnderProcmanOnUdpmBuses) {

@@ -2,6 +2,7 @@
 #include "mpcde/eval/evaluation.hpp"
 #include "mpcde/detector/localization.hpp"
 #include "mpcde/eval/test_scene.hpp"
+#include "mpcde/eval/scene_sampler.hpp"
 
 #include <gtest/gtest.h>
 
@@ -53,6 +54,34 @@ TEST(BoxDetector, MissingUnreadableAndMisshapenModelsFailWithTheirName) {
   config = committed();
   config.input_size = 416;  // the committed model is exported for 320
   EXPECT_NE(load_error(config).find("does not run on a 416 x 416 input"), std::string::npos) << load_error(config);
+  config.engine = "opencv";
+  EXPECT_NE(load_error(config).find("does not run on a 416 x 416 input"), std::string::npos) << load_error(config);
+
+  config = committed();
+  config.engine = "tensorrt";
+  EXPECT_EQ(load_error(config), "detector engine 'tensorrt' is neither portable nor opencv");
+}
+
+// The portable engine finds OpenCV's boxes: same boxes, same scores to their last digits.
+TEST(BoxDetector, BothEnginesFindTheSameBoxesOnHeldOutScenes) {
+  BoxDetector portable(committed());
+  BoxDetectorConfig config = committed();
+  config.engine = "opencv";
+  BoxDetector opencv(config);
+  const SceneSpec spec;
+  int boxes_seen = 0;
+  for (int k = 0; k < 40; ++k) {
+    const sim::RgbFrame frame = render_rgb(spec, sample_scene(spec, 4242, k));
+    const auto a = portable.detect({frame.rgb.data(), frame.width, frame.height});
+    const auto b = opencv.detect({frame.rgb.data(), frame.width, frame.height});
+    ASSERT_EQ(a.size(), b.size()) << "scene " << k;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_GT(iou(a[i], b[i]), 0.999) << "scene " << k;
+      EXPECT_NEAR(a[i].score, b[i].score, 1e-5) << "scene " << k;
+    }
+    boxes_seen += int(a.size());
+  }
+  EXPECT_GT(boxes_seen, 30);
 }
 
 TEST(BoxDetector, CommittedModelFindsAndLocatesARenderedDrone) {

@@ -1,5 +1,6 @@
 // Time per RGB frame at the simulator's default resolution (320 x 240) with the committed model on
-// one thread: letterbox, inference, thresholding and NMS, then the 3-D positions.
+// one thread: letterbox, inference, thresholding and NMS, then the 3-D positions; per engine
+// (0: portable, 1: OpenCV's DNN).
 #include "mpcde/detector/box_detector.hpp"
 #include "mpcde/detector/localization.hpp"
 #include "mpcde/eval/scene_sampler.hpp"
@@ -18,6 +19,7 @@ void BM_DetectAndLocate(benchmark::State& state) {
   const mpcde::sim::Intrinsics K = mpcde::sim::intrinsics_of(spec.camera, frame.width, frame.height);
   BoxDetectorConfig config;
   config.model_path = committed_model_path();
+  config.engine = state.range(0) == 0 ? "portable" : "opencv";
   BoxDetector detector(config);
   std::size_t found = 0;
   for (auto _ : state) {
@@ -30,6 +32,6 @@ void BM_DetectAndLocate(benchmark::State& state) {
   state.counters["drones"] = double(found);
   state.counters["visible"] = double(frame.drones.size());
 }
-BENCHMARK(BM_DetectAndLocate)->Unit(benchmark::kMillisecond)->Repetitions(10)->ReportAggregatesOnly(true);
+BENCHMARK(BM_DetectAndLocate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Repetitions(10)->ReportAggregatesOnly(true);
 
 }  // namespace

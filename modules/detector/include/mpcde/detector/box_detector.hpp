@@ -1,6 +1,7 @@
 // Drone boxes in an RGB image from an ONNX object detector in the YOLOv8 / YOLO11 export layout
 // (one output [1, 4 + classes, N]: centre-x, centre-y, width, height in input pixels, then the
-// class scores), run by OpenCV's DNN module. OpenCV stays out of this header: it compiles slowly.
+// class scores), run by the portable engine (portable_net.hpp: the same boxes on every CPU) or by
+// OpenCV's DNN module. OpenCV stays out of this header: it compiles slowly.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +35,9 @@ struct BoxDetectorConfig {
   double score_threshold = 0.5;  // best class score a box needs
   double nms_iou = 0.5;          // boxes of one class overlapping a better one more are dropped
   int threads = 1;               // OpenCV's worker threads (a per-process setting); 0: all cores
+  // "portable": PortableNet, bit-identical on every x86-64 CPU, for the operators of plain conv
+  // nets; "opencv": OpenCV's DNN, any operator it knows, with results that depend on the CPU.
+  std::string engine = "portable";
 };
 
 // The model trained on simulator renders that ships in model/ (absolute path, fixed at build time).

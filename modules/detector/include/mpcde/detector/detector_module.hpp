@@ -21,6 +21,7 @@ struct Params {
   double score_threshold = 0.5;
   double nms_iou = 0.5;
   int threads = 1;
+  std::string engine = BoxDetectorConfig{}.engine;
   double max_pair_gap_s = 0.07;  // one period of 15 Hz depth (67 ms), and a little more
   LocalizerConfig localizer;
   void declare(ParamSet& p);

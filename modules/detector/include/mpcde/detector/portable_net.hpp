@@ -1,0 +1,43 @@
+// A small ONNX engine of our own for the detector's network, so that a seed flies the same on
+// every x86-64 CPU: it has no run-time dispatch whose arithmetic depends on the instruction set.
+// Its kernels come in a baseline (SSE2) and an AVX2 build with bit-identical results; the AVX2
+// one runs where the CPU has it. It runs the operators of plain conv nets (see operators()) and
+// refuses any other model clearly; BoxDetectorConfig::engine = "opencv" runs those.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace mpcde::detector {
+
+enum class KernelBuild { kBaseline, kAvx2 };
+
+// kAvx2 where the CPU has AVX2, unless the environment sets MPCDE_KERNELS=baseline (for the test
+// that a flight does not depend on the build).
+KernelBuild default_kernel_build();
+
+class PortableNet {
+ public:
+  // Reads the ONNX model and plans it for one [1, 3, input_size, input_size] input. Throws
+  // std::runtime_error saying what is wrong: an unreadable file, an operator or attribute outside
+  // the engine's set, shapes that do not fit the input.
+  PortableNet(const std::string& path, int input_size, KernelBuild build = default_kernel_build());
+  ~PortableNet();
+  PortableNet(PortableNet&&) noexcept;
+  PortableNet& operator=(PortableNet&&) noexcept;
+
+  // Runs the network on an NCHW input of 3 * input_size^2 floats. The output (row-major, in
+  // output_shape()) stays valid until the next call.
+  const std::vector<float>& forward(const std::vector<float>& input);
+  const std::vector<int>& output_shape() const;
+
+  // The ONNX operators the engine runs.
+  static std::vector<std::string> operators();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mpcde::detector

@@ -1,0 +1,72 @@
+// Compiled twice (see CMakeLists.txt): MPCDE_CONV_KERNEL names the function, MPCDE_CONV_LANES is
+// the vector width in floats, and the flags pick the instruction set. -ffp-contract=off keeps
+// every multiply and add apart in both.
+#include "conv_kernel.hpp"
+
+#include <cstring>
+
+namespace mpcde::detector::portable {
+namespace {
+
+// One vector register: a lane per output channel.
+constexpr int kLanes = MPCDE_CONV_LANES;
+typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
+constexpr int kVectors = kChannelBlock / kLanes;
+static_assert(kVectors * kLanes == kChannelBlock, "a block is whole vectors");
+
+Lanes load(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// PIXELS neighbouring outputs of one row, for one block of output channels.
+template <int PIXELS>
+void block(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output,
+           int channel_block, int y, int x) {
+  Lanes sum[PIXELS][kVectors];
+  for (int p = 0; p < PIXELS; ++p) {
+    for (int v = 0; v < kVectors; ++v) sum[p][v] = load(bias + v * kLanes);
+  }
+  const int plane = s.in_height * s.in_width;
+  const float* w = weights;
+  for (int c = 0; c < s.in_channels; ++c) {
+    for (int ky = 0; ky < s.kernel_height; ++ky) {
+      const float* row = input + c * plane + (y * s.stride_y + ky) * s.in_width + x * s.stride_x;
+      for (int kx = 0; kx < s.kernel_width; ++kx, w += kChannelBlock) {
+        Lanes weight[kVectors];
+        for (int v = 0; v < kVectors; ++v) weight[v] = load(w + v * kLanes);
+        for (int p = 0; p < PIXELS; ++p) {
+          const float x_in = row[p * s.stride_x + kx];
+          for (int v = 0; v < kVectors; ++v) sum[p][v] += weight[v] * x_in;
+        }
+      }
+    }
+  }
+  const int out_plane = s.out_height * s.out_width;
+  const int first = channel_block * kChannelBlock;
+  for (int j = 0; j < kChannelBlock && first + j < s.out_channels; ++j) {
+    float* out = output + (first + j) * out_plane + y * s.out_width + x;
+    for (int p = 0; p < PIXELS; ++p) out[p] = sum[p][j / kLanes][j % kLanes];
+  }
+}
+
+}  // namespace
+
+void MPCDE_CONV_KERNEL(const ConvShape& s, const float* input, const float* weights, const float* bias,
+                       float* output) {
+  constexpr int kPixels = 4;
+  const int blocks = (s.out_channels + kChannelBlock - 1) / kChannelBlock;
+  const long block_weights = long(s.in_channels) * s.kernel_height * s.kernel_width * kChannelBlock;
+  for (int b = 0; b < blocks; ++b) {
+    const float* w = weights + b * block_weights;
+    const float* bias_b = bias + b * kChannelBlock;
+    for (int y = 0; y < s.out_height; ++y) {
+      int x = 0;
+      for (; x + kPixels <= s.out_width; x += kPixels) block<kPixels>(s, input, w, bias_b, output, b, y, x);
+      for (; x < s.out_width; ++x) block<1>(s, input, w, bias_b, output, b, y, x);
+    }
+  }
+}
+
+}  // namespace mpcde::detector::portable

@@ -1,0 +1,460 @@
+#include "mpcde/detector/portable_net.hpp"
+
+#include "conv_kernel.hpp"
+#include "portable/onnx_subset.pb.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <stdexcept>
+
+namespace mpcde::detector {
+namespace {
+
+using portable::ConvShape;
+using portable::kChannelBlock;
+
+// ONNX TensorProto data types read here.
+constexpr int kFloat = 1, kInt32 = 6, kInt64 = 7, kDouble = 11;
+
+[[noreturn]] void fail(const std::string& what) { throw std::runtime_error(what); }
+
+std::string shape_text(const std::vector<int>& shape) {
+  std::string s = "[";
+  for (std::size_t d = 0; d < shape.size(); ++d) s += (d ? ", " : "") + std::to_string(shape[d]);
+  return s + "]";
+}
+
+long element_count(const std::vector<int>& shape) {
+  long n = 1;
+  for (int d : shape) n *= d;
+  return n;
+}
+
+// A tensor of the graph: its shape, and its values when they are known before the input.
+struct Value {
+  std::vector<int> shape;
+  std::vector<float> data;
+  bool constant = false;
+};
+
+Value tensor_value(const onnx::TensorProto& t) {
+  Value v;
+  v.constant = true;
+  for (int64_t d : t.dims()) {
+    if (d < 0 || d > (1 << 24)) fail("tensor '" + t.name() + "' has a dimension of " + std::to_string(d));
+    v.shape.push_back(int(d));
+  }
+  const long n = element_count(v.shape);
+  if (n > (1L << 28)) fail("tensor '" + t.name() + "' is too large");
+  const std::string& raw = t.raw_data();
+  auto read_raw = [&](auto sample) {
+    using T = decltype(sample);
+    if (long(raw.size()) != n * long(sizeof(T))) fail("tensor '" + t.name() + "' holds a wrong number of bytes");
+    for (long k = 0; k < n; ++k) {
+      T x;
+      std::memcpy(&x, raw.data() + k * sizeof(T), sizeof(T));  // little-endian, as the host
+      v.data.push_back(float(x));
+    }
+  };
+  auto read_field = [&](const auto& field) {
+    if (long(field.size()) != n) fail("tensor '" + t.name() + "' holds a wrong number of values");
+    for (auto x : field) v.data.push_back(float(x));
+  };
+  switch (t.data_type()) {
+    case kFloat: raw.empty() ? read_field(t.float_data()) : read_raw(float{}); break;
+    case kDouble: raw.empty() ? read_field(t.double_data()) : read_raw(double{}); break;
+    case kInt32: raw.empty() ? read_field(t.int32_data()) : read_raw(int32_t{}); break;
+    case kInt64: raw.empty() ? read_field(t.int64_data()) : read_raw(int64_t{}); break;
+    default: fail("tensor '" + t.name() + "' has data type " + std::to_string(t.data_type()) + ", not a number type read here");
+  }
+  return v;
+}
+
+class Attributes {
+ public:
+  explicit Attributes(const onnx::NodeProto& node) : node_(node) {
+    for (const auto& a : node.attribute()) by_name_[a.name()] = &a;
+  }
+  bool has(const std::string& name) const { return by_name_.count(name) > 0; }
+  int64_t integer(const std::string& name, int64_t otherwise) const {
+    const auto* a = find(name);
+    return a ? a->i() : otherwise;
+  }
+  std::string text(const std::string& name, const std::string& otherwise) const {
+    const auto* a = find(name);
+    return a ? a->s() : otherwise;
+  }
+  std::vector<int> integers(const std::string& name, std::vector<int> otherwise) const {
+    const auto* a = find(name);
+    if (!a) return otherwise;
+    std::vector<int> v;
+    for (int64_t x : a->ints()) {
+      if (x < -(1 << 24) || x > (1 << 24)) fail(where() + ": attribute " + name + " out of range");
+      v.push_back(int(x));
+    }
+    return v;
+  }
+  const onnx::TensorProto* tensor(const std::string& name) const {
+    const auto* a = find(name);
+    return a && a->has_t() ? &a->t() : nullptr;
+  }
+  std::string where() const { return "node '" + node_.name() + "' (" + node_.op_type() + ")"; }
+
+ private:
+  const onnx::AttributeProto* find(const std::string& name) const {
+    const auto it = by_name_.find(name);
+    return it == by_name_.end() ? nullptr : it->second;
+  }
+  const onnx::NodeProto& node_;
+  std::map<std::string, const onnx::AttributeProto*> by_name_;
+};
+
+float sigmoid(float x) { return float(1.0 / (1.0 + std::exp(-double(x)))); }
+
+bool has_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+
+}  // namespace
+
+KernelBuild default_kernel_build() {
+  const char* forced = std::getenv("MPCDE_KERNELS");
+  if (forced && std::string(forced) == "baseline") return KernelBuild::kBaseline;
+  return has_avx2() ? KernelBuild::kAvx2 : KernelBuild::kBaseline;
+}
+
+std::vector<std::string> PortableNet::operators() {
+  return {"Add", "Concat", "Constant", "Conv", "Mul", "Relu", "Reshape", "Resize", "Sigmoid"};
+}
+
+struct PortableNet::Impl {
+  // One node of the plan: its operator applied to values, by index.
+  struct Step {
+    std::string op;
+    std::vector<int> inputs;
+    int output = -1;
+    // Conv
+    ConvShape conv;
+    int pad_top = 0, pad_left = 0;
+    std::vector<float> weights, bias;  // packed per kChannelBlock
+    // Resize (nearest, integer factors), Concat
+    int scale_y = 1, scale_x = 1;
+    int axis = 0;
+  };
+
+  portable::ConvKernel kernel;
+  std::vector<Value> values;
+  std::vector<Step> steps;
+  int input = -1, output = -1;
+  std::vector<float> padded;  // scratch for a convolution's zero-padded input
+
+  Impl(const std::string& path, int input_size, KernelBuild build)
+      : kernel(build == KernelBuild::kAvx2 ? portable::conv_avx2 : portable::conv_baseline) {
+    std::ifstream in(path, std::ios::binary);
+    onnx::ModelProto model;
+    if (!in || !model.ParseFromIstream(&in)) fail("not a readable ONNX model");
+    if (!model.has_graph()) fail("not a readable ONNX model (no graph)");
+    for (const auto& opset : model.opset_import()) {
+      if (!opset.domain().empty() && opset.domain() != "ai.onnx") {
+        fail("operator set '" + opset.domain() + "' is not one the portable engine runs");
+      }
+    }
+    const onnx::GraphProto& graph = model.graph();
+
+    std::map<std::string, int> by_name;
+    auto define = [&](const std::string& name, Value v) {
+      if (by_name.count(name)) fail("value '" + name + "' is defined twice");
+      by_name[name] = int(values.size());
+      values.push_back(std::move(v));
+      return int(values.size()) - 1;
+    };
+    for (const auto& t : graph.initializer()) define(t.name(), tensor_value(t));
+    for (const auto& i : graph.input()) {
+      if (by_name.count(i.name())) continue;  // an initializer listed as an input
+      if (input >= 0) fail("has more than one input");
+      input = define(i.name(), Value{{1, 3, input_size, input_size}, {}, false});
+    }
+    if (input < 0) fail("has no input");
+    if (graph.output_size() != 1) fail("has " + std::to_string(graph.output_size()) + " outputs, not one");
+
+    for (const auto& node : graph.node()) {
+      const Attributes attributes(node);
+      if (!node.domain().empty() && node.domain() != "ai.onnx") fail(attributes.where() + ": domain '" + node.domain() + "'");
+      const auto known = operators();
+      if (std::find(known.begin(), known.end(), node.op_type()) == known.end()) {
+        fail("operator " + node.op_type() + " (node '" + node.name() +
+             "') is not one the portable engine runs; engine=opencv runs it, but then flights differ between CPUs");
+      }
+      if (node.output_size() != 1) fail(attributes.where() + ": " + std::to_string(node.output_size()) + " outputs");
+      Step step;
+      step.op = node.op_type();
+      for (const auto& name : node.input()) {
+        if (name.empty()) {
+          step.inputs.push_back(-1);  // an optional input left out
+          continue;
+        }
+        const auto it = by_name.find(name);
+        if (it == by_name.end()) fail(attributes.where() + ": input '" + name + "' is not defined before it");
+        step.inputs.push_back(it->second);
+      }
+      Value out = plan(step, attributes);
+      step.output = define(node.output(0), std::move(out));
+      const bool all_constant = std::all_of(step.inputs.begin(), step.inputs.end(),
+                                            [&](int i) { return i < 0 || values[i].constant; });
+      if (step.op == "Constant") continue;
+      if (all_constant) {
+        values[step.output].data.resize(element_count(values[step.output].shape));
+        run(step);  // folded once here
+        values[step.output].constant = true;
+        continue;
+      }
+      steps.push_back(std::move(step));
+    }
+    const auto it = by_name.find(graph.output(0).name());
+    if (it == by_name.end()) fail("output '" + graph.output(0).name() + "' is not computed");
+    output = it->second;
+    for (auto& v : values) {
+      if (!v.constant) v.data.resize(element_count(v.shape));
+    }
+  }
+
+  const Value& at(const Step& step, std::size_t k, const Attributes& a) const {
+    if (k >= step.inputs.size() || step.inputs[k] < 0) fail(a.where() + ": input " + std::to_string(k) + " missing");
+    return values[step.inputs[k]];
+  }
+
+  // Checks the node, fills the step's parameters and returns its output's shape (and values, for
+  // a Constant).
+  Value plan(Step& step, const Attributes& a) {
+    const std::string& op = step.op;
+    Value out;
+    if (op == "Constant") {
+      const onnx::TensorProto* t = a.tensor("value");
+      if (!t) fail(a.where() + ": only a tensor 'value' is read");
+      return tensor_value(*t);
+    }
+    if (op == "Relu" || op == "Sigmoid") {
+      out.shape = at(step, 0, a).shape;
+      return out;
+    }
+    if (op == "Add" || op == "Mul") {
+      const Value &x = at(step, 0, a), &y = at(step, 1, a);
+      if (x.shape != y.shape && element_count(x.shape) != 1 && element_count(y.shape) != 1) {
+        fail(a.where() + ": shapes " + shape_text(x.shape) + " and " + shape_text(y.shape) +
+             " are neither equal nor one a single value");
+      }
+      out.shape = element_count(x.shape) == 1 ? y.shape : x.shape;
+      return out;
+    }
+    if (op == "Conv") return plan_conv(step, a);
+    if (op == "Resize") {
+      const Value& x = at(step, 0, a);
+      if (x.shape.size() != 4) fail(a.where() + ": input " + shape_text(x.shape) + " is not NCHW");
+      if (a.text("mode", "nearest") != "nearest" ||
+          a.text("coordinate_transformation_mode", "half_pixel") != "asymmetric" ||
+          a.text("nearest_mode", "round_prefer_floor") != "floor") {
+        fail(a.where() + ": only nearest with asymmetric coordinates and floor is run");
+      }
+      std::vector<float> scale;
+      if (step.inputs.size() > 2 && step.inputs[2] >= 0 && !values[step.inputs[2]].data.empty()) {
+        scale = values[step.inputs[2]].data;
+      } else if (step.inputs.size() > 3 && step.inputs[3] >= 0) {
+        const Value& sizes = values[step.inputs[3]];
+        for (std::size_t d = 0; d < sizes.data.size() && d < 4; ++d) scale.push_back(sizes.data[d] / x.shape[d]);
+      }
+      if (scale.size() != 4 || scale[0] != 1 || scale[1] != 1 || scale[2] < 1 || scale[3] < 1 ||
+          scale[2] != std::floor(scale[2]) || scale[3] != std::floor(scale[3])) {
+        fail(a.where() + ": only constant whole scale factors of height and width are run");
+      }
+      step.scale_y = int(scale[2]);
+      step.scale_x = int(scale[3]);
+      out.shape = {x.shape[0], x.shape[1], x.shape[2] * step.scale_y, x.shape[3] * step.scale_x};
+      return out;
+    }
+    if (op == "Reshape") {
+      const Value &x = at(step, 0, a), &target = at(step, 1, a);
+      if (!target.constant) fail(a.where() + ": the shape is not a constant");
+      long known = 1;
+      int unknown = -1;
+      for (std::size_t d = 0; d < target.data.size(); ++d) {
+        int n = int(target.data[d]);
+        if (n == 0 && d < x.shape.size()) n = x.shape[d];
+        if (n == -1 && unknown < 0) {
+          unknown = int(d);
+        } else if (n <= 0) {
+          fail(a.where() + ": shape entry " + std::to_string(n));
+        } else {
+          known *= n;
+        }
+        out.shape.push_back(n);
+      }
+      if (unknown >= 0 && known > 0) out.shape[unknown] = int(element_count(x.shape) / known);
+      if (element_count(out.shape) != element_count(x.shape)) {
+        fail(a.where() + ": " + shape_text(x.shape) + " cannot become " + shape_text(out.shape));
+      }
+      return out;
+    }
+    if (op == "Concat") {
+      const Value& first = at(step, 0, a);
+      const int rank = int(first.shape.size());
+      int axis = int(a.integer("axis", 0));
+      if (axis < 0) axis += rank;
+      if (axis < 0 || axis >= rank) fail(a.where() + ": axis out of range");
+      step.axis = axis;
+      out.shape = first.shape;
+      out.shape[axis] = 0;
+      for (std::size_t k = 0; k < step.inputs.size(); ++k) {
+        std::vector<int> s = at(step, k, a).shape;
+        if (int(s.size()) != rank) fail(a.where() + ": inputs of different rank");
+        out.shape[axis] += s[axis];
+        s[axis] = out.shape[axis];
+        if (s != out.shape) fail(a.where() + ": shapes differ off the axis");
+      }
+      return out;
+    }
+    fail(a.where() + ": not planned");  // operators() and this function list the same operators
+  }
+
+  Value plan_conv(Step& step, const Attributes& a) {
+    const Value &x = at(step, 0, a), &w = at(step, 1, a);
+    if (x.shape.size() != 4 || x.shape[0] != 1) fail(a.where() + ": input " + shape_text(x.shape) + " is not [1, C, H, W]");
+    if (!w.constant || w.shape.size() != 4) fail(a.where() + ": weights are not a constant [M, C, kH, kW]");
+    if (a.integer("group", 1) != 1) fail(a.where() + ": grouped convolution is not run");
+    if (a.text("auto_pad", "NOTSET") != "NOTSET") fail(a.where() + ": auto_pad is not run");
+    const std::vector<int> dilations = a.integers("dilations", {1, 1});
+    if (dilations != std::vector<int>{1, 1}) fail(a.where() + ": dilated convolution is not run");
+    const std::vector<int> strides = a.integers("strides", {1, 1});
+    const std::vector<int> pads = a.integers("pads", {0, 0, 0, 0});
+    if (strides.size() != 2 || strides[0] < 1 || strides[1] < 1 || pads.size() != 4 ||
+        *std::min_element(pads.begin(), pads.end()) < 0) {
+      fail(a.where() + ": strides or pads are not those of a 2-D convolution");
+    }
+    const int out_channels = w.shape[0];
+    if (w.shape[1] != x.shape[1]) {
+      fail(a.where() + ": weights " + shape_text(w.shape) + " do not fit input " + shape_text(x.shape));
+    }
+    ConvShape& s = step.conv;
+    s.in_channels = x.shape[1];
+    s.in_height = x.shape[2] + pads[0] + pads[2];
+    s.in_width = x.shape[3] + pads[1] + pads[3];
+    s.out_channels = out_channels;
+    s.kernel_height = w.shape[2];
+    s.kernel_width = w.shape[3];
+    s.stride_y = strides[0];
+    s.stride_x = strides[1];
+    if (s.in_height < s.kernel_height || s.in_width < s.kernel_width) {
+      fail(a.where() + ": kernel larger than its input " + shape_text(x.shape));
+    }
+    s.out_height = (s.in_height - s.kernel_height) / s.stride_y + 1;
+    s.out_width = (s.in_width - s.kernel_width) / s.stride_x + 1;
+    step.pad_top = pads[0];
+    step.pad_left = pads[1];
+
+    const int blocks = (out_channels + kChannelBlock - 1) / kChannelBlock;
+    const int taps = s.in_channels * s.kernel_height * s.kernel_width;
+    step.weights.assign(std::size_t(blocks) * taps * kChannelBlock, 0.f);
+    step.bias.assign(std::size_t(blocks) * kChannelBlock, 0.f);
+    for (int m = 0; m < out_channels; ++m) {
+      for (int t = 0; t < taps; ++t) {
+        step.weights[(std::size_t(m / kChannelBlock) * taps + t) * kChannelBlock + m % kChannelBlock] =
+            w.data[std::size_t(m) * taps + t];
+      }
+    }
+    if (step.inputs.size() > 2 && step.inputs[2] >= 0) {
+      const Value& b = values[step.inputs[2]];
+      if (!b.constant || element_count(b.shape) != out_channels) fail(a.where() + ": bias is not a constant [M]");
+      std::copy(b.data.begin(), b.data.end(), step.bias.begin());
+    }
+    Value out;
+    out.shape = {1, out_channels, s.out_height, s.out_width};
+    return out;
+  }
+
+  void run(const Step& step) {
+    float* out = values[step.output].data.data();
+    const long n = long(values[step.output].data.size());
+    auto in = [&](std::size_t k) -> const Value& { return values[step.inputs[k]]; };
+    if (step.op == "Relu") {
+      const float* x = in(0).data.data();
+      for (long i = 0; i < n; ++i) out[i] = x[i] > 0 ? x[i] : 0.f;
+    } else if (step.op == "Sigmoid") {
+      const float* x = in(0).data.data();
+      for (long i = 0; i < n; ++i) out[i] = sigmoid(x[i]);
+    } else if (step.op == "Add" || step.op == "Mul") {
+      const std::vector<float>&x = in(0).data, &y = in(1).data;
+      const bool add = step.op == "Add";
+      const long sx = x.size() == 1 ? 0 : 1, sy = y.size() == 1 ? 0 : 1;
+      for (long i = 0; i < n; ++i) out[i] = add ? x[i * sx] + y[i * sy] : x[i * sx] * y[i * sy];
+    } else if (step.op == "Conv") {
+      convolve(step, in(0));
+    } else if (step.op == "Resize") {
+      const Value& x = in(0);
+      const int h = x.shape[2], w = x.shape[3], oh = h * step.scale_y, ow = w * step.scale_x;
+      for (int c = 0; c < x.shape[1]; ++c) {
+        for (int y = 0; y < oh; ++y) {
+          const float* row = x.data.data() + (long(c) * h + y / step.scale_y) * w;
+          float* o = out + (long(c) * oh + y) * ow;
+          for (int xo = 0; xo < ow; ++xo) o[xo] = row[xo / step.scale_x];
+        }
+      }
+    } else if (step.op == "Reshape") {
+      std::copy(in(0).data.begin(), in(0).data.end(), out);
+    } else if (step.op == "Concat") {
+      const std::vector<int>& shape = values[step.output].shape;
+      long outer = 1, inner = 1;
+      for (int d = 0; d < step.axis; ++d) outer *= shape[d];
+      for (std::size_t d = step.axis + 1; d < shape.size(); ++d) inner *= shape[d];
+      long offset = 0;
+      for (std::size_t k = 0; k < step.inputs.size(); ++k) {
+        const long run_length = long(in(k).shape[step.axis]) * inner;
+        for (long o = 0; o < outer; ++o) {
+          std::copy_n(in(k).data.data() + o * run_length, run_length, out + o * shape[step.axis] * inner + offset);
+        }
+        offset += run_length;
+      }
+    }
+  }
+
+  void convolve(const Step& step, const Value& x) {
+    const ConvShape& s = step.conv;
+    const float* source = x.data.data();
+    if (s.in_height != x.shape[2] || s.in_width != x.shape[3]) {
+      padded.assign(std::size_t(s.in_channels) * s.in_height * s.in_width, 0.f);
+      for (int c = 0; c < s.in_channels; ++c) {
+        for (int y = 0; y < x.shape[2]; ++y) {
+          std::copy_n(source + (long(c) * x.shape[2] + y) * x.shape[3], x.shape[3],
+                      padded.data() + (long(c) * s.in_height + y + step.pad_top) * s.in_width + step.pad_left);
+        }
+      }
+      source = padded.data();
+    }
+    kernel(s, source, step.weights.data(), step.bias.data(), values[step.output].data.data());
+  }
+
+  const std::vector<float>& forward(const std::vector<float>& image) {
+    if (image.size() != values[input].data.size()) {
+      fail("input of " + std::to_string(image.size()) + " values, not " + shape_text(values[input].shape));
+    }
+    values[input].data = image;
+    for (const Step& step : steps) run(step);
+    return values[output].data;
+  }
+};
+
+PortableNet::PortableNet(const std::string& path, int input_size, KernelBuild build)
+    : impl_(std::make_unique<Impl>(path, input_size, build)) {}
+PortableNet::~PortableNet() = default;
+PortableNet::PortableNet(PortableNet&&) noexcept = default;
+PortableNet& PortableNet::operator=(PortableNet&&) noexcept = default;
+
+const std::vector<float>& PortableNet::forward(const std::vector<float>& input) { return impl_->forward(input); }
+const std::vector<int>& PortableNet::output_shape() const { return impl_->values[impl_->output].shape; }
+
+}  // namespace mpcde::detector
