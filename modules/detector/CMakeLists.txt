@@ -13,6 +13,12 @@ add_library(mpcde_conv_avx2 OBJECT portable/conv_kernel.cpp)
 target_compile_definitions(mpcde_conv_avx2 PRIVATE MPCDE_CONV_KERNEL=conv_avx2 MPCDE_CONV_LANES=8)
 target_compile_options(mpcde_conv_avx2 PRIVATE -mavx2 -mno-fma -ffp-contract=off)
 set_target_properties(mpcde_conv_baseline mpcde_conv_avx2 PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(MPCDE_FUZZ)
+  # Fuzzing covers its bounds (AddressSanitizer stays), not its branches: coverage counters in its
+  # inner loop would make the detector's harness run a few images a minute.
+  target_compile_options(mpcde_conv_baseline PRIVATE -fno-sanitize=fuzzer-no-link)
+  target_compile_options(mpcde_conv_avx2 PRIVATE -fno-sanitize=fuzzer-no-link)
+endif()
 
 add_library(mpcde_detector_algo box_detector.cpp localization.cpp portable/portable_net.cpp portable/onnx_subset.proto
   $<TARGET_OBJECTS:mpcde_conv_baseline> $<TARGET_OBJECTS:mpcde_conv_avx2>)
@@ -29,8 +35,13 @@ target_link_libraries(mpcde_detector PUBLIC mpcde_detector_algo mpcde_runtime)
 add_executable(mpcde-detector main.cpp)
 target_link_libraries(mpcde-detector PRIVATE mpcde_detector)
 
-mpcde_add_test(detector_test SOURCES localization_test.cpp portable/portable_net_test.cpp LIBS mpcde_detector_algo)
+# Small ONNX models built in code (testing/include/.../onnx_models.hpp), for the tests and the
+# fuzzer.
+add_library(mpcde_detector_test_models INTERFACE)
+target_include_directories(mpcde_detector_test_models INTERFACE testing/include ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(mpcde_detector_test_models INTERFACE mpcde_detector_algo protobuf::libprotobuf)
+
+mpcde_add_test(detector_test SOURCES localization_test.cpp portable/portable_net_test.cpp
+  LIBS mpcde_detector_algo mpcde_detector_test_models opencv_dnn)
 target_compile_definitions(detector_test PRIVATE
   MPCDE_DETECTOR_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/model/drone_detector.onnx")
-target_include_directories(detector_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(detector_test PRIVATE protobuf::libprotobuf opencv_dnn)

@@ -30,9 +30,14 @@ std::string shape_text(const std::vector<int>& shape) {
   return s + "]";
 }
 
+// A model whose weights and activations take more floats than this is refused (the committed
+// model's take 1.6 M at 320 x 320).
+constexpr long kMaxFloats = 1L << 26;
+
+// Stops counting past kMaxFloats, so that no product of dimensions overflows.
 long element_count(const std::vector<int>& shape) {
   long n = 1;
-  for (int d : shape) n *= d;
+  for (int d : shape) n = std::min(n * d, kMaxFloats + 1);
   return n;
 }
 
@@ -51,7 +56,7 @@ Value tensor_value(const onnx::TensorProto& t) {
     v.shape.push_back(int(d));
   }
   const long n = element_count(v.shape);
-  if (n > (1L << 28)) fail("tensor '" + t.name() + "' is too large");
+  if (n > kMaxFloats) fail("tensor '" + t.name() + "' is too large");
   const std::string& raw = t.raw_data();
   auto read_raw = [&](auto sample) {
     using T = decltype(sample);
@@ -155,11 +160,8 @@ struct PortableNet::Impl {
   int input = -1, output = -1;
   std::vector<float> padded;  // scratch for a convolution's zero-padded input
 
-  Impl(const std::string& path, int input_size, KernelBuild build)
+  Impl(const onnx::ModelProto& model, int input_size, KernelBuild build)
       : kernel(build == KernelBuild::kAvx2 ? portable::conv_avx2 : portable::conv_baseline) {
-    std::ifstream in(path, std::ios::binary);
-    onnx::ModelProto model;
-    if (!in || !model.ParseFromIstream(&in)) fail("not a readable ONNX model");
     if (!model.has_graph()) fail("not a readable ONNX model (no graph)");
     for (const auto& opset : model.opset_import()) {
       if (!opset.domain().empty() && opset.domain() != "ai.onnx") {
@@ -169,8 +171,11 @@ struct PortableNet::Impl {
     const onnx::GraphProto& graph = model.graph();
 
     std::map<std::string, int> by_name;
+    long floats = 0;  // of every value, weights and activations
     auto define = [&](const std::string& name, Value v) {
       if (by_name.count(name)) fail("value '" + name + "' is defined twice");
+      floats += element_count(v.shape);
+      if (floats > kMaxFloats) fail("needs more than " + std::to_string(kMaxFloats) + " floats at value '" + name + "'");
       by_name[name] = int(values.size());
       values.push_back(std::move(v));
       return int(values.size()) - 1;
@@ -269,7 +274,8 @@ struct PortableNet::Impl {
         const Value& sizes = values[step.inputs[3]];
         for (std::size_t d = 0; d < sizes.data.size() && d < 4; ++d) scale.push_back(sizes.data[d] / x.shape[d]);
       }
-      if (scale.size() != 4 || scale[0] != 1 || scale[1] != 1 || scale[2] < 1 || scale[3] < 1 ||
+      if (scale.size() != 4 || scale[0] != 1 || scale[1] != 1 || !(scale[2] >= 1 && scale[2] <= 64) ||
+          !(scale[3] >= 1 && scale[3] <= 64) ||
           scale[2] != std::floor(scale[2]) || scale[3] != std::floor(scale[3])) {
         fail(a.where() + ": only constant whole scale factors of height and width are run");
       }
@@ -284,7 +290,9 @@ struct PortableNet::Impl {
       long known = 1;
       int unknown = -1;
       for (std::size_t d = 0; d < target.data.size(); ++d) {
-        int n = int(target.data[d]);
+        const float entry = target.data[d];
+        if (!(entry >= -1 && entry <= kMaxFloats)) fail(a.where() + ": shape entry " + std::to_string(entry));
+        int n = int(entry);
         if (n == 0 && d < x.shape.size()) n = x.shape[d];
         if (n == -1 && unknown < 0) {
           unknown = int(d);
@@ -448,8 +456,27 @@ struct PortableNet::Impl {
   }
 };
 
+namespace {
+
+onnx::ModelProto read_model(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  onnx::ModelProto model;
+  if (!in || !model.ParseFromIstream(&in)) fail("not a readable ONNX model");
+  return model;
+}
+
+onnx::ModelProto parse_model(const std::string& bytes) {
+  onnx::ModelProto model;
+  if (!model.ParseFromString(bytes)) fail("not a readable ONNX model");
+  return model;
+}
+
+}  // namespace
+
 PortableNet::PortableNet(const std::string& path, int input_size, KernelBuild build)
-    : impl_(std::make_unique<Impl>(path, input_size, build)) {}
+    : impl_(std::make_unique<Impl>(read_model(path), input_size, build)) {}
+PortableNet::PortableNet(FromBytes, const std::string& bytes, int input_size, KernelBuild build)
+    : impl_(std::make_unique<Impl>(parse_model(bytes), input_size, build)) {}
 PortableNet::~PortableNet() = default;
 PortableNet::PortableNet(PortableNet&&) noexcept = default;
 PortableNet& PortableNet::operator=(PortableNet&&) noexcept = default;

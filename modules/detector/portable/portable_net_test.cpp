@@ -1,8 +1,8 @@
-// The portable engine against independent references: a direct sum in double for the
-// convolution, OpenCV's DNN for the committed model; and its two kernel builds against each other.
+// The portable engine against independent references: direct sums in double for its operators,
+// OpenCV's DNN for the committed model; and its two kernel builds against each other.
 #include "mpcde/detector/portable_net.hpp"
 
-#include "portable/onnx_subset.pb.h"
+#include "mpcde/detector/testing/onnx_models.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/dnn.hpp>
@@ -16,53 +16,9 @@
 namespace mpcde::detector {
 namespace {
 
-std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("mpcde_portable_" + name + ".onnx")).string();
-}
+using test_models::Conv;
 
-onnx::TensorProto tensor(const std::string& name, const std::vector<int>& shape, const std::vector<float>& values) {
-  onnx::TensorProto t;
-  t.set_name(name);
-  t.set_data_type(1);
-  for (int d : shape) t.add_dims(d);
-  t.set_raw_data(std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float)));
-  return t;
-}
-
-void add_ints(onnx::NodeProto& node, const std::string& name, const std::vector<int>& values) {
-  auto* a = node.add_attribute();
-  a->set_name(name);
-  for (int v : values) a->add_ints(v);
-}
-
-struct ConvCase {
-  int in_channels, out_channels, size, kernel, stride, pad;
-};
-
-// One Conv from input "x" to output "y" with weights w and bias b.
-std::string write_conv_model(const ConvCase& c, const std::vector<float>& w, const std::vector<float>& b,
-                             const std::string& op = "Conv") {
-  onnx::ModelProto model;
-  auto* graph = model.mutable_graph();
-  graph->add_input()->set_name("x");
-  graph->add_output()->set_name("y");
-  *graph->add_initializer() = tensor("w", {c.out_channels, c.in_channels, c.kernel, c.kernel}, w);
-  *graph->add_initializer() = tensor("b", {c.out_channels}, b);
-  auto* node = graph->add_node();
-  node->set_op_type(op);
-  node->set_name("conv");
-  node->add_input("x");
-  node->add_input("w");
-  node->add_input("b");
-  node->add_output("y");
-  add_ints(*node, "kernel_shape", {c.kernel, c.kernel});
-  add_ints(*node, "strides", {c.stride, c.stride});
-  add_ints(*node, "pads", {c.pad, c.pad, c.pad, c.pad});
-  const std::string path = temp_path(op + std::to_string(c.in_channels) + "_" + std::to_string(c.out_channels));
-  std::ofstream out(path, std::ios::binary);
-  model.SerializeToOstream(&out);
-  return path;
-}
+std::string bytes_of(const onnx::ModelProto& model) { return model.SerializeAsString(); }
 
 std::vector<float> random_values(std::size_t n, unsigned seed) {
   std::mt19937 rng(seed);
@@ -72,41 +28,83 @@ std::vector<float> random_values(std::size_t n, unsigned seed) {
   return v;
 }
 
+// The convolution as its definition reads, in double: [out_channels][out][out].
+std::vector<double> direct_conv(const Conv& c, int size, const std::vector<float>& w, const std::vector<float>& b,
+                                const std::vector<float>& x) {
+  const int out = (size + 2 * c.pad - c.kernel) / c.stride + 1;
+  std::vector<double> y(std::size_t(c.out_channels) * out * out);
+  for (int m = 0; m < c.out_channels; ++m) {
+    for (int oy = 0; oy < out; ++oy) {
+      for (int ox = 0; ox < out; ++ox) {
+        double sum = b[m];
+        for (int ch = 0; ch < c.in_channels; ++ch) {
+          for (int ky = 0; ky < c.kernel; ++ky) {
+            for (int kx = 0; kx < c.kernel; ++kx) {
+              const int iy = oy * c.stride + ky - c.pad, ix = ox * c.stride + kx - c.pad;
+              if (iy < 0 || ix < 0 || iy >= size || ix >= size) continue;
+              sum += double(w[((m * c.in_channels + ch) * c.kernel + ky) * c.kernel + kx]) * x[(ch * size + iy) * size + ix];
+            }
+          }
+        }
+        y[(m * out + oy) * out + ox] = sum;
+      }
+    }
+  }
+  return y;
+}
+
+std::vector<KernelBuild> builds_here() {
+  if (__builtin_cpu_supports("avx2")) return {KernelBuild::kBaseline, KernelBuild::kAvx2};
+  return {KernelBuild::kBaseline};
+}
+
 // The engine's input is [1, 3, S, S]; the convolution cases take three input channels.
 TEST(PortableNet, ConvolutionIsTheDirectSumInDouble) {
-  const std::vector<ConvCase> cases = {{3, 16, 11, 3, 2, 1}, {3, 5, 9, 1, 1, 0}, {3, 37, 13, 3, 1, 1},
-                                       {3, 20, 10, 5, 3, 2}, {3, 1, 7, 7, 1, 0}};
-  for (const ConvCase& c : cases) {
+  const std::vector<std::pair<Conv, int>> cases = {{{3, 16, 3, 2, 1}, 11}, {{3, 5, 1, 1, 0}, 9}, {{3, 37, 3, 1, 1}, 13},
+                                                   {{3, 20, 5, 3, 2}, 10}, {{3, 1, 7, 1, 0}, 7}};
+  for (const auto& [c, size] : cases) {
     const auto w = random_values(std::size_t(c.out_channels) * c.in_channels * c.kernel * c.kernel, 1);
     const auto b = random_values(c.out_channels, 2);
-    const auto x = random_values(std::size_t(c.in_channels) * c.size * c.size, 3);
-    for (KernelBuild build : {KernelBuild::kBaseline, KernelBuild::kAvx2}) {
-      if (build == KernelBuild::kAvx2 && !__builtin_cpu_supports("avx2")) continue;
-      PortableNet net(write_conv_model(c, w, b), c.size, build);
-      const int out = (c.size + 2 * c.pad - c.kernel) / c.stride + 1;
+    const auto x = random_values(std::size_t(c.in_channels) * size * size, 3);
+    const std::vector<double> expected = direct_conv(c, size, w, b, x);
+    for (KernelBuild build : builds_here()) {
+      PortableNet net(PortableNet::FromBytes{}, bytes_of(test_models::one_conv(c, w, b)), size, build);
+      const int out = (size + 2 * c.pad - c.kernel) / c.stride + 1;
       ASSERT_EQ(net.output_shape(), (std::vector<int>{1, c.out_channels, out, out}));
       const std::vector<float>& y = net.forward(x);
       double worst = 0;
-      for (int m = 0; m < c.out_channels; ++m) {
-        for (int oy = 0; oy < out; ++oy) {
-          for (int ox = 0; ox < out; ++ox) {
-            double sum = b[m];
-            for (int ch = 0; ch < c.in_channels; ++ch) {
-              for (int ky = 0; ky < c.kernel; ++ky) {
-                for (int kx = 0; kx < c.kernel; ++kx) {
-                  const int iy = oy * c.stride + ky - c.pad, ix = ox * c.stride + kx - c.pad;
-                  if (iy < 0 || ix < 0 || iy >= c.size || ix >= c.size) continue;
-                  sum += double(w[((m * c.in_channels + ch) * c.kernel + ky) * c.kernel + kx]) *
-                         x[(ch * c.size + iy) * c.size + ix];
-                }
-              }
-            }
-            worst = std::max(worst, std::abs(sum - y[(m * out + oy) * out + ox]));
-          }
-        }
-      }
+      for (std::size_t k = 0; k < y.size(); ++k) worst = std::max(worst, std::abs(expected[k] - y[k]));
       EXPECT_LT(worst, 1e-5) << c.out_channels << " channels, kernel " << c.kernel << ", stride " << c.stride;
     }
+  }
+}
+
+TEST(PortableNet, EveryOperatorDoesWhatItsDefinitionSays) {
+  const int size = 8, half = size / 2;
+  const onnx::ModelProto model = test_models::every_operator();
+  const auto x = random_values(3 * size * size, 4);
+  // The model's weights, read back, through the definitions: conv, relu, 2x nearest, x + x,
+  // sigmoid, times 0.5, flattened per channel, the flattened block twice along the last axis.
+  const auto& w_raw = model.graph().initializer(0).raw_data();
+  const auto& b_raw = model.graph().initializer(1).raw_data();
+  std::vector<float> w(w_raw.size() / 4), b(b_raw.size() / 4);
+  std::memcpy(w.data(), w_raw.data(), w_raw.size());
+  std::memcpy(b.data(), b_raw.data(), b_raw.size());
+  const std::vector<double> conv = direct_conv({3, 4, 3, 2, 1}, size, w, b, x);
+  for (KernelBuild build : builds_here()) {
+    PortableNet net(PortableNet::FromBytes{}, bytes_of(model), size, build);
+    ASSERT_EQ(net.output_shape(), (std::vector<int>{1, 4, 2 * size * size}));
+    const std::vector<float>& y = net.forward(x);
+    double worst = 0;
+    for (int c = 0; c < 4; ++c) {
+      for (int k = 0; k < 2 * size * size; ++k) {
+        const int pixel = k % (size * size), row = pixel / size, col = pixel % size;
+        const double relu = std::max(0.0, conv[(c * half + row / 2) * half + col / 2]);
+        const double expected = 0.5 / (1 + std::exp(-2 * relu));
+        worst = std::max(worst, std::abs(expected - y[c * 2 * size * size + k]));
+      }
+    }
+    EXPECT_LT(worst, 1e-6);
   }
 }
 
@@ -117,7 +115,7 @@ std::vector<float> test_image(int size) {
 }
 
 TEST(PortableNet, ItsKernelBuildsGiveBitIdenticalOutputs) {
-  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
+  if (builds_here().size() < 2) GTEST_SKIP() << "no AVX2 on this CPU";
   PortableNet baseline(MPCDE_DETECTOR_MODEL, 320, KernelBuild::kBaseline);
   PortableNet avx2(MPCDE_DETECTOR_MODEL, 320, KernelBuild::kAvx2);
   const auto image = test_image(320);
@@ -146,9 +144,9 @@ TEST(PortableNet, TheCommittedModelGivesOpenCvsOutputs) {
   EXPECT_LT(worst_score, 1e-5);
 }
 
-std::string load_error(const std::string& path) {
+std::string load_error(const std::string& bytes, int size = 320) {
   try {
-    PortableNet net(path, 320);
+    PortableNet net(PortableNet::FromBytes{}, bytes, size);
   } catch (const std::runtime_error& e) {
     return e.what();
   }
@@ -156,30 +154,25 @@ std::string load_error(const std::string& path) {
 }
 
 TEST(PortableNet, RefusesWhatItDoesNotRunSayingWhat) {
-  const ConvCase c{3, 4, 8, 3, 1, 1};
   const auto w = random_values(4 * 3 * 9, 1), b = random_values(4, 2);
-  EXPECT_NE(load_error(write_conv_model(c, w, b, "MaxPool")).find("operator MaxPool (node 'conv') is not one"),
+  EXPECT_NE(load_error(bytes_of(test_models::one_conv({3, 4, 3, 1, 1}, w, b, "MaxPool")))
+                .find("operator MaxPool (node 'y') is not one"),
             std::string::npos);
 
   // The committed model cut short: protobuf finds it truncated.
   std::ifstream in(MPCDE_DETECTOR_MODEL, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string cut = temp_path("truncated");
-  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
-  EXPECT_EQ(load_error(cut), "not a readable ONNX model");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(load_error(bytes.substr(0, bytes.size() / 2)), "not a readable ONNX model");
 
   // Weights whose input channels do not match the image's three.
-  const ConvCase wrong{5, 4, 8, 3, 1, 1};
-  const std::string path = write_conv_model(wrong, random_values(4 * 5 * 9, 1), b);
-  EXPECT_NE(load_error(path).find("do not fit input [1, 3, 320, 320]"), std::string::npos) << load_error(path);
+  const std::string five = bytes_of(test_models::one_conv({5, 4, 3, 1, 1}, random_values(4 * 5 * 9, 1), b));
+  EXPECT_NE(load_error(five).find("do not fit input [1, 3, 320, 320]"), std::string::npos) << load_error(five);
 
   // The committed model at another input size: its decoding constants no longer fit.
-  try {
-    PortableNet net(MPCDE_DETECTOR_MODEL, 416);
-    ADD_FAILURE() << "planned at 416";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("are neither equal"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(load_error(bytes, 416).find("are neither equal"), std::string::npos) << load_error(bytes, 416);
+
+  // Activations past the engine's limit.
+  EXPECT_NE(load_error(bytes, 4096).find("needs more than"), std::string::npos) << load_error(bytes, 4096);
 }
 
 }  // namespace

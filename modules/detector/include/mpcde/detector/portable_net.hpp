@@ -23,6 +23,9 @@ class PortableNet {
   // std::runtime_error saying what is wrong: an unreadable file, an operator or attribute outside
   // the engine's set, shapes that do not fit the input.
   PortableNet(const std::string& path, int input_size, KernelBuild build = default_kernel_build());
+  // The same from the model's bytes in memory.
+  struct FromBytes {};
+  PortableNet(FromBytes, const std::string& bytes, int input_size, KernelBuild build = default_kernel_build());
   ~PortableNet();
   PortableNet(PortableNet&&) noexcept;
   PortableNet& operator=(PortableNet&&) noexcept;

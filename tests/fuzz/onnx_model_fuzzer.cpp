@@ -1,0 +1,77 @@
+// libFuzzer harness of the detector's portable engine: the input's first byte picks the input
+// size (8 to 22 pixels), the rest is an ONNX model's bytes. A model that loads is run once on
+// each kernel build the CPU has. Besides the sanitizers' findings it aborts when a loaded model's
+// output does not fill its shape, or when the builds' outputs differ in any bit (the engine's
+// promise: the same boxes on every CPU). `fuzz_onnx_model --write-seeds DIR` writes its
+// starting corpus: the small models of the engine's tests.
+#include "mpcde/detector/portable_net.hpp"
+#include "seed_corpus.hpp"
+#include "mpcde/detector/testing/onnx_models.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace mpcde::detector;
+
+[[noreturn]] void fail(const std::string& what) {
+  std::fprintf(stderr, "fuzz onnx_model: %s\n", what.c_str());
+  std::abort();
+}
+
+void write_seeds(const std::string& dir) {
+  std::vector<mpcde::onnx::ModelProto> models = {test_models::every_operator()};
+  const std::vector<test_models::Conv> convs = {{3, 4, 3, 1, 1}, {3, 17, 3, 2, 1}, {3, 2, 1, 1, 0}, {3, 5, 5, 3, 2}};
+  for (const auto& c : convs) {
+    std::vector<float> w(std::size_t(c.out_channels) * c.in_channels * c.kernel * c.kernel), b(c.out_channels);
+    for (std::size_t k = 0; k < w.size(); ++k) w[k] = float(int(k % 5) - 2) / 4;
+    models.push_back(test_models::one_conv(c, w, b));
+  }
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    mpcde::fuzz::write_file(dir + "/seed" + std::to_string(k), std::string(1, char(2 * k)) + models[k].SerializeAsString());
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
+  if (const auto request = mpcde::fuzz::seed_request(*argc, *argv)) {
+    write_seeds(request->dir);
+    std::exit(0);
+  }
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1) return 0;
+  const int input_size = 8 + 2 * (data[0] % 8);
+  const std::string bytes(reinterpret_cast<const char*>(data + 1), size - 1);
+  std::vector<KernelBuild> builds = {KernelBuild::kBaseline};
+  if (__builtin_cpu_supports("avx2")) builds.push_back(KernelBuild::kAvx2);
+  std::vector<float> image(3 * input_size * input_size);
+  for (std::size_t k = 0; k < image.size(); ++k) image[k] = float(k % 17) / 16;
+  std::vector<std::vector<float>> outputs;
+  for (KernelBuild build : builds) {
+    try {
+      PortableNet net(PortableNet::FromBytes{}, bytes, input_size, build);
+      long expected = 1;
+      for (int d : net.output_shape()) expected *= d;
+      outputs.push_back(net.forward(image));
+      if (long(outputs.back().size()) != expected) fail("an output that does not fill its shape");
+    } catch (const std::runtime_error&) {
+      if (!outputs.empty()) fail("a model one build runs and another refuses");
+      return 0;  // refused, with a message: what a bad model must get
+    }
+  }
+  for (const auto& out : outputs) {
+    if (std::memcmp(out.data(), outputs[0].data(), out.size() * sizeof(float)) != 0) {
+      fail("kernel builds whose outputs differ");
+    }
+  }
+  return 0;
+}
