@@ -28,3 +28,9 @@ add_test(NAME slurm.batch_matches_local
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_batch_test.sh $<TARGET_FILE:mpcde>
                  ${PROJECT_SOURCE_DIR}/sim/scenarios)
 set_tests_properties(slurm.batch_matches_local PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+
+# tools/lcm-spy and tools/lcm-logplayer-gui: their buses, the log played, the JDK starting them.
+add_test(NAME tools.lcm_wrappers
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/lcm_wrappers_test.sh $<TARGET_FILE:mpcde-log>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/replay/data/tracker.lcmlog)
+set_tests_properties(tools.lcm_wrappers PROPERTIES TIMEOUT 120)
