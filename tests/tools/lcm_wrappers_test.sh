@@ -45,9 +45,17 @@ for bad in "--drone x $run_log" "--drone 1" "--frobnicate $run_log" "--drone 1 /
 done
 
 # The real JDK: the player's class loads and gets as far as its window (none here).
-set +e
-JAVA_TOOL_OPTIONS=-Djava.awt.headless=true timeout 60 "$root/tools/lcm-logplayer-gui" --drone 2 "$run_log" > "$work/java.out" 2>&1
-set -e
+# It stays up after that, so it is stopped once it has said so.
+JAVA_TOOL_OPTIONS=-Djava.awt.headless=true setsid "$root/tools/lcm-logplayer-gui" --drone 2 "$run_log" \
+  > "$work/java.out" 2>&1 &
+player=$!
+for _ in $(seq 300); do
+  grep -q 'HeadlessException' "$work/java.out" && break
+  kill -0 "$player" 2> /dev/null || break
+  sleep 0.1
+done
+kill -- -"$player" 2> /dev/null || true
+wait "$player" 2> /dev/null || true
 grep -q 'HeadlessException' "$work/java.out" || fail "the player did not start: $(tail -5 "$work/java.out")"
 grep -qi 'Unrecognized option\|Could not create the Java' "$work/java.out" && fail "the JVM refused: $(cat "$work/java.out")"
 echo "lcm wrappers: ok"
