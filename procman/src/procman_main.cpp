@@ -1,6 +1,8 @@
-// mpcde-procman [--lcm-url URL] status|start|stop|restart|exit ...: the operator's side of
-// procman. Orders go out on PROCMAN_ORDER; the deputies' PROCMAN_STATUS is the answer. Exits 0 when
-// a deputy answered, 1 when none did (or none knows the target), 2 on a bad command line or bus.
+// mpcde-procman [--lcm-url URL | --drone N | --drones LIST] status|start|stop|restart|exit ...: the
+// operator's side of procman. Orders go out on PROCMAN_ORDER; the deputies' PROCMAN_STATUS is the
+// answer. With --drones, on every drone's bus at once, in one table. Exits 0 when a deputy
+// answered on every bus, 1 when none did on some bus (or none knows the target), 2 on a bad
+// command line or bus.
 #include "mpcde/procman_status_t.hpp"
 #include "mpcde/procman/status_table.hpp"
 #include "mpcde/procman/wall_clock.hpp"
@@ -15,7 +17,9 @@
 #include <chrono>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
+#include <thread>
 
 namespace {
 
@@ -24,6 +28,9 @@ using Clock = std::chrono::steady_clock;
 
 struct Options {
   std::string url;
+  int drone = 0;               // drone N's bus, if given
+  std::vector<int> drones;     // every one of these drones' buses, if given
+  int base_port = BusLayout{}.base_port;
   std::string deputy;  // "" for every deputy
   double wait_s = 2.0;
   std::string target;  // a command, a group, or "all"
@@ -38,26 +45,20 @@ class StatusCollector {
     bus_.lcm().subscribe(channels::kProcmanStatus, &StatusCollector::on_status, this);
   }
 
-  // Listens for WAIT_S seconds, or only until the named deputy has answered.
-  void listen(double wait_s) {
-    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                          std::chrono::duration<double>(wait_s));
-    for (auto now = Clock::now(); now < until; now = Clock::now()) {
-      if (answered()) return;
-      bus_.handle_one(int(std::chrono::ceil<std::chrono::milliseconds>(until - now).count()));
-    }
-    if (rejected_ > 0) {
-      std::cerr << "mpcde-procman: ignored " << rejected_ << " undecodable message(s) on "
-                << channels::kProcmanStatus << "\n";
-    }
-  }
-
   bool answered() const { return !deputy_.empty() && newest_.count(deputy_) > 0; }
 
   std::vector<procman_status_t> heard() const {
     std::vector<procman_status_t> statuses;
     for (const auto& [name, status] : newest_) statuses.push_back(status);
     return statuses;
+  }
+
+  // Says how many messages on the status channel were no status, if any.
+  void report_rejected() const {
+    if (rejected_ > 0) {
+      std::cerr << "mpcde-procman: ignored " << rejected_ << " undecodable message(s) on "
+                << channels::kProcmanStatus << " of " << bus_.url() << "\n";
+    }
   }
 
  private:
@@ -86,12 +87,42 @@ class StatusCollector {
   int64_t rejected_ = 0;
 };
 
-int no_answer(const Options& options, const std::string& bus_url) {
-  const std::string who = options.deputy.empty() ? "no deputy answered"
-                                                 : "deputy '" + options.deputy + "' did not answer";
-  std::cerr << "mpcde-procman: " << who << " within " << options.wait_s << " s on " << bus_url
-            << " (is mpcde-deputy running on this bus?)\n";
-  return 1;
+// One bus the CLI speaks on, with what its deputies answered.
+struct Target {
+  std::unique_ptr<Bus> bus;
+  std::unique_ptr<StatusCollector> answers;
+};
+
+// Listens on every bus for WAIT_S seconds, or only until the named deputy has answered on each.
+void listen(std::vector<Target>& targets, double wait_s) {
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_s));
+  while (Clock::now() < until) {
+    if (std::all_of(targets.begin(), targets.end(), [](const Target& t) { return t.answers->answered(); })) return;
+    bool any = false;
+    for (Target& t : targets) {
+      while (t.bus->handle_one(0)) any = true;
+    }
+    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+// The statuses heard on every bus, in bus order; says on stderr which bus had no answer. False
+// when one had none.
+bool gather(const std::vector<Target>& targets, const Options& options, std::vector<procman_status_t>& heard) {
+  bool everywhere = true;
+  for (const Target& t : targets) {
+    t.answers->report_rejected();
+    const auto statuses = t.answers->heard();
+    if (statuses.empty()) {
+      const std::string who = options.deputy.empty() ? "no deputy answered"
+                                                     : "deputy '" + options.deputy + "' did not answer";
+      std::cerr << "mpcde-procman: " << who << " within " << options.wait_s << " s on " << t.bus->url()
+                << " (is mpcde-deputy running on this bus?)\n";
+      everywhere = false;
+    }
+    heard.insert(heard.end(), statuses.begin(), statuses.end());
+  }
+  return everywhere;
 }
 
 bool knows_target(const std::vector<procman_status_t>& statuses, const std::string& target) {
@@ -103,44 +134,95 @@ bool knows_target(const std::vector<procman_status_t>& statuses, const std::stri
   return false;
 }
 
-int show_status(Bus& bus, const Options& options) {
-  StatusCollector statuses(bus, options.deputy, std::nullopt);
-  statuses.listen(options.wait_s);
-  if (statuses.heard().empty()) return no_answer(options, bus.url());
-  std::cout << procman::format_status_table(statuses.heard());
-  return 0;
+std::vector<Target> open_targets(const std::vector<std::string>& urls, const Options& options,
+                                 std::optional<int64_t> order_utime) {
+  std::vector<Target> targets;
+  for (const std::string& url : urls) {
+    check_multicast_route(url);
+    Target t;
+    t.bus = std::make_unique<Bus>(url);
+    t.answers = std::make_unique<StatusCollector>(*t.bus, options.deputy, order_utime);
+    targets.push_back(std::move(t));
+  }
+  return targets;
 }
 
-int send_order(Bus& bus, const Options& options, int8_t action) {
+int show_status(const std::vector<std::string>& urls, const Options& options) {
+  std::vector<Target> targets = open_targets(urls, options, std::nullopt);
+  listen(targets, options.wait_s);
+  std::vector<procman_status_t> heard;
+  const bool everywhere = gather(targets, options, heard);
+  if (!heard.empty()) std::cout << procman::format_status_table(heard);
+  return everywhere ? 0 : 1;
+}
+
+int send_order(const std::vector<std::string>& urls, const Options& options, int8_t action) {
   procman_order_t order{};
   order.utime = procman::wall_utime_now();
   order.deputy = options.deputy;
   order.action = action;
   order.target = options.target == "all" ? "" : options.target;
-  StatusCollector answers(bus, options.deputy, order.utime);  // subscribed before the order goes
-  // Sent again every 0.2 s until the deputy named answers it by its stamp (or, for every deputy,
-  // the whole wait): one lost datagram, order or answer, is not a lost order; the deputy applies
-  // an order once however often it comes (it knows it by its stamp).
+  // Subscribed before the order goes. Sent again every 0.2 s until the deputy named answers it by
+  // its stamp on every bus (or, for every deputy, the whole wait): one lost datagram, order or
+  // answer, is not a lost order; a deputy applies an order once however often it comes (it knows
+  // it by its stamp).
+  std::vector<Target> targets = open_targets(urls, options, order.utime);
   constexpr double kResendS = 0.2;
   const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(options.wait_s));
   for (auto now = Clock::now(); now < until; now = Clock::now()) {
-    bus.lcm().publish(channels::kProcmanOrder, &order);
-    answers.listen(std::min(kResendS, std::chrono::duration<double>(until - now).count()));
-    if (!options.deputy.empty() && answers.answered()) break;
+    for (Target& t : targets) t.bus->lcm().publish(channels::kProcmanOrder, &order);
+    listen(targets, std::min(kResendS, std::chrono::duration<double>(until - now).count()));
+    if (!options.deputy.empty() &&
+        std::all_of(targets.begin(), targets.end(), [](const Target& t) { return t.answers->answered(); })) {
+      break;
+    }
   }
-  const auto heard = answers.heard();
-  if (heard.empty()) return no_answer(options, bus.url());
+  std::vector<procman_status_t> heard;
+  const bool everywhere = gather(targets, options, heard);
+  if (heard.empty()) return 1;
   if (action == procman_order_t::ACTION_EXIT) {
     for (const auto& status : heard) std::cout << "deputy '" << status.deputy << "': stopping every command and exiting\n";
-    return 0;
+    return everywhere ? 0 : 1;
   }
   if (!order.target.empty() && !knows_target(heard, order.target)) {
     std::cerr << "mpcde-procman: no deputy that answered has a command or group '" << order.target << "'\n";
     return 1;
   }
   std::cout << procman::format_status_table(heard);
-  return 0;
+  return everywhere ? 0 : 1;
+}
+
+// "1-6", "2,4", "1-3,7": drone ids in [1, 250], in the order given, each once.
+std::vector<int> parse_drones(const std::string& text) {
+  std::vector<int> ids;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', begin), text.size());
+    const std::string part = text.substr(begin, comma - begin);
+    const std::size_t dash = part.find('-');
+    int first = 0, last = 0;
+    try {
+      std::size_t used = 0;
+      first = std::stoi(part.substr(0, dash), &used);
+      if (used != (dash == std::string::npos ? part.size() : dash)) throw std::invalid_argument(part);
+      last = first;
+      if (dash != std::string::npos) {
+        last = std::stoi(part.substr(dash + 1), &used);
+        if (used != part.size() - dash - 1) throw std::invalid_argument(part);
+      }
+    } catch (const std::logic_error&) {
+      throw CLI::ValidationError("--drones", "'" + text + "' is not a list of drone ids like 1-6 or 1,3,5");
+    }
+    if (first < 1 || last > 250 || first > last) {
+      throw CLI::ValidationError("--drones", "'" + part + "' is not a range of drone ids in 1..250");
+    }
+    for (int id = first; id <= last; ++id) {
+      if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+    }
+    begin = comma + 1;
+  }
+  return ids;
 }
 
 }  // namespace
@@ -150,7 +232,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();  // --lcm-url also after the subcommand
   Options options;
-  app.add_option("--lcm-url", options.url, "bus URL (default: $LCM_DEFAULT_URL)");
+  auto* url = app.add_option("--lcm-url", options.url, "bus URL (default: $LCM_DEFAULT_URL)");
+  auto* drone = app.add_option("--drone", options.drone, "drone N's bus")->check(CLI::Range(1, 250));
+  std::string drones_text;
+  auto* drones = app.add_option("--drones", drones_text, "every one of these drones' buses, one table (1-6, 1,3,5)");
+  url->excludes(drone)->excludes(drones);
+  drone->excludes(drones);
+  app.add_option("--base-port", options.base_port, "the world bus's port; drone N's is this + N (default 7670)")
+      ->check(CLI::Range(1, 65535 - 250));
   const auto add_listen_options = [&options](CLI::App* sub) {
     sub->add_option("--deputy", options.deputy, "only this deputy (default: every deputy on the bus)");
     sub->add_option("--wait", options.wait_s, "seconds to wait for deputies to answer (default 2)")
@@ -171,19 +260,22 @@ int main(int argc, char** argv) {
   }
   try {
     app.parse(argc, argv);
+    if (!drones_text.empty()) options.drones = parse_drones(drones_text);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
   try {
-    const std::string bus_url =
-        resolve_bus_url(options.url.empty() ? std::nullopt : std::optional(options.url));
-    check_multicast_route(bus_url);
-    Bus bus(bus_url);
+    BusLayout layout;
+    layout.base_port = options.base_port;
+    std::vector<std::string> urls;
+    if (options.drone > 0) options.drones = {options.drone};
+    for (int id : options.drones) urls.push_back(layout.drone_url(id));
+    if (urls.empty()) urls.push_back(resolve_bus_url(options.url.empty() ? std::nullopt : std::optional(options.url)));
     for (const auto& [action, sub] : orders) {
-      if (sub->parsed()) return send_order(bus, options, action);
+      if (sub->parsed()) return send_order(urls, options, action);
     }
-    return show_status(bus, options);  // the one subcommand left
+    return show_status(urls, options);  // the one subcommand left
   } catch (const std::exception& e) {
     std::cerr << "mpcde-procman: " << e.what() << "\n";
     return 2;

@@ -9,6 +9,7 @@
 
 #include <csignal>
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -206,6 +207,60 @@ TEST(procman_deputy, CliStopsAndStartsAGroupAndEndsTheDeputy) {
   cli = procman({"exit", "--deputy", "orders"});
   EXPECT_EQ(cli.exit_code, 0) << cli.output;
   EXPECT_EQ(deputy.wait(kPatience), 0) << deputy.output();
+}
+
+// The swarm's view: the deputies of several drones, each on its own bus, in one table.
+TEST(procman_deputy, TheCliSpeaksToADroneByItsIdAndToTheSwarmInOneTable) {
+  TempDir dir;
+  constexpr int kBasePort = 7950;  // drone N's bus is kBasePort + N
+  std::vector<std::unique_ptr<Process>> deputies;
+  std::vector<std::unique_ptr<StatusWatcher>> buses;
+  for (int drone : {1, 2}) {
+    const std::string name = "drone" + std::to_string(drone);
+    const std::string config = dir.write(name + ".yaml", "deputy: " + name + "\nlog_dir: " + dir.path() + "/" +
+                                                             name + "\ncommands:\n" + sleeper_command("mapper", "perception"));
+    buses.push_back(std::make_unique<StatusWatcher>(bus_url(kBasePort + drone)));
+    deputies.push_back(std::make_unique<Process>(
+        std::vector<std::string>{DEPUTY_BIN, "--config", config, "--lcm-url", bus_url(kBasePort + drone)},
+        dir.path() + "/" + name + ".out"));
+    ASSERT_TRUE(buses.back()->wait_for(running("mapper"), kPatience)) << deputies.back()->output();
+  }
+  const auto procman = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {PROCMAN_BIN, "--base-port", std::to_string(kBasePort)});
+    return run(args, dir.path() + "/procman.out");
+  };
+
+  auto cli = procman({"--drone", "2", "status"});
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_TRUE(std::regex_search(cli.output, std::regex(R"(\ndrone2 +mapper +perception +RUNNING )"))) << cli.output;
+  EXPECT_EQ(cli.output.find("drone1"), std::string::npos) << "drone 1's bus is not drone 2's: " << cli.output;
+
+  cli = procman({"--drones", "1-2", "status"});
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_TRUE(std::regex_search(cli.output, std::regex(
+                  R"(^DEPUTY +COMMAND.*\ndrone1 +mapper +perception +RUNNING .*\ndrone2 +mapper +perception +RUNNING )")))
+      << cli.output;
+
+  // An order to the swarm reaches every drone's deputy.
+  cli = procman({"--drones", "1,2", "stop", "perception"});
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  for (auto& bus : buses) {
+    EXPECT_TRUE(bus->wait_for(in_state("mapper", process_status_t::STATE_STOPPED), kPatience));
+  }
+
+  // A drone whose deputy is down: the others' table, and the silent bus named.
+  cli = procman({"--drones", "1-3", "status", "--wait", "1.5"});
+  EXPECT_EQ(cli.exit_code, 1) << cli.output;
+  EXPECT_TRUE(std::regex_search(cli.output, std::regex(R"(\ndrone2 +mapper +perception +STOPPED )"))) << cli.output;
+  EXPECT_NE(cli.output.find("no deputy answered within 1.5 s on " + bus_url(kBasePort + 3)), std::string::npos)
+      << cli.output;
+
+  for (const char* bad : {"1-", "0-3", "3-1", "x", "1,,2"}) {
+    cli = procman({"--drones", bad, "status"});
+    EXPECT_EQ(cli.exit_code, 2) << bad << ": " << cli.output;
+  }
+  cli = procman({"--drone", "1", "--lcm-url", bus_url(7999), "status"});
+  EXPECT_EQ(cli.exit_code, 2) << "one bus or the other: " << cli.output;
 }
 
 TEST(procman_deputy, SigtermStopsEveryCommandAndExits) {
