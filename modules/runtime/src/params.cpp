@@ -12,6 +12,29 @@ std::string number_text(double v) {
   return out.str();
 }
 
+// The shortest decimal text that reads back as V.
+std::string exact_number_text(double v) {
+  for (int digits = 6; digits < 17; ++digits) {
+    std::ostringstream out;
+    out.precision(digits);
+    out << v;
+    if (std::stod(out.str()) == v) return out.str();
+  }
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+std::string quoted(const std::string& text) {
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+
 }  // namespace
 
 ParamSet& ParamSet::declare(Param param) {
@@ -109,6 +132,25 @@ void ParamSet::apply_override(const std::string& assignment, const std::string& 
   }
   const std::string key = assignment.substr(0, eq);
   load(ConfigNode::load_string(key + ": " + assignment.substr(eq + 1), source));
+}
+
+std::string ParamSet::yaml(int indent) const {
+  std::ostringstream out;
+  for (const Param& p : params_) {
+    const std::string value = std::visit(
+        [](auto* target) -> std::string {
+          using T = std::remove_pointer_t<decltype(target)>;
+          if constexpr (std::is_same_v<T, double>) return exact_number_text(*target);
+          if constexpr (std::is_same_v<T, int>) return std::to_string(*target);
+          if constexpr (std::is_same_v<T, bool>) return *target ? "true" : "false";
+          if constexpr (std::is_same_v<T, std::string>) return quoted(*target);
+        },
+        p.target);
+    out << std::string(std::size_t(indent), ' ') << p.key << ": " << value;
+    if (!p.unit.empty()) out << "  # " << p.unit;
+    out << "\n";
+  }
+  return out.str();
 }
 
 std::string ParamSet::markdown() const {

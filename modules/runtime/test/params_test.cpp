@@ -45,6 +45,29 @@ TEST(ParamSet, LoadsValuesAndOverrides) {
   EXPECT_FALSE(e.enabled);
 }
 
+TEST(ParamSet, YamlHoldsTheValuesNowAndReadsBackToThem) {
+  Example e;
+  ParamSet set("example");
+  e.declare(set);
+  set.load(ConfigNode::load_string("resolution_m: 0.1234567890123\nrays: 36\nenabled: false\n", "e.yaml"));
+  e.mode = "baseline";
+  EXPECT_EQ(set.yaml(2),
+            "  resolution_m: 0.1234567890123  # m\n"
+            "  rays: 36\n"
+            "  enabled: false\n"
+            "  mode: \"baseline\"\n");
+
+  Example copy;
+  copy.resolution_m = 0.5;
+  ParamSet again("example");
+  copy.declare(again);
+  again.load(ConfigNode::load_string(set.yaml(), "params.yaml"));
+  EXPECT_EQ(copy.resolution_m, e.resolution_m);  // to the bit
+  EXPECT_EQ(copy.rays, 36);
+  EXPECT_FALSE(copy.enabled);
+  EXPECT_EQ(copy.mode, "baseline");
+}
+
 TEST(ParamSet, RejectsUnknownKeyWithLine) {
   Example e;
   ParamSet set("example");

@@ -15,13 +15,15 @@
 namespace mpcde::sim {
 namespace {
 
-// M's parameters: its defaults, then PARAMS.
+// M's parameters: its defaults, then PARAMS; YAML, if given, gets them as text.
 template <class M>
-typename M::Params params_of(const std::string& name, const ConfigNode* params) {
+typename M::Params params_of(const std::string& name, const ConfigNode* params, std::string* yaml = nullptr,
+                             int indent = 0) {
   typename M::Params p;
   ParamSet set(name);
   p.declare(set);
   if (params) set.load(*params);
+  if (yaml) *yaml = set.yaml(indent);
   return p;
 }
 
@@ -31,7 +33,12 @@ StackModule row(const std::string& name, const std::string& executable) {
           [name](ModuleContext c, const ConfigNode* params) -> std::unique_ptr<Module> {
             return std::make_unique<M>(c, params_of<M>(name, params));
           },
-          [name](const ConfigNode& params) { params_of<M>(name, &params); }};
+          [name](const ConfigNode& params) { params_of<M>(name, &params); },
+          [name](const ConfigNode* params, int indent) {
+            std::string yaml;
+            params_of<M>(name, params, &yaml, indent);
+            return yaml;
+          }};
 }
 
 const std::map<std::string, std::vector<StackModule>>& stacks() {
@@ -72,15 +79,33 @@ std::string pilot_names() {
   return names;
 }
 
+namespace {
+
+// The scenario's parameters of module M, if it gives any.
+std::optional<ConfigNode> given_params(const StackModule& m, const ModuleParams& params) {
+  const auto given = params.find(m.name);
+  if (given == params.end()) return std::nullopt;
+  return ConfigNode::load_string(given->second, "modules." + m.name);
+}
+
+}  // namespace
+
 std::unique_ptr<Module> host_stack_module(const StackModule& m, Bus& bus, int drone_id,
                                           const std::map<std::string, double>& latency_s,
                                           const ModuleParams& params) {
   const auto latency = latency_s.find(m.name);
   const int64_t latency_us = latency == latency_s.end() ? 0 : seconds_to_utime(latency->second);
-  const auto given = params.find(m.name);
-  std::optional<ConfigNode> node;
-  if (given != params.end()) node = ConfigNode::load_string(given->second, "modules." + m.name);
+  const std::optional<ConfigNode> node = given_params(m, params);
   return m.make(ModuleContext{bus, drone_id, latency_us}, node ? &*node : nullptr);
+}
+
+std::string stack_params_yaml(const std::string& pilot, const ModuleParams& params) {
+  std::string yaml;
+  for (const StackModule& m : drone_stack(pilot)) {
+    const std::optional<ConfigNode> node = given_params(m, params);
+    yaml += m.name + ":\n" + m.describe(node ? &*node : nullptr, 2);
+  }
+  return yaml;
 }
 
 std::vector<std::unique_ptr<Module>> host_drone_stack(const std::string& pilot, Bus& bus,

@@ -190,6 +190,10 @@ struct Simulator::Impl {
     }
     stack = &drone_stack(scenario.pilot);
     std::filesystem::create_directories(options.out_dir);
+    write_file_atomically(options.out_dir + "/params.yaml",
+                          "# The parameters every module of this run ran with, on every drone: each module's\n"
+                          "# defaults, then the scenario's modules: block.\n" +
+                              stack_params_yaml(scenario.pilot, scenario.module_params));
     const std::string log_path = options.out_dir + "/run.lcmlog";
     log = std::make_unique<lcm::LogFile>(log_path, "w");
     if (!log->good()) throw std::runtime_error("cannot write " + log_path);
@@ -765,6 +769,7 @@ struct Simulator::Impl {
     result["wall_time_s"] = wall_s;
     result["real_time_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
     result["mode"] = options.realtime ? "live" : "batch";
+    result["params"] = "params.yaml";
     // The log closed first: a result.json present says the run, its log included, is complete.
     log.reset();
     write_file_atomically(options.out_dir + "/result.json", result.dump(2) + "\n");

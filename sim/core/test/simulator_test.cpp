@@ -1,5 +1,8 @@
 #include "mpcde/sim/simulator.hpp"
 
+#include "mpcde/detector/detector_module.hpp"
+#include "mpcde/runtime/params.hpp"
+
 #include "mpcde/mission_v3_t.hpp"
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/odometry_t.hpp"
@@ -8,6 +11,7 @@
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -159,6 +163,35 @@ TEST(Simulator, ResultJsonHasTheDocumentedFields) {
   }
   EXPECT_GT(r["drones"][0]["observed_area_m2"].get<double>(), 5.0);
   EXPECT_GT(r["drones"][0]["path_length_m"].get<double>(), 2.0);
+}
+
+// Every module's parameters as the run used them, readable back by the module's own ParamSet.
+TEST(Simulator, TheRunFolderHoldsTheParametersEveryModuleRanWith) {
+  RunOptions options;
+  options.out_dir = temp_dir("params");
+  Simulator(small_scenario({"pilot=mpcde", "duration_s=0.5", "modules.detector.score_threshold=0.625",
+                            "modules.yaw_planner.enable_exploring=false"}),
+            options)
+      .run();
+  std::ifstream in(options.out_dir + "/result.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["params"], "params.yaml");
+  const YAML::Node params = YAML::LoadFile(options.out_dir + "/params.yaml");
+  for (const char* module : {"depth_mapper", "detector", "tracker", "yaw_planner", "traj_optimizer", "flight_bridge"}) {
+    EXPECT_TRUE(params[module].IsMap()) << module;
+  }
+  EXPECT_EQ(params["detector"]["score_threshold"].as<double>(), 0.625);
+  EXPECT_EQ(params["detector"]["input_size"].as<int>(), 320) << "a default";
+  EXPECT_EQ(params["detector"]["engine"].as<std::string>(), "portable");
+  EXPECT_FALSE(params["yaw_planner"]["enable_exploring"].as<bool>());
+
+  // The detector's section is a parameter file its process takes.
+  detector::Params read;
+  ParamSet set("detector");
+  read.declare(set);
+  YAML::Emitter section;
+  section << params["detector"];
+  set.load(ConfigNode::load_string(section.c_str(), "params.yaml"));
+  EXPECT_EQ(read.score_threshold, 0.625);
 }
 
 TEST(Simulator, ScriptedPilotFliesToItsGoal) {

@@ -32,6 +32,9 @@ class ParamSet {
 
   // Markdown table: key, default, unit, range, meaning.
   std::string markdown() const;
+  // The values now held, as a YAML mapping that load() reads back to the same values (numbers
+  // in full precision), each line indented by INDENT spaces and commented with its unit.
+  std::string yaml(int indent = 0) const;
   const std::string& owner() const { return owner_; }
 
  private:

@@ -22,16 +22,23 @@ struct StackModule {
   std::function<std::unique_ptr<Module>(ModuleContext, const ConfigNode* params)> make;
   // Only checks PARAMS, building nothing.
   std::function<void(const ConfigNode& params)> check;
+  // The values the module runs with, its defaults overridden by PARAMS, as YAML (ParamSet::yaml).
+  std::function<std::string(const ConfigNode* params, int indent)> describe;
 };
 
 // The modules of the pilot named PILOT, in start order; throws std::invalid_argument if unknown.
 const std::vector<StackModule>& drone_stack(const std::string& pilot);
+
 
 // The known pilots, comma-separated, for error messages.
 std::string pilot_names();
 
 // Module parameters as the scenario gives them: module name -> YAML mapping text.
 using ModuleParams = std::map<std::string, std::string>;
+
+// Every module of PILOT's stack with the values it runs with (defaults, then PARAMS), as one
+// YAML mapping: module name, then its parameters.
+std::string stack_params_yaml(const std::string& pilot, const ModuleParams& params);
 
 // Builds module M of a pilot on BUS with its modelled compute latency and parameters.
 std::unique_ptr<Module> host_stack_module(const StackModule& m, Bus& bus, int drone_id,
