@@ -1,5 +1,5 @@
 # Generalisation: encounters nobody tuned the method on, generated per seed from six families
-# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), 90 seeds each,
+# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), 110 seeds each,
 # communication denied, the forest cycling through none, sparse, medium and dense with the seed.
 # The seeds were split before any result was seen:
 #   seeds 1-10   development: looked at, failures diagnosed, the method changed on them
@@ -11,7 +11,9 @@
 #                they are development seeds now (docs/experiments.md 6.6)
 #   seeds 71-90  the fourth report, run once (1e8af30; docs/experiments.md 6.7); development
 #                seeds from the next change on
-#   seeds 91-    the next report: raise the count; never run before a version is reported on them
+#   seeds 91-110 the fifth report, run once (51af893, the portable detector; docs/experiments.md
+#                6.9); development seeds from the next change on
+#   seeds 111-   the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
 # yaw planner's watch (off by default; modules/yaw_planner/README.md), watchknown_* its looks at
 # tracked neighbours alone; comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
@@ -20,7 +22,7 @@
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 91-110
 name: generalisation
 families: [crossing, converging, overtaking, corridor, circle, random]
-seeds: {first: 1, count: 90}
+seeds: {first: 1, count: 110}
 variants:
   - {name: mpcde_v1.0, max_vel: 1.0}
   - {name: noyaw_v1.0, max_vel: 1.0, set: [modules.yaw_planner.planner=heading]}
