@@ -28,11 +28,20 @@ struct Violation {
     }
   }
   bool happened() const { return std::isfinite(first_t); }
-  // The worst sample: a first crossing alone always reads as a hair over the bound.
+  // The worst sample: a first crossing alone always reads as a hair over the bound. Value and
+  // bound get as many decimals as it takes them to read apart (two at least, six at most).
   std::string describe() const {
+    int decimals = 2;
+    while (decimals < 6 && number(worst_value, decimals) == number(worst_bound, decimals)) ++decimals;
     char text[200];
-    std::snprintf(text, sizeof text, "%s %.2f %s %s %.2f %s at t = %.2f s (from t = %.2f s)", what,
-                  worst_value, unit, relation, worst_bound, unit, worst_t, first_t);
+    std::snprintf(text, sizeof text, "%s %s %s %s %s %s at t = %.2f s (from t = %.2f s)", what,
+                  number(worst_value, decimals).c_str(), unit, relation, number(worst_bound, decimals).c_str(),
+                  unit, worst_t, first_t);
+    return text;
+  }
+  static std::string number(double v, int decimals) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.*f", decimals, v);
     return text;
   }
 };

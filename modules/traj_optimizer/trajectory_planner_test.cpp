@@ -224,6 +224,10 @@ TEST(TrajectoryCheck, ReportsTheWorstSampleOfTheFirstViolation) {
   limits.max_velocity = 0.5;  // now the speed is violated first, from t = 0
   EXPECT_EQ(check_trajectory(line, 0, &map, {}, limits).violation.rfind("speed 1.00 m/s > 0.50 m/s", 0),
             0u);
+  // A hair over the bound reads as over it: as many decimals as it takes.
+  limits.max_velocity = 0.9996;
+  const std::string hair = check_trajectory(line, 0, &map, {}, limits).violation;
+  EXPECT_EQ(hair.rfind("speed 1.0000 m/s > 0.9996 m/s", 0), 0u) << hair;
 }
 
 TEST(TrajectoryCheck, AllowsOnlyTheSlackNearerThanTheClearanceOrTheStartNeverBelowTheFloor) {

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -46,6 +47,11 @@ std::string write_tiny_suite(const std::string& name, int seeds, double duration
        << "  - {name: slow, set: [duration_s=" << duration_s << ", vehicle.max_vel=0.5, pilot=scripted]}\n"
        << "  - {name: fast, set: [duration_s=" << duration_s << ", vehicle.max_vel=2.0, pilot=scripted]}\n";
   return write_scenario(name, text.str());
+}
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 }  // namespace
@@ -81,11 +87,15 @@ TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
   EXPECT_NE(o.output.find("FAILURE"), std::string::npos) << "2 s is too short to arrive";
   EXPECT_NE(o.output.find("/tmp/mpcde_cli_ok/result.json"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists("/tmp/mpcde_cli_ok/run.lcmlog"));
-}
 
-std::string file_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A quiet console: the modules' warnings go to run.log, the summary counts them.
+  EXPECT_EQ(o.output.find("[warning]"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("real-time factor"), std::string::npos) << "the progress line: " << o.output;
+  const std::string log = file_bytes("/tmp/mpcde_cli_ok/run.log");
+  EXPECT_NE(log.find("[drone 1 traj_optimizer] warning: plan braking"), std::string::npos) << log;
+  EXPECT_TRUE(std::regex_search(o.output, std::regex(R"(counted \(their text: /tmp/mpcde_cli_ok/run.log\):\n +\d+  )")))
+      << o.output;
+  EXPECT_TRUE(std::regex_search(o.output, std::regex(R"(\n +\d+  traj_optimizer +plan braking\n)"))) << o.output;
 }
 
 // The same flight on every CPU: with every optimised kernel turned off (the detector's own

@@ -15,13 +15,18 @@
 #include "mpcde/sim/simulator.hpp"
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
-#include <tuple>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <tuple>
 
 namespace {
 
@@ -47,7 +52,27 @@ void print_summary(const nlohmann::json& r, const std::string& out_dir) {
                 d["min_obstacle_clearance_m"].is_null() ? "-" : std::to_string(d["min_obstacle_clearance_m"].get<double>()).substr(0, 6).c_str(),
                 d["path_length_m"].get<double>(), d["observed_area_m2"].get<double>());
   }
+  if (r.contains("problems") && !r["problems"].empty()) {
+    std::printf("  warnings and rejected messages, counted (their text: %s/run.log):\n", out_dir.c_str());
+    for (const auto& p : r["problems"]) {
+      std::printf("    %6lld  %-15s %s\n", p["count"].get<long long>(), p["module"].get<std::string>().c_str(),
+                  p["kind"].get<std::string>().c_str());
+    }
+  }
   std::printf("  result: %s/result.json\n  log:    %s/run.lcmlog\n", out_dir.c_str(), out_dir.c_str());
+}
+
+// The run's log lines go to OUT_DIR/run.log; the console keeps errors (and, live, the notes on
+// where the processes are and how to inspect them) and the progress line.
+void quiet_console(const std::string& out_dir, bool live) {
+  std::filesystem::create_directories(out_dir);
+  auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(out_dir + "/run.log", true);
+  auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  console->set_level(live ? spdlog::level::info : spdlog::level::err);
+  auto logger = std::make_shared<spdlog::logger>("mpcde", spdlog::sinks_init_list{file, console});
+  logger->set_level(spdlog::level::info);
+  logger->flush_on(spdlog::level::warn);
+  spdlog::set_default_logger(logger);
 }
 
 }  // namespace
@@ -183,15 +208,20 @@ int main(int argc, char** argv) {
     options.realtime = realtime;
     options.layout.base_port = base_port;
     const auto started = std::chrono::steady_clock::now();
-    options.progress = [&, last = 0.0](double t) mutable {
+    const bool terminal = isatty(STDERR_FILENO);
+    options.progress = [&, last = -1e9](const mpcde::sim::RunProgress& p) mutable {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      if (wall - last >= 5.0) {
-        last = wall;
-        std::fprintf(stderr, "  t = %5.1f s of %.0f s (wall %.0f s)\n", t, scenario.duration_s, wall);
-      }
+      // On a terminal one line, redrawn each second; into a file a line every 5 s.
+      if (wall - last < (terminal ? 1.0 : 5.0)) return;
+      last = wall;
+      std::fprintf(stderr, "%s  t = %5.1f s of %.0f s, real-time factor %.2f, %d of %d drones arrived%s",
+                   terminal ? "\r" : "", p.sim_time_s, scenario.duration_s, wall > 0 ? p.sim_time_s / wall : 0.0,
+                   p.drones_arrived, p.drones, terminal ? "\033[K" : "\n");
     };
+    quiet_console(out_dir, realtime);
     const nlohmann::json result = realtime ? mpcde::sim::run_live(scenario, options)
                                            : mpcde::sim::Simulator(scenario, options).run();
+    if (terminal) std::fprintf(stderr, "\n");
     print_summary(result, out_dir);
     return 0;
   } catch (const std::exception& e) {

@@ -54,7 +54,8 @@ Module::Module(std::string name, ModuleContext context)
     : name_(std::move(name)),
       drone_id_(context.drone_id),
       bus_(context.bus),
-      compute_latency_us_(context.compute_latency_us) {
+      compute_latency_us_(context.compute_latency_us),
+      problems_(context.problems) {
   status_.utime = 0;
   status_.drone_id = drone_id_;
   status_.module = name_;
@@ -100,6 +101,7 @@ void Module::log_problem(const std::string& what, int64_t count) {
 
 void Module::reject(const std::string& channel, const std::string& why) {
   ++status_.messages_rejected;
+  if (problems_) problems_->add(name_, "rejected " + channel);
   status_.last_error = channel + ": " + why;
   status_.health = module_status_t::HEALTH_DEGRADED;
   log_problem("rejected " + status_.last_error, status_.messages_rejected);
@@ -107,6 +109,7 @@ void Module::reject(const std::string& channel, const std::string& why) {
 
 void Module::warn(const std::string& what) {
   ++status_.warnings;
+  if (problems_) problems_->add(name_, what.substr(0, what.find(':')));
   status_.last_error = what;
   log_problem("warning: " + what, status_.warnings);
 }

@@ -92,11 +92,11 @@ std::optional<ConfigNode> given_params(const StackModule& m, const ModuleParams&
 
 std::unique_ptr<Module> host_stack_module(const StackModule& m, Bus& bus, int drone_id,
                                           const std::map<std::string, double>& latency_s,
-                                          const ModuleParams& params) {
+                                          const ModuleParams& params, ProblemTally* problems) {
   const auto latency = latency_s.find(m.name);
   const int64_t latency_us = latency == latency_s.end() ? 0 : seconds_to_utime(latency->second);
   const std::optional<ConfigNode> node = given_params(m, params);
-  return m.make(ModuleContext{bus, drone_id, latency_us}, node ? &*node : nullptr);
+  return m.make(ModuleContext{bus, drone_id, latency_us, problems}, node ? &*node : nullptr);
 }
 
 std::string stack_params_yaml(const std::string& pilot, const ModuleParams& params) {
@@ -111,10 +111,11 @@ std::string stack_params_yaml(const std::string& pilot, const ModuleParams& para
 std::vector<std::unique_ptr<Module>> host_drone_stack(const std::string& pilot, Bus& bus,
                                                       int drone_id,
                                                       const std::map<std::string, double>& latency_s,
-                                                      const ModuleParams& params) {
+                                                      const ModuleParams& params,
+                                                      ProblemTally* problems) {
   std::vector<std::unique_ptr<Module>> modules;
   for (const StackModule& m : drone_stack(pilot)) {
-    modules.push_back(host_stack_module(m, bus, drone_id, latency_s, params));
+    modules.push_back(host_stack_module(m, bus, drone_id, latency_s, params, problems));
   }
   return modules;
 }

@@ -130,6 +130,7 @@ struct Simulator::Impl {
   RunOptions options;
   std::vector<FaultState> faults;
   nlohmann::json restarts = nlohmann::json::array();  // modules made afresh: note_restart()
+  ProblemTally problems;  // every warning and rejected message of the hosted modules
   const std::vector<StackModule>* stack = nullptr;  // the pilot's modules (drone_stack)
   std::vector<std::mt19937_64> fault_rngs;  // per drone, apart from every other noise stream
   World world;
@@ -225,7 +226,7 @@ struct Simulator::Impl {
       d.bus->lcm().subscribeFunction(".*", &Impl::on_message, d.tag.get());
       if (!options.realtime) {
         d.modules = host_drone_stack(scenario.pilot, *d.bus, spec.id, scenario.latency_s,
-                                     scenario.module_params);
+                                     scenario.module_params, &problems);
         if (options.extra_modules) {
           for (auto& m : options.extra_modules(*d.bus, spec.id)) d.modules.push_back(std::move(m));
         }
@@ -489,7 +490,7 @@ struct Simulator::Impl {
   // Module M of D's stack built anew, with the scenario's latency and parameters, for CAUSE.
   void remake(Drone& d, std::size_t m, const std::string& cause) {
     d.modules[m] = host_stack_module((*stack)[m], *d.bus, d.spec.id, scenario.latency_s,
-                                     scenario.module_params);
+                                     scenario.module_params, &problems);
     note_restart(d, (*stack)[m].name, cause);
   }
 
@@ -706,6 +707,7 @@ struct Simulator::Impl {
       const bool was_holding = d.link.holding();
       const Setpoint& sp = d.link.command(now, state.position, yaw_of(state.attitude));
       if (d.link.holding() && !was_holding) {
+        problems.add("sim", "a vehicle holds: no setpoint");
         spdlog::warn("sim: drone {}: no setpoint for {:.2f} s: the vehicle holds where it is",
                      d.spec.id, utime_to_seconds(now - d.link.stamp_utime()));
       }
@@ -748,7 +750,11 @@ struct Simulator::Impl {
       deliver_comm();
       release_delayed();
       settle_buses();
-      if (progress.due(now) && options.progress) options.progress(utime_to_seconds(now));
+      if (progress.due(now) && options.progress) {
+        RunProgress p{utime_to_seconds(now), 0, int(drones.size())};
+        for (const auto& d : metrics.drones()) p.drones_arrived += d.reached_goal;
+        options.progress(p);
+      }
 
       step_physics(dt_us);
       for (const CollisionEvent& c : metrics.update(utime_to_seconds(now + dt_us), positions())) {
@@ -766,6 +772,7 @@ struct Simulator::Impl {
     nlohmann::json result = metrics.to_json(sim_s);
     if (!scenario.faults.empty()) result["faults"] = faults_json();
     result["restarts"] = restarts;
+    result["problems"] = problems_json();
     result["wall_time_s"] = wall_s;
     result["real_time_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
     result["mode"] = options.realtime ? "live" : "batch";
@@ -774,6 +781,15 @@ struct Simulator::Impl {
     log.reset();
     write_file_atomically(options.out_dir + "/result.json", result.dump(2) + "\n");
     return result;
+  }
+
+  // The hosted modules' problems, most frequent first (batch mode; live, each process logs its own).
+  nlohmann::json problems_json() const {
+    std::vector<std::pair<ProblemTally::Key, int64_t>> rows(problems.counts().begin(), problems.counts().end());
+    std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& [key, count] : rows) out.push_back({{"module", key.first}, {"kind", key.second}, {"count", count}});
+    return out;
   }
 
   // Live mode: keeps simulated time from running ahead of the wall clock, serving the buses

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -26,12 +27,26 @@ class BadInput : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// How often each module reported each kind of problem (a warning's text up to its first colon,
+// "rejected CHANNEL"), every one counted, not only those the log shows: the summary of a run.
+class ProblemTally {
+ public:
+  using Key = std::pair<std::string, std::string>;  // module, kind
+  void add(const std::string& module, const std::string& kind) { ++counts_[{module, kind}]; }
+  const std::map<Key, int64_t>& counts() const { return counts_; }
+
+ private:
+  std::map<Key, int64_t> counts_;
+};
+
 struct ModuleContext {
   Bus& bus;
   int drone_id;
   // Batch mode stands for onboard computation by delaying every output this long after the
   // module time of the input that caused it. Process mode: 0 (the computation is real).
   int64_t compute_latency_us = 0;
+  // Where the host counts the module's problems (the simulator), if anywhere.
+  ProblemTally* problems = nullptr;
 };
 
 class Module {
@@ -82,6 +97,7 @@ class Module {
   int drone_id_;
   Bus& bus_;
   int64_t compute_latency_us_;
+  ProblemTally* problems_;
   int64_t now_utime_ = 0;
   int64_t input_utime_ = 0;  // utime of the message being handled
   // The run of stamps off module time rejected last (module.cpp, kMaxStepUs): a new clock once

@@ -40,15 +40,17 @@ using ModuleParams = std::map<std::string, std::string>;
 // YAML mapping: module name, then its parameters.
 std::string stack_params_yaml(const std::string& pilot, const ModuleParams& params);
 
-// Builds module M of a pilot on BUS with its modelled compute latency and parameters.
+// Builds module M of a pilot on BUS with its modelled compute latency and parameters; its
+// problems are counted in PROBLEMS, if given.
 std::unique_ptr<Module> host_stack_module(const StackModule& m, Bus& bus, int drone_id,
                                           const std::map<std::string, double>& latency_s,
-                                          const ModuleParams& params);
+                                          const ModuleParams& params, ProblemTally* problems = nullptr);
 
 // Builds every module of PILOT on BUS, in the order of drone_stack(PILOT).
 std::vector<std::unique_ptr<Module>> host_drone_stack(const std::string& pilot, Bus& bus,
                                                       int drone_id,
                                                       const std::map<std::string, double>& latency_s,
-                                                      const ModuleParams& params);
+                                                      const ModuleParams& params,
+                                                      ProblemTally* problems = nullptr);
 
 }  // namespace mpcde::sim

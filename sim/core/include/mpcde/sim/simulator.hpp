@@ -19,11 +19,18 @@
 
 namespace mpcde::sim {
 
+// Where a run is, for a progress line.
+struct RunProgress {
+  double sim_time_s = 0;
+  int drones_arrived = 0;
+  int drones = 0;
+};
+
 struct RunOptions {
   std::string out_dir;                 // result.json and run.lcmlog go here (created)
   bool realtime = false;               // live mode: udpm buses, wall-clock pacing, no hosted modules
   BusLayout layout;                    // live mode bus addresses
-  std::function<void(double sim_time_s)> progress;  // called about once per simulated second
+  std::function<void(const RunProgress&)> progress;  // called about once per simulated second
   // Batch mode: modules to host on each drone's bus beside the pilot's stack (a user's own
   // module under trial, an instrument for a test).
   std::function<std::vector<std::unique_ptr<Module>>(Bus& bus, int drone_id)> extra_modules;
