@@ -3,10 +3,19 @@
 add_library(mpcde_logs tools/src/log_dump.cpp tools/src/log_reader.cpp tools/src/message_fields.cpp
             tools/src/truth_timeline.cpp)
 target_include_directories(mpcde_logs PUBLIC tools/include)
-target_link_libraries(mpcde_logs PUBLIC mpcde_lcmtypes Eigen3::Eigen)
+target_link_libraries(mpcde_logs PUBLIC mpcde_lcmtypes Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+# MCAP (https://mcap.dev/spec): the writer, and run logs exported to it (`mpcde-log mcap`).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(ZLIB REQUIRED)
+add_library(mpcde_mcap mcap/src/mcap_writer.cpp mcap/src/mcap_export.cpp)
+target_include_directories(mpcde_mcap PUBLIC mcap/include)
+target_link_libraries(mpcde_mcap PUBLIC mpcde_logs PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB)
 
 add_executable(mpcde-log tools/src/mpcde_log_main.cpp)
-target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_analysis PkgConfig::LCM CLI11::CLI11)
+target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_mcap mpcde_analysis PkgConfig::LCM CLI11::CLI11)
 
 # Run analysis and plots: `mpcde-log analyze | video | bars`.
 add_subdirectory(analysis)

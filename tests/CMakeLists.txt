@@ -34,3 +34,9 @@ add_test(NAME tools.lcm_wrappers
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/lcm_wrappers_test.sh $<TARGET_FILE:mpcde-log>
                  ${CMAKE_CURRENT_SOURCE_DIR}/replay/data/tracker.lcmlog)
 set_tests_properties(tools.lcm_wrappers PROPERTIES TIMEOUT 120)
+
+# `mpcde-log mcap` read back by the MCAP format's reference reader from npm (issue 23).
+add_test(NAME mcap.reference_reader
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap/mcap_reference_test.sh $<TARGET_FILE:mpcde-log>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/replay/data/tracker.lcmlog ${CMAKE_BINARY_DIR}/npm/mcap)
+set_tests_properties(mcap.reference_reader PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

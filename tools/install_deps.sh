@@ -16,12 +16,17 @@ packages=(
   python3-matplotlib ffmpeg
   iproute2 procps linux-perf
   slurmctld slurmd slurm-client munge
+  nodejs
 )
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+
+# npm, for the tests' reference implementations (tests/mcap): Debian's package, unless a
+# Node.js that brings its own npm is installed.
+command -v npm > /dev/null || missing+=(npm)
 
 if [ ${#missing[@]} -eq 0 ]; then
   exit 0

@@ -20,8 +20,23 @@ std::optional<Fields> flatten(const std::vector<uint8_t>& bytes) {
 }
 
 template <class Msg>
+std::optional<nlohmann::ordered_json> to_json(const std::vector<uint8_t>& bytes) {
+  Msg msg;
+  if (msg.decode(bytes.data(), 0, int(bytes.size())) != int(bytes.size())) return std::nullopt;
+  return JsonWriter::json_of(msg);
+}
+
+template <class Msg>
+nlohmann::ordered_json json_schema() {
+  nlohmann::ordered_json schema = JsonWriter::schema_of<Msg>();
+  schema["$schema"] = "https://json-schema.org/draft/2020-12/schema";
+  schema["title"] = std::string("mpcde.") + Msg::getTypeName();
+  return schema;
+}
+
+template <class Msg>
 MessageType entry() {
-  return {Msg::getTypeName(), Msg::getHash(), &flatten<Msg>};
+  return {Msg::getTypeName(), Msg::getHash(), &flatten<Msg>, &to_json<Msg>, &json_schema<Msg>};
 }
 
 }  // namespace

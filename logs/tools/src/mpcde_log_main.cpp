@@ -9,12 +9,15 @@
 //   mpcde-log encounters RUN_DIR...          mutual awareness at the drones' close approaches
 //   mpcde-log dump LOG [--channel 'D2/*'] [--field tracks.position] [--from S] [--to S]
 //                                            the messages, one line each, fields by name
+//   mpcde-log mcap LOG -o OUT.mcap [--compression zstd|lz4|none] [--chunk-size BYTES]
+//                                            the log as MCAP, for Foxglove
 // A damaged or truncated log: every good event before the damage is used, the damage is
 // reported with its byte offset, and the exit code is 2.
 #include "mpcde/analysis/plot_scripts.hpp"
 #include "mpcde/analysis/run_analysis.hpp"
 #include "mpcde/logs/log_dump.hpp"
 #include "mpcde/logs/log_reader.hpp"
+#include "mpcde/logs/mcap_export.hpp"
 
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -177,6 +180,23 @@ int bars(const std::vector<std::string>& tables, const std::string& png, const s
   return script_status(mpcde::analysis::run_plot_script("plot_bars.py", args));
 }
 
+int to_mcap(const std::string& path, const std::string& out_path, const std::string& compression,
+            std::size_t chunk_size) {
+  mpcde::logs::mcap::WriterOptions options;
+  options.compression = compression == "zstd"  ? mpcde::logs::mcap::Compression::kZstd
+                        : compression == "lz4" ? mpcde::logs::mcap::Compression::kLz4
+                                               : mpcde::logs::mcap::Compression::kNone;
+  options.chunk_size = chunk_size;
+  const auto s = mpcde::logs::export_mcap(path, out_path, options);
+  std::cout << out_path << ": " << s.messages << " messages on " << s.topics << " topics\n";
+  if (s.undecoded > 0) std::cerr << "mpcde-log mcap: " << s.undecoded << " message(s) of no mpcde type left out\n";
+  if (!s.log_problem.empty()) {
+    std::cerr << "mpcde-log mcap: " << s.log_problem << "; the messages before it are in " << out_path << "\n";
+    return 2;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -224,8 +244,20 @@ int main(int argc, char** argv) {
   dump_cmd->add_option("--field", field_patterns, "field path (tracks.position, pieces[0]); repeatable");
   auto* from_opt = dump_cmd->add_option("--from", from_s, "first time [s] of the log's timestamps");
   auto* to_opt = dump_cmd->add_option("--to", to_s, "last time [s]");
+  std::string compression = "zstd";
+  std::size_t chunk_size = mpcde::logs::mcap::WriterOptions{}.chunk_size;
+  auto* mcap_cmd = app.add_subcommand("mcap", "the log as MCAP (every bus's channels as topics, JSON), for Foxglove");
+  mcap_cmd->add_option("log", path, "log file (run.lcmlog, or one bus's)")->required();
+  mcap_cmd->add_option("-o,--out", out_path, "MCAP file to write")->required();
+  mcap_cmd->add_option("--compression", compression, "chunk compression (default zstd)")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  mcap_cmd->add_option("--chunk-size", chunk_size, "uncompressed bytes per chunk (default 1 MiB)")
+      ->check(CLI::Range(std::size_t(1024), std::size_t(1) << 30));
   CLI11_PARSE(app, argc, argv);
   try {
+    if (app.got_subcommand(mcap_cmd)) {
+      return to_mcap(path, out_path, compression, chunk_size);
+    }
     if (app.got_subcommand(dump_cmd)) {
       for (const std::string& f : field_patterns) {
         dump_options.fields.push_back(mpcde::logs::FieldPattern::parse(f, "--field '" + f + "'"));

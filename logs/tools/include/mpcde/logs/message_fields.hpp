@@ -6,6 +6,9 @@
 
 #include "mpcde/fields.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -82,11 +85,78 @@ class FieldPattern {
   std::vector<Segment> segments_;
 };
 
+// A message as a JSON object (fields in declaration order, nested structs as objects, arrays as
+// arrays; a NaN or infinity, which JSON cannot hold, as null), and the JSON Schema (draft
+// 2020-12) of its type.
+class JsonWriter {
+ public:
+  explicit JsonWriter(nlohmann::ordered_json& out) : out_(out) {}
+
+  template <class T>
+  void operator()(const std::string& name, const T& value) const {
+    out_[name] = json_of(value);
+  }
+
+  template <class T>
+  static nlohmann::ordered_json json_of(const T& value) {
+    if constexpr (std::is_same_v<T, std::string>) {
+      return value;
+    } else if constexpr (std::is_floating_point_v<T>) {
+      return std::isfinite(value) ? nlohmann::ordered_json(double(value)) : nlohmann::ordered_json(nullptr);
+    } else if constexpr (std::is_same_v<T, bool>) {
+      return value;
+    } else if constexpr (std::is_integral_v<T>) {
+      return int64_t(value);
+    } else if constexpr (std::is_array_v<T> || is_vector<T>::value) {
+      nlohmann::ordered_json array = nlohmann::ordered_json::array();
+      for (const auto& element : value) array.push_back(json_of(element));
+      return array;
+    } else {
+      nlohmann::ordered_json object = nlohmann::ordered_json::object();
+      visit_fields(value, JsonWriter(object));
+      return object;
+    }
+  }
+
+  template <class T>
+  static nlohmann::ordered_json schema_of() {
+    if constexpr (std::is_same_v<T, std::string>) {
+      return {{"type", "string"}};
+    } else if constexpr (std::is_floating_point_v<T>) {
+      return {{"type", {"number", "null"}}};
+    } else if constexpr (std::is_same_v<T, bool>) {
+      return {{"type", "boolean"}};
+    } else if constexpr (std::is_integral_v<T>) {
+      return {{"type", "integer"}};
+    } else if constexpr (std::is_array_v<T>) {
+      return {{"type", "array"}, {"items", schema_of<std::remove_extent_t<T>>()},
+              {"minItems", std::extent_v<T>}, {"maxItems", std::extent_v<T>}};
+    } else if constexpr (is_vector<T>::value) {
+      return {{"type", "array"}, {"items", schema_of<typename T::value_type>()}};
+    } else {
+      nlohmann::ordered_json properties = nlohmann::ordered_json::object();
+      visit_fields(T{}, [&](const std::string& name, const auto& field) {
+        properties[name] = schema_of<std::remove_cv_t<std::remove_reference_t<decltype(field)>>>();
+      });
+      return {{"type", "object"}, {"properties", properties}};
+    }
+  }
+
+ private:
+  template <class T> struct is_vector : std::false_type {};
+  template <class T, class A> struct is_vector<std::vector<T, A>> : std::true_type {};
+  nlohmann::ordered_json& out_;
+};
+
 struct MessageType {
   std::string name;  // lcm type name without the package, e.g. "track_list_t"
   int64_t fingerprint;
   // The message's fields, or nullopt if BYTES do not decode as this type.
   std::optional<Fields> (*flatten)(const std::vector<uint8_t>& bytes);
+  // The message as JSON, or nullopt if BYTES do not decode as this type.
+  std::optional<nlohmann::ordered_json> (*to_json)(const std::vector<uint8_t>& bytes);
+  // The JSON Schema of the type's JSON.
+  nlohmann::ordered_json (*json_schema)();
 };
 
 // Every type of lcmtypes/.

@@ -1,0 +1,58 @@
+#include "mpcde/logs/mcap_export.hpp"
+
+#include "mpcde/logs/log_reader.hpp"
+#include "mpcde/logs/message_fields.hpp"
+
+#include <cctype>
+#include <map>
+
+namespace mpcde::logs {
+
+std::string mcap_topic(const std::string& channel) {
+  const auto slash = channel.find('/');
+  if (slash == std::string::npos) return "/" + channel;
+  const std::string bus = channel.substr(0, slash), rest = channel.substr(slash + 1);
+  const bool drone = bus.size() > 1 && bus[0] == 'D' &&
+                     std::all_of(bus.begin() + 1, bus.end(), [](unsigned char c) { return std::isdigit(c); });
+  if (drone) return "/drone" + bus.substr(1) + "/" + rest;
+  if (bus == "WORLD") return "/world/" + rest;
+  return "/" + channel;
+}
+
+McapExportSummary export_mcap(const std::string& log_path, const std::string& mcap_path,
+                              const mcap::WriterOptions& options) {
+  LogReader reader(log_path);
+  mcap::Writer writer(mcap_path, options);
+  McapExportSummary summary;
+  std::map<std::string, uint16_t> schemas;                       // type name -> schema id
+  std::map<std::pair<std::string, std::string>, uint16_t> channels;  // channel, type -> channel id
+  while (auto e = reader.next()) {
+    const MessageType* type = find_type(e->data);
+    const auto json = type ? type->to_json(e->data) : std::nullopt;
+    if (!json) {
+      ++summary.undecoded;
+      continue;
+    }
+    auto schema = schemas.find(type->name);
+    if (schema == schemas.end()) {
+      schema = schemas.emplace(type->name, writer.add_schema("mpcde." + type->name, "jsonschema",
+                                                             type->json_schema().dump())).first;
+    }
+    auto channel = channels.find({e->channel, type->name});
+    if (channel == channels.end()) {
+      channel = channels.emplace(std::pair(e->channel, type->name),
+                                 writer.add_channel(schema->second, mcap_topic(e->channel), "json",
+                                                    {{"lcm_channel", e->channel}}))
+                    .first;
+    }
+    const uint64_t ns = e->utime > 0 ? uint64_t(e->utime) * 1000 : 0;
+    writer.write(channel->second, ns, ns, json->dump());
+    ++summary.messages;
+  }
+  writer.close();
+  summary.topics = channels.size();
+  summary.log_problem = reader.problem();
+  return summary;
+}
+
+}  // namespace mpcde::logs
