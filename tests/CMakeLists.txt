@@ -37,6 +37,7 @@ set_tests_properties(tools.lcm_wrappers PROPERTIES TIMEOUT 120)
 
 # `mpcde-log mcap` read back by the MCAP format's reference reader from npm (issue 23).
 add_test(NAME mcap.reference_reader
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap/mcap_reference_test.sh $<TARGET_FILE:mpcde-log>
-                 ${CMAKE_CURRENT_SOURCE_DIR}/replay/data/tracker.lcmlog ${CMAKE_BINARY_DIR}/npm/mcap)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap/mcap_reference_test.sh $<TARGET_FILE:mpcde>
+                 $<TARGET_FILE:mpcde-log> ${PROJECT_SOURCE_DIR}/sim/scenarios/cross2.yaml
+                 ${CMAKE_BINARY_DIR}/npm/mcap)
 set_tests_properties(mcap.reference_reader PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

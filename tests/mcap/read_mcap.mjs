@@ -2,13 +2,21 @@
 // decompressors) twice: through its index (footer, summary, chunk and message indexes) and as a
 // stream (every record, CRCs checked). Prints one JSON object: the header, per topic its schema,
 // encodings and message count, and the first and last message of each topic decoded; exits 1 if the two
-// readings disagree or a message's JSON does not parse.
-//   node read_mcap.mjs FILE.mcap
+// readings disagree, a message's JSON does not parse, or a message on a topic of a Foxglove
+// schema (foxglove.SceneUpdate, ...) does not validate against that schema as Foxglove
+// publishes it (@foxglove/schemas).
+// With PROBE_TOPIC and PROBE_TIME (log time, ns), the message of that topic and time is printed
+// too, as "probe".
+//   node read_mcap.mjs FILE.mcap [PROBE_TOPIC PROBE_TIME]
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { loadDecompressHandlers } from "@mcap/support";
+import Ajv from "ajv";
+import { createRequire } from "node:module";
 import { open, readFile } from "node:fs/promises";
 
-const path = process.argv[2];
+const foxgloveSchemas = createRequire(import.meta.url)("@foxglove/schemas/jsonschema");
+const [path, probeTopic, probeTime] = process.argv.slice(2);
+let probe;
 const decompressHandlers = await loadDecompressHandlers();
 const file = await open(path, "r");
 const readable = {
@@ -27,9 +35,21 @@ for (const channel of indexed.channelsById.values()) {
   topics[channel.topic] = {
     schema: schema?.name, schemaEncoding: schema?.encoding, messageEncoding: channel.messageEncoding,
     metadata: Object.fromEntries(channel.metadata), count: 0, first: undefined, last: undefined,
-    schemaProperties: schema ? Object.keys(JSON.parse(new TextDecoder().decode(schema.data)).properties) : [],
+    schemaProperties: Object.keys(JSON.parse(new TextDecoder().decode(schema.data)).properties ?? {}),
   };
 }
+const ajv = new Ajv({ strict: false, allErrors: false });
+const validators = new Map();
+const invalid = [];
+const validatorOf = (schemaName) => {
+  if (!schemaName?.startsWith("foxglove.")) return undefined;
+  if (!validators.has(schemaName)) {
+    const published = foxgloveSchemas[schemaName.slice("foxglove.".length)];
+    if (!published) throw new Error(`${schemaName}: not a schema Foxglove publishes`);
+    validators.set(schemaName, ajv.compile(published));
+  }
+  return validators.get(schemaName);
+};
 let lastTime = -1n;
 let ordered = true;
 for await (const message of indexed.readMessages({ validateCrcs: true })) {
@@ -38,8 +58,13 @@ for await (const message of indexed.readMessages({ validateCrcs: true })) {
   if (message.logTime < lastTime) ordered = false;
   lastTime = message.logTime;
   const decoded = JSON.parse(new TextDecoder().decode(message.data));
+  const validate = validatorOf(topic.schema);
+  if (validate && !validate(decoded) && invalid.length < 5) {
+    invalid.push(`${indexed.channelsById.get(message.channelId).topic}: ${ajv.errorsText(validate.errors)}`);
+  }
   const seen = { logTime: message.logTime.toString(), sequence: message.sequence, decoded };
   if (topic.first === undefined) topic.first = seen;
+  if (probeTopic === indexed.channelsById.get(message.channelId).topic && seen.logTime === probeTime) probe = seen;
   topic.last = seen;
 }
 
@@ -59,9 +84,10 @@ for (const [id, channel] of indexed.channelsById) {
   if ((streamed[id] ?? 0) !== topics[channel.topic].count) problems.push(`${channel.topic}: the index and the stream count differently`);
 }
 if (!ordered) problems.push("messages not in log-time order through the index");
+problems.push(...invalid);
 const statistics = indexed.statistics;
 console.log(JSON.stringify({
-  header: indexed.header, records, problems, topics,
+  header: indexed.header, records, problems, topics, probe,
   statistics: statistics && { messageCount: statistics.messageCount.toString(), chunkCount: statistics.chunkCount },
   chunks: indexed.chunkIndexes.length,
   compression: [...new Set(indexed.chunkIndexes.map((c) => c.compression))],

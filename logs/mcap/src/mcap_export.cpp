@@ -1,5 +1,6 @@
 #include "mpcde/logs/mcap_export.hpp"
 
+#include "mpcde/logs/foxglove_scene.hpp"
 #include "mpcde/logs/log_reader.hpp"
 #include "mpcde/logs/message_fields.hpp"
 
@@ -26,6 +27,8 @@ McapExportSummary export_mcap(const std::string& log_path, const std::string& mc
   McapExportSummary summary;
   std::map<std::string, uint16_t> schemas;                       // type name -> schema id
   std::map<std::pair<std::string, std::string>, uint16_t> channels;  // channel, type -> channel id
+  FoxgloveScene scene;
+  std::map<std::string, uint16_t> scene_channels;  // topic -> channel id
   while (auto e = reader.next()) {
     const MessageType* type = find_type(e->data);
     const auto json = type ? type->to_json(e->data) : std::nullopt;
@@ -48,9 +51,23 @@ McapExportSummary export_mcap(const std::string& log_path, const std::string& mc
     const uint64_t ns = e->utime > 0 ? uint64_t(e->utime) * 1000 : 0;
     writer.write(channel->second, ns, ns, json->dump());
     ++summary.messages;
+    for (const SceneMessage& m : scene.on_message(e->utime, e->channel, e->data)) {
+      auto scene_channel = scene_channels.find(m.topic);
+      if (scene_channel == scene_channels.end()) {
+        // Foxglove knows its schemas by name; the data only names it again.
+        auto id = schemas.find(m.schema);
+        if (id == schemas.end()) {
+          const nlohmann::ordered_json named = {{"title", m.schema}, {"type", "object"}};
+          id = schemas.emplace(m.schema, writer.add_schema(m.schema, "jsonschema", named.dump())).first;
+        }
+        scene_channel = scene_channels.emplace(m.topic, writer.add_channel(id->second, m.topic, "json")).first;
+      }
+      writer.write(scene_channel->second, ns, ns, m.message.dump());
+      ++summary.messages;
+    }
   }
   writer.close();
-  summary.topics = channels.size();
+  summary.topics = channels.size() + scene_channels.size();
   summary.log_problem = reader.problem();
   return summary;
 }

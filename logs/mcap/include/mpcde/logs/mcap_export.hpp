@@ -1,7 +1,8 @@
 // A run log (run.lcmlog, every bus, or one bus's lcm-logger log) as an MCAP file for Foxglove
 // and the other MCAP tools: each channel of each bus its own topic (D2/TRACKS -> /drone2/TRACKS,
 // WORLD/WORLD_TRUTH -> /world/WORLD_TRUTH), its messages as JSON with a JSON Schema per LCM type
-// (schema "mpcde.track_list_t"), stamped with the log's time in nanoseconds.
+// (schema "mpcde.track_list_t"), stamped with the log's time in nanoseconds; and the run's 3-D
+// view in Foxglove's well-known schemas beside them (foxglove_scene.hpp).
 #pragma once
 
 #include "mpcde/logs/mcap_writer.hpp"

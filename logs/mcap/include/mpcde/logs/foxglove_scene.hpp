@@ -1,0 +1,36 @@
+// A run's 3-D view in Foxglove's well-known schemas (https://docs.foxglove.dev/docs/sdk/schemas),
+// made from its log's messages, for `mpcde-log mcap` (and the live bridge to come):
+//   /tf            foxglove.FrameTransforms  world -> droneN (WORLD_TRUTH, the true pose) and
+//                                            world -> droneN_camera (DETECTIONS' camera pose)
+//   /world/scene   foxglove.SceneUpdate      the obstacles, each drone's body and camera cone
+//   /droneN/scene  foxglove.SceneUpdate      its trajectory (TRAJECTORY) and its tracks
+//                                            (TRACKS: 2-sigma boxes of each track's position)
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace mpcde::logs {
+
+struct SceneMessage {
+  std::string topic;
+  std::string schema;  // e.g. "foxglove.SceneUpdate"
+  nlohmann::ordered_json message;
+};
+
+class FoxgloveScene {
+ public:
+  // The scene messages the log message on CHANNEL (a run log's prefixed name, D2/TRACKS) makes;
+  // none for a channel the scene does not draw or a message that does not decode.
+  std::vector<SceneMessage> on_message(int64_t utime, const std::string& channel, const std::vector<uint8_t>& bytes);
+
+ private:
+  bool obstacles_drawn_ = false;
+  std::set<int> bodies_drawn_, cones_drawn_;
+};
+
+}  // namespace mpcde::logs

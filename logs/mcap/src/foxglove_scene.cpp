@@ -1,0 +1,217 @@
+#include "mpcde/logs/foxglove_scene.hpp"
+
+#include "mpcde/detection_list_t.hpp"
+#include "mpcde/geometry/camera_model.hpp"
+#include "mpcde/polynomial_trajectory_t.hpp"
+#include "mpcde/track_list_t.hpp"
+#include "mpcde/trajectory/polynomial_trajectory.hpp"
+#include "mpcde/world_obstacles_t.hpp"
+#include "mpcde/world_truth_t.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+
+namespace mpcde::logs {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+constexpr double kBodyDiameterM = 0.3;     // drawn size of a drone
+constexpr double kTrajectoryStepS = 0.1;   // sampling of a drawn trajectory
+
+template <class Msg>
+std::optional<Msg> decode(const std::vector<uint8_t>& bytes) {
+  Msg msg;
+  if (msg.decode(bytes.data(), 0, int(bytes.size())) != int(bytes.size())) return std::nullopt;
+  return msg;
+}
+
+// A run log's channel "D<id>/NAME": the drone id (0 for any other) and NAME.
+std::pair<int, std::string> split_channel(const std::string& channel) {
+  const auto slash = channel.find('/');
+  if (slash == std::string::npos || slash < 2 || channel[0] != 'D') return {0, channel};
+  char* end = nullptr;
+  const long id = std::strtol(channel.c_str() + 1, &end, 10);
+  if (end != channel.c_str() + slash || id <= 0) return {0, channel};
+  return {int(id), channel.substr(slash + 1)};
+}
+
+Json stamp(int64_t utime) {
+  const int64_t us = std::max<int64_t>(utime, 0);
+  return {{"sec", us / 1000000}, {"nsec", (us % 1000000) * 1000}};
+}
+
+Json vec3(double x, double y, double z) { return {{"x", x}, {"y", y}, {"z", z}}; }
+
+Json pose(double x, double y, double z) {
+  return {{"position", vec3(x, y, z)}, {"orientation", {{"x", 0}, {"y", 0}, {"z", 0}, {"w", 1}}}};
+}
+
+// A colour of its own per drone, steps round the hue circle.
+Json drone_colour(int id, double alpha = 1.0) {
+  const double h = std::fmod(id * 0.618034, 1.0) * 6;
+  const double x = 1 - std::abs(std::fmod(h, 2) - 1);
+  double r = 0, g = 0, b = 0;
+  switch (int(h)) {
+    case 0: r = 1, g = x; break;
+    case 1: r = x, g = 1; break;
+    case 2: g = 1, b = x; break;
+    case 3: g = x, b = 1; break;
+    case 4: r = x, b = 1; break;
+    default: r = 1, b = x; break;
+  }
+  return {{"r", r}, {"g", g}, {"b", b}, {"a", alpha}};
+}
+
+Json entity(int64_t utime, const std::string& frame, const std::string& id) {
+  return {{"timestamp", stamp(utime)}, {"frame_id", frame}, {"id", id}, {"lifetime", stamp(0)},
+          {"frame_locked", true}, {"metadata", Json::array()}, {"arrows", Json::array()},
+          {"cubes", Json::array()}, {"spheres", Json::array()}, {"cylinders", Json::array()},
+          {"lines", Json::array()}, {"triangles", Json::array()}, {"texts", Json::array()},
+          {"models", Json::array()}};
+}
+
+Json line_list(const Json& points, const Json& colour, double thickness) {
+  return {{"type", 2}, {"pose", pose(0, 0, 0)}, {"thickness", thickness}, {"scale_invariant", false},
+          {"points", points}, {"color", colour}, {"colors", Json::array()}, {"indices", Json::array()}};
+}
+
+SceneMessage scene_update(const std::string& topic, std::vector<Json> entities) {
+  return {topic, "foxglove.SceneUpdate", {{"deletions", Json::array()}, {"entities", entities}}};
+}
+
+Json transform(int64_t utime, const std::string& child, const pose_t& p) {
+  // pose_t's quaternion is w, x, y, z.
+  return {{"timestamp", stamp(utime)}, {"parent_frame_id", "world"}, {"child_frame_id", child},
+          {"translation", vec3(p.position[0], p.position[1], p.position[2])},
+          {"rotation", {{"x", p.orientation[1]}, {"y", p.orientation[2]}, {"z", p.orientation[3]}, {"w", p.orientation[0]}}}};
+}
+
+Json obstacles(int64_t utime, const world_obstacles_t& msg) {
+  Json e = entity(utime, "world", "obstacles");
+  const Json grey = {{"r", 0.55}, {"g", 0.45}, {"b", 0.35}, {"a", 1.0}};
+  Json edges = Json::array();
+  for (const obstacle_t& o : msg.obstacles) {
+    const double h = o.z_max - o.z_min, mid = 0.5 * (o.z_min + o.z_max);
+    if (o.shape == obstacle_t::SHAPE_CYLINDER) {
+      e["cylinders"].push_back({{"pose", pose(o.center[0], o.center[1], mid)},
+                                {"size", vec3(2 * o.radius, 2 * o.radius, h)},
+                                {"bottom_scale", 1},
+                                {"top_scale", 1},
+                                {"color", grey}});
+      continue;
+    }
+    // A prism: its footprint at the bottom and the top, and its vertical edges.
+    const int n = o.num_vertices;
+    for (int k = 0; k < n; ++k) {
+      const int next = (k + 1) % n;
+      for (double z : {o.z_min, o.z_max}) {
+        edges.push_back(vec3(o.vertex_x[k], o.vertex_y[k], z));
+        edges.push_back(vec3(o.vertex_x[next], o.vertex_y[next], z));
+      }
+      edges.push_back(vec3(o.vertex_x[k], o.vertex_y[k], o.z_min));
+      edges.push_back(vec3(o.vertex_x[k], o.vertex_y[k], o.z_max));
+    }
+  }
+  if (!edges.empty()) e["lines"].push_back(line_list(edges, grey, 0.04));
+  return e;
+}
+
+// The default camera's view (CameraModel): its range and the corners of its field of view, as
+// edges in the optical frame (z forward, x right, y down).
+Json camera_cone(int64_t utime, int drone) {
+  const geometry::CameraModel camera;
+  const double r = camera.range_m, x = std::tan(camera.horizontal_fov_rad / 2) * r,
+               y = std::tan(camera.vertical_fov_rad / 2) * r;
+  const Json corners[4] = {vec3(-x, -y, r), vec3(x, -y, r), vec3(x, y, r), vec3(-x, y, r)};
+  Json edges = Json::array();
+  for (int k = 0; k < 4; ++k) {
+    edges.push_back(vec3(0, 0, 0));
+    edges.push_back(corners[k]);
+    edges.push_back(corners[k]);
+    edges.push_back(corners[(k + 1) % 4]);
+  }
+  Json e = entity(utime, "drone" + std::to_string(drone) + "_camera", "drone " + std::to_string(drone) + " camera");
+  e["lines"].push_back(line_list(edges, drone_colour(drone, 0.6), 0.02));
+  return e;
+}
+
+Json body(int64_t utime, int drone) {
+  Json e = entity(utime, "drone" + std::to_string(drone), "drone " + std::to_string(drone));
+  e["spheres"].push_back({{"pose", pose(0, 0, 0)},
+                          {"size", vec3(kBodyDiameterM, kBodyDiameterM, kBodyDiameterM / 2)},
+                          {"color", drone_colour(drone)}});
+  return e;
+}
+
+std::optional<Json> trajectory(int64_t utime, int drone, const polynomial_trajectory_t& msg) {
+  const auto t = trajectory::PolynomialTrajectory::from_message(msg, nullptr);
+  if (!t) return std::nullopt;
+  Json points = Json::array();
+  for (double s = 0;; s += kTrajectoryStepS) {
+    const Eigen::Vector3d p = t->at(std::min(s, t->duration())).position;
+    points.push_back(vec3(p.x(), p.y(), p.z()));
+    if (s >= t->duration()) break;
+  }
+  Json e = entity(utime, "world", "trajectory");
+  e["lines"].push_back({{"type", 0}, {"pose", pose(0, 0, 0)}, {"thickness", 0.03}, {"scale_invariant", false},
+                        {"points", points}, {"color", drone_colour(drone)}, {"colors", Json::array()},
+                        {"indices", Json::array()}});
+  return e;
+}
+
+Json tracks(int64_t utime, int drone, const track_list_t& msg) {
+  Json e = entity(utime, "world", "tracks");
+  for (const track_t& t : msg.tracks) {
+    // Two standard deviations each way along the axes: a box around the position's uncertainty.
+    auto extent = [&](int axis) { return 4 * std::sqrt(std::max(0.0, t.covariance[7 * axis])); };
+    const double alpha = t.status == track_t::STATUS_ACTIVE ? 0.7 : 0.3;
+    e["cubes"].push_back({{"pose", pose(t.position[0], t.position[1], t.position[2])},
+                          {"size", vec3(extent(0), extent(1), extent(2))},
+                          {"color", drone_colour(drone, alpha)}});
+  }
+  return e;
+}
+
+}  // namespace
+
+std::vector<SceneMessage> FoxgloveScene::on_message(int64_t utime, const std::string& channel,
+                                                    const std::vector<uint8_t>& bytes) {
+  std::vector<SceneMessage> out;
+  const auto [drone, name] = split_channel(channel);
+  if (channel == "WORLD/WORLD_OBSTACLES" && !obstacles_drawn_) {
+    if (const auto msg = decode<world_obstacles_t>(bytes)) {
+      obstacles_drawn_ = true;
+      out.push_back(scene_update("/world/scene", {obstacles(utime, *msg)}));
+    }
+  } else if (channel == "WORLD/WORLD_TRUTH") {
+    if (const auto msg = decode<world_truth_t>(bytes)) {
+      Json transforms = Json::array();
+      std::vector<Json> new_bodies;
+      for (const drone_truth_t& d : msg->drones) {
+        transforms.push_back(transform(utime, "drone" + std::to_string(d.id), d.pose));
+        if (bodies_drawn_.insert(d.id).second) new_bodies.push_back(body(utime, d.id));
+      }
+      out.push_back({"/tf", "foxglove.FrameTransforms", {{"transforms", transforms}}});
+      if (!new_bodies.empty()) out.push_back(scene_update("/world/scene", new_bodies));
+    }
+  } else if (drone > 0 && name == "DETECTIONS") {
+    if (const auto msg = decode<detection_list_t>(bytes)) {
+      out.push_back({"/tf", "foxglove.FrameTransforms",
+                     {{"transforms", {transform(utime, "drone" + std::to_string(drone) + "_camera", msg->camera_pose)}}}});
+      if (cones_drawn_.insert(drone).second) out.push_back(scene_update("/world/scene", {camera_cone(utime, drone)}));
+    }
+  } else if (drone > 0 && name == "TRAJECTORY") {
+    if (const auto msg = decode<polynomial_trajectory_t>(bytes)) {
+      if (auto e = trajectory(utime, drone, *msg)) out.push_back(scene_update("/drone" + std::to_string(drone) + "/scene", {*e}));
+    }
+  } else if (drone > 0 && name == "TRACKS") {
+    if (const auto msg = decode<track_list_t>(bytes)) {
+      out.push_back(scene_update("/drone" + std::to_string(drone) + "/scene", {tracks(utime, drone, *msg)}));
+    }
+  }
+  return out;
+}
+
+}  // namespace mpcde::logs
