@@ -96,6 +96,12 @@ TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
   EXPECT_TRUE(std::regex_search(o.output, std::regex(R"(counted \(their text: /tmp/mpcde_cli_ok/run.log\):\n +\d+  )")))
       << o.output;
   EXPECT_TRUE(std::regex_search(o.output, std::regex(R"(\n +\d+  traj_optimizer +plan braking\n)"))) << o.output;
+
+  // --mcap: the log as MCAP beside it (its reading is the mcap.reference_reader test's).
+  const Outcome with_mcap = run(std::string("run ") + MPCDE_SCENARIO_DIR +
+                                "/single_open.yaml --out /tmp/mpcde_cli_mcap --set duration_s=1 --mcap");
+  EXPECT_EQ(with_mcap.exit_code, 0) << with_mcap.output;
+  EXPECT_EQ(file_bytes("/tmp/mpcde_cli_mcap/run.mcap").substr(0, 8), std::string("\x89MCAP0\r\n", 8));
 }
 
 // The same flight on every CPU: with every optimised kernel turned off (the detector's own

@@ -8,6 +8,7 @@
 #include "batch.hpp"
 #include "live_launcher.hpp"
 
+#include "mpcde/logs/mcap_export.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/config.hpp"
 #include "mpcde/sim/encounter_generator.hpp"
@@ -93,6 +94,8 @@ int main(int argc, char** argv) {
   run->add_flag("--realtime", realtime, "live mode: modules as processes under procman, udpm buses");
   run->add_option("--base-port", base_port, "live mode: world bus port; drone i uses base + i");
   run->add_option("--set", overrides, "KEY=VALUE scenario override, dotted keys (repeatable)");
+  bool write_mcap = false;
+  run->add_flag("--mcap", write_mcap, "also write the log as run.mcap, for Foxglove (mpcde-log mcap)");
 
   auto* batch = app.add_subcommand("batch", "run a suite of variants over seeds, in parallel");
   std::string suite_path;
@@ -223,6 +226,10 @@ int main(int argc, char** argv) {
                                            : mpcde::sim::Simulator(scenario, options).run();
     if (terminal) std::fprintf(stderr, "\n");
     print_summary(result, out_dir);
+    if (write_mcap) {
+      mpcde::logs::export_mcap(out_dir + "/run.lcmlog", out_dir + "/run.mcap");
+      std::printf("  mcap:   %s/run.mcap\n", out_dir.c_str());
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "mpcde run: " << e.what() << "\n";

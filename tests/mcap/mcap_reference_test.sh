@@ -34,7 +34,7 @@ for compression in zstd lz4 none; do
   "$mpcde_log" mcap "$run_log" -o "$work/run.mcap" --compression "$compression" --chunk-size 65536 > /dev/null
   (cd "$npm_dir" && node read_mcap.mjs "$work/run.mcap" "$probe_topic" "$probe_time") > "$work/read.json" ||
     fail "$compression: the reference reader: $(head -c 2000 "$work/read.json")"
-  python3 - "$work/read.json" "$work/info" "$work/tracks" "$compression" <<'PY'
+  python3 - "$work/read.json" "$work/info" "$work/tracks" "$compression" "$root/logs/foxglove/mpcde_layout.json" <<'PY'
 import json, re, sys
 read = json.load(open(sys.argv[1]))
 compression = sys.argv[4]
@@ -81,6 +81,25 @@ assert read["probe"], "the probed message is not in the MCAP file"
 decoded = read["probe"]["decoded"]
 assert decoded["utime"] == int(fields["utime"]), (decoded["utime"], fields["utime"])
 assert decoded["tracks"][0]["position"][0] == float(fields["tracks[0].position[0]"]), "a track's position"
+# The Foxglove layout: every panel placed once, every path on a topic the export writes, holding
+# the field it names (drones 1 and 2 here; the layout has six).
+layout = json.load(open(sys.argv[5]))
+def leaves(node):
+    return [node] if isinstance(node, str) else leaves(node["first"]) + leaves(node["second"])
+assert sorted(leaves(layout["layout"])) == sorted(layout["configById"]), "panels placed and configured differ"
+paths = [p["value"] for c in layout["configById"].values() for p in c.get("paths", [])]
+paths += [c["topicPath"] for c in layout["configById"].values() if "topicPath" in c]
+shown = [t for c in layout["configById"].values() for t in c.get("topics", {})]
+for t in shown:
+    assert t in topics or re.match(r"/drone[3-6]/", t), f"the 3D panel shows {t}, which is not written"
+for p in paths:
+    topic, _, field = p.partition(".")
+    if re.match(r"/drone[3-6]/", topic) or re.search(r"drones\[[2-5]\]", field):
+        continue  # drones this two-drone run has not
+    assert topic in topics, f"layout path {p}: no topic {topic}"
+    value = topics[topic]["first"]["decoded"]
+    for key, index in re.findall(r"([A-Za-z_]+)(?:\[(\d+)\])?", field):
+        value = value[key] if index == "" else value[key][int(index)]
 PY
 done
 echo "mcap reference: ok"

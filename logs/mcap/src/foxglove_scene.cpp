@@ -174,7 +174,42 @@ Json tracks(int64_t utime, int drone, const track_list_t& msg) {
   return e;
 }
 
+// Per drone, in the truth's order: the distance to the nearest other drone (centre to centre; null
+// alone) and the yaw, for plots.
+Json swarm_metrics(const world_truth_t& msg) {
+  Json drones = Json::array();
+  for (const drone_truth_t& d : msg.drones) {
+    double nearest = INFINITY;
+    for (const drone_truth_t& o : msg.drones) {
+      if (o.id == d.id) continue;
+      nearest = std::min(nearest, std::hypot(o.pose.position[0] - d.pose.position[0], o.pose.position[1] - d.pose.position[1],
+                                             o.pose.position[2] - d.pose.position[2]));
+    }
+    const double* q = d.pose.orientation;  // w, x, y, z
+    const double yaw = std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3]));
+    drones.push_back({{"id", d.id}, {"nearest_drone_m", std::isfinite(nearest) ? Json(nearest) : Json(nullptr)},
+                      {"yaw_rad", yaw}, {"reached_goal", d.reached_goal}, {"collided", d.collided}});
+  }
+  return {{"drones", drones}};
+}
+
 }  // namespace
+
+const char* const FoxgloveScene::kMetricsSchema = "mpcde.swarm_metrics";
+
+nlohmann::ordered_json FoxgloveScene::metrics_schema() {
+  const Json number = {{"type", {"number", "null"}}};
+  Json drone = {{"type", "object"}, {"properties", Json::object()}};
+  drone["properties"]["id"] = {{"type", "integer"}};
+  drone["properties"]["nearest_drone_m"] = number;
+  drone["properties"]["yaw_rad"] = number;
+  drone["properties"]["reached_goal"] = {{"type", "boolean"}};
+  drone["properties"]["collided"] = {{"type", "boolean"}};
+  Json schema = {{"$schema", "https://json-schema.org/draft/2020-12/schema"}, {"title", kMetricsSchema},
+                 {"type", "object"}, {"properties", Json::object()}};
+  schema["properties"]["drones"] = {{"type", "array"}, {"items", drone}};
+  return schema;
+}
 
 std::vector<SceneMessage> FoxgloveScene::on_message(int64_t utime, const std::string& channel,
                                                     const std::vector<uint8_t>& bytes) {
@@ -195,6 +230,7 @@ std::vector<SceneMessage> FoxgloveScene::on_message(int64_t utime, const std::st
       }
       out.push_back({"/tf", "foxglove.FrameTransforms", {{"transforms", transforms}}});
       if (!new_bodies.empty()) out.push_back(scene_update("/world/scene", new_bodies));
+      out.push_back({"/world/metrics", FoxgloveScene::kMetricsSchema, swarm_metrics(*msg)});
     }
   } else if (drone > 0 && name == "DETECTIONS") {
     if (const auto msg = decode<detection_list_t>(bytes)) {

@@ -57,8 +57,10 @@ McapExportSummary export_mcap(const std::string& log_path, const std::string& mc
         // Foxglove knows its schemas by name; the data only names it again.
         auto id = schemas.find(m.schema);
         if (id == schemas.end()) {
-          const nlohmann::ordered_json named = {{"title", m.schema}, {"type", "object"}};
-          id = schemas.emplace(m.schema, writer.add_schema(m.schema, "jsonschema", named.dump())).first;
+          const nlohmann::ordered_json data = m.schema == FoxgloveScene::kMetricsSchema
+                                                  ? FoxgloveScene::metrics_schema()
+                                                  : nlohmann::ordered_json{{"title", m.schema}, {"type", "object"}};
+          id = schemas.emplace(m.schema, writer.add_schema(m.schema, "jsonschema", data.dump())).first;
         }
         scene_channel = scene_channels.emplace(m.topic, writer.add_channel(id->second, m.topic, "json")).first;
       }

@@ -5,6 +5,8 @@
 //   /world/scene   foxglove.SceneUpdate      the obstacles, each drone's body and camera cone
 //   /droneN/scene  foxglove.SceneUpdate      its trajectory (TRAJECTORY) and its tracks
 //                                            (TRACKS: 2-sigma boxes of each track's position)
+//   /world/metrics mpcde.swarm_metrics       per drone (truth): distance to the nearest other
+//                                            drone, yaw, arrived, collided: for plots
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -24,6 +26,10 @@ struct SceneMessage {
 
 class FoxgloveScene {
  public:
+  // The schema of /world/metrics (ours, not Foxglove's), and its JSON Schema.
+  static const char* const kMetricsSchema;
+  static nlohmann::ordered_json metrics_schema();
+
   // The scene messages the log message on CHANNEL (a run log's prefixed name, D2/TRACKS) makes;
   // none for a channel the scene does not draw or a message that does not decode.
   std::vector<SceneMessage> on_message(int64_t utime, const std::string& channel, const std::vector<uint8_t>& bytes);
