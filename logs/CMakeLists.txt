@@ -14,6 +14,15 @@ add_library(mpcde_mcap mcap/src/mcap_writer.cpp mcap/src/mcap_export.cpp mcap/sr
 target_include_directories(mpcde_mcap PUBLIC mcap/include)
 target_link_libraries(mpcde_mcap PUBLIC mpcde_logs PRIVATE mpcde_trajectory mpcde_geometry PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB)
 
+# The live view: the Foxglove WebSocket protocol onto the drones' buses (mpcde-foxglove-bridge).
+find_package(websocketpp REQUIRED)
+add_library(mpcde_foxglove foxglove/src/foxglove_bridge.cpp)
+target_include_directories(mpcde_foxglove PUBLIC foxglove/include)
+target_link_libraries(mpcde_foxglove PUBLIC mpcde_mcap)
+add_executable(mpcde-foxglove-bridge foxglove/src/foxglove_bridge_main.cpp)
+target_link_libraries(mpcde-foxglove-bridge PRIVATE mpcde_foxglove mpcde_runtime websocketpp::websocketpp
+                      Threads::Threads CLI11::CLI11)
+
 add_executable(mpcde-log tools/src/mpcde_log_main.cpp)
 target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_mcap mpcde_analysis PkgConfig::LCM CLI11::CLI11)
 

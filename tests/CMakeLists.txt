@@ -41,3 +41,11 @@ add_test(NAME mcap.reference_reader
                  $<TARGET_FILE:mpcde-log> ${PROJECT_SOURCE_DIR}/sim/scenarios/cross2.yaml
                  ${CMAKE_BINARY_DIR}/npm/mcap)
 set_tests_properties(mcap.reference_reader PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# mpcde-foxglove-bridge driven by Foxglove's own protocol client from npm (issue 23).
+add_test(NAME foxglove.bridge_with_the_reference_client
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/bridge_test.sh $<TARGET_FILE:mpcde>
+                 $<TARGET_FILE:mpcde-log> $<TARGET_FILE:mpcde-foxglove-bridge>
+                 ${PROJECT_SOURCE_DIR}/sim/scenarios/cross2.yaml ${CMAKE_BINARY_DIR}/npm/foxglove)
+set_tests_properties(foxglove.bridge_with_the_reference_client PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE)

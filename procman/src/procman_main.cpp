@@ -193,38 +193,6 @@ int send_order(const std::vector<std::string>& urls, const Options& options, int
   return everywhere ? 0 : 1;
 }
 
-// "1-6", "2,4", "1-3,7": drone ids in [1, 250], in the order given, each once.
-std::vector<int> parse_drones(const std::string& text) {
-  std::vector<int> ids;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    const std::size_t comma = std::min(text.find(',', begin), text.size());
-    const std::string part = text.substr(begin, comma - begin);
-    const std::size_t dash = part.find('-');
-    int first = 0, last = 0;
-    try {
-      std::size_t used = 0;
-      first = std::stoi(part.substr(0, dash), &used);
-      if (used != (dash == std::string::npos ? part.size() : dash)) throw std::invalid_argument(part);
-      last = first;
-      if (dash != std::string::npos) {
-        last = std::stoi(part.substr(dash + 1), &used);
-        if (used != part.size() - dash - 1) throw std::invalid_argument(part);
-      }
-    } catch (const std::logic_error&) {
-      throw CLI::ValidationError("--drones", "'" + text + "' is not a list of drone ids like 1-6 or 1,3,5");
-    }
-    if (first < 1 || last > 250 || first > last) {
-      throw CLI::ValidationError("--drones", "'" + part + "' is not a range of drone ids in 1..250");
-    }
-    for (int id = first; id <= last; ++id) {
-      if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
-    }
-    begin = comma + 1;
-  }
-  return ids;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -260,9 +228,12 @@ int main(int argc, char** argv) {
   }
   try {
     app.parse(argc, argv);
-    if (!drones_text.empty()) options.drones = parse_drones(drones_text);
+    if (!drones_text.empty()) options.drones = parse_drone_list(drones_text);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  } catch (const BusError& e) {
+    std::cerr << "mpcde-procman: --drones: " << e.what() << "\n";
+    return 2;
   }
 
   try {

@@ -68,7 +68,11 @@ assert [first_truth[0]["translation"][k] for k in "xyz"] == truth["position"]
 assert [first_truth[0]["rotation"][k] for k in "wxyz"] == truth["orientation"]
 obstacles = topics["/world/WORLD_OBSTACLES"]["first"]["decoded"]["obstacles"]
 scene = topics["/world/scene"]
-assert scene["schema"] == "foxglove.SceneUpdate" and scene["count"] == 1 + 1 + len(drones), scene["count"]
+# Redrawn each second of the 6 s run: the obstacles (with each WORLD_OBSTACLES), the bodies
+# (one update for both) and each drone's camera cone.
+seconds = 6
+assert expected["/world/WORLD_OBSTACLES"] == seconds
+assert scene["schema"] == "foxglove.SceneUpdate" and scene["count"] == seconds * (1 + 1 + len(drones)), scene["count"]
 drawn = scene["first"]["decoded"]["entities"][0]
 assert drawn["id"] == "obstacles"
 assert len(drawn["cylinders"]) == sum(o["shape"] == 1 for o in obstacles)

@@ -197,7 +197,8 @@ Json swarm_metrics(const world_truth_t& msg) {
 
 const char* const FoxgloveScene::kMetricsSchema = "mpcde.swarm_metrics";
 
-nlohmann::ordered_json FoxgloveScene::metrics_schema() {
+std::string FoxgloveScene::schema_data(const std::string& schema_name) {
+  if (schema_name != kMetricsSchema) return Json{{"title", schema_name}, {"type", "object"}}.dump();
   const Json number = {{"type", {"number", "null"}}};
   Json drone = {{"type", "object"}, {"properties", Json::object()}};
   drone["properties"]["id"] = {{"type", "integer"}};
@@ -208,25 +209,29 @@ nlohmann::ordered_json FoxgloveScene::metrics_schema() {
   Json schema = {{"$schema", "https://json-schema.org/draft/2020-12/schema"}, {"title", kMetricsSchema},
                  {"type", "object"}, {"properties", Json::object()}};
   schema["properties"]["drones"] = {{"type", "array"}, {"items", drone}};
-  return schema;
+  return schema.dump();
+}
+
+bool FoxgloveScene::due(std::map<int, int64_t>& drawn, int drone, int64_t utime) {
+  const auto it = drawn.find(drone);
+  if (it != drawn.end() && utime >= it->second && utime - it->second < kRedrawUs) return false;
+  drawn[drone] = utime;
+  return true;
 }
 
 std::vector<SceneMessage> FoxgloveScene::on_message(int64_t utime, const std::string& channel,
                                                     const std::vector<uint8_t>& bytes) {
   std::vector<SceneMessage> out;
   const auto [drone, name] = split_channel(channel);
-  if (channel == "WORLD/WORLD_OBSTACLES" && !obstacles_drawn_) {
-    if (const auto msg = decode<world_obstacles_t>(bytes)) {
-      obstacles_drawn_ = true;
-      out.push_back(scene_update("/world/scene", {obstacles(utime, *msg)}));
-    }
+  if (channel == "WORLD/WORLD_OBSTACLES") {
+    if (const auto msg = decode<world_obstacles_t>(bytes)) out.push_back(scene_update("/world/scene", {obstacles(utime, *msg)}));
   } else if (channel == "WORLD/WORLD_TRUTH") {
     if (const auto msg = decode<world_truth_t>(bytes)) {
       Json transforms = Json::array();
       std::vector<Json> new_bodies;
       for (const drone_truth_t& d : msg->drones) {
         transforms.push_back(transform(utime, "drone" + std::to_string(d.id), d.pose));
-        if (bodies_drawn_.insert(d.id).second) new_bodies.push_back(body(utime, d.id));
+        if (due(bodies_drawn_, d.id, utime)) new_bodies.push_back(body(utime, d.id));
       }
       out.push_back({"/tf", "foxglove.FrameTransforms", {{"transforms", transforms}}});
       if (!new_bodies.empty()) out.push_back(scene_update("/world/scene", new_bodies));
@@ -236,7 +241,7 @@ std::vector<SceneMessage> FoxgloveScene::on_message(int64_t utime, const std::st
     if (const auto msg = decode<detection_list_t>(bytes)) {
       out.push_back({"/tf", "foxglove.FrameTransforms",
                      {{"transforms", {transform(utime, "drone" + std::to_string(drone) + "_camera", msg->camera_pose)}}}});
-      if (cones_drawn_.insert(drone).second) out.push_back(scene_update("/world/scene", {camera_cone(utime, drone)}));
+      if (due(cones_drawn_, drone, utime)) out.push_back(scene_update("/world/scene", {camera_cone(utime, drone)}));
     }
   } else if (drone > 0 && name == "TRAJECTORY") {
     if (const auto msg = decode<polynomial_trajectory_t>(bytes)) {

@@ -54,13 +54,9 @@ McapExportSummary export_mcap(const std::string& log_path, const std::string& mc
     for (const SceneMessage& m : scene.on_message(e->utime, e->channel, e->data)) {
       auto scene_channel = scene_channels.find(m.topic);
       if (scene_channel == scene_channels.end()) {
-        // Foxglove knows its schemas by name; the data only names it again.
         auto id = schemas.find(m.schema);
         if (id == schemas.end()) {
-          const nlohmann::ordered_json data = m.schema == FoxgloveScene::kMetricsSchema
-                                                  ? FoxgloveScene::metrics_schema()
-                                                  : nlohmann::ordered_json{{"title", m.schema}, {"type", "object"}};
-          id = schemas.emplace(m.schema, writer.add_schema(m.schema, "jsonschema", data.dump())).first;
+          id = schemas.emplace(m.schema, writer.add_schema(m.schema, "jsonschema", FoxgloveScene::schema_data(m.schema))).first;
         }
         scene_channel = scene_channels.emplace(m.topic, writer.add_channel(id->second, m.topic, "json")).first;
       }

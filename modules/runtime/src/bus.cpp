@@ -1,5 +1,7 @@
 #include "mpcde/runtime/bus.hpp"
 
+#include <algorithm>
+
 #include <arpa/inet.h>
 #include <net/if.h>
 
@@ -44,6 +46,37 @@ unsigned interface_flags(const std::string& iface) {
 }
 
 }  // namespace
+
+std::vector<int> parse_drone_list(const std::string& text) {
+  std::vector<int> ids;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', begin), text.size());
+    const std::string part = text.substr(begin, comma - begin);
+    const std::size_t dash = part.find('-');
+    int first = 0, last = 0;
+    try {
+      std::size_t used = 0;
+      first = std::stoi(part.substr(0, dash), &used);
+      if (used != (dash == std::string::npos ? part.size() : dash)) throw std::invalid_argument(part);
+      last = first;
+      if (dash != std::string::npos) {
+        last = std::stoi(part.substr(dash + 1), &used);
+        if (used != part.size() - dash - 1) throw std::invalid_argument(part);
+      }
+    } catch (const std::logic_error&) {
+      throw BusError("'" + text + "' is not a list of drone ids like 1-6 or 1,3,5");
+    }
+    if (first < 1 || last > 250 || first > last) {
+      throw BusError("'" + part + "' is not a range of drone ids in 1..250");
+    }
+    for (int id = first; id <= last; ++id) {
+      if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+    }
+    begin = comma + 1;
+  }
+  return ids;
+}
 
 std::string BusLayout::drone_url(int drone_id) const {
   if (drone_id < 1 || drone_id > 250) {

@@ -36,3 +36,12 @@ TEST(CheckMulticastRoute, RefusesBusesThatCouldLeaveTheHost) {
   }
   EXPECT_THROW(mpcde::check_multicast_route("udpm://not-an-ip:7101?ttl=0"), BusError);
 }
+
+TEST(BusLayout, DroneListsAreRangesAndIdsEachOnce) {
+  EXPECT_EQ(mpcde::parse_drone_list("1-6"), (std::vector<int>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(mpcde::parse_drone_list("5,1-3,2"), (std::vector<int>{5, 1, 2, 3}));
+  EXPECT_EQ(mpcde::parse_drone_list("250"), (std::vector<int>{250}));
+  for (const char* bad : {"", "1-", "-3", "0-3", "3-1", "x", "1,,2", "251", "1-2x"}) {
+    EXPECT_THROW(mpcde::parse_drone_list(bad), mpcde::BusError) << bad;
+  }
+}

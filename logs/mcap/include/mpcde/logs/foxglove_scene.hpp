@@ -3,6 +3,8 @@
 //   /tf            foxglove.FrameTransforms  world -> droneN (WORLD_TRUTH, the true pose) and
 //                                            world -> droneN_camera (DETECTIONS' camera pose)
 //   /world/scene   foxglove.SceneUpdate      the obstacles, each drone's body and camera cone
+//                                            (again each second: a viewer that joins late or
+//                                            seeks sees them)
 //   /droneN/scene  foxglove.SceneUpdate      its trajectory (TRAJECTORY) and its tracks
 //                                            (TRACKS: 2-sigma boxes of each track's position)
 //   /world/metrics mpcde.swarm_metrics       per drone (truth): distance to the nearest other
@@ -12,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
-#include <set>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,17 +28,21 @@ struct SceneMessage {
 
 class FoxgloveScene {
  public:
-  // The schema of /world/metrics (ours, not Foxglove's), and its JSON Schema.
+  // The schema of /world/metrics (ours, not Foxglove's).
   static const char* const kMetricsSchema;
-  static nlohmann::ordered_json metrics_schema();
+  // The JSON Schema text of a scene message's schema: ours in full; Foxglove knows its own by
+  // name, so for them the data only names it again.
+  static std::string schema_data(const std::string& schema_name);
 
   // The scene messages the log message on CHANNEL (a run log's prefixed name, D2/TRACKS) makes;
   // none for a channel the scene does not draw or a message that does not decode.
   std::vector<SceneMessage> on_message(int64_t utime, const std::string& channel, const std::vector<uint8_t>& bytes);
 
  private:
-  bool obstacles_drawn_ = false;
-  std::set<int> bodies_drawn_, cones_drawn_;
+  static constexpr int64_t kRedrawUs = 1000000;
+  // Whether DRONE's entity in DRAWN (utime last drawn) is due again.
+  static bool due(std::map<int, int64_t>& drawn, int drone, int64_t utime);
+  std::map<int, int64_t> bodies_drawn_, cones_drawn_;
 };
 
 }  // namespace mpcde::logs

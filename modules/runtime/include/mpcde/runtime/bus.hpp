@@ -28,6 +28,10 @@ struct BusLayout {
   std::string world_url() const;
 };
 
+// "1-6", "2,4", "1-3,7": drone ids in [1, 250], in the order given, each once (for the tools
+// that speak to several drones' buses). Throws BusError saying what is wrong.
+std::vector<int> parse_drone_list(const std::string& text);
+
 // The bus a module process uses: --lcm-url if given, else $LCM_DEFAULT_URL (set by procman).
 // Throws BusError if neither is set: no module falls back to a built-in address.
 std::string resolve_bus_url(const std::optional<std::string>& cli_url);
