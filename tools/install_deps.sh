@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   libopencv-dev libprotobuf-dev protobuf-compiler
-  libzstd-dev liblz4-dev zlib1g-dev libwebsocketpp-dev libboost-dev
+  libzstd-dev liblz4-dev zlib1g-dev libssl-dev libwebsocketpp-dev libboost-dev
   libpcl-dev
   libceres-dev
   python3-matplotlib ffmpeg

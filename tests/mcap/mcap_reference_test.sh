@@ -19,7 +19,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-"$mpcde" run "$scenario" --set duration_s=6 --out "$work/run" > "$work/run.out" 2>&1 || fail "the run: $(tail -5 "$work/run.out")"
+"$mpcde" run "$scenario" --set duration_s=6 --set log.maps=true --out "$work/run" > "$work/run.out" 2>&1 || fail "the run: $(tail -5 "$work/run.out")"
 run_log=$work/run/run.lcmlog
 
 "$mpcde_log" info "$run_log" > "$work/info"
@@ -68,6 +68,14 @@ assert [first_truth[0]["translation"][k] for k in "xyz"] == truth["position"]
 assert [first_truth[0]["rotation"][k] for k in "wxyz"] == truth["orientation"]
 obstacles = topics["/world/WORLD_OBSTACLES"]["first"]["decoded"]["obstacles"]
 scene = topics["/world/scene"]
+# The local map: one point cloud per map, a point per occupied cell.
+import base64
+for d in drones:
+    cloud = topics[f"/drone{d}/map"]
+    assert cloud["schema"] == "foxglove.PointCloud" and cloud["count"] == expected[f"/drone{d}/LOCAL_MAP"]
+    grid = topics[f"/drone{d}/LOCAL_MAP"]["first"]["decoded"]
+    occupied = sum(n for n, state in zip(grid["run_length"], grid["run_state"]) if state == 2)
+    assert occupied > 0 and len(base64.b64decode(cloud["first"]["decoded"]["data"])) == 12 * occupied, (d, occupied)
 # Redrawn each second of the 6 s run: the obstacles (with each WORLD_OBSTACLES), the bodies
 # (one update for both) and each drone's camera cone.
 seconds = 6

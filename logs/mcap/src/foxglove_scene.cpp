@@ -2,14 +2,19 @@
 
 #include "mpcde/detection_list_t.hpp"
 #include "mpcde/geometry/camera_model.hpp"
+#include "mpcde/local_map_t.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
 #include "mpcde/track_list_t.hpp"
 #include "mpcde/trajectory/polynomial_trajectory.hpp"
 #include "mpcde/world_obstacles_t.hpp"
 #include "mpcde/world_truth_t.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <openssl/evp.h>
+
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <optional>
 
 namespace mpcde::logs {
@@ -161,17 +166,62 @@ std::optional<Json> trajectory(int64_t utime, int drone, const polynomial_trajec
   return e;
 }
 
+// Each track as the ellipsoid of its position's covariance at two standard deviations: a sphere
+// scaled along the covariance's principal axes, turned onto them.
 Json tracks(int64_t utime, int drone, const track_list_t& msg) {
   Json e = entity(utime, "world", "tracks");
   for (const track_t& t : msg.tracks) {
-    // Two standard deviations each way along the axes: a box around the position's uncertainty.
-    auto extent = [&](int axis) { return 4 * std::sqrt(std::max(0.0, t.covariance[7 * axis])); };
-    const double alpha = t.status == track_t::STATUS_ACTIVE ? 0.7 : 0.3;
-    e["cubes"].push_back({{"pose", pose(t.position[0], t.position[1], t.position[2])},
-                          {"size", vec3(extent(0), extent(1), extent(2))},
-                          {"color", drone_colour(drone, alpha)}});
+    Eigen::Matrix3d c;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) c(i, j) = t.covariance[6 * i + j];  // the position block of [p, v]
+    }
+    if (!c.allFinite()) continue;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (c + c.transpose()));
+    Eigen::Matrix3d axes = eig.eigenvectors();
+    if (axes.determinant() < 0) axes.col(2) *= -1;  // a rotation, not a reflection
+    const Eigen::Quaterniond q(axes);
+    const Eigen::Vector3d size = 4 * eig.eigenvalues().cwiseMax(0).cwiseSqrt();
+    Json sphere = {{"pose", pose(t.position[0], t.position[1], t.position[2])},
+                   {"size", vec3(size.x(), size.y(), size.z())},
+                   {"color", drone_colour(drone, t.status == track_t::STATUS_ACTIVE ? 0.7 : 0.3)}};
+    sphere["pose"]["orientation"] = {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}};
+    e["spheres"].push_back(sphere);
   }
   return e;
+}
+
+std::string base64(const std::string& bytes) {
+  std::string out(4 * ((bytes.size() + 2) / 3) + 1, '\0');
+  const int n = EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data()),
+                                reinterpret_cast<const unsigned char*>(bytes.data()), int(bytes.size()));
+  out.resize(std::size_t(n));
+  return out;
+}
+
+// The occupied cells of a drone's local map, as a point cloud of their centres (x, y, z float32).
+std::optional<SceneMessage> occupied_cells(int64_t utime, int drone, const local_map_t& msg) {
+  const long cells = long(msg.size[0]) * msg.size[1] * msg.size[2];
+  if (msg.size[0] <= 0 || msg.size[1] <= 0 || msg.size[2] <= 0 || !(msg.resolution_m > 0)) return std::nullopt;
+  std::string data;
+  long cell = 0;
+  for (int r = 0; r < msg.num_runs && cell < cells; ++r) {
+    const long run = std::min<long>(std::max(msg.run_length[r], 0), cells - cell);
+    if (msg.run_state[r] == local_map_t::CELL_OCCUPIED) {
+      for (long k = cell; k < cell + run; ++k) {
+        const long i = k % msg.size[0], j = (k / msg.size[0]) % msg.size[1], l = k / (long(msg.size[0]) * msg.size[1]);
+        const float centre[3] = {float(msg.origin[0] + (i + 0.5) * msg.resolution_m),
+                                 float(msg.origin[1] + (j + 0.5) * msg.resolution_m),
+                                 float(msg.origin[2] + (l + 0.5) * msg.resolution_m)};
+        data.append(reinterpret_cast<const char*>(centre), sizeof centre);  // little-endian, as the host
+      }
+    }
+    cell += run;
+  }
+  Json fields = Json::array();
+  for (int a = 0; a < 3; ++a) fields.push_back({{"name", std::string(1, char('x' + a))}, {"offset", 4 * a}, {"type", 7}});
+  return SceneMessage{"/drone" + std::to_string(drone) + "/map", "foxglove.PointCloud",
+                      {{"timestamp", stamp(utime)}, {"frame_id", "world"}, {"pose", pose(0, 0, 0)},
+                       {"point_stride", 12}, {"fields", fields}, {"data", base64(data)}}};
 }
 
 // Per drone, in the truth's order: the distance to the nearest other drone (centre to centre; null
@@ -246,6 +296,10 @@ std::vector<SceneMessage> FoxgloveScene::on_message(int64_t utime, const std::st
   } else if (drone > 0 && name == "TRAJECTORY") {
     if (const auto msg = decode<polynomial_trajectory_t>(bytes)) {
       if (auto e = trajectory(utime, drone, *msg)) out.push_back(scene_update("/drone" + std::to_string(drone) + "/scene", {*e}));
+    }
+  } else if (drone > 0 && name == "LOCAL_MAP") {
+    if (const auto msg = decode<local_map_t>(bytes)) {
+      if (auto cloud = occupied_cells(utime, drone, *msg)) out.push_back(std::move(*cloud));
     }
   } else if (drone > 0 && name == "TRACKS") {
     if (const auto msg = decode<track_list_t>(bytes)) {

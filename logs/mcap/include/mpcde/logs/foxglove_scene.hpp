@@ -6,7 +6,9 @@
 //                                            (again each second: a viewer that joins late or
 //                                            seeks sees them)
 //   /droneN/scene  foxglove.SceneUpdate      its trajectory (TRAJECTORY) and its tracks
-//                                            (TRACKS: 2-sigma boxes of each track's position)
+//                                            (TRACKS: each position's 2-sigma ellipsoid)
+//   /droneN/map    foxglove.PointCloud       its local map's occupied cells (LOCAL_MAP: live,
+//                                            or in a run logged with log.maps)
 //   /world/metrics mpcde.swarm_metrics       per drone (truth): distance to the nearest other
 //                                            drone, yaw, arrived, collided: for plots
 #pragma once
