@@ -76,11 +76,7 @@ void write_seeds(const mpcde::fuzz::SeedRequest& request) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
-  if (const auto request = mpcde::fuzz::seed_request(*argc, *argv)) {
-    write_seeds(*request);
-    std::exit(0);
-  }
-  return 0;
+  return mpcde::fuzz::write_seeds_if_asked(argc, argv, [](const mpcde::fuzz::SeedRequest& request) { write_seeds(request); });
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -97,11 +97,7 @@ void write_seeds(const std::string& dir) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
-  if (const auto request = mpcde::fuzz::seed_request(*argc, *argv)) {
-    write_seeds(request->dir);
-    std::exit(0);
-  }
-  return 0;
+  return mpcde::fuzz::write_seeds_if_asked(argc, argv, [](const mpcde::fuzz::SeedRequest& request) { write_seeds(request.dir); });
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -11,6 +11,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <optional>
 #include <stdexcept>
@@ -93,6 +94,17 @@ struct SeedRequest {
 inline std::optional<SeedRequest> seed_request(int argc, char** argv) {
   if (argc < 3 || std::string(argv[1]) != "--write-seeds") return std::nullopt;
   return SeedRequest{argv[2], {argv + 3, argv + argc}};
+}
+
+// A harness's LLVMFuzzerInitialize: when asked for seeds, WRITE writes them and the process
+// ends; otherwise fuzzing goes on.
+template <class Write>
+int write_seeds_if_asked(int* argc, char*** argv, Write write) {
+  if (const auto request = seed_request(*argc, *argv)) {
+    write(*request);
+    std::exit(0);
+  }
+  return 0;
 }
 
 // A module harness's seeds: the logged messages on CHANNELS as records, a few dozen per file,
