@@ -11,7 +11,7 @@
 #                they are development seeds now (docs/experiments.md 6.6)
 #   seeds 71-90  the fourth report, run once (1e8af30; docs/experiments.md 6.7); development
 #                seeds from the next change on
-#   seeds 91-110 the fifth report, run once (51af893, the portable detector; docs/experiments.md
+#   seeds 91-110 the fifth report, run once (80a7ee6, the portable detector; docs/experiments.md
 #                6.9); development seeds from the next change on
 #   seeds 111-   the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
