@@ -16,7 +16,7 @@ const foxgloveSchemas = createRequire(import.meta.url)("@foxglove/schemas/jsonsc
 const ajv = new Ajv({ strict: false });
 // Compiled before connecting: compiling on an advertisement would delay the subscriptions.
 const validators = new Map(
-  ["SceneUpdate", "FrameTransforms"].map((name) => [`foxglove.${name}`, ajv.compile(foxgloveSchemas[name])]));
+  ["SceneUpdate", "FrameTransforms", "PointCloud"].map((name) => [`foxglove.${name}`, ajv.compile(foxgloveSchemas[name])]));
 const problems = [];
 const topics = {};
 const byChannel = new Map();

@@ -96,18 +96,36 @@ void FoxgloveBridge::publish(uint32_t channel, int64_t utime, const std::string&
   }
 }
 
+bool FoxgloveBridge::subscribed(uint32_t channel) const {
+  for (const auto& [c, subscriptions] : clients_) {
+    for (const auto& [subscription, subscribed] : subscriptions) {
+      if (subscribed == channel) return true;
+    }
+  }
+  return false;
+}
+
 std::vector<FoxgloveBridge::Frame> FoxgloveBridge::on_bus_message(const std::string& channel,
                                                                   const std::vector<uint8_t>& bytes) {
   std::vector<Frame> out;
   const MessageType* type = find_type(bytes);
-  const auto json = type ? type->to_json(bytes) : std::nullopt;
-  if (!json) {
+  if (type && !images_ && (type->name == "rgb_image_t" || type->name == "depth_image_t")) return out;
+  if (!type || bytes.size() < 16) {
     ++undecoded_;
     return out;
   }
-  const int64_t utime = json->contains("utime") ? (*json)["utime"].get<int64_t>() : 0;
+  // Every mpcde type has its utime first, after the 8-byte fingerprint (big-endian, as LCM).
+  int64_t utime = 0;
+  for (std::size_t i = 8; i < 16; ++i) utime = int64_t(uint64_t(utime) << 8 | bytes[i]);
   const uint32_t id = channel_for(mcap_topic(channel), "mpcde." + type->name, type->json_schema().dump(), out);
-  publish(id, utime, json->dump(), out);
+  if (subscribed(id)) {  // JSON only for a channel someone watches: it is most of the cost
+    const auto json = type->to_json(bytes);
+    if (!json) {
+      ++undecoded_;
+      return out;
+    }
+    publish(id, utime, json->dump(), out);
+  }
   for (const SceneMessage& m : scene_.on_message(utime, channel, bytes)) {
     publish(channel_for(m.topic, m.schema, FoxgloveScene::schema_data(m.schema), out), utime, m.message.dump(), out);
   }

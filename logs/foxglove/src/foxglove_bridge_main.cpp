@@ -1,4 +1,4 @@
-// mpcde-foxglove-bridge --drones 1-6 [--world] [--base-port P] [--port 8765] [--address A]: the
+// mpcde-foxglove-bridge --drones 1-6 [--world] [--images] [--base-port P] [--port 8765] [--address A]: the
 // drones' buses, live, for Foxglove (foxglove.websocket.v1 on a WebSocket): connect Foxglove to
 // ws://ADDRESS:PORT. It only listens on the buses, like lcm-spy: it never publishes onto one.
 // Exits 2 on a bad command line or a bus or port it cannot open; SIGINT or SIGTERM end it.
@@ -31,7 +31,7 @@ std::atomic<bool> stopping{false};
 
 class Bridge {
  public:
-  explicit Bridge(Server& server) : server_(server) {}
+  Bridge(Server& server, bool images) : server_(server), bridge_(images) {}
 
   void on_open(websocketpp::connection_hdl hdl) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -100,6 +100,8 @@ int main(int argc, char** argv) {
   std::string address = "127.0.0.1";
   app.add_option("--drones", drones_text, "the drones whose buses to show (1-6, 1,3,5)")->required();
   app.add_flag("--world", world, "also the simulator's world bus (truth, obstacles: the 3-D view's world)");
+  bool images = false;
+  app.add_flag("--images", images, "also the camera images (RGB, DEPTH: costly as JSON)");
   app.add_option("--base-port", base_port, "the world bus's port; drone N's is this + N (default 7670)")
       ->check(CLI::Range(1, 65535 - 250));
   app.add_option("--port", port, "WebSocket port (default 8765, Foxglove's)")->check(CLI::Range(1, 65535));
@@ -127,7 +129,7 @@ int main(int argc, char** argv) {
   Server server;
   server.clear_access_channels(websocketpp::log::alevel::all);
   server.clear_error_channels(websocketpp::log::elevel::all);
-  Bridge bridge(server);
+  Bridge bridge(server, images);
   server.set_validate_handler([&server](websocketpp::connection_hdl hdl) {
     // Foxglove asks for the protocol by its subprotocol name; a client that does not is refused.
     const auto con = server.get_con_from_hdl(hdl);

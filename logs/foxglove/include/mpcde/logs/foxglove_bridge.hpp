@@ -19,6 +19,10 @@ class FoxgloveBridge {
  public:
   using Connection = uint64_t;  // the server's handle of a client
 
+  // IMAGES: also the camera images (RGB, DEPTH), which as JSON cost the bridge far more than
+  // everything else together; off, they are not advertised.
+  explicit FoxgloveBridge(bool images = false) : images_(images) {}
+
   // What to send: text frames (JSON) and binary frames, each to one client.
   struct Frame {
     Connection to;
@@ -48,11 +52,13 @@ class FoxgloveBridge {
   uint32_t channel_for(const std::string& topic, const std::string& schema_name, const std::string& schema,
                        std::vector<Frame>& out);
   void publish(uint32_t channel, int64_t utime, const std::string& json, std::vector<Frame>& out) const;
+  bool subscribed(uint32_t channel) const;
   static nlohmann::json advertisement(const std::vector<const Channel*>& channels);
 
   std::map<std::string, Channel> channels_;                     // by topic
   std::map<Connection, std::map<uint32_t, uint32_t>> clients_;  // subscription id -> channel id
   FoxgloveScene scene_;
+  bool images_;
   uint64_t undecoded_ = 0, client_errors_ = 0;
 };
 
