@@ -247,3 +247,15 @@ TEST(LocalMap, FieldsDoNotDependOnWhenOrWhetherTheOtherIsComputed) {
     EXPECT_NEAR(lazy.free_distance(p).distance, clearance - 0.12, 1e-5) << c.transpose();
   }
 }
+
+TEST(GridGeometry, APointFarOutsideHasACellFarOutsideWithoutOverflow) {
+  mpcde::local_map::GridGeometry grid;
+  grid.origin = Eigen::Vector3d(-5, -5, 0);
+  grid.size = Eigen::Vector3i(100, 100, 30);
+  EXPECT_EQ(grid.cell_of(Eigen::Vector3d(0.05, -4.95, 2.95)), Eigen::Vector3i(50, 0, 29));
+  for (const Eigen::Vector3d& far : {Eigen::Vector3d(-9.6e9, 0, 1), Eigen::Vector3d(0, 3e20, 1),
+                                     Eigen::Vector3d(0, 0, std::nan(""))}) {
+    EXPECT_FALSE(grid.contains(grid.cell_of(far))) << far.transpose();
+  }
+  EXPECT_EQ(grid.cell_of(Eigen::Vector3d(-9.6e9, 0, 1)).x(), -(1 << 30));
+}

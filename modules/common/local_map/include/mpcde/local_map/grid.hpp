@@ -33,9 +33,12 @@ struct GridGeometry {
   int64_t index(const Eigen::Vector3i& cell) const {
     return cell.x() + int64_t(size.x()) * (cell.y() + int64_t(size.y()) * cell.z());
   }
-  // The cell holding P; it may lie outside the grid.
+  // The cell holding P; it may lie outside the grid. A point farther than 2^30 cells (or not a
+  // number) gets a cell that far out: outside any grid, and no int overflow (found by fuzzing).
   Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const {
-    return ((p - origin) / resolution).array().floor().cast<int>();
+    constexpr double kFar = double(1 << 30);
+    const Eigen::Array3d cells = ((p - origin) / resolution).array().floor();
+    return cells.isNaN().select(Eigen::Array3d::Constant(kFar), cells.min(kFar).max(-kFar)).cast<int>();
   }
   Eigen::Vector3d centre_of(const Eigen::Vector3i& cell) const {
     return origin + (cell.cast<double>().array() + 0.5).matrix() * resolution;
