@@ -13,7 +13,7 @@ find_package(ZLIB REQUIRED)
 find_package(OpenSSL REQUIRED)  # base64 of a point cloud's bytes
 add_library(mpcde_mcap mcap/src/mcap_writer.cpp mcap/src/mcap_export.cpp mcap/src/foxglove_scene.cpp)
 target_include_directories(mpcde_mcap PUBLIC mcap/include)
-target_link_libraries(mpcde_mcap PUBLIC mpcde_logs PRIVATE mpcde_trajectory mpcde_geometry PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB OpenSSL::Crypto)
+target_link_libraries(mpcde_mcap PUBLIC mpcde_logs PRIVATE mpcde_runtime mpcde_trajectory mpcde_geometry PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB OpenSSL::Crypto)
 
 # The live view: the Foxglove WebSocket protocol onto the drones' buses (mpcde-foxglove-bridge).
 find_package(websocketpp REQUIRED)

@@ -73,10 +73,10 @@ std::vector<FoxgloveBridge::Frame> FoxgloveBridge::on_client_text(Connection c, 
 }
 
 uint32_t FoxgloveBridge::channel_for(const std::string& topic, const std::string& schema_name,
-                                     const std::string& schema, std::vector<Frame>& out) {
+                                     const std::function<std::string()>& schema, std::vector<Frame>& out) {
   auto it = channels_.find(topic);
   if (it == channels_.end()) {
-    it = channels_.emplace(topic, Channel{uint32_t(channels_.size() + 1), topic, schema_name, schema}).first;
+    it = channels_.emplace(topic, Channel{uint32_t(channels_.size() + 1), topic, schema_name, schema()}).first;
     const std::string ad = advertisement({&it->second}).dump();
     for (const auto& [c, subscriptions] : clients_) out.push_back({c, false, ad});
   }
@@ -117,7 +117,7 @@ std::vector<FoxgloveBridge::Frame> FoxgloveBridge::on_bus_message(const std::str
   // Every mpcde type has its utime first, after the 8-byte fingerprint (big-endian, as LCM).
   int64_t utime = 0;
   for (std::size_t i = 8; i < 16; ++i) utime = int64_t(uint64_t(utime) << 8 | bytes[i]);
-  const uint32_t id = channel_for(mcap_topic(channel), "mpcde." + type->name, type->json_schema().dump(), out);
+  const uint32_t id = channel_for(mcap_topic(channel), "mpcde." + type->name, [type] { return type->json_schema().dump(); }, out);
   if (subscribed(id)) {  // JSON only for a channel someone watches: it is most of the cost
     const auto json = type->to_json(bytes);
     if (!json) {
@@ -127,7 +127,8 @@ std::vector<FoxgloveBridge::Frame> FoxgloveBridge::on_bus_message(const std::str
     publish(id, utime, json->dump(), out);
   }
   for (const SceneMessage& m : scene_.on_message(utime, channel, bytes)) {
-    publish(channel_for(m.topic, m.schema, FoxgloveScene::schema_data(m.schema), out), utime, m.message.dump(), out);
+    publish(channel_for(m.topic, m.schema, [&m] { return FoxgloveScene::schema_data(m.schema); }, out), utime,
+            m.message.dump(), out);
   }
   return out;
 }

@@ -3,7 +3,9 @@
 #include "mpcde/detection_list_t.hpp"
 #include "mpcde/geometry/camera_model.hpp"
 #include "mpcde/local_map_t.hpp"
+#include "mpcde/logs/log_reader.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
+#include "mpcde/runtime/decoding.hpp"
 #include "mpcde/track_list_t.hpp"
 #include "mpcde/trajectory/polynomial_trajectory.hpp"
 #include "mpcde/world_obstacles_t.hpp"
@@ -13,7 +15,6 @@
 #include <openssl/evp.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <optional>
 
@@ -25,21 +26,10 @@ using Json = nlohmann::ordered_json;
 constexpr double kBodyDiameterM = 0.3;     // drawn size of a drone
 constexpr double kTrajectoryStepS = 0.1;   // sampling of a drawn trajectory
 
+// BYTES as a Msg, or nullopt (runtime's decode_message: never throws).
 template <class Msg>
 std::optional<Msg> decode(const std::vector<uint8_t>& bytes) {
-  Msg msg;
-  if (msg.decode(bytes.data(), 0, int(bytes.size())) != int(bytes.size())) return std::nullopt;
-  return msg;
-}
-
-// A run log's channel "D<id>/NAME": the drone id (0 for any other) and NAME.
-std::pair<int, std::string> split_channel(const std::string& channel) {
-  const auto slash = channel.find('/');
-  if (slash == std::string::npos || slash < 2 || channel[0] != 'D') return {0, channel};
-  char* end = nullptr;
-  const long id = std::strtol(channel.c_str() + 1, &end, 10);
-  if (end != channel.c_str() + slash || id <= 0) return {0, channel};
-  return {int(id), channel.substr(slash + 1)};
+  return decode_message<Msg>(bytes.data(), int(bytes.size()));
 }
 
 Json stamp(int64_t utime) {
@@ -272,7 +262,7 @@ bool FoxgloveScene::due(std::map<int, int64_t>& drawn, int drone, int64_t utime)
 std::vector<SceneMessage> FoxgloveScene::on_message(int64_t utime, const std::string& channel,
                                                     const std::vector<uint8_t>& bytes) {
   std::vector<SceneMessage> out;
-  const auto [drone, name] = split_channel(channel);
+  const auto [drone, name] = drone_channel(channel);
   if (channel == "WORLD/WORLD_OBSTACLES") {
     if (const auto msg = decode<world_obstacles_t>(bytes)) out.push_back(scene_update("/world/scene", {obstacles(utime, *msg)}));
   } else if (channel == "WORLD/WORLD_TRUTH") {

@@ -4,19 +4,13 @@
 #include "mpcde/logs/log_reader.hpp"
 #include "mpcde/logs/message_fields.hpp"
 
-#include <cctype>
 #include <map>
 
 namespace mpcde::logs {
 
 std::string mcap_topic(const std::string& channel) {
-  const auto slash = channel.find('/');
-  if (slash == std::string::npos) return "/" + channel;
-  const std::string bus = channel.substr(0, slash), rest = channel.substr(slash + 1);
-  const bool drone = bus.size() > 1 && bus[0] == 'D' &&
-                     std::all_of(bus.begin() + 1, bus.end(), [](unsigned char c) { return std::isdigit(c); });
-  if (drone) return "/drone" + bus.substr(1) + "/" + rest;
-  if (bus == "WORLD") return "/world/" + rest;
+  if (const auto [drone, name] = drone_channel(channel); drone > 0) return "/drone" + std::to_string(drone) + "/" + name;
+  if (const auto world = strip_prefix(channel, "WORLD")) return "/world/" + *world;
   return "/" + channel;
 }
 

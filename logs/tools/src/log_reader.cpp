@@ -59,4 +59,16 @@ std::optional<std::string> strip_prefix(const std::string& event_channel, const 
   return event_channel.substr(head.size());
 }
 
+std::pair<int, std::string> drone_channel(const std::string& event_channel) {
+  const auto slash = event_channel.find('/');
+  if (slash == std::string::npos || slash < 2 || slash > 4 || event_channel[0] != 'D') return {0, event_channel};
+  int id = 0;
+  for (std::size_t i = 1; i < slash; ++i) {
+    if (event_channel[i] < '0' || event_channel[i] > '9') return {0, event_channel};
+    id = 10 * id + (event_channel[i] - '0');
+  }
+  if (id == 0) return {0, event_channel};
+  return {id, event_channel.substr(slash + 1)};
+}
+
 }  // namespace mpcde::logs

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -49,8 +50,9 @@ class FoxgloveBridge {
     uint32_t id;
     std::string topic, schema_name, schema;
   };
-  uint32_t channel_for(const std::string& topic, const std::string& schema_name, const std::string& schema,
-                       std::vector<Frame>& out);
+  // TOPIC's channel id; a new one is advertised, its schema made by SCHEMA (once per topic).
+  uint32_t channel_for(const std::string& topic, const std::string& schema_name,
+                       const std::function<std::string()>& schema, std::vector<Frame>& out);
   void publish(uint32_t channel, int64_t utime, const std::string& json, std::vector<Frame>& out) const;
   bool subscribed(uint32_t channel) const;
   static nlohmann::json advertisement(const std::vector<const Channel*>& channels);

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mpcde::logs {
@@ -41,5 +42,7 @@ class LogReader {
 // Drone channels in a simulator log are "D<id>/<CHANNEL>", world channels "WORLD/<CHANNEL>".
 // Returns CHANNEL if EVENT_CHANNEL belongs to PREFIX ("D2", "WORLD"), else nullopt.
 std::optional<std::string> strip_prefix(const std::string& event_channel, const std::string& prefix);
+// A run log's "D<id>/NAME": the drone id and NAME; any other channel: 0 and the channel as it is.
+std::pair<int, std::string> drone_channel(const std::string& event_channel);
 
 }  // namespace mpcde::logs
