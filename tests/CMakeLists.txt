@@ -49,3 +49,9 @@ add_test(NAME foxglove.bridge_with_the_reference_client
                  ${PROJECT_SOURCE_DIR}/sim/scenarios/cross2.yaml ${CMAKE_BINARY_DIR}/npm/foxglove)
 set_tests_properties(foxglove.bridge_with_the_reference_client PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE)
+
+# The MAVLink codec cross-checked against node-mavlink from npm (issue 24).
+add_test(NAME mavlink.codec_against_node_mavlink
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mavlink/cross_check.sh $<TARGET_FILE:mavlink-codec-check>
+                 ${CMAKE_BINARY_DIR}/npm/mavlink)
+set_tests_properties(mavlink.codec_against_node_mavlink PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -3,5 +3,6 @@
 add_subdirectory(geometry)
 add_subdirectory(trajectory)
 add_subdirectory(setpoint)
+add_subdirectory(mavlink)
 add_subdirectory(local_map)
 add_subdirectory(neighbour_prediction)
