@@ -158,6 +158,16 @@ std::string Module::implausible_time(int64_t utime, const std::string& channel) 
          (offset_s > 0 ? "ahead of" : "behind") + " module time";
 }
 
+bool Module::accept_external(const std::string& source, int64_t utime) {
+  if (const std::string why = implausible_time(utime, source); !why.empty()) {
+    reject(source, why);
+    return false;
+  }
+  input_utime_ = utime;
+  accept(utime);
+  return true;
+}
+
 void Module::accept(int64_t utime) {
   ++status_.messages_received;
   now_utime_ = std::max(now_utime_, utime);

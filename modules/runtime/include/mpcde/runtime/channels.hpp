@@ -21,6 +21,8 @@ inline constexpr const char* kTrajectory = "TRAJECTORY";
 inline constexpr const char* kSetpoint = "SETPOINT";
 inline constexpr const char* kSwarmTrajectoryOut = "SWARM_TRAJECTORY_OUT";
 inline constexpr const char* kSwarmTrajectoryIn = "SWARM_TRAJECTORY_IN";
+inline constexpr const char* kOffboardState = "OFFBOARD_STATE";
+inline constexpr const char* kFlightCommand = "FLIGHT_COMMAND";
 inline constexpr const char* kProcmanStatus = "PROCMAN_STATUS";
 inline constexpr const char* kProcmanOrder = "PROCMAN_ORDER";
 // Module status channels are "STATUS_" + the module's name in capitals.

@@ -78,6 +78,12 @@ class Module {
   void publish(const std::string& channel, const Msg& msg);
   // Input accepted after a repair: counted and reported, not dropped.
   void warn(const std::string& what);
+  // Input from outside the bus (a vehicle's MAVLink stream): its stamp judged and taken as a
+  // subscribed message's is, before the caller handles it; false (counted as rejected on SOURCE)
+  // when the stamp cannot be used.
+  bool accept_external(const std::string& source, int64_t utime);
+  // Input the caller could not use: counted and reported, as a subscribed message's rejection.
+  void reject(const std::string& channel, const std::string& why);
   Bus& bus() { return bus_; }
 
  private:
@@ -87,7 +93,6 @@ class Module {
     std::function<void(const void* data, int size)> dispatch;
   };
   static void on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel, Route* route);
-  void reject(const std::string& channel, const std::string& why);
   void accept(int64_t utime);
   // Why UTIME cannot be a time this module should run on, "" when it can.
   std::string implausible_time(int64_t utime, const std::string& channel);

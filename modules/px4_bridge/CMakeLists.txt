@@ -1,0 +1,11 @@
+add_library(mpcde_px4_bridge_algo offboard_controller.cpp)
+target_include_directories(mpcde_px4_bridge_algo PUBLIC include)
+target_link_libraries(mpcde_px4_bridge_algo PUBLIC mpcde_mavlink mpcde_setpoint)
+
+add_library(mpcde_px4_bridge px4_bridge_module.cpp)
+target_link_libraries(mpcde_px4_bridge PUBLIC mpcde_px4_bridge_algo mpcde_runtime)
+
+add_executable(mpcde-px4-bridge main.cpp)
+target_link_libraries(mpcde-px4-bridge PRIVATE mpcde_px4_bridge CLI11::CLI11)
+
+mpcde_add_test(px4_bridge_test SOURCES offboard_controller_test.cpp LIBS mpcde_px4_bridge_algo)
