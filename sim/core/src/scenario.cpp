@@ -278,10 +278,18 @@ void parse_vehicle(const ConfigNode& v, VehicleSpec& vehicle) {
   v.finish();
 }
 
+// NODE's bridge: key, DEFAULT without one; direct or mavlink.
+std::string bridge_of(const ConfigNode& node, const std::string& fallback) {
+  const std::string bridge = node.get_or<std::string>("bridge", fallback);
+  if (bridge != "direct" && bridge != "mavlink") node.fail_key("bridge", "'" + bridge + "' is neither direct nor mavlink");
+  return bridge;
+}
+
 // drones: into S; their nodes are returned, for errors found later (a start inside the forest).
 std::vector<ConfigNode> parse_drones(const ConfigNode& root, Scenario& s) {
   std::vector<ConfigNode> drones = root.list("drones");
   if (drones.empty()) root.fail_key("drones", "at least one drone is needed");
+  const std::string default_bridge = bridge_of(root, "direct");
   std::set<int> ids;
   for (const ConfigNode& d : drones) {
     DroneSpec drone;
@@ -292,6 +300,7 @@ std::vector<ConfigNode> parse_drones(const ConfigNode& root, Scenario& s) {
     drone.goal = vec3(d, "goal");
     drone.yaw = d.get_or<double>("yaw", 0.0);
     drone.max_vel_mps = mission_limit(d, "max_vel", s.vehicle.max_vel_mps, kMaxPlausibleSpeedMps);
+    drone.bridge = bridge_of(d, default_bridge);
     if (!inside(s.bounds, drone.start)) d.fail_key("start", text_of(drone.start) + " is outside world.bounds");
     if (!inside(s.bounds, drone.goal)) d.fail_key("goal", text_of(drone.goal) + " is outside world.bounds");
     d.finish();

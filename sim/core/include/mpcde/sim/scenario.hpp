@@ -21,6 +21,9 @@ struct DroneSpec {
   double yaw = 0;  // rad
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
   double max_vel_mps = 1.0;  // this drone's speed limit, in its MISSION (default: vehicle.max_vel)
+  // How its setpoints reach the vehicle: "direct" (SETPOINT to the simulator's controller) or
+  // "mavlink" (through mpcde-px4-bridge to the simulator's MAVLink test vehicle, from the ground).
+  std::string bridge = "direct";
 };
 
 struct VehicleSpec {
