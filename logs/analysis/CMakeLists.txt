@@ -1,6 +1,6 @@
 # Run analysis: CSV tables from a run folder (result.json + run.lcmlog), S_obs recomputed from the
 # truth, and the matplotlib scripts that draw them (`mpcde-log analyze | video | bars`).
-add_library(mpcde_analysis src/run_analysis.cpp src/plot_scripts.cpp)
+add_library(mpcde_analysis src/run_analysis.cpp src/plot_scripts.cpp src/path_deviation.cpp)
 target_include_directories(mpcde_analysis PUBLIC include PRIVATE src)
 target_link_libraries(mpcde_analysis
   PUBLIC mpcde_logs
@@ -13,3 +13,5 @@ target_compile_definitions(analysis_test PRIVATE
   MPCDE_LOG_BIN="$<TARGET_FILE:mpcde-log>" MPCDE_BIN="$<TARGET_FILE:mpcde>"
   MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 add_dependencies(analysis_test mpcde-log mpcde)
+
+mpcde_add_test(path_deviation_test SOURCES test/path_deviation_test.cpp LIBS mpcde_analysis)

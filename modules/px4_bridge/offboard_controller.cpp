@@ -167,7 +167,16 @@ void OffboardController::on_sys_status(int64_t, const mv::SysStatus& status) {
 void OffboardController::on_extended_sys_state(int64_t, const mv::ExtendedSysState& s) { landed_state_ = s.landed_state; }
 
 void OffboardController::on_command_ack(int64_t, const mv::CommandAck& ack) {
-  if (pending_ && ack.command == pending_->id && ack.result != mv::mav_result::kInProgress) pending_->result = ack.result;
+  if (!pending_ || ack.command != pending_->id || ack.result == mv::mav_result::kInProgress) return;
+  pending_->result = ack.result;
+  if (ack.result != mv::mav_result::kAccepted) return;
+  // The vehicle acknowledges after the change (and one link keeps its order): the next heartbeat
+  // confirms it, and one that contradicts it trips the failsafes.
+  if (ack.command == mv::mav_cmd::kDoSetMode) {
+    custom_mode_ = mv::px4_mode::custom_mode(uint8_t(std::lround(pending_->param2)), uint8_t(std::lround(pending_->param3)));
+  } else if (ack.command == mv::mav_cmd::kComponentArmDisarm) {
+    armed_ = pending_->param1 > 0.5f;
+  }
 }
 
 void OffboardController::on_estimate(int64_t now, const VehicleEstimate& estimate) {

@@ -13,7 +13,7 @@ target_include_directories(mpcde_sim PUBLIC include)
 target_link_libraries(mpcde_sim PUBLIC
   mpcde_runtime mpcde_sim_world mpcde_sim_dynamics nlohmann_json::nlohmann_json
   mpcde_scripted_pilot mpcde_depth_mapper mpcde_detector mpcde_tracker mpcde_yaw_planner mpcde_traj_optimizer
-  mpcde_flight_bridge)
+  mpcde_flight_bridge mpcde_px4_bridge)
 
 mpcde_add_test(sim_core_test
   SOURCES test/scenario_test.cpp test/comm_model_test.cpp test/simulator_test.cpp

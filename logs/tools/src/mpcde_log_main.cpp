@@ -7,6 +7,7 @@
 //   mpcde-log video RUN_DIR                  RUN_DIR/run.mp4, the animated top view
 //   mpcde-log bars TABLE.csv... --out PNG    success rates of `mpcde batch` tables
 //   mpcde-log encounters RUN_DIR...          mutual awareness at the drones' close approaches
+//   mpcde-log paths REFERENCE_DIR RUN_DIR    how far RUN's paths lie from REFERENCE's, per drone
 //   mpcde-log dump LOG [--channel 'D2/*'] [--field tracks.position] [--from S] [--to S]
 //                                            the messages, one line each, fields by name
 //   mpcde-log mcap LOG -o OUT.mcap [--compression zstd|lz4|none] [--chunk-size BYTES]
@@ -14,6 +15,7 @@
 // A damaged or truncated log: every good event before the damage is used, the damage is
 // reported with its byte offset, and the exit code is 2.
 #include "mpcde/analysis/plot_scripts.hpp"
+#include "mpcde/analysis/path_deviation.hpp"
 #include "mpcde/analysis/run_analysis.hpp"
 #include "mpcde/logs/log_dump.hpp"
 #include "mpcde/logs/log_reader.hpp"
@@ -137,6 +139,20 @@ int encounters(const std::vector<std::string>& run_dirs) {
   return bad ? 2 : 0;
 }
 
+// RUN's paths against REFERENCE's, drone by drone, as a table.
+int paths(const std::string& reference_dir, const std::string& run_dir) {
+  const auto rows = mpcde::analysis::path_deviation(reference_dir, run_dir);
+  std::printf("distance [m] from each point of %s's path to %s's (cruise: from reaching the reference's start height)\n",
+              run_dir.c_str(), reference_dir.c_str());
+  std::printf("%-4s %8s %8s %8s %8s | %8s %8s %8s %8s\n", "id", "samples", "median", "p95", "max", "cruise", "median",
+              "p95", "max");
+  for (const auto& r : rows) {
+    std::printf("%-4d %8d %8.3f %8.3f %8.3f | %8d %8.3f %8.3f %8.3f\n", r.id, r.samples, r.median_m, r.p95_m, r.max_m,
+                r.cruise_samples, r.cruise_median_m, r.cruise_p95_m, r.cruise_max_m);
+  }
+  return rows.empty() ? 1 : 0;
+}
+
 // Writes RUN_DIR's tables (and lists them), then runs plot_run.py with PLOT_ARGS unless there
 // are none. A damaged log is analysed as far as it was read, and then exits 2.
 int analyze(const std::string& run_dir, const mpcde::analysis::AnalysisOptions& options,
@@ -235,6 +251,10 @@ int main(int argc, char** argv) {
   auto* encounters_cmd = app.add_subcommand(
       "encounters", "at each pair of drones' first close approach: did each hold a track of the other");
   encounters_cmd->add_option("run_dirs", run_dirs, "run folders (run.lcmlog)")->required();
+  std::string reference_dir, compared_dir;
+  auto* paths_cmd = app.add_subcommand("paths", "how far one run's paths lie from another's, per drone");
+  paths_cmd->add_option("reference", reference_dir, "the reference run's folder (run.lcmlog)")->required();
+  paths_cmd->add_option("run", compared_dir, "the compared run's folder")->required();
   mpcde::logs::DumpOptions dump_options;
   std::vector<std::string> field_patterns;
   double from_s = 0, to_s = 0;
@@ -274,6 +294,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand(video_cmd)) return analyze(path, analysis, {path, "--video"});
     if (app.got_subcommand(bars_cmd)) return bars(tables, out_path, title);
     if (app.got_subcommand(encounters_cmd)) return encounters(run_dirs);
+    if (app.got_subcommand(paths_cmd)) return paths(reference_dir, compared_dir);
     if (drone == 0 && !world) {
       std::cerr << "mpcde-log extract: give --drone N or --world\n";
       return 2;

@@ -21,6 +21,9 @@
 #include "mpcde/sim/offboard_link.hpp"
 #include "mpcde/sim/odometry_model.hpp"
 #include "mpcde/sim/quadrotor.hpp"
+#include "mpcde/mavlink/link.hpp"
+#include "mpcde/px4_bridge/px4_bridge_module.hpp"
+#include "mpcde/sim/mavlink_test_vehicle.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 #include <spdlog/spdlog.h>
@@ -100,6 +103,16 @@ struct Simulator::Impl {
     int drone;  // index into drones, -1 = world
   };
 
+  // A drone flown through mpcde-px4-bridge (hosted) and the MAVLink test vehicle, over an
+  // in-memory link: the same bytes as over UDP, in lock-step.
+  struct MavlinkSide {
+    std::unique_ptr<mavlink::Link> bridge_end, vehicle_end;
+    std::unique_ptr<px4_bridge::Px4BridgeModule> bridge;
+    MavlinkTestVehicle vehicle;
+    mavlink::MessageParser parser;
+    mavlink::Encoder encoder{1, 1};
+  };
+
   struct Drone {
     DroneSpec spec;
     std::unique_ptr<Bus> bus;
@@ -115,6 +128,7 @@ struct Simulator::Impl {
     std::vector<std::unique_ptr<Module>> modules;
     // Live mode: each supervised command's restart count as its deputy last reported it.
     std::map<std::string, int32_t> restarts_heard;
+    std::unique_ptr<MavlinkSide> mavlink;  // bridge: mavlink only
   };
 
   // What each fault of the scenario has done, per fault (indices of scenario.faults), and per
@@ -189,6 +203,12 @@ struct Simulator::Impl {
         throw std::runtime_error("scenario: kill faults are injected in batch mode only");
       }
     }
+    for (const DroneSpec& d : scenario.drones) {
+      if (d.bridge == "mavlink" && options.realtime) {
+        throw std::runtime_error("scenario: bridge: mavlink runs in batch mode only (live, run mpcde-px4-bridge "
+                                 "against a vehicle: docs/px4.md)");
+      }
+    }
     stack = &drone_stack(scenario.pilot);
     std::filesystem::create_directories(options.out_dir);
     write_file_atomically(options.out_dir + "/params.yaml",
@@ -207,10 +227,12 @@ struct Simulator::Impl {
     for (std::size_t i = 0; i < scenario.drones.size(); ++i) {
       const DroneSpec& spec = scenario.drones[i];
       const uint64_t seed = scenario.seed * 1000003ULL + uint64_t(spec.id);
+      const bool via_mavlink = spec.bridge == "mavlink";
       drones.push_back(Drone{spec,
                              std::make_unique<Bus>(drone_url(spec)),
                              std::make_unique<BusTag>(BusTag{this, int(i)}),
-                             Quadrotor(vehicle, Quadrotor::hovering_at(spec.start, spec.yaw, vehicle)),
+                             Quadrotor(vehicle, Quadrotor::hovering_at(via_mavlink ? ground_below(spec.start) : spec.start,
+                                                                       spec.yaw, vehicle)),
                              OdometryModel(scenario.odometry, seed),
                              OffboardLink(hover_setpoint(spec)),
                              false,
@@ -230,6 +252,14 @@ struct Simulator::Impl {
         if (options.extra_modules) {
           for (auto& m : options.extra_modules(*d.bus, spec.id)) d.modules.push_back(std::move(m));
         }
+        if (via_mavlink) {
+          auto [bridge_end, vehicle_end] = mavlink::memory_link_pair();
+          d.mavlink.reset(new MavlinkSide{std::move(bridge_end), std::move(vehicle_end), nullptr,
+                                          MavlinkTestVehicle(TestVehicleParams{}, ground_below(spec.start), spec.yaw),
+                                          {}, mavlink::Encoder(1, 1)});
+          d.mavlink->bridge = std::make_unique<px4_bridge::Px4BridgeModule>(
+              ModuleContext{*d.bus, spec.id, 0, &problems}, px4_bridge::Params{}, *d.mavlink->bridge_end);
+        }
       }
     }
     for (const FaultSpec& f : scenario.faults) {
@@ -244,6 +274,13 @@ struct Simulator::Impl {
       state.respawned_at_s.assign(drones.size(), std::nan(""));
       faults.push_back(state);
     }
+  }
+
+  // Where a drone flown through the test vehicle stands before takeoff: under its start, its
+  // centre a radius and 10 cm of landing gear above the floor: no contact with the bounds, and
+  // clear of the floor by the planner's obstacle clearance, so that it plans from the ground.
+  Eigen::Vector3d ground_below(const Eigen::Vector3d& start) const {
+    return {start.x(), start.y(), scenario.bounds.min.z() + scenario.vehicle.radius_m + 0.1};
   }
 
   static Setpoint hover_setpoint(const DroneSpec& spec) {
@@ -262,7 +299,7 @@ struct Simulator::Impl {
     if (tag->drone < 0) return;
     Drone& drone = sim.drones[std::size_t(tag->drone)];
     if (channel == channels::kSetpoint) {
-      sim.apply_setpoint(drone, buffer);
+      if (!drone.mavlink) sim.apply_setpoint(drone, buffer);  // else the bridge takes it
     } else if (channel == channels::kSwarmTrajectoryOut) {
       sim.broadcast(tag->drone, buffer);
     } else if (channel == channels::kProcmanStatus) {
@@ -572,7 +609,41 @@ struct Simulator::Impl {
     const double dt = utime_to_seconds(now - d.last_odometry_utime);
     d.last_odometry_utime = now;
     odometry_t odom = d.odometry.measure(d.quad.state(), now, dt);
-    send(d, channels::kOdometry, odom);
+    if (!d.mavlink) {
+      send(d, channels::kOdometry, odom);
+      return;
+    }
+    // The vehicle's estimate goes to its bridge as MAVLink, which puts it on the bus.
+    MavlinkSide& m = *d.mavlink;
+    const Eigen::Isometry3d pose = to_isometry(odom.pose);
+    const TestVehicleEstimate e{odom.utime, pose.translation(),
+                                Eigen::Vector3d(odom.velocity[0], odom.velocity[1], odom.velocity[2]),
+                                Eigen::Quaterniond(pose.linear()),
+                                Eigen::Vector3d(odom.angular_velocity[0], odom.angular_velocity[1],
+                                                odom.angular_velocity[2])};
+    std::vector<mavlink::Message> out = m.vehicle.telemetry(now);
+    out.push_back(m.vehicle.odometry(e));
+    for (const auto& msg : out) m.vehicle_end->send(m.encoder.encode(msg));
+  }
+
+  // Moves the bytes between each bridge and its test vehicle; whether any moved.
+  bool pump_mavlink() {
+    bool moved = false;
+    for (Drone& d : drones) {
+      if (!d.mavlink) continue;
+      MavlinkSide& m = *d.mavlink;
+      moved |= m.bridge->poll_link();
+      const std::vector<uint8_t> bytes = m.vehicle_end->receive();
+      if (bytes.empty()) continue;
+      moved = true;
+      std::vector<mavlink::Message> replies;
+      for (const auto& r : m.parser.feed(bytes.data(), bytes.size())) m.vehicle.receive(now, r.message, replies);
+      for (const auto& r : replies) m.vehicle_end->send(m.encoder.encode(r));
+      for (const std::string& e : m.vehicle.take_events()) {
+        spdlog::info("sim: drone {}: test vehicle: {}", d.spec.id, e);
+      }
+    }
+    return moved;
   }
 
   // Renders every drone's frame on all cores (the renderer is stateless and each drone has its
@@ -696,6 +767,7 @@ struct Simulator::Impl {
         busy |= d.bus->release_due(now) > 0;
         busy |= d.bus->drain() > 0;
       }
+      busy |= pump_mavlink();
     }
   }
 
@@ -704,6 +776,12 @@ struct Simulator::Impl {
     for (Drone& d : drones) {
       if (d.crashed) continue;
       const QuadrotorState& state = d.quad.state();
+      if (d.mavlink) {
+        MavlinkTestVehicle& v = d.mavlink->vehicle;
+        const Setpoint sp = v.command(now, state.position, yaw_of(state.attitude), state.velocity.z());
+        if (!v.resting()) d.quad.step(dt, controller.compute(state, sp));  // disarmed on the ground: still
+        continue;
+      }
       const bool was_holding = d.link.holding();
       const Setpoint& sp = d.link.command(now, state.position, yaw_of(state.attitude));
       if (d.link.holding() && !was_holding) {

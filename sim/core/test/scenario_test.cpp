@@ -83,6 +83,15 @@ TEST(Scenario, TheMissionsLimitsAreWithinWhatAMissionMayCarry) {
   EXPECT_DOUBLE_EQ(s.vehicle.max_yaw_rate_rad_s, 1.5);
 }
 
+TEST(Scenario, EachDroneFliesDirectOrThroughTheMavlinkBridge) {
+  EXPECT_EQ(parse_scenario(kBase, "s.yaml").drones[0].bridge, "direct");
+  const Scenario s = parse_scenario(replace(kBase, "goal: [0, 5, 1.2]}", "goal: [0, 5, 1.2], bridge: direct}"),
+                                    "s.yaml", {"bridge=mavlink"});
+  EXPECT_EQ(s.drones[0].bridge, "mavlink");
+  EXPECT_EQ(s.drones[1].bridge, "direct");
+  EXPECT_EQ(error_of(kBase, {"bridge=px4"}), "--set bridge=px4: key 'bridge': 'px4' is neither direct nor mavlink");
+}
+
 TEST(Scenario, UnknownKey) {
   EXPECT_EQ(error_of(replace(kBase, "duration_s: 30", "duration: 30")),
             "s.yaml:3: key 'duration': unknown key");

@@ -6,6 +6,8 @@
 #include "mpcde/mission_v3_t.hpp"
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/odometry_t.hpp"
+#include "mpcde/offboard_state_t.hpp"
+#include "mpcde/world_truth_t.hpp"
 #include "mpcde/shared_trajectory_t.hpp"
 #include "mpcde/runtime/channels.hpp"
 
@@ -207,6 +209,40 @@ TEST(Simulator, ScriptedPilotFliesToItsGoal) {
   EXPECT_NEAR(d["time_to_goal_s"].get<double>(), 10.0, 0.5);
   EXPECT_NEAR(d["path_length_m"].get<double>(), 9.5, 0.3);
   EXPECT_LT(r["sim_time_s"].get<double>(), 11.0) << "the run ends once every drone is done";
+}
+
+TEST(Simulator, ADroneBehindThePx4BridgeTakesOffFromTheGroundAndArrives) {
+  RunOptions options;
+  options.out_dir = temp_dir("px4");
+  const Scenario s = load_scenario(std::string(MPCDE_SCENARIO_DIR) + "/single_open.yaml",
+                                   {"pilot=scripted", "bridge=mavlink"});
+  const auto r = Simulator(s, options).run();
+  EXPECT_TRUE(r["success"].get<bool>()) << r.dump(2);
+  // The climb from the ground (centre 0.25 m up) to 1.2 m comes before the 10 m.
+  EXPECT_GT(r["drones"][0]["path_length_m"].get<double>(), 10.2);
+  EXPECT_TRUE(r["problems"].empty()) << r["problems"].dump();
+  // The bridge's flight, in the log: its state machine and the vehicle's estimate on the bus.
+  std::vector<std::string> states;
+  double first_height = -1;
+  lcm::LogFile log(options.out_dir + "/run.lcmlog", "r");
+  int odometry = 0;
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    const std::string channel = e->channel;
+    if (channel == "D1/OFFBOARD_STATE") {
+      offboard_state_t m;
+      ASSERT_GE(m.decode(e->data, 0, e->datalen), 0);
+      if (states.empty() || states.back() != m.state) states.push_back(m.state);
+    } else if (channel == "D1/ODOMETRY") {
+      ++odometry;
+    } else if (channel == "WORLD/WORLD_TRUTH" && first_height < 0) {
+      world_truth_t m;
+      ASSERT_GE(m.decode(e->data, 0, e->datalen), 0);
+      first_height = m.drones[0].pose.position[2];
+    }
+  }
+  EXPECT_EQ(states, (std::vector<std::string>{"wait_vehicle", "standby", "request_offboard", "arming", "takeoff", "fly"}));
+  EXPECT_NEAR(first_height, 0.25, 1e-9);
+  EXPECT_GT(odometry, 900);  // 100 Hz from the bridge
 }
 
 TEST(Simulator, MpcdePipelineCrossesAForestAlone) {

@@ -165,10 +165,14 @@ setpoint::Setpoint MavlinkTestVehicle::command(int64_t now, const Eigen::Vector3
   if (mode_ == Mode::kOffboard) return *offboard_;
   setpoint::Setpoint sp = hold_;
   if (mode_ == Mode::kLand) {
-    // A target a little below, moving down at the land speed, never under the ground.
-    sp.position.z() = std::max(ground_z_, position.z() - 0.3 * params_.land_speed_mps);
-    sp.velocity = Eigen::Vector3d(0, 0, position.z() > ground_z_ + kTouchdownM ? -params_.land_speed_mps : 0.0);
-    if (position.z() <= ground_z_ + kTouchdownM && touchdown_utime_ < 0) touchdown_utime_ = now;
+    // Down at the land speed, slowing over the last metre as PX4 does near the ground (the
+    // simulated world has no ground to stop it), the target never under the ground.
+    const double speed = std::min(params_.land_speed_mps, std::max(0.1, position.z() - ground_z_));
+    sp.position.z() = std::max(ground_z_, position.z() - 0.3 * speed);
+    sp.velocity = Eigen::Vector3d(0, 0, position.z() > ground_z_ + kTouchdownM ? -speed : 0.0);
+    if (position.z() <= ground_z_ + kTouchdownM && std::abs(vertical_speed) < 0.2 && touchdown_utime_ < 0) {
+      touchdown_utime_ = now;
+    }
   }
   if (touchdown_utime_ >= 0) {
     on_ground_ = true;

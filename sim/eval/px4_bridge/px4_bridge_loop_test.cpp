@@ -189,6 +189,7 @@ struct Loop {
       const setpoint::Setpoint sp = vehicle.command(t, s.position, yaw_of(s.attitude), s.velocity.z());
       if (!vehicle.resting()) quad.step(0.002, controller.compute(s, sp));
     }
+    if (current() == "landing" || current() == "landed") lowest = std::min(lowest, height());
   }
 
   void run_for(double seconds) {
@@ -234,6 +235,7 @@ struct Loop {
   setpoint::Mode planner_mode = setpoint::Mode::kTrack;
   std::optional<odometry_t> odometry;
   std::vector<std::string> states, reasons;
+  double lowest = 1e9;  // m: the least height while landing and after
 };
 
 std::string joined(const std::vector<std::string>& v) {
@@ -256,7 +258,8 @@ TEST(Px4BridgeLoop, FliesFromTheGroundToTheGoalAndLands) {
   EXPECT_EQ(loop.reasons[6], "at the goal");
   EXPECT_FALSE(loop.vehicle.armed());
   EXPECT_LT((loop.quad.state().position.head<2>() - loop.goal.head<2>()).norm(), 0.35);
-  EXPECT_NEAR(loop.height(), 0.2, 0.05);
+  EXPECT_NEAR(loop.height(), 0.2, 0.03);
+  EXPECT_GT(loop.lowest, 0.17);  // set down, not through the ground
   EXPECT_EQ(loop.bridge->status().messages_rejected, 0);
   // The stream ran at 50 Hz from standby on.
   EXPECT_GT(loop.bridge->setpoints_sent(), 40 * loop.now / 1000000);

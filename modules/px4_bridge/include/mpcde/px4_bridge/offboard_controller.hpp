@@ -29,7 +29,7 @@ struct OffboardParams {
   double prestream_s = 1;              // s: setpoints streamed before offboard is requested
   double command_retry_s = 1;          // s: an unanswered command is sent again after this
   int command_attempts = 3;            // tries of a command before its refusal is final
-  double takeoff_speed_mps = 0.5;      // m/s: climb rate of the takeoff setpoints
+  double takeoff_speed_mps = 1;        // m/s: climb rate of the takeoff setpoints
   double takeoff_min_height_m = 0.5;   // m: the takeoff climbs at least this far
   double takeoff_reached_m = 0.1;      // m: this close to the takeoff height: the planner flies
   double battery_low_percent = 20;     // %: below it no takeoff, and a flight lands
