@@ -23,6 +23,7 @@ mpcde_add_test(procman_test
   SOURCES test/backoff_test.cpp test/child_process_test.cpp test/command_log_test.cpp test/deputy_config_test.cpp
           test/proc_usage_test.cpp test/process_table_test.cpp test/status_table_test.cpp
   LIBS mpcde_procman)
+target_compile_definitions(procman_test PRIVATE MPCDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Runs the real binaries, each test on a udpm port of its own (7940-7949).
 mpcde_add_test(procman_deputy_test

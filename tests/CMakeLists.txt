@@ -10,7 +10,7 @@ target_compile_definitions(channels_doc_test PRIVATE MPCDE_SOURCE_DIR="${PROJECT
 add_subdirectory(replay)
 
 # Each module's README holds the parameter table its process prints.
-foreach(module depth_mapper detector tracker yaw_planner traj_optimizer flight_bridge scripted_pilot)
+foreach(module depth_mapper detector tracker yaw_planner traj_optimizer flight_bridge scripted_pilot px4_bridge)
   string(REPLACE "_" "-" exe "mpcde-${module}")
   add_test(NAME params_doc.${module}
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${exe}>

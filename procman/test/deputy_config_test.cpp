@@ -8,6 +8,7 @@
 
 #include <csignal>
 #include <fstream>
+#include <regex>
 
 using mpcde::ConfigError;
 using namespace mpcde::procman;
@@ -166,4 +167,17 @@ TEST(procman_config, SignalNames) {
   EXPECT_EQ(stop_signal_from_name("SIGHUP"), SIGHUP);
   EXPECT_EQ(stop_signal_from_name("sigint"), std::nullopt);
   EXPECT_EQ(signal_name(SIGKILL), "SIGKILL");
+}
+
+// The onboard computer's config of docs/px4.md loads, and runs every module of a drone beside the
+// PX4 bridge, each from the build.
+TEST(DeputyConfig, ThePx4OnboardExampleLoads) {
+  const mpcde::procman::DeputyConfig c = mpcde::procman::load_deputy_config(std::string(MPCDE_SOURCE_DIR) + "/docs/px4/onboard_drone1.yaml");
+  std::vector<std::string> names;
+  for (const auto& cmd : c.commands) {
+    names.push_back(cmd.name);
+    EXPECT_EQ(cmd.exec, "build/bin/mpcde-" + std::regex_replace(cmd.name, std::regex("_"), "-"));
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"px4_bridge", "depth_mapper", "detector", "tracker", "yaw_planner",
+                                             "traj_optimizer", "flight_bridge"}));
 }
