@@ -153,6 +153,24 @@ TEST(MpcdeCli, LiveModeRunsModulesUnderProcmanOnUdpmBuses) {
       << pilot.str();
 }
 
+// Live, a drone behind the PX4 bridge: the bridge is a process under the drone's deputy and
+// reaches the simulator's test vehicle over UDP on loopback; it takes off from the ground.
+TEST(MpcdeCli, LiveModeFliesADroneThroughThePx4BridgeProcess) {
+  const Outcome o = run(std::string("run ") + MPCDE_SCENARIO_DIR +
+                        "/single_open.yaml --realtime --base-port 7860 --out /tmp/mpcde_live_px4"
+                        " --set duration_s=5 --set pilot=scripted --set bridge=mavlink");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto pos = o.output.find("logs in ");
+  ASSERT_NE(pos, std::string::npos) << o.output;
+  const std::string dir = o.output.substr(pos + 8, o.output.find(';', pos) - pos - 8);
+  std::ifstream bridge_log(dir + "/drone1/px4_bridge.log");
+  std::stringstream bridge;
+  bridge << bridge_log.rdbuf();
+  EXPECT_NE(bridge.str().find("--mavlink udp://127.0.0.1:8861"), std::string::npos) << bridge.str();
+  EXPECT_NE(bridge.str().find("arming -> takeoff"), std::string::npos) << bridge.str();
+  EXPECT_NE(bridge.str().find("takeoff -> fly"), std::string::npos) << bridge.str();
+}
+
 TEST(MpcdeCli, BatchRunsEverySeedOfEveryVariantAndResumes) {
   const std::string suite = write_tiny_suite("mpcde_suite.yaml", 2, 1.5);
   std::filesystem::remove_all("/tmp/mpcde_batch");

@@ -13,6 +13,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <memory>
@@ -35,15 +36,33 @@ std::string timestamp() {
   return text;
 }
 
+// Drone ID's processes: its pilot's modules, and the PX4 bridge to the simulator's test vehicle
+// when it flies through one (bridge: mavlink).
+struct LiveModule {
+  std::string name, executable;
+  std::vector<std::string> extra_args;
+};
+std::vector<LiveModule> live_stack(const Scenario& scenario, int id, const BusLayout& layout) {
+  std::vector<LiveModule> out;
+  for (const StackModule& m : drone_stack(scenario.pilot)) out.push_back({m.name, m.executable, {}});
+  const auto drone = std::find_if(scenario.drones.begin(), scenario.drones.end(), [&](const DroneSpec& d) { return d.id == id; });
+  if (drone != scenario.drones.end() && drone->bridge == "mavlink") {
+    out.push_back({"px4_bridge", "mpcde-px4-bridge",
+                   {"--mavlink", "udp://127.0.0.1:" + std::to_string(layout.mavlink_port(id))}});
+  }
+  return out;
+}
+
 // The deputy config that runs drone ID's modules on its bus.
 void write_deputy_config(const fs::path& path, const Scenario& scenario, int id,
-                         const std::string& url, const fs::path& bin_dir) {
+                         const std::string& url, const fs::path& bin_dir, const BusLayout& layout) {
   YAML::Emitter out;
   out << YAML::BeginMap << YAML::Key << "deputy" << YAML::Value << "drone" + std::to_string(id);
   out << YAML::Key << "commands" << YAML::Value << YAML::BeginSeq;
   int order = 0;
-  for (const StackModule& m : drone_stack(scenario.pilot)) {
+  for (const LiveModule& m : live_stack(scenario, id, layout)) {
     std::vector<std::string> args = {"--drone", std::to_string(id)};
+    args.insert(args.end(), m.extra_args.begin(), m.extra_args.end());
     const auto params = scenario.module_params.find(m.name);
     if (params != scenario.module_params.end()) {
       const fs::path file = path.parent_path() / (m.name + ".params.yaml");
@@ -89,7 +108,7 @@ class Readiness {
     for (const DroneSpec& d : scenario.drones) {
       buses_.push_back(std::make_unique<lcm::LCM>(layout.drone_url(d.id)));
       watches_.push_back(std::make_unique<Watch>());
-      for (const StackModule& m : drone_stack(scenario.pilot)) {
+      for (const LiveModule& m : live_stack(scenario, d.id, layout)) {
         watches_.back()->waiting.insert(channels::status_channel(m.name));
       }
       buses_.back()->subscribe(std::string(channels::kStatusPrefix) + ".*", &Watch::on_status,
@@ -153,7 +172,7 @@ nlohmann::json run_live(const Scenario& scenario, RunOptions options) {
       const std::string url = layout.drone_url(d.id);
       const std::string name = "drone" + std::to_string(d.id);
       const fs::path config = run_dir / (name + ".procman.yaml");
-      write_deputy_config(config, scenario, d.id, url, bin_dir);
+      write_deputy_config(config, scenario, d.id, url, bin_dir, layout);
       deputies.push_back(spawn({(bin_dir / "mpcde-deputy").string(), "--config", config.string(),
                                 "--lcm-url", url, "--log-dir", (run_dir / name).string()}));
       loggers.push_back(

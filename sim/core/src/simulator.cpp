@@ -203,12 +203,7 @@ struct Simulator::Impl {
         throw std::runtime_error("scenario: kill faults are injected in batch mode only");
       }
     }
-    for (const DroneSpec& d : scenario.drones) {
-      if (d.bridge == "mavlink" && options.realtime) {
-        throw std::runtime_error("scenario: bridge: mavlink runs in batch mode only (live, run mpcde-px4-bridge "
-                                 "against a vehicle: docs/px4.md)");
-      }
-    }
+
     stack = &drone_stack(scenario.pilot);
     std::filesystem::create_directories(options.out_dir);
     write_file_atomically(options.out_dir + "/params.yaml",
@@ -252,11 +247,20 @@ struct Simulator::Impl {
         if (options.extra_modules) {
           for (auto& m : options.extra_modules(*d.bus, spec.id)) d.modules.push_back(std::move(m));
         }
-        if (via_mavlink) {
-          auto [bridge_end, vehicle_end] = mavlink::memory_link_pair();
-          d.mavlink.reset(new MavlinkSide{std::move(bridge_end), std::move(vehicle_end), nullptr,
-                                          MavlinkTestVehicle(TestVehicleParams{}, ground_below(spec.start), spec.yaw),
-                                          {}, mavlink::Encoder(1, 1)});
+      }
+      if (via_mavlink) {
+        // Batch: the bridge hosted here, over memory; live: its process (the drone's deputy runs
+        // it) reaches this vehicle over UDP on loopback.
+        std::unique_ptr<mavlink::Link> bridge_end, vehicle_end;
+        if (options.realtime) {
+          vehicle_end = mavlink::open_link("udp://:" + std::to_string(options.layout.mavlink_port(spec.id)));
+        } else {
+          std::tie(bridge_end, vehicle_end) = mavlink::memory_link_pair();
+        }
+        d.mavlink.reset(new MavlinkSide{std::move(bridge_end), std::move(vehicle_end), nullptr,
+                                        MavlinkTestVehicle(TestVehicleParams{}, ground_below(spec.start), spec.yaw),
+                                        {}, mavlink::Encoder(1, 1)});
+        if (!options.realtime) {
           d.mavlink->bridge = std::make_unique<px4_bridge::Px4BridgeModule>(
               ModuleContext{*d.bus, spec.id, 0, &problems}, px4_bridge::Params{}, *d.mavlink->bridge_end);
         }
@@ -626,13 +630,14 @@ struct Simulator::Impl {
     for (const auto& msg : out) m.vehicle_end->send(m.encoder.encode(msg));
   }
 
-  // Moves the bytes between each bridge and its test vehicle; whether any moved.
+  // Moves the bytes between each bridge (hosted, or a process over UDP) and its test vehicle;
+  // whether any moved.
   bool pump_mavlink() {
     bool moved = false;
     for (Drone& d : drones) {
       if (!d.mavlink) continue;
       MavlinkSide& m = *d.mavlink;
-      moved |= m.bridge->poll_link();
+      if (m.bridge) moved |= m.bridge->poll_link();
       const std::vector<uint8_t> bytes = m.vehicle_end->receive();
       if (bytes.empty()) continue;
       moved = true;
@@ -875,7 +880,7 @@ struct Simulator::Impl {
   void pace(std::chrono::steady_clock::time_point wall_start) {
     const auto due = wall_start + std::chrono::microseconds(now);
     while (std::chrono::steady_clock::now() < due) {
-      bool any = false;
+      bool any = pump_mavlink();
       for (Drone& d : drones) any |= d.bus->handle_one(0);
       if (!any) std::this_thread::sleep_for(std::chrono::microseconds(200));
     }

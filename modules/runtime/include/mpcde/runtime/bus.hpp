@@ -26,6 +26,9 @@ struct BusLayout {
 
   std::string drone_url(int drone_id) const;
   std::string world_url() const;
+  // The UDP port on 127.0.0.1 where the simulator's MAVLink test vehicle of a drone flown through
+  // mpcde-px4-bridge listens in live mode: base_port + 1000 + id.
+  int mavlink_port(int drone_id) const { return base_port + 1000 + drone_id; }
 };
 
 // "1-6", "2,4", "1-3,7": drone ids in [1, 250], in the order given, each once (for the tools
