@@ -7,12 +7,14 @@
 #include "mpcde/depth_image_t.hpp"
 #include "mpcde/detection_list_t.hpp"
 #include "mpcde/drone_truth_t.hpp"
+#include "mpcde/flight_command_t.hpp"
 #include "mpcde/flight_setpoint_t.hpp"
 #include "mpcde/local_map_t.hpp"
 #include "mpcde/mission_v3_t.hpp"
 #include "mpcde/module_status_t.hpp"
 #include "mpcde/obstacle_t.hpp"
 #include "mpcde/odometry_t.hpp"
+#include "mpcde/offboard_state_t.hpp"
 #include "mpcde/polynomial_trajectory_t.hpp"
 #include "mpcde/pose_t.hpp"
 #include "mpcde/process_status_t.hpp"
@@ -257,6 +259,23 @@ void supervision_and_world_types() {
   set_array(world.obstacles, world.num_obstacles, {pillar, wall});
   EXPECT_EQ(round_trip(world).obstacles[1].num_vertices, 3);
   nested_round_trip(wall);
+
+  offboard_state_t state{};
+  state.utime = 16;
+  state.state = "hold";
+  state.reason = "the planner's setpoints are stale";
+  state.vehicle_armed = true;
+  state.vehicle_custom_mode = 6 << 16;
+  state.battery_percent = -1;
+  const offboard_state_t state_back = round_trip(state);
+  EXPECT_EQ(state_back.reason, state.reason);
+  EXPECT_EQ(state_back.vehicle_custom_mode, 6 << 16);
+  EXPECT_EQ(state_back.battery_percent, -1);
+
+  flight_command_t land{};
+  land.utime = 17;
+  land.command = flight_command_t::COMMAND_LAND;
+  EXPECT_EQ(round_trip(land).command, flight_command_t::COMMAND_LAND);
 }
 
 }  // namespace

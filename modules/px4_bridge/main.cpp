@@ -160,16 +160,20 @@ int main(int argc, char** argv) {
     module.emplace(ModuleContext{bus, drone_id}, params, *link);
     spdlog::info("[drone {} px4_bridge] bus {}, vehicle link {}", drone_id, bus_url, link->describe());
     module->publish_status();
-    auto heard = Clock::now(), status = Clock::now();
+    auto clock_moved = Clock::now(), status = Clock::now();
+    int64_t module_utime = module->now_utime();
     while (!stop_requested) {
       pollfd fds[2] = {{bus.lcm().getFileno(), POLLIN, 0}, {link->fd(), POLLIN, 0}};
       ::poll(fds, link->fd() >= 0 ? 2 : 1, 20);
       if (fds[0].revents & POLLIN) bus.handle_one(0);
-      if (module->poll_link()) {
-        heard = Clock::now();
-      } else if (Clock::now() - heard > std::chrono::milliseconds(200)) {
-        // No stamp comes from a silent vehicle: the watchdog lets the failsafes see the time pass.
-        module->vehicle_silent_for(micros(Clock::now() - heard));
+      module->poll_link();
+      if (module->now_utime() != module_utime) {
+        module_utime = module->now_utime();
+        clock_moved = Clock::now();
+      } else if (Clock::now() - clock_moved > std::chrono::milliseconds(200)) {
+        // No stamp comes from a silent vehicle (heartbeats carry none): the watchdog lets the
+        // failsafes see the time pass.
+        module->clock_stalled_for(micros(Clock::now() - clock_moved));
       }
       if (Clock::now() - status > std::chrono::seconds(1)) {
         module->publish_status();
@@ -179,6 +183,7 @@ int main(int argc, char** argv) {
         spdlog::warn("[drone {} px4_bridge] the inputs' clock was reset: the bridge starts afresh", drone_id);
         module.reset();
         module.emplace(ModuleContext{bus, drone_id}, params, *link);
+        module_utime = module->now_utime();
       }
     }
     return 0;

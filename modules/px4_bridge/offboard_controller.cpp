@@ -128,6 +128,8 @@ OffboardController::OffboardController(OffboardParams params) : params_(params) 
 
 void OffboardController::go(int64_t now, State next, std::string reason) {
   if (next == state_ && reason == reason_) return;
+  // Only these states send commands: leaving them, no stale command is retried.
+  if (next != State::kRequestOffboard && next != State::kArming && next != State::kLanding) pending_.reset();
   transitions_.push_back({now, state_, next, reason});
   state_ = next;
   reason_ = std::move(reason);
@@ -195,15 +197,18 @@ void OffboardController::on_mission(int64_t, const Eigen::Vector3d& goal, double
 }
 
 void OffboardController::request_land(int64_t now, const std::string& why) {
-  if (in_flight() && state_ != State::kLanding) {
+  if (state_ == State::kLanding) return;
+  if (in_flight() || (state_ == State::kArming && armed_)) {
     land(now, why);
-  } else if (!in_flight() && state_ != State::kLanded) {
-    goal_.reset();  // on the ground: the go is withdrawn
+    return;
   }
+  goal_.reset();  // on the ground: the go is withdrawn
+  if (state_ == State::kRequestOffboard || state_ == State::kArming) go(now, State::kStandby, why + ": no takeoff");
 }
 
 void OffboardController::land(int64_t now, const std::string& why) {
   if (estimate_) hold_ = hold_at(*estimate_);
+  descending_ = false;
   go(now, State::kLanding, why);
   command(now, mv::mav_cmd::kNavLand, 0);
 }
@@ -234,8 +239,10 @@ void OffboardController::check_failsafes(int64_t now) {
   const bool estimate_fresh = estimate_utime_ >= 0 && now - estimate_utime_ <= us(params_.estimate_timeout_s);
   if (heartbeat_utime_ >= 0 && !link_up && state_ != State::kLinkLost && state_ != State::kWaitVehicle) {
     const std::string why = "no heartbeat for " + seconds_text(now - heartbeat_utime_) + ": link lost";
-    if (in_flight() || state_ == State::kPilotControl || state_ == State::kArming) {
+    if (in_flight() || state_ == State::kArming) {
       go(now, State::kLinkLost, why);
+    } else if (state_ == State::kPilotControl) {
+      reason_ = "the pilot flies; " + why;  // still the pilot's when it comes back
     } else if (state_ != State::kLanded && state_ != State::kRefused) {
       go(now, State::kWaitVehicle, why);
     }
@@ -291,6 +298,8 @@ void OffboardController::advance(int64_t now) {
     return pending_ && !pending_->result && pending_->attempts >= params_.command_attempts &&
            now - pending_->sent_utime >= us(params_.command_retry_s);
   };
+  // A change acknowledged that the vehicle's heartbeats never show, within every try's time.
+  const bool overdue = now - state_since_ > us(params_.command_retry_s * (params_.command_attempts + 1));
   switch (state_) {
     case State::kWaitVehicle:
       if (link_up && estimate_fresh) {
@@ -321,6 +330,8 @@ void OffboardController::advance(int64_t now) {
         go(now, State::kRefused, std::string("offboard refused: ") + r);
       } else if (unanswered()) {
         go(now, State::kRefused, "offboard: no answer to the mode change");
+      } else if (overdue) {
+        go(now, State::kRefused, "offboard: the vehicle's heartbeat does not show it");
       } else if (pending_ && pending_->result == mv::mav_result::kAccepted && offboard()) {
         go(now, State::kArming);
         command(now, mv::mav_cmd::kComponentArmDisarm, 1);
@@ -331,6 +342,10 @@ void OffboardController::advance(int64_t now) {
         go(now, State::kRefused, std::string("arming refused: ") + r);
       } else if (unanswered()) {
         go(now, State::kRefused, "arming: no answer");
+      } else if (overdue) {
+        go(now, State::kRefused, "arming: the vehicle's heartbeat does not show it armed");
+      } else if (!goal_) {
+        go(now, State::kStandby, "the mission was withdrawn");
       } else if (pending_ && pending_->result == mv::mav_result::kAccepted && armed_) {
         pending_.reset();
         takeoff_ = hold_;
@@ -343,7 +358,10 @@ void OffboardController::advance(int64_t now) {
       const double climbed = params_.takeoff_speed_mps * double(now - state_since_) / 1e6;
       takeoff_.position.z() = std::min(takeoff_height_, start_z + climbed);
       takeoff_.velocity.z() = takeoff_.position.z() < takeoff_height_ ? params_.takeoff_speed_mps : 0.0;
-      if (estimate_->position.z() >= takeoff_height_ - params_.takeoff_reached_m) go(now, State::kFly);
+      if (estimate_->position.z() >= takeoff_height_ - params_.takeoff_reached_m) {
+        hold_ = hold_at(*estimate_);  // flown until the planner's first setpoint
+        go(now, State::kFly);
+      }
       break;
     }
     case State::kFly:
@@ -367,9 +385,22 @@ void OffboardController::advance(int64_t now) {
       break;
     }
     case State::kLanding:
-      if (const std::string r = refusal(); !r.empty() && reason_.find("land refused") == std::string::npos) {
-        reason_ += "; land refused: " + r + ": holding";  // offboard keeps the vehicle where it is
-        pending_.reset();
+      if (pending_ && pending_->id == mv::mav_cmd::kNavLand) {
+        std::string r = refusal();
+        if (r.empty() && unanswered()) r = "no answer";
+        if (!r.empty()) {
+          // Down on the bridge's own setpoints in offboard, then disarmed once on the ground.
+          reason_ += "; land refused (" + r + "): descending on offboard setpoints";
+          pending_.reset();
+          descending_ = true;
+        }
+      }
+      if (descending_) {
+        hold_.position.z() -= params_.land_speed_mps * double(now - last_tick_utime_) / 1e6;
+        hold_.velocity = Eigen::Vector3d(0, 0, -params_.land_speed_mps);
+        if (landed_state_ == mv::mav_landed_state::kOnGround && !pending_) {
+          command(now, mv::mav_cmd::kComponentArmDisarm, 0);
+        }
       }
       break;
     case State::kLanded:
@@ -381,8 +412,10 @@ void OffboardController::advance(int64_t now) {
 }
 
 std::vector<mv::Message> OffboardController::tick(int64_t now) {
+  if (last_tick_utime_ < 0) last_tick_utime_ = now;
   check_failsafes(now);
   advance(now);
+  last_tick_utime_ = std::max(last_tick_utime_, now);
   // Retry an unanswered (or temporarily rejected) command.
   if (pending_ && (!pending_->result || *pending_->result == mv::mav_result::kTemporarilyRejected) &&
       pending_->attempts < params_.command_attempts && now - pending_->sent_utime >= us(params_.command_retry_s)) {
@@ -418,7 +451,7 @@ std::vector<mv::Message> OffboardController::tick(int64_t now) {
       stream = &takeoff_;
       break;
     case State::kFly:
-      stream = &*planner_;
+      stream = planner_ ? &*planner_ : &hold_;
       break;
     default:
       break;

@@ -128,5 +128,43 @@ TEST(Controller, ARefusedModeIsRetriedThenFinal) {
   EXPECT_EQ(s.count<mv::CommandLong>(), 3);  // command_attempts
 }
 
+TEST(Controller, TheOperatorsLandBeforeTakeoffWithdrawsTheGo) {
+  Script s;
+  s.hb.autopilot = mv::mav_autopilot::kPx4;
+  s.c.on_mission(0, {5, 0, 1.2}, 0.5);
+  for (int i = 0; i < 120 && s.c.state() != State::kRequestOffboard; ++i) s.step();
+  ASSERT_EQ(s.c.state(), State::kRequestOffboard);
+  mv::CommandAck ack;
+  ack.command = mv::mav_cmd::kDoSetMode;
+  ack.result = mv::mav_result::kAccepted;
+  s.c.on_command_ack(s.now, ack);
+  s.hb.custom_mode = mv::px4_mode::custom_mode(mv::px4_mode::kMainOffboard);
+  s.step();
+  ASSERT_EQ(s.c.state(), State::kArming);
+  s.c.request_land(s.now, "the operator's land command");
+  s.step();
+  EXPECT_EQ(s.c.state(), State::kStandby);
+  EXPECT_EQ(s.c.reason(), "the operator's land command: no takeoff");
+  const int commands = s.count<mv::CommandLong>();
+  for (int i = 0; i < 500; ++i) s.step();  // 5 s: no retry of the arming, no new go
+  EXPECT_EQ(s.count<mv::CommandLong>(), commands);
+  EXPECT_EQ(s.c.state(), State::kStandby);
+}
+
+TEST(Controller, AnAcceptedModeTheHeartbeatNeverShowsIsARefusal) {
+  Script s;
+  s.hb.autopilot = mv::mav_autopilot::kPx4;  // stays in hold whatever it acknowledges
+  s.c.on_mission(0, {5, 0, 1.2}, 0.5);
+  for (int i = 0; i < 120 && s.c.state() != State::kRequestOffboard; ++i) s.step();
+  mv::CommandAck ack;
+  ack.command = mv::mav_cmd::kDoSetMode;
+  ack.result = mv::mav_result::kAccepted;
+  s.c.on_command_ack(s.now, ack);
+  s.step();  // taken at its word: arming comes next, then the heartbeat contradicts it
+  for (int i = 0; i < 600 && s.c.state() != State::kRefused; ++i) s.step();
+  EXPECT_EQ(s.c.state(), State::kRefused);
+  EXPECT_NE(s.c.reason().find("does not show"), std::string::npos) << s.c.reason();
+}
+
 }  // namespace
 }  // namespace mpcde::px4_bridge

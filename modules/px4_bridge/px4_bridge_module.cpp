@@ -53,6 +53,8 @@ void Params::declare(ParamSet& p) {
       .add("battery_low_percent", o.battery_low_percent, "%", 0, 100,
            "battery below this (SYS_STATUS): no takeoff, and a flight lands")
       .add("goal_stop_speed_mps", o.goal_stop_speed_mps, "m/s", 0, 5, "within the goal's tolerance and slower: land")
+      .add("land_speed_mps", o.land_speed_mps, "m/s", 0.1, 3,
+           "descent on the bridge's own setpoints when the vehicle refuses NAV_LAND (then it disarms on the ground)")
       .add("target_system", o.target_system, "", 1, 255, "the vehicle's MAVLink system id")
       .add("target_component", o.target_component, "", 0, 255, "its autopilot's component id")
       .add("system_id", system_id, "", 1, 255, "the bridge's MAVLink system id")
@@ -102,7 +104,7 @@ bool Px4BridgeModule::poll_link() {
   return true;
 }
 
-void Px4BridgeModule::vehicle_silent_for(int64_t silent_us) { run_controller(now_utime() + silent_us); }
+void Px4BridgeModule::clock_stalled_for(int64_t stalled_us) { run_controller(now_utime() + stalled_us); }
 
 void Px4BridgeModule::handle(const mv::MessageParser::Received& r) {
   // Only the autopilot speaks for the vehicle (a ground station on the same link does not).

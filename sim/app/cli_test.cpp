@@ -171,6 +171,19 @@ TEST(MpcdeCli, LiveModeFliesADroneThroughThePx4BridgeProcess) {
   EXPECT_NE(bridge.str().find("takeoff -> fly"), std::string::npos) << bridge.str();
 }
 
+// The default demo with every drone behind its own PX4 bridge and test vehicle, from the ground:
+// it succeeds as the direct run does (docs/px4.md, modules/px4_bridge/README.md: its paths).
+TEST(MpcdeCli, TheDefaultDemoFliesThroughThePx4BridgeToo) {
+  const Outcome o = run(std::string("run ") + MPCDE_SCENARIO_DIR + "/default.yaml --set bridge=mavlink --out /tmp/mpcde_px4_demo");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  std::ifstream in("/tmp/mpcde_px4_demo/result.json");
+  const nlohmann::json r = nlohmann::json::parse(in);
+  EXPECT_TRUE(r["success"].get<bool>()) << r.dump(2);
+  EXPECT_EQ(r["drones"].size(), 6u);
+  EXPECT_TRUE(r["collisions"].empty());
+  for (const auto& p : r["problems"]) EXPECT_NE(p["module"], "px4_bridge") << p.dump();
+}
+
 TEST(MpcdeCli, BatchRunsEverySeedOfEveryVariantAndResumes) {
   const std::string suite = write_tiny_suite("mpcde_suite.yaml", 2, 1.5);
   std::filesystem::remove_all("/tmp/mpcde_batch");

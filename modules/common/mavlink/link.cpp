@@ -27,9 +27,7 @@ class UdpLink : public Link {
     local.sin_family = AF_INET;
     local.sin_addr.s_addr = htonl(INADDR_ANY);
     if (host.empty()) {
-      local.sin_port = htons(port);  // listen; the peer is whoever speaks
-      const int one = 1;
-      ::setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+      local.sin_port = htons(port);  // listen (a port another process holds fails to bind); the peer is whoever speaks
     } else {
       addrinfo hints{};
       hints.ai_family = AF_INET;

@@ -206,6 +206,15 @@ FaultSpec parse_fault(const ConfigNode& node, const Scenario& s) {
                                    [id](const DroneSpec& d) { return d.id == id; });
     if (!known) node.fail_key("drones", "no drone " + std::to_string(id) + " in the scenario");
   }
+  // A drone behind the PX4 bridge gets its ODOMETRY from the bridge, never from the simulator.
+  if (f.kind != K::kKill && f.target == channels::kOdometry) {
+    for (const DroneSpec& d : s.drones) {
+      if (d.bridge == "mavlink" && f.applies_to(d.id)) {
+        node.fail("drone " + std::to_string(d.id) + " flies through the PX4 bridge (bridge: mavlink): its ODOMETRY "
+                  "comes from its bridge, and a fault on it would not be injected");
+      }
+    }
+  }
   if (f.per_message()) {
     // A drop must say how often; the others strike every message unless told otherwise.
     f.share = f.kind == K::kDrop ? non_negative(node, "share", 0) : node.get_or<double>("share", 1.0);
@@ -363,10 +372,17 @@ void parse_module_sections(const ConfigNode& root, Scenario& s) {
     l->finish();
   }
   if (auto m = root.optional_child("modules")) {
+    const bool any_bridged = std::any_of(s.drones.begin(), s.drones.end(), [](const DroneSpec& d) { return d.bridge == "mavlink"; });
     for (const std::string& module : m->keys()) {
-      const StackModule& row = pilot_module(s, *m, module, module);
       const ConfigNode params = m->child(module);
-      row.check(params);  // errors name the scenario file and line
+      if (module == kPx4BridgeModule && any_bridged) {
+        px4_bridge::Params checked;
+        ParamSet set(module);
+        checked.declare(set);
+        set.load(params);  // errors name the scenario file and line
+      } else {
+        pilot_module(s, *m, module, module).check(params);
+      }
       YAML::Emitter text;
       text << params.yaml();
       s.module_params[module] = text.c_str();

@@ -209,7 +209,7 @@ struct Simulator::Impl {
     write_file_atomically(options.out_dir + "/params.yaml",
                           "# The parameters every module of this run ran with, on every drone: each module's\n"
                           "# defaults, then the scenario's modules: block.\n" +
-                              stack_params_yaml(scenario.pilot, scenario.module_params));
+                              stack_params_yaml(scenario.pilot, scenario.module_params) + bridge_params_yaml());
     const std::string log_path = options.out_dir + "/run.lcmlog";
     log = std::make_unique<lcm::LogFile>(log_path, "w");
     if (!log->good()) throw std::runtime_error("cannot write " + log_path);
@@ -262,7 +262,8 @@ struct Simulator::Impl {
                                         {}, mavlink::Encoder(1, 1)});
         if (!options.realtime) {
           d.mavlink->bridge = std::make_unique<px4_bridge::Px4BridgeModule>(
-              ModuleContext{*d.bus, spec.id, 0, &problems}, px4_bridge::Params{}, *d.mavlink->bridge_end);
+              ModuleContext{*d.bus, spec.id, 0, &problems}, px4_bridge_params(scenario.module_params),
+              *d.mavlink->bridge_end);
         }
       }
     }
@@ -278,6 +279,17 @@ struct Simulator::Impl {
       state.respawned_at_s.assign(drones.size(), std::nan(""));
       faults.push_back(state);
     }
+  }
+
+  // The PX4 bridge's section of params.yaml, when a drone flies through it.
+  std::string bridge_params_yaml() const {
+    for (const DroneSpec& d : scenario.drones) {
+      if (d.bridge != "mavlink") continue;
+      std::string yaml;
+      px4_bridge_params(scenario.module_params, &yaml, 2);
+      return std::string(kPx4BridgeModule) + ":\n" + yaml;
+    }
+    return "";
   }
 
   // Where a drone flown through the test vehicle stands before takeoff: under its start, its
@@ -785,6 +797,7 @@ struct Simulator::Impl {
         MavlinkTestVehicle& v = d.mavlink->vehicle;
         const Setpoint sp = v.command(now, state.position, yaw_of(state.attitude), state.velocity.z());
         if (!v.resting()) d.quad.step(dt, controller.compute(state, sp));  // disarmed on the ground: still
+        d.quad.stand_on(v.ground_z());
         continue;
       }
       const bool was_holding = d.link.holding();

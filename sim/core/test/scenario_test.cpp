@@ -90,6 +90,16 @@ TEST(Scenario, EachDroneFliesDirectOrThroughTheMavlinkBridge) {
   EXPECT_EQ(s.drones[0].bridge, "mavlink");
   EXPECT_EQ(s.drones[1].bridge, "direct");
   EXPECT_EQ(error_of(kBase, {"bridge=px4"}), "--set bridge=px4: key 'bridge': 'px4' is neither direct nor mavlink");
+  // The bridge's parameters, for a scenario that flies one.
+  EXPECT_EQ(parse_scenario(kBase, "s.yaml", {"bridge=mavlink", "modules.px4_bridge.takeoff_speed_mps=0.5"})
+                .module_params.count("px4_bridge"),
+            1u);
+  EXPECT_NE(error_of(kBase, {"modules.px4_bridge.takeoff_speed_mps=0.5"}).find("no module 'px4_bridge'"),
+            std::string::npos);
+  EXPECT_NE(error_of(kBase, {"bridge=mavlink", "modules.px4_bridge.takeoff_speed_mps=9"}).find("takeoff_speed_mps"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kBase) + "faults: [{drop: ODOMETRY, share: 0.3}]\n", {"bridge=mavlink"}).find("its ODOMETRY comes from its bridge"),
+            std::string::npos);
 }
 
 TEST(Scenario, UnknownKey) {

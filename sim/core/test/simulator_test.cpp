@@ -215,9 +215,13 @@ TEST(Simulator, ADroneBehindThePx4BridgeTakesOffFromTheGroundAndArrives) {
   RunOptions options;
   options.out_dir = temp_dir("px4");
   const Scenario s = load_scenario(std::string(MPCDE_SCENARIO_DIR) + "/single_open.yaml",
-                                   {"pilot=scripted", "bridge=mavlink"});
+                                   {"pilot=scripted", "bridge=mavlink", "modules.px4_bridge.takeoff_speed_mps=0.8"});
   const auto r = Simulator(s, options).run();
   EXPECT_TRUE(r["success"].get<bool>()) << r.dump(2);
+  // The bridge ran with the scenario's parameter, and params.yaml says so.
+  const std::string params = file_bytes(options.out_dir + "/params.yaml");
+  EXPECT_NE(params.find("px4_bridge:\n"), std::string::npos) << params;
+  EXPECT_NE(params.find("takeoff_speed_mps: 0.8"), std::string::npos) << params;
   // The climb from the ground (centre 0.25 m up) to 1.2 m comes before the 10 m.
   EXPECT_GT(r["drones"][0]["path_length_m"].get<double>(), 10.2);
   EXPECT_TRUE(r["problems"].empty()) << r["problems"].dump();

@@ -159,28 +159,36 @@ setpoint::Setpoint MavlinkTestVehicle::command(int64_t now, const Eigen::Vector3
     hold_.position = position;
     return hold_;
   }
-  // Airborne once it climbs; down when, landing, it reaches the ground.
+  // Airborne once it climbs; down when it comes to the ground slowly, in any mode (PX4's land
+  // detector), and disarmed after disarm_after_land_s there.
   constexpr double kTouchdownM = 0.03;
-  if (on_ground_ && vertical_speed > 0.1) on_ground_ = false;
-  if (mode_ == Mode::kOffboard) return *offboard_;
-  setpoint::Setpoint sp = hold_;
-  if (mode_ == Mode::kLand) {
-    // Down at the land speed, slowing over the last metre as PX4 does near the ground (the
-    // simulated world has no ground to stop it), the target never under the ground.
-    const double speed = std::min(params_.land_speed_mps, std::max(0.1, position.z() - ground_z_));
-    sp.position.z() = std::max(ground_z_, position.z() - 0.3 * speed);
-    sp.velocity = Eigen::Vector3d(0, 0, position.z() > ground_z_ + kTouchdownM ? -speed : 0.0);
-    if (position.z() <= ground_z_ + kTouchdownM && std::abs(vertical_speed) < 0.2 && touchdown_utime_ < 0) {
-      touchdown_utime_ = now;
-    }
+  if (on_ground_ && vertical_speed > 0.1) {
+    on_ground_ = false;
+    touchdown_utime_ = -1;
   }
-  if (touchdown_utime_ >= 0) {
+  if (!on_ground_ && position.z() <= ground_z_ + kTouchdownM && std::abs(vertical_speed) < 0.2) {
     on_ground_ = true;
-    if (now - touchdown_utime_ >= us(params_.disarm_after_land_s)) {
-      armed_ = false;
-      enter(Mode::kHold, now);
-      say(mv::mav_severity::kInfo, "Landing detected: disarmed");
-    }
+    touchdown_utime_ = now;
+  }
+  setpoint::Setpoint sp = mode_ == Mode::kOffboard ? *offboard_ : hold_;
+  if (mode_ == Mode::kLand) {
+    // Down at the land speed, slowing over the last metre as PX4 does near the ground.
+    const double speed = std::min(params_.land_speed_mps, std::max(0.1, position.z() - ground_z_));
+    sp.position = hold_.position;
+    sp.position.z() = position.z() - 0.3 * speed;
+    sp.velocity = Eigen::Vector3d(0, 0, -speed);
+  }
+  // The ground: nothing is flown into it (the simulated world has no floor to stop the vehicle).
+  if (sp.position.z() <= ground_z_) {
+    sp.position.z() = ground_z_;
+    sp.velocity.z() = std::max(0.0, sp.velocity.z());
+    sp.acceleration.z() = std::max(0.0, sp.acceleration.z());
+  }
+  if (touchdown_utime_ >= 0 && now - touchdown_utime_ >= us(params_.disarm_after_land_s)) {
+    armed_ = false;
+    touchdown_utime_ = -1;
+    enter(Mode::kHold, now);
+    say(mv::mav_severity::kInfo, "Landing detected: disarmed");
   }
   return sp;
 }

@@ -129,4 +129,10 @@ QuadrotorState Quadrotor::hovering_at(const Eigen::Vector3d& p, double yaw,
   return s;
 }
 
+void Quadrotor::stand_on(double ground_z) {
+  if (state_.position.z() >= ground_z) return;
+  state_.position.z() = ground_z;
+  state_.velocity.z() = std::max(0.0, state_.velocity.z());
+}
+
 }  // namespace mpcde::sim

@@ -56,6 +56,21 @@ TEST_P(Model, FreeFallMatchesTheAnalyticSolutionWithDrag) {
   EXPECT_EQ(quad.state().thrust_accel, 0);
 }
 
+TEST_P(Model, AFallStopsOnTheGroundItStandsOn) {
+  params_.min_thrust_to_weight = 0;
+  Quadrotor quad(params_, Quadrotor::hovering_at({1, 2, 1.0}, 0.3, params_));
+  const AttitudeCommand cut{0, quad.state().attitude, 0};
+  for (int i = 0; i < steps_in(2.0, dt()); ++i) {
+    quad.step(dt(), cut);
+    quad.stand_on(0.25);
+    EXPECT_GE(quad.state().position.z(), 0.25);
+  }
+  EXPECT_DOUBLE_EQ(quad.state().position.z(), 0.25);  // fallen 0.75 m in 0.4 s, then resting
+  EXPECT_LE(quad.state().velocity.z(), 0.0);
+  EXPECT_GE(quad.state().velocity.z(), -params_.gravity * dt() * 1.01);  // what one step adds, no more
+  EXPECT_NEAR(quad.state().position.x(), 1, 1e-12);
+}
+
 TEST_P(Model, ZeroThrustCommandIsClampedToTheMinimum) {
   Quadrotor quad(params_, Quadrotor::hovering_at({0, 0, 100}, 0, params_));
   const double duration = 1.0;

@@ -180,6 +180,9 @@ struct Loop {
     vehicle_received += int64_t(heard.size());
     for (const auto& r : vehicle_parser.feed(heard.data(), heard.size())) {
       if (deaf_to_setpoints && std::holds_alternative<mv::SetPositionTargetLocalNed>(r.message)) continue;
+      if (const auto* c = std::get_if<mv::CommandLong>(&r.message); c && deaf_to_land && c->command == mv::mav_cmd::kNavLand) {
+        continue;
+      }
       vehicle.receive(now, r.message, replies);
     }
     // The physics, 2 ms at a time.
@@ -188,6 +191,7 @@ struct Loop {
       const QuadrotorState& s = quad.state();
       const setpoint::Setpoint sp = vehicle.command(t, s.position, yaw_of(s.attitude), s.velocity.z());
       if (!vehicle.resting()) quad.step(0.002, controller.compute(s, sp));
+      quad.stand_on(vehicle.ground_z());
     }
     if (current() == "landing" || current() == "landed") lowest = std::min(lowest, height());
   }
@@ -231,7 +235,7 @@ struct Loop {
   std::vector<uint8_t> garbage;
   int64_t vehicle_sent = 0, vehicle_received = 0;
   int64_t now = 0;
-  bool planner_on = true, estimate_on = true, link_cut = false, deaf_to_setpoints = false;
+  bool planner_on = true, estimate_on = true, link_cut = false, deaf_to_setpoints = false, deaf_to_land = false;
   setpoint::Mode planner_mode = setpoint::Mode::kTrack;
   std::optional<odometry_t> odometry;
   std::vector<std::string> states, reasons;
@@ -345,6 +349,36 @@ TEST(Px4BridgeLoop, StandsByWhenTheVehicleDropsOffboard) {
   EXPECT_EQ(loop.vehicle.mode(), MavlinkTestVehicle::Mode::kHold);
 }
 
+TEST(Px4BridgeLoop, ALostLinkWhileThePilotFliesLeavesItThePilots) {
+  Loop loop;
+  loop.take_off();
+  loop.deaf_to_setpoints = true;
+  ASSERT_TRUE(loop.run_until("pilot_control", 3)) << loop.current();
+  loop.link_cut = true;
+  loop.run_for(3);
+  EXPECT_EQ(loop.current(), "pilot_control");
+  EXPECT_NE(loop.reason().find("link lost"), std::string::npos) << loop.reason();
+  loop.link_cut = false;
+  loop.run_for(3);
+  EXPECT_EQ(loop.current(), "pilot_control");  // no land command: the pilot has it
+  EXPECT_EQ(loop.vehicle.mode(), MavlinkTestVehicle::Mode::kHold);
+  EXPECT_TRUE(loop.vehicle.armed());
+}
+
+TEST(Px4BridgeLoop, ALandTheVehicleNeverAnswersIsFlownDownAndDisarmed) {
+  Loop loop;
+  loop.take_off();
+  loop.deaf_to_land = true;  // NAV_LAND never reaches the vehicle
+  loop.planner_mode = setpoint::Mode::kLand;
+  ASSERT_TRUE(loop.run_until("landing", 1));
+  ASSERT_TRUE(loop.run_until("landed", 20)) << loop.current() << ": " << loop.reason();
+  EXPECT_NE(loop.reason().find("land refused (no answer): descending on offboard setpoints"), std::string::npos)
+      << loop.reason();
+  EXPECT_FALSE(loop.vehicle.armed());
+  EXPECT_NEAR(loop.height(), 0.2, 0.03);
+  EXPECT_GT(loop.lowest, 0.17);
+}
+
 TEST(Px4BridgeLoop, NoticesALostLinkAndLandsWhenItReturns) {
   Loop loop;
   loop.take_off();
@@ -365,7 +399,7 @@ TEST(Px4BridgeLoop, TheLinkWatchdogNoticesASilentVehicleWithNoStampComing) {
   loop.planner_on = false;  // nothing stamps the bridge's clock at all now
   loop.run_for(2);
   EXPECT_EQ(loop.current(), "fly");  // its clock stands still: nothing can be noticed
-  loop.bridge->vehicle_silent_for(2000000);  // what process mode's wall-clock watchdog calls
+  loop.bridge->clock_stalled_for(2000000);  // what process mode's wall-clock watchdog calls
   EXPECT_EQ(loop.current(), "link_lost");
 }
 

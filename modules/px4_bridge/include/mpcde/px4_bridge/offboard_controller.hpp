@@ -34,6 +34,7 @@ struct OffboardParams {
   double takeoff_reached_m = 0.1;      // m: this close to the takeoff height: the planner flies
   double battery_low_percent = 20;     // %: below it no takeoff, and a flight lands
   double goal_stop_speed_mps = 0.2;    // m/s: at the goal and slower: land
+  double land_speed_mps = 0.5;         // m/s: descent on its own setpoints when the vehicle refuses NAV_LAND
   int target_system = 1;               // the vehicle's MAVLink system id
   int target_component = 1;            // its autopilot's component id
 };
@@ -66,7 +67,7 @@ enum class State {
   kTakeoff,        // climbing to the mission's height on the bridge's own setpoints
   kFly,            // the planner's setpoints
   kHold,           // the planner's setpoints stale: holding where the vehicle was
-  kLanding,        // NAV_LAND sent: PX4 lands and disarms
+  kLanding,        // NAV_LAND sent: PX4 lands and disarms (refused: down on its own setpoints)
   kLanded,         // on the ground, disarmed, after a flight
   kRefused,        // the vehicle refused offboard or arming, or no takeoff (battery low)
   kPilotControl,   // the vehicle left offboard or disarmed on its own: the bridge stands by
@@ -158,6 +159,8 @@ class OffboardController {
   int64_t stream_since_ = -1;         // when the setpoint stream began
   int64_t next_setpoint_utime_ = 0;
   int64_t next_heartbeat_utime_ = 0;
+  bool descending_ = false;           // landing on its own setpoints (NAV_LAND refused)
+  int64_t last_tick_utime_ = -1;
 };
 
 }  // namespace mpcde::px4_bridge

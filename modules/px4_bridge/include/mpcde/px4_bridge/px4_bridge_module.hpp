@@ -32,9 +32,10 @@ class Px4BridgeModule : public Module {
 
   // Reads what the vehicle sent, answers it, sends what is due. Returns whether bytes came.
   bool poll_link();
-  // Process mode's watchdog: the vehicle silent for SILENT_US of wall time. The state machine
-  // runs on at module time plus that, so that a dead link is noticed with no stamp coming.
-  void vehicle_silent_for(int64_t silent_us);
+  // Process mode's watchdog: module time has stood still for STALLED_US of wall time (no stamp
+  // from the vehicle or the planner). The state machine runs on at module time plus that, so
+  // that a dead link, or an estimate that stopped while heartbeats go on, is noticed.
+  void clock_stalled_for(int64_t stalled_us);
   const OffboardController& controller() const { return controller_; }
   int64_t setpoints_sent() const { return setpoints_sent_; }
 

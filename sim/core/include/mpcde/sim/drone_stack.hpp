@@ -3,6 +3,7 @@
 // here, so that `mpcde run` always flies the most complete pipeline there is.
 #pragma once
 
+#include "mpcde/px4_bridge/px4_bridge_module.hpp"
 #include "mpcde/runtime/config.hpp"
 #include "mpcde/runtime/module.hpp"
 
@@ -39,6 +40,12 @@ using ModuleParams = std::map<std::string, std::string>;
 // Every module of PILOT's stack with the values it runs with (defaults, then PARAMS), as one
 // YAML mapping: module name, then its parameters.
 std::string stack_params_yaml(const std::string& pilot, const ModuleParams& params);
+
+// The PX4 bridge of a drone flown through the MAVLink test vehicle (bridge: mavlink) stands beside
+// the pilot's stack (it needs the vehicle's link): its parameters, the scenario's
+// modules.px4_bridge over its defaults, as values and as YAML; a bad one is a ConfigError.
+inline constexpr const char* kPx4BridgeModule = "px4_bridge";
+px4_bridge::Params px4_bridge_params(const ModuleParams& params, std::string* yaml = nullptr, int indent = 0);
 
 // Builds module M of a pilot on BUS with its modelled compute latency and parameters; its
 // problems are counted in PROBLEMS, if given.

@@ -65,6 +65,7 @@ class MavlinkTestVehicle {
   bool resting() const { return !armed_ && on_ground_; }
   Mode mode() const { return mode_; }
   double battery_percent() const { return battery_percent_; }
+  double ground_z() const { return ground_z_; }  // m: its centre's height standing on the ground
   void set_battery_percent(double p) { battery_percent_ = p; }
   // What it said (STATUSTEXT), oldest first, for the simulator's log.
   std::vector<std::string> take_events();

@@ -46,6 +46,10 @@ class Quadrotor {
   // zero attitude quaternion holds the present attitude.
   void step(double dt, const AttitudeCommand& cmd);
 
+  // Ground contact for a vehicle that takes off and lands (the simulator's MAVLink test vehicle):
+  // its centre cannot go below GROUND_Z, where it stops falling.
+  void stand_on(double ground_z);
+
   const QuadrotorState& state() const { return state_; }
   const QuadrotorParams& params() const { return params_; }
 

@@ -42,14 +42,14 @@ std::vector<uint8_t> frame_bytes(const Frame& frame, uint8_t crc_extra);
 struct ParseCounts {
   int64_t frames = 0;            // good frames of known messages
   int64_t bad_checksum = 0;      // a known message whose checksum did not match
-  int64_t unknown_message = 0;   // a message id this codec does not decode (skipped whole)
+  int64_t unknown_message = 0;   // a message id this codec does not decode, skipped whole: a vehicle
+                                 // streams many, so they are ignored, not refused
   int64_t signed_refused = 0;    // signed frames: signing is not supported
   int64_t mavlink1 = 0;          // MAVLink 1 frames: this side speaks MAVLink 2 only
   int64_t bad_flags = 0;         // an incompatibility flag this codec does not know
   int64_t garbage_bytes = 0;     // bytes outside any frame
-  int64_t rejected() const {
-    return bad_checksum + unknown_message + signed_refused + mavlink1 + bad_flags;
-  }
+  // What was refused as bad input (unknown message ids are not).
+  int64_t rejected() const { return bad_checksum + signed_refused + mavlink1 + bad_flags; }
 };
 
 // Splits a byte stream (a serial line, or datagrams one after another) into frames. CRC_EXTRA
