@@ -2,6 +2,15 @@
 // MAVLink (README.md). The operator's side, to a running bridge: --go X,Y,Z repeats the drone's
 // MISSION (the go) at 1 Hz until interrupted; --land sends the land command and exits. Both stamp
 // their messages in the drone's clock, its newest ODOMETRY's.
+#include <poll.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <csignal>
+#include <iostream>
+#include <optional>
+
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/px4_bridge/px4_bridge_module.hpp"
 #include "mpcde/runtime/bus.hpp"
@@ -10,22 +19,17 @@
 #include "mpcde/runtime/decoding.hpp"
 #include "mpcde/runtime/inputs.hpp"
 
-#include <CLI/CLI.hpp>
-#include <poll.h>
-#include <spdlog/spdlog.h>
-
-#include <chrono>
-#include <csignal>
-#include <iostream>
-#include <optional>
-
 namespace {
 
 volatile std::sig_atomic_t stop_requested = 0;
-void request_stop(int) { stop_requested = 1; }
+void request_stop(int) {
+  stop_requested = 1;
+}
 
 using Clock = std::chrono::steady_clock;
-int64_t micros(Clock::duration d) { return std::chrono::duration_cast<std::chrono::microseconds>(d).count(); }
+int64_t micros(Clock::duration d) {
+  return std::chrono::duration_cast<std::chrono::microseconds>(d).count();
+}
 
 // The drone's clock as its bus shows it: the newest ODOMETRY's stamp.
 class DroneClock {
@@ -54,7 +58,8 @@ class DroneClock {
 };
 
 int no_clock(int drone_id) {
-  std::cerr << "mpcde-px4-bridge: no ODOMETRY on drone " << drone_id << "'s bus in 3 s: is its bridge running?\n";
+  std::cerr << "mpcde-px4-bridge: no ODOMETRY on drone " << drone_id
+            << "'s bus in 3 s: is its bridge running?\n";
   return 1;
 }
 
@@ -88,7 +93,8 @@ int send_mission(mpcde::Bus& bus, int drone_id, mpcde::mission_v3_t mission) {
     last = utime;
     mission.utime = *utime;
     bus.lcm().publish(mpcde::channels::kMission, &mission);
-    if (sent == 0) std::cout << "mission sent to drone " << drone_id << ", repeated every second (Ctrl-C ends it)\n";
+    if (sent == 0)
+      std::cout << "mission sent to drone " << drone_id << ", repeated every second (Ctrl-C ends it)\n";
     for (auto until = Clock::now() + std::chrono::seconds(1); Clock::now() < until && !stop_requested;) {
       bus.handle_one(100);
     }
@@ -115,20 +121,25 @@ int main(int argc, char** argv) {
   mission.swarm_clearance_m = 0.7;
   app.add_option("--drone", drone_id, "this drone's id")->check(CLI::Range(1, 250));
   app.add_option("--lcm-url", url, "bus URL (default: $LCM_DEFAULT_URL)");
-  app.add_option("--mavlink", mavlink_url,
-                 "the vehicle's link: udp://HOST:PORT, udp://:PORT (listen), serial:DEVICE[:BAUD] or /dev/...[:BAUD]");
+  app.add_option(
+      "--mavlink", mavlink_url,
+      "the vehicle's link: udp://HOST:PORT, udp://:PORT (listen), serial:DEVICE[:BAUD] or /dev/...[:BAUD]");
   app.add_option("--params", params_file, "YAML parameter file");
   app.add_option("--set", overrides, "KEY=VALUE parameter override (repeatable)");
   app.add_flag("--print-params", print_params, "print the parameter table (Markdown) and exit");
   app.add_flag("--land", land, "send the running bridge of --drone the operator's land command, and exit");
-  app.add_option("--go", go, "X,Y,Z: the goal in W (m); repeat the drone's MISSION at 1 Hz (the go) until Ctrl-C")
-      ->delimiter(',')->expected(3);
+  app.add_option("--go", go,
+                 "X,Y,Z: the goal in W (m); repeat the drone's MISSION at 1 Hz (the go) until Ctrl-C")
+      ->delimiter(',')
+      ->expected(3);
   app.add_option("--goal-tolerance", mission.goal_tolerance_m, "with --go: arrival radius (m)");
   app.add_option("--max-vel", mission.max_velocity_mps, "with --go: speed limit (m/s)");
   app.add_option("--max-acc", mission.max_acceleration_mps2, "with --go: acceleration limit (m/s^2)");
   app.add_option("--max-yaw-rate", mission.max_yaw_rate_rad_s, "with --go: yaw-rate limit (rad/s)");
   app.add_option("--swarm-clearance", mission.swarm_clearance_m, "with --go: C_s (m)");
-  app.add_option("--geofence", geofence, "with --go: MINX,MINY,MINZ,MAXX,MAXY,MAXZ in W (m)")->delimiter(',')->expected(6);
+  app.add_option("--geofence", geofence, "with --go: MINX,MINY,MINZ,MAXX,MAXY,MAXZ in W (m)")
+      ->delimiter(',')
+      ->expected(6);
   CLI11_PARSE(app, argc, argv);
 
   px4_bridge::Params params;
@@ -151,7 +162,8 @@ int main(int argc, char** argv) {
     if (!go.empty()) {
       for (int k = 0; k < 3; ++k) mission.goal[k] = go[std::size_t(k)];
       mission.has_geofence = !geofence.empty();
-      for (std::size_t k = 0; k < geofence.size(); ++k) (k < 3 ? mission.geofence_min : mission.geofence_max)[k % 3] = geofence[k];
+      for (std::size_t k = 0; k < geofence.size(); ++k)
+        (k < 3 ? mission.geofence_min : mission.geofence_max)[k % 3] = geofence[k];
       return send_mission(bus, drone_id, mission);
     }
     if (mavlink_url.empty()) throw ConfigError("px4_bridge: --mavlink is required");

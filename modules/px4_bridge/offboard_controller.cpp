@@ -1,17 +1,21 @@
 #include "mpcde/px4_bridge/offboard_controller.hpp"
 
-#include "mpcde/mavlink/frames.hpp"
-
 #include <cmath>
 #include <sstream>
+
+#include "mpcde/mavlink/frames.hpp"
 
 namespace mpcde::px4_bridge {
 namespace {
 
 namespace mv = mavlink;
-int64_t us(double seconds) { return int64_t(std::llround(seconds * 1e6)); }
+int64_t us(double seconds) {
+  return int64_t(std::llround(seconds * 1e6));
+}
 
-bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+bool finite(const Eigen::Vector3d& v) {
+  return v.allFinite();
+}
 
 const char* result_name(uint8_t r) {
   switch (r) {
@@ -33,7 +37,9 @@ std::string seconds_text(int64_t utime) {
 }
 
 // The upper-triangle index of (row, col) in a 6x6 covariance stored as 21 values.
-int upper_index(int row, int col) { return row * 6 - row * (row - 1) / 2 + (col - row); }
+int upper_index(int row, int col) {
+  return row * 6 - row * (row - 1) / 2 + (col - row);
+}
 
 }  // namespace
 
@@ -62,7 +68,8 @@ std::optional<VehicleEstimate> estimate_from(const mv::Odometry& odom, std::stri
     return std::nullopt;
   }
   if (odom.child_frame_id != kBodyFrd && odom.child_frame_id != mv::mav_frame::kLocalNed) {
-    *why = "ODOMETRY velocity in frame " + std::to_string(odom.child_frame_id) + ", neither body FRD nor local NED";
+    *why = "ODOMETRY velocity in frame " + std::to_string(odom.child_frame_id) +
+           ", neither body FRD nor local NED";
     return std::nullopt;
   }
   const Eigen::Quaterniond q_nf(odom.q[0], odom.q[1], odom.q[2], odom.q[3]);
@@ -143,10 +150,13 @@ std::vector<OffboardController::Transition> OffboardController::take_transitions
 }
 
 bool OffboardController::in_flight() const {
-  return state_ == State::kTakeoff || state_ == State::kFly || state_ == State::kHold || state_ == State::kLanding;
+  return state_ == State::kTakeoff || state_ == State::kFly || state_ == State::kHold ||
+         state_ == State::kLanding;
 }
 
-bool OffboardController::offboard() const { return mv::px4_mode::main_of(custom_mode_) == mv::px4_mode::kMainOffboard; }
+bool OffboardController::offboard() const {
+  return mv::px4_mode::main_of(custom_mode_) == mv::px4_mode::kMainOffboard;
+}
 
 void OffboardController::on_heartbeat(int64_t now, const mv::Heartbeat& hb) {
   heartbeat_utime_ = now;
@@ -166,7 +176,9 @@ void OffboardController::on_sys_status(int64_t, const mv::SysStatus& status) {
   battery_percent_ = status.battery_remaining;
 }
 
-void OffboardController::on_extended_sys_state(int64_t, const mv::ExtendedSysState& s) { landed_state_ = s.landed_state; }
+void OffboardController::on_extended_sys_state(int64_t, const mv::ExtendedSysState& s) {
+  landed_state_ = s.landed_state;
+}
 
 void OffboardController::on_command_ack(int64_t, const mv::CommandAck& ack) {
   if (!pending_ || ack.command != pending_->id || ack.result == mv::mav_result::kInProgress) return;
@@ -175,7 +187,8 @@ void OffboardController::on_command_ack(int64_t, const mv::CommandAck& ack) {
   // The vehicle acknowledges after the change (and one link keeps its order): the next heartbeat
   // confirms it, and one that contradicts it trips the failsafes.
   if (ack.command == mv::mav_cmd::kDoSetMode) {
-    custom_mode_ = mv::px4_mode::custom_mode(uint8_t(std::lround(pending_->param2)), uint8_t(std::lround(pending_->param3)));
+    custom_mode_ = mv::px4_mode::custom_mode(uint8_t(std::lround(pending_->param2)),
+                                             uint8_t(std::lround(pending_->param3)));
   } else if (ack.command == mv::mav_cmd::kComponentArmDisarm) {
     armed_ = pending_->param1 > 0.5f;
   }
@@ -203,7 +216,8 @@ void OffboardController::request_land(int64_t now, const std::string& why) {
     return;
   }
   goal_.reset();  // on the ground: the go is withdrawn
-  if (state_ == State::kRequestOffboard || state_ == State::kArming) go(now, State::kStandby, why + ": no takeoff");
+  if (state_ == State::kRequestOffboard || state_ == State::kArming)
+    go(now, State::kStandby, why + ": no takeoff");
 }
 
 void OffboardController::land(int64_t now, const std::string& why) {
@@ -267,8 +281,8 @@ void OffboardController::check_failsafes(int64_t now) {
     }
     if (!offboard()) {
       go(now, State::kPilotControl,
-         "offboard dropped by the vehicle (now main mode " + std::to_string(mv::px4_mode::main_of(custom_mode_)) +
-             "): the bridge stands by");
+         "offboard dropped by the vehicle (now main mode " +
+             std::to_string(mv::px4_mode::main_of(custom_mode_)) + "): the bridge stands by");
       return;
     }
     if (battery_percent_ >= 0 && battery_percent_ < params_.battery_low_percent) {
@@ -288,8 +302,8 @@ void OffboardController::advance(int64_t now) {
   auto refusal = [&]() -> std::string {
     if (!pending_ || !pending_->result) return "";
     const uint8_t r = *pending_->result;
-    if (r == mv::mav_result::kAccepted || (r == mv::mav_result::kTemporarilyRejected &&
-                                           pending_->attempts < params_.command_attempts)) {
+    if (r == mv::mav_result::kAccepted ||
+        (r == mv::mav_result::kTemporarilyRejected && pending_->attempts < params_.command_attempts)) {
       return "";
     }
     return result_name(r);
@@ -320,7 +334,8 @@ void OffboardController::advance(int64_t now) {
           break;
         }
         go(now, State::kRequestOffboard);
-        command(now, mv::mav_cmd::kDoSetMode, mv::mav_mode_flag::kCustomModeEnabled, mv::px4_mode::kMainOffboard);
+        command(now, mv::mav_cmd::kDoSetMode, mv::mav_mode_flag::kCustomModeEnabled,
+                mv::px4_mode::kMainOffboard);
       }
       break;
     case State::kRequestOffboard:
@@ -374,9 +389,9 @@ void OffboardController::advance(int64_t now) {
         land(now, "at the goal");
       } else if (state_ == State::kFly && !fresh) {
         hold_ = hold_at(*estimate_);
-        go(now, State::kHold, "the planner's setpoints are stale (none for " +
-                                  seconds_text(planner_utime_ < 0 ? now - state_since_ : now - planner_utime_) +
-                                  "): holding");
+        go(now, State::kHold,
+           "the planner's setpoints are stale (none for " +
+               seconds_text(planner_utime_ < 0 ? now - state_since_ : now - planner_utime_) + "): holding");
       } else if (state_ == State::kHold && fresh) {
         go(now, State::kFly, "the planner's setpoints are back");
       } else if (state_ == State::kHold && now - state_since_ >= us(params_.stale_land_after_s)) {
@@ -406,8 +421,7 @@ void OffboardController::advance(int64_t now) {
     case State::kLanded:
     case State::kRefused:
     case State::kPilotControl:
-    case State::kLinkLost:
-      break;
+    case State::kLinkLost: break;
   }
 }
 
@@ -418,7 +432,8 @@ std::vector<mv::Message> OffboardController::tick(int64_t now) {
   last_tick_utime_ = std::max(last_tick_utime_, now);
   // Retry an unanswered (or temporarily rejected) command.
   if (pending_ && (!pending_->result || *pending_->result == mv::mav_result::kTemporarilyRejected) &&
-      pending_->attempts < params_.command_attempts && now - pending_->sent_utime >= us(params_.command_retry_s)) {
+      pending_->attempts < params_.command_attempts &&
+      now - pending_->sent_utime >= us(params_.command_retry_s)) {
     mv::CommandLong c;
     c.command = pending_->id;
     c.param1 = pending_->param1, c.param2 = pending_->param2, c.param3 = pending_->param3;
@@ -447,18 +462,14 @@ std::vector<mv::Message> OffboardController::tick(int64_t now) {
     case State::kLanding:  // ignored once PX4 lands; keeps it in place if it refused
       stream = &hold_;
       break;
-    case State::kTakeoff:
-      stream = &takeoff_;
-      break;
-    case State::kFly:
-      stream = planner_ ? &*planner_ : &hold_;
-      break;
-    default:
-      break;
+    case State::kTakeoff: stream = &takeoff_; break;
+    case State::kFly: stream = planner_ ? &*planner_ : &hold_; break;
+    default: break;
   }
   if (stream && now >= next_setpoint_utime_) {
     outbox_.push_back(setpoint_message(*stream, now, params_));
-    next_setpoint_utime_ = now + us(1.0 / params_.setpoint_rate_hz) - 500;  // half a millisecond early: no beat
+    next_setpoint_utime_ =
+        now + us(1.0 / params_.setpoint_rate_hz) - 500;  // half a millisecond early: no beat
   }
   std::vector<mv::Message> out;
   out.swap(outbox_);

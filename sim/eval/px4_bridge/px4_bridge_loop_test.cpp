@@ -1,9 +1,15 @@
 // mpcde-px4-bridge's module against the simulator's MAVLink test vehicle over real UDP sockets on
 // loopback, the vehicle flown by the simulator's quadrotor model and controller: each path of the
 // flight's state machine and each failsafe, from the ground and back to it.
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include <functional>
+
 #include "mpcde/mavlink/link.hpp"
-#include "mpcde/offboard_state_t.hpp"
 #include "mpcde/odometry_t.hpp"
+#include "mpcde/offboard_state_t.hpp"
 #include "mpcde/px4_bridge/px4_bridge_module.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/decoding.hpp"
@@ -12,12 +18,6 @@
 #include "mpcde/sim/controller.hpp"
 #include "mpcde/sim/mavlink_test_vehicle.hpp"
 #include "mpcde/sim/quadrotor.hpp"
-
-#include <gtest/gtest.h>
-#include <poll.h>
-#include <unistd.h>
-
-#include <functional>
 
 namespace mpcde::sim {
 namespace {
@@ -111,7 +111,8 @@ struct Loop {
   // A planner's SETPOINT toward GOAL from the bridge's ODOMETRY at 0.5 m/s.
   void fly_towards(int64_t t) {
     if (!planner_on || !odometry) return;
-    const Eigen::Vector3d p(odometry->pose.position[0], odometry->pose.position[1], odometry->pose.position[2]);
+    const Eigen::Vector3d p(odometry->pose.position[0], odometry->pose.position[1],
+                            odometry->pose.position[2]);
     const Eigen::Vector3d to_goal = goal - p;
     const double d = to_goal.norm();
     setpoint::Setpoint sp;
@@ -180,7 +181,8 @@ struct Loop {
     vehicle_received += int64_t(heard.size());
     for (const auto& r : vehicle_parser.feed(heard.data(), heard.size())) {
       if (deaf_to_setpoints && std::holds_alternative<mv::SetPositionTargetLocalNed>(r.message)) continue;
-      if (const auto* c = std::get_if<mv::CommandLong>(&r.message); c && deaf_to_land && c->command == mv::mav_cmd::kNavLand) {
+      if (const auto* c = std::get_if<mv::CommandLong>(&r.message);
+          c && deaf_to_land && c->command == mv::mav_cmd::kNavLand) {
         continue;
       }
       vehicle.receive(now, r.message, replies);
@@ -235,7 +237,8 @@ struct Loop {
   std::vector<uint8_t> garbage;
   int64_t vehicle_sent = 0, vehicle_received = 0;
   int64_t now = 0;
-  bool planner_on = true, estimate_on = true, link_cut = false, deaf_to_setpoints = false, deaf_to_land = false;
+  bool planner_on = true, estimate_on = true, link_cut = false, deaf_to_setpoints = false,
+       deaf_to_land = false;
   setpoint::Mode planner_mode = setpoint::Mode::kTrack;
   std::optional<odometry_t> odometry;
   std::vector<std::string> states, reasons;
@@ -372,7 +375,8 @@ TEST(Px4BridgeLoop, ALandTheVehicleNeverAnswersIsFlownDownAndDisarmed) {
   loop.planner_mode = setpoint::Mode::kLand;
   ASSERT_TRUE(loop.run_until("landing", 1));
   ASSERT_TRUE(loop.run_until("landed", 20)) << loop.current() << ": " << loop.reason();
-  EXPECT_NE(loop.reason().find("land refused (no answer): descending on offboard setpoints"), std::string::npos)
+  EXPECT_NE(loop.reason().find("land refused (no answer): descending on offboard setpoints"),
+            std::string::npos)
       << loop.reason();
   EXPECT_FALSE(loop.vehicle.armed());
   EXPECT_NEAR(loop.height(), 0.2, 0.03);
@@ -398,7 +402,7 @@ TEST(Px4BridgeLoop, TheLinkWatchdogNoticesASilentVehicleWithNoStampComing) {
   loop.link_cut = true;
   loop.planner_on = false;  // nothing stamps the bridge's clock at all now
   loop.run_for(2);
-  EXPECT_EQ(loop.current(), "fly");  // its clock stands still: nothing can be noticed
+  EXPECT_EQ(loop.current(), "fly");         // its clock stands still: nothing can be noticed
   loop.bridge->clock_stalled_for(2000000);  // what process mode's wall-clock watchdog calls
   EXPECT_EQ(loop.current(), "link_lost");
 }
