@@ -13,7 +13,9 @@
 #                seeds from the next change on
 #   seeds 91-110 the fifth report, run once (80a7ee6, the portable detector; docs/experiments.md
 #                6.9); development seeds from the next change on
-#   seeds 111-   the next report: raise the count; never run before a version is reported on them
+#   seeds 111-130 the sixth report, run once (the same method as the fifth; docs/experiments.md
+#                6.10); development seeds from the next change on
+#   seeds 131-   the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
 # yaw planner's watch (off by default; modules/yaw_planner/README.md), watchknown_* its looks at
 # tracked neighbours alone; comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
@@ -22,7 +24,7 @@
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 91-110
 name: generalisation
 families: [crossing, converging, overtaking, corridor, circle, random]
-seeds: {first: 1, count: 110}
+seeds: {first: 1, count: 130}
 variants:
   - {name: mpcde_v1.0, max_vel: 1.0}
   - {name: noyaw_v1.0, max_vel: 1.0, set: [modules.yaw_planner.planner=heading]}
