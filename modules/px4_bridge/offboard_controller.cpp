@@ -229,14 +229,28 @@ void OffboardController::land(int64_t now, const std::string& why) {
 
 void OffboardController::command(int64_t now, uint16_t id, float param1, float param2, float param3) {
   pending_ = Pending{id, param1, param2, param3, 0, -1, std::nullopt};
+  send_pending(now);
+}
+
+void OffboardController::send_pending(int64_t now) {
   mv::CommandLong c;
-  c.command = id;
-  c.param1 = param1, c.param2 = param2, c.param3 = param3;
+  c.command = pending_->id;
+  c.param1 = pending_->param1, c.param2 = pending_->param2, c.param3 = pending_->param3;
   c.target_system = uint8_t(params_.target_system);
   c.target_component = uint8_t(params_.target_component);
+  c.confirmation = uint8_t(pending_->attempts);  // 0 the first time, then each retry's number
   outbox_.push_back(c);
-  pending_->attempts = 1;
+  ++pending_->attempts;
   pending_->sent_utime = now;
+  pending_->result.reset();
+}
+
+bool OffboardController::link_up(int64_t now) const {
+  return heartbeat_utime_ >= 0 && now - heartbeat_utime_ <= us(params_.link_timeout_s);
+}
+
+bool OffboardController::estimate_fresh(int64_t now) const {
+  return estimate_utime_ >= 0 && now - estimate_utime_ <= us(params_.estimate_timeout_s);
 }
 
 setpoint::Setpoint OffboardController::hold_at(const VehicleEstimate& e) const {
@@ -249,9 +263,7 @@ setpoint::Setpoint OffboardController::hold_at(const VehicleEstimate& e) const {
 }
 
 void OffboardController::check_failsafes(int64_t now) {
-  const bool link_up = heartbeat_utime_ >= 0 && now - heartbeat_utime_ <= us(params_.link_timeout_s);
-  const bool estimate_fresh = estimate_utime_ >= 0 && now - estimate_utime_ <= us(params_.estimate_timeout_s);
-  if (heartbeat_utime_ >= 0 && !link_up && state_ != State::kLinkLost && state_ != State::kWaitVehicle) {
+  if (heartbeat_utime_ >= 0 && !link_up(now) && state_ != State::kLinkLost && state_ != State::kWaitVehicle) {
     const std::string why = "no heartbeat for " + seconds_text(now - heartbeat_utime_) + ": link lost";
     if (in_flight() || state_ == State::kArming) {
       go(now, State::kLinkLost, why);
@@ -262,7 +274,7 @@ void OffboardController::check_failsafes(int64_t now) {
     }
     return;
   }
-  if (estimate_utime_ >= 0 && !estimate_fresh) {
+  if (estimate_utime_ >= 0 && !estimate_fresh(now)) {
     const std::string why = "no estimate for " + seconds_text(now - estimate_utime_) + ": estimate lost";
     if (state_ == State::kTakeoff || state_ == State::kFly || state_ == State::kHold) {
       land(now, why);
@@ -296,8 +308,6 @@ void OffboardController::check_failsafes(int64_t now) {
 }
 
 void OffboardController::advance(int64_t now) {
-  const bool link_up = heartbeat_utime_ >= 0 && now - heartbeat_utime_ <= us(params_.link_timeout_s);
-  const bool estimate_fresh = estimate_utime_ >= 0 && now - estimate_utime_ <= us(params_.estimate_timeout_s);
   // A command's final refusal, or "" while it may still be accepted.
   auto refusal = [&]() -> std::string {
     if (!pending_ || !pending_->result) return "";
@@ -316,7 +326,7 @@ void OffboardController::advance(int64_t now) {
   const bool overdue = now - state_since_ > us(params_.command_retry_s * (params_.command_attempts + 1));
   switch (state_) {
     case State::kWaitVehicle:
-      if (link_up && estimate_fresh) {
+      if (link_up(now) && estimate_fresh(now)) {
         if (armed_) {
           go(now, State::kPilotControl, "the vehicle is armed already: the bridge stands by");
         } else {
@@ -434,16 +444,7 @@ std::vector<mv::Message> OffboardController::tick(int64_t now) {
   if (pending_ && (!pending_->result || *pending_->result == mv::mav_result::kTemporarilyRejected) &&
       pending_->attempts < params_.command_attempts &&
       now - pending_->sent_utime >= us(params_.command_retry_s)) {
-    mv::CommandLong c;
-    c.command = pending_->id;
-    c.param1 = pending_->param1, c.param2 = pending_->param2, c.param3 = pending_->param3;
-    c.target_system = uint8_t(params_.target_system);
-    c.target_component = uint8_t(params_.target_component);
-    c.confirmation = uint8_t(pending_->attempts);
-    outbox_.push_back(c);
-    ++pending_->attempts;
-    pending_->sent_utime = now;
-    pending_->result.reset();
+    send_pending(now);
   }
   if (now >= next_heartbeat_utime_) {
     mv::Heartbeat hb;

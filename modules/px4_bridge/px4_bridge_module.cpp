@@ -75,8 +75,9 @@ Px4BridgeModule::Px4BridgeModule(ModuleContext context, Params params, mv::Link&
 void Px4BridgeModule::on_setpoint(const flight_setpoint_t& msg) {
   const std::optional<setpoint::Setpoint> sp = setpoint::from_message(msg);
   if (!sp) throw BadInput("a setpoint with a value not finite or an unknown mode");
-  controller_.on_setpoint(std::max(now_utime(), msg.utime), *sp);
-  run_controller(std::max(now_utime(), msg.utime));
+  const int64_t now = std::max(now_utime(), msg.utime);
+  controller_.on_setpoint(now, *sp);
+  run_controller(now);
 }
 
 void Px4BridgeModule::on_mission(const mission_v3_t& msg) {

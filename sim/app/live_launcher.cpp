@@ -46,8 +46,8 @@ std::vector<LiveModule> live_stack(const Scenario& scenario, int id, const BusLa
   std::vector<LiveModule> out;
   for (const StackModule& m : drone_stack(scenario.pilot)) out.push_back({m.name, m.executable, {}});
   const auto drone = std::find_if(scenario.drones.begin(), scenario.drones.end(), [&](const DroneSpec& d) { return d.id == id; });
-  if (drone != scenario.drones.end() && drone->bridge == "mavlink") {
-    out.push_back({"px4_bridge", "mpcde-px4-bridge",
+  if (drone != scenario.drones.end() && drone->via_mavlink()) {
+    out.push_back({kPx4BridgeModule, kPx4BridgeExecutable,
                    {"--mavlink", "udp://127.0.0.1:" + std::to_string(layout.mavlink_port(id))}});
   }
   return out;

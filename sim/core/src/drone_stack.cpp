@@ -90,11 +90,15 @@ std::optional<ConfigNode> given_params(const StackModule& m, const ModuleParams&
 
 }  // namespace
 
+px4_bridge::Params px4_bridge_params(const ConfigNode* params, std::string* yaml, int indent) {
+  return params_of<px4_bridge::Px4BridgeModule>(kPx4BridgeModule, params, yaml, indent);
+}
+
 px4_bridge::Params px4_bridge_params(const ModuleParams& params, std::string* yaml, int indent) {
   const auto given = params.find(kPx4BridgeModule);
-  if (given == params.end()) return params_of<px4_bridge::Px4BridgeModule>(kPx4BridgeModule, nullptr, yaml, indent);
+  if (given == params.end()) return px4_bridge_params(nullptr, yaml, indent);
   const ConfigNode node = ConfigNode::load_string(given->second, std::string("modules.") + kPx4BridgeModule);
-  return params_of<px4_bridge::Px4BridgeModule>(kPx4BridgeModule, &node, yaml, indent);
+  return px4_bridge_params(&node, yaml, indent);
 }
 
 std::unique_ptr<Module> host_stack_module(const StackModule& m, Bus& bus, int drone_id,

@@ -209,7 +209,7 @@ FaultSpec parse_fault(const ConfigNode& node, const Scenario& s) {
   // A drone behind the PX4 bridge gets its ODOMETRY from the bridge, never from the simulator.
   if (f.kind != K::kKill && f.target == channels::kOdometry) {
     for (const DroneSpec& d : s.drones) {
-      if (d.bridge == "mavlink" && f.applies_to(d.id)) {
+      if (d.via_mavlink() && f.applies_to(d.id)) {
         node.fail("drone " + std::to_string(d.id) + " flies through the PX4 bridge (bridge: mavlink): its ODOMETRY "
                   "comes from its bridge, and a fault on it would not be injected");
       }
@@ -372,14 +372,10 @@ void parse_module_sections(const ConfigNode& root, Scenario& s) {
     l->finish();
   }
   if (auto m = root.optional_child("modules")) {
-    const bool any_bridged = std::any_of(s.drones.begin(), s.drones.end(), [](const DroneSpec& d) { return d.bridge == "mavlink"; });
     for (const std::string& module : m->keys()) {
       const ConfigNode params = m->child(module);
-      if (module == kPx4BridgeModule && any_bridged) {
-        px4_bridge::Params checked;
-        ParamSet set(module);
-        checked.declare(set);
-        set.load(params);  // errors name the scenario file and line
+      if (module == kPx4BridgeModule && s.any_via_mavlink()) {
+        px4_bridge_params(&params);  // errors name the scenario file and line
       } else {
         pilot_module(s, *m, module, module).check(params);
       }

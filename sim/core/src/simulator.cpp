@@ -222,7 +222,7 @@ struct Simulator::Impl {
     for (std::size_t i = 0; i < scenario.drones.size(); ++i) {
       const DroneSpec& spec = scenario.drones[i];
       const uint64_t seed = scenario.seed * 1000003ULL + uint64_t(spec.id);
-      const bool via_mavlink = spec.bridge == "mavlink";
+      const bool via_mavlink = spec.via_mavlink();
       drones.push_back(Drone{spec,
                              std::make_unique<Bus>(drone_url(spec)),
                              std::make_unique<BusTag>(BusTag{this, int(i)}),
@@ -283,13 +283,10 @@ struct Simulator::Impl {
 
   // The PX4 bridge's section of params.yaml, when a drone flies through it.
   std::string bridge_params_yaml() const {
-    for (const DroneSpec& d : scenario.drones) {
-      if (d.bridge != "mavlink") continue;
-      std::string yaml;
-      px4_bridge_params(scenario.module_params, &yaml, 2);
-      return std::string(kPx4BridgeModule) + ":\n" + yaml;
-    }
-    return "";
+    if (!scenario.any_via_mavlink()) return "";
+    std::string yaml;
+    px4_bridge_params(scenario.module_params, &yaml, 2);
+    return std::string(kPx4BridgeModule) + ":\n" + yaml;
   }
 
   // Where a drone flown through the test vehicle stands before takeoff: under its start, its

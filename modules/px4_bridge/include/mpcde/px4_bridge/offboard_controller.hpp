@@ -117,6 +117,10 @@ class OffboardController {
   void land(int64_t now, const std::string& why);
   // A command to send now and retry until acknowledged.
   void command(int64_t now, uint16_t id, float param1, float param2 = 0, float param3 = 0);
+  // Sends the pending command (again), counting the attempt.
+  void send_pending(int64_t now);
+  bool link_up(int64_t now) const;
+  bool estimate_fresh(int64_t now) const;
   void check_failsafes(int64_t now);
   void advance(int64_t now);
   setpoint::Setpoint hold_at(const VehicleEstimate& e) const;

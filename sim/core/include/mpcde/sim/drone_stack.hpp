@@ -45,6 +45,8 @@ std::string stack_params_yaml(const std::string& pilot, const ModuleParams& para
 // the pilot's stack (it needs the vehicle's link): its parameters, the scenario's
 // modules.px4_bridge over its defaults, as values and as YAML; a bad one is a ConfigError.
 inline constexpr const char* kPx4BridgeModule = "px4_bridge";
+inline constexpr const char* kPx4BridgeExecutable = "mpcde-px4-bridge";
+px4_bridge::Params px4_bridge_params(const ConfigNode* params, std::string* yaml = nullptr, int indent = 0);
 px4_bridge::Params px4_bridge_params(const ModuleParams& params, std::string* yaml = nullptr, int indent = 0);
 
 // Builds module M of a pilot on BUS with its modelled compute latency and parameters; its

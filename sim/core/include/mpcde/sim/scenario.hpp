@@ -24,6 +24,7 @@ struct DroneSpec {
   // How its setpoints reach the vehicle: "direct" (SETPOINT to the simulator's controller) or
   // "mavlink" (through mpcde-px4-bridge to the simulator's MAVLink test vehicle, from the ground).
   std::string bridge = "direct";
+  bool via_mavlink() const { return bridge == "mavlink"; }
 };
 
 struct VehicleSpec {
@@ -109,6 +110,13 @@ struct Scenario {
   bool log_images = false;  // DEPTH and RGB into run.lcmlog (large)
   bool log_maps = false;    // LOCAL_MAP into run.lcmlog (about 0.6 MB/s per drone)
   std::vector<FaultSpec> faults;
+  // Whether any drone flies through the PX4 bridge (bridge: mavlink).
+  bool any_via_mavlink() const {
+    for (const DroneSpec& d : drones) {
+      if (d.via_mavlink()) return true;
+    }
+    return false;
+  }
 };
 
 // Loads PATH, applies each "dotted.key=VALUE" override (VALUE in YAML), then SEED if given.
