@@ -4,24 +4,29 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc dnn)
 find_package(Protobuf REQUIRED)
 
-# The portable engine's convolution, one source built per instruction set. No FMA and no
-# contraction in either, so that their results are bit-identical (portable/conv_kernel.hpp).
-add_library(mpcde_conv_baseline OBJECT portable/conv_kernel.cpp)
-target_compile_definitions(mpcde_conv_baseline PRIVATE MPCDE_CONV_KERNEL=conv_baseline MPCDE_CONV_LANES=4)
-target_compile_options(mpcde_conv_baseline PRIVATE -ffp-contract=off)
-add_library(mpcde_conv_avx2 OBJECT portable/conv_kernel.cpp)
-target_compile_definitions(mpcde_conv_avx2 PRIVATE MPCDE_CONV_KERNEL=conv_avx2 MPCDE_CONV_LANES=8)
-target_compile_options(mpcde_conv_avx2 PRIVATE -mavx2 -mno-fma -ffp-contract=off)
-set_target_properties(mpcde_conv_baseline mpcde_conv_avx2 PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(MPCDE_FUZZ)
-  # Fuzzing covers its bounds (AddressSanitizer stays), not its branches: coverage counters in its
-  # inner loop would make the detector's harness run a few images a minute.
-  target_compile_options(mpcde_conv_baseline PRIVATE -fno-sanitize=fuzzer-no-link)
-  target_compile_options(mpcde_conv_avx2 PRIVATE -fno-sanitize=fuzzer-no-link)
-endif()
+# The portable engine's convolution, one source built per instruction set: NAME, vector LANES
+# (floats), PIXELS of a row at once, and the flags. No FMA and no contraction in any, so that
+# their results are bit-identical (portable/conv_kernel.hpp).
+set(MPCDE_CONV_OBJECTS)
+function(mpcde_conv_build name lanes pixels)
+  add_library(mpcde_${name} OBJECT portable/conv_kernel.cpp)
+  target_compile_definitions(mpcde_${name} PRIVATE MPCDE_CONV_KERNEL=${name} MPCDE_CONV_LANES=${lanes}
+                                                   MPCDE_CONV_PIXELS=${pixels})
+  target_compile_options(mpcde_${name} PRIVATE ${ARGN} -ffp-contract=off)
+  set_target_properties(mpcde_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(MPCDE_FUZZ)
+    # Fuzzing covers its bounds (AddressSanitizer stays), not its branches: coverage counters in
+    # its inner loop would make the detector's harness run a few images a minute.
+    target_compile_options(mpcde_${name} PRIVATE -fno-sanitize=fuzzer-no-link)
+  endif()
+  set(MPCDE_CONV_OBJECTS ${MPCDE_CONV_OBJECTS} $<TARGET_OBJECTS:mpcde_${name}> PARENT_SCOPE)
+endfunction()
+mpcde_conv_build(conv_baseline 4 4)
+mpcde_conv_build(conv_avx2 8 4 -mavx2 -mno-fma)
+mpcde_conv_build(conv_avx512 16 16 -mavx512f -mno-fma)
 
 add_library(mpcde_detector_algo box_detector.cpp localization.cpp portable/portable_net.cpp portable/onnx_subset.proto
-  $<TARGET_OBJECTS:mpcde_conv_baseline> $<TARGET_OBJECTS:mpcde_conv_avx2>)
+  ${MPCDE_CONV_OBJECTS})
 protobuf_generate(TARGET mpcde_detector_algo LANGUAGE cpp)
 target_include_directories(mpcde_detector_algo PUBLIC include PRIVATE portable ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(mpcde_detector_algo PUBLIC Eigen3::Eigen

@@ -23,6 +23,7 @@
 #include <regex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace mpcde::sim {
 namespace {
@@ -398,6 +399,8 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
   std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run%s on %d cores\n",
                suite.name.c_str(), jobs.size(), done_before, pending.size(), shard.c_str(),
                options.cores);
+  // The cores shared among the runs at a time, so that they do not wait on each other's threads.
+  const int threads_per_run = std::max(1, int(std::thread::hardware_concurrency()) / options.cores);
   const auto started = std::chrono::steady_clock::now();
   std::map<pid_t, const Job*> running;
   std::size_t next = 0, finished = 0;
@@ -413,7 +416,8 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
         write_file_atomically(scenario, generated_scenario(job));
       }
       std::vector<std::string> argv = {options.mpcde_bin, "run", scenario, "--seed",
-                                       std::to_string(job.seed), "--out", job.dir.string()};
+                                       std::to_string(job.seed), "--out", job.dir.string(), "--threads",
+                                       std::to_string(threads_per_run)};
       for (const auto& o : job.variant->overrides) {
         argv.push_back("--set");
         argv.push_back(o);

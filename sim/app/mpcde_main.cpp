@@ -94,6 +94,10 @@ int main(int argc, char** argv) {
   run->add_flag("--realtime", realtime, "live mode: modules as processes under procman, udpm buses");
   run->add_option("--base-port", base_port, "live mode: world bus port; drone i uses base + i");
   run->add_option("--set", overrides, "KEY=VALUE scenario override, dotted keys (repeatable)");
+  std::size_t threads = 0;
+  run->add_option("--threads", threads, "threads that render and step the drones (default 0: one per core); "
+                                        "the flight does not depend on it")
+      ->check(CLI::Range(0, 256));
   bool write_mcap = false;
   run->add_flag("--mcap", write_mcap, "also write the log as run.mcap, for Foxglove (mpcde-log mcap)");
 
@@ -210,6 +214,7 @@ int main(int argc, char** argv) {
     options.out_dir = out_dir;
     options.realtime = realtime;
     options.layout.base_port = base_port;
+    options.threads = threads;
     const auto started = std::chrono::steady_clock::now();
     const bool terminal = isatty(STDERR_FILENO);
     options.progress = [&, last = -1e9](const mpcde::sim::RunProgress& p) mutable {

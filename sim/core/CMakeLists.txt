@@ -8,7 +8,8 @@ add_library(mpcde_sim
   src/odometry_model.cpp
   src/scenario.cpp
   src/simulator.cpp
-  src/files.cpp)
+  src/files.cpp
+  src/worker_pool.cpp)
 target_include_directories(mpcde_sim PUBLIC include)
 target_link_libraries(mpcde_sim PUBLIC
   mpcde_runtime mpcde_sim_world mpcde_sim_dynamics nlohmann_json::nlohmann_json
@@ -17,7 +18,7 @@ target_link_libraries(mpcde_sim PUBLIC
 
 mpcde_add_test(sim_core_test
   SOURCES test/scenario_test.cpp test/comm_model_test.cpp test/simulator_test.cpp
-          test/encounter_generator_test.cpp
+          test/encounter_generator_test.cpp test/worker_pool_test.cpp
   LIBS mpcde_sim)
 target_compile_definitions(sim_core_test PRIVATE MPCDE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 

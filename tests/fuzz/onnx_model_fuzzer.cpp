@@ -47,8 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const int input_size = 8 + 2 * (data[0] % 8);
   const std::string bytes(reinterpret_cast<const char*>(data + 1), size - 1);
-  std::vector<KernelBuild> builds = {KernelBuild::kBaseline};
-  if (__builtin_cpu_supports("avx2")) builds.push_back(KernelBuild::kAvx2);
+  const std::vector<KernelBuild> builds = kernel_builds_here();
   std::vector<float> image(3 * input_size * input_size);
   for (std::size_t k = 0; k < image.size(); ++k) image[k] = float(k % 17) / 16;
   std::vector<std::vector<float>> outputs;

@@ -1,6 +1,7 @@
-// Compiled twice (see CMakeLists.txt): MPCDE_CONV_KERNEL names the function, MPCDE_CONV_LANES is
-// the vector width in floats, and the flags pick the instruction set. -ffp-contract=off keeps
-// every multiply and add apart in both.
+// Compiled once per build (see CMakeLists.txt): MPCDE_CONV_KERNEL names the function,
+// MPCDE_CONV_LANES is the vector width in floats, MPCDE_CONV_PIXELS the outputs of a row computed
+// together (enough independent sums to keep the adders busy), and the flags pick the instruction
+// set. -ffp-contract=off keeps every multiply and add apart in all of them.
 #include "conv_kernel.hpp"
 
 #include <cstring>
@@ -55,7 +56,7 @@ void block(const ConvShape& s, const float* input, const float* weights, const f
 
 void MPCDE_CONV_KERNEL(const ConvShape& s, const float* input, const float* weights, const float* bias,
                        float* output) {
-  constexpr int kPixels = 4;
+  constexpr int kPixels = MPCDE_CONV_PIXELS;
   const int blocks = (s.out_channels + kChannelBlock - 1) / kChannelBlock;
   const long block_weights = long(s.in_channels) * s.kernel_height * s.kernel_width * kChannelBlock;
   for (int b = 0; b < blocks; ++b) {
@@ -64,6 +65,9 @@ void MPCDE_CONV_KERNEL(const ConvShape& s, const float* input, const float* weig
     for (int y = 0; y < s.out_height; ++y) {
       int x = 0;
       for (; x + kPixels <= s.out_width; x += kPixels) block<kPixels>(s, input, w, bias_b, output, b, y, x);
+      if constexpr (kPixels > 4) {
+        for (; x + 4 <= s.out_width; x += 4) block<4>(s, input, w, bias_b, output, b, y, x);
+      }
       for (; x < s.out_width; ++x) block<1>(s, input, w, bias_b, output, b, y, x);
     }
   }

@@ -28,5 +28,6 @@ using ConvKernel = void (*)(const ConvShape& shape, const float* input, const fl
 
 void conv_baseline(const ConvShape&, const float*, const float*, const float*, float*);
 void conv_avx2(const ConvShape&, const float*, const float*, const float*, float*);
+void conv_avx512(const ConvShape&, const float*, const float*, const float*, float*);
 
 }  // namespace mpcde::detector::portable

@@ -24,6 +24,7 @@
 #include "mpcde/mavlink/link.hpp"
 #include "mpcde/px4_bridge/px4_bridge_module.hpp"
 #include "mpcde/sim/mavlink_test_vehicle.hpp"
+#include "mpcde/sim/worker_pool.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 #include <spdlog/spdlog.h>
@@ -32,6 +33,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <random>
 #include <thread>
@@ -113,6 +115,14 @@ struct Simulator::Impl {
     mavlink::Encoder encoder{1, 1};
   };
 
+  // A message a drone's bus carried that the world records or acts on, kept while the drones
+  // settle in parallel and heard after, in the order a serial settle would have heard it.
+  struct Heard {
+    int round;  // of the settle: a drone's bus is drained once per round
+    std::string channel;
+    std::vector<uint8_t> bytes;
+  };
+
   struct Drone {
     DroneSpec spec;
     std::unique_ptr<Bus> bus;
@@ -129,6 +139,8 @@ struct Simulator::Impl {
     // Live mode: each supervised command's restart count as its deputy last reported it.
     std::map<std::string, int32_t> restarts_heard;
     std::unique_ptr<MavlinkSide> mavlink;  // bridge: mavlink only
+    int settle_round = 0;
+    std::vector<Heard> heard;  // since the last hear_all()
   };
 
   // What each fault of the scenario has done, per fault (indices of scenario.faults), and per
@@ -157,6 +169,9 @@ struct Simulator::Impl {
   TrackingController controller;
   QuadrotorParams vehicle;
   std::vector<Drone> drones;
+  // The drones' rendering and settling run on every core: each drone's work touches only its own
+  // bus, modules and state.
+  std::unique_ptr<WorkerPool> pool;
   std::unique_ptr<Bus> world_bus;
   std::unique_ptr<BusTag> world_tag;
   std::unique_ptr<lcm::LogFile> log;
@@ -205,6 +220,8 @@ struct Simulator::Impl {
     }
 
     stack = &drone_stack(scenario.pilot);
+    const std::size_t threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+    pool = std::make_unique<WorkerPool>(std::min(scenario.drones.size(), threads));
     std::filesystem::create_directories(options.out_dir);
     write_file_atomically(options.out_dir + "/params.yaml",
                           "# The parameters every module of this run ran with, on every drone: each module's\n"
@@ -236,6 +253,9 @@ struct Simulator::Impl {
                              0,
                              0,
                              {},
+                             {},
+                             {},
+                             0,
                              {}});
       Drone& d = drones.back();
       fault_rngs.emplace_back(seed ^ 0xfa0170fa0170ULL);
@@ -305,18 +325,53 @@ struct Simulator::Impl {
     return sp;
   }
 
-  // Every message on every bus passes here: recorded, and acted on where the world must react.
+  // Every message on every bus passes here. The world bus's are recorded at once; a drone's, which
+  // may arrive on a worker thread, are kept if the world records or acts on them (hear_all).
   static void on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel, BusTag* tag) {
     Impl& sim = *tag->sim;
-    sim.record(*tag, channel, buffer);
-    if (tag->drone < 0) return;
+    if (tag->drone < 0) {
+      sim.record(*tag, channel, buffer->data, buffer->data_size);
+      return;
+    }
     Drone& drone = sim.drones[std::size_t(tag->drone)];
-    if (channel == channels::kSetpoint) {
-      if (!drone.mavlink) sim.apply_setpoint(drone, buffer);  // else the bridge takes it
-    } else if (channel == channels::kSwarmTrajectoryOut) {
-      sim.broadcast(tag->drone, buffer);
-    } else if (channel == channels::kProcmanStatus) {
-      sim.note_respawns(drone, buffer);
+    if (!sim.logged(channel) && channel != channels::kSetpoint && channel != channels::kSwarmTrajectoryOut &&
+        channel != channels::kProcmanStatus) {
+      return;
+    }
+    const auto* data = static_cast<const uint8_t*>(buffer->data);
+    drone.heard.push_back({drone.settle_round, channel, std::vector<uint8_t>(data, data + buffer->data_size)});
+  }
+
+  // What the drones' buses carried since the last call, in round order and, within a round, in
+  // drone order: recorded, and acted on where the world must react.
+  void hear_all() {
+    std::vector<std::size_t> next(drones.size(), 0);
+    for (bool left = true; left;) {
+      left = false;
+      int round = std::numeric_limits<int>::max();
+      for (std::size_t i = 0; i < drones.size(); ++i) {
+        if (next[i] < drones[i].heard.size()) round = std::min(round, drones[i].heard[next[i]].round);
+      }
+      for (std::size_t i = 0; i < drones.size(); ++i) {
+        for (; next[i] < drones[i].heard.size() && drones[i].heard[next[i]].round == round; ++next[i]) {
+          hear(i, drones[i].heard[next[i]]);
+          left = true;
+        }
+      }
+    }
+    for (Drone& d : drones) d.heard.clear();
+  }
+
+  void hear(std::size_t i, const Heard& h) {
+    Drone& drone = drones[i];
+    record(*drone.tag, h.channel, h.bytes.data(), h.bytes.size());
+    lcm::ReceiveBuffer buffer{const_cast<uint8_t*>(h.bytes.data()), uint32_t(h.bytes.size()), now};
+    if (h.channel == channels::kSetpoint) {
+      if (!drone.mavlink) apply_setpoint(drone, &buffer);  // else the bridge takes it
+    } else if (h.channel == channels::kSwarmTrajectoryOut) {
+      broadcast(int(i), &buffer);
+    } else if (h.channel == channels::kProcmanStatus) {
+      note_respawns(drone, &buffer);
     }
   }
 
@@ -341,20 +396,23 @@ struct Simulator::Impl {
     }
   }
 
-  void record(const BusTag& tag, const std::string& channel, const lcm::ReceiveBuffer* buffer) {
+  // Whether run.lcmlog keeps CHANNEL: what the channel table logs, images and maps if asked.
+  bool logged(const std::string& channel) const {
     const channels::ChannelSpec* spec = channels::find(channel);
     const bool image = channel == channels::kDepth || channel == channels::kRgb;
     const bool map = channel == channels::kLocalMap;
-    if (spec && !spec->logged && !(image && scenario.log_images) && !(map && scenario.log_maps)) {
-      return;
-    }
+    return !spec || spec->logged || (image && scenario.log_images) || (map && scenario.log_maps);
+  }
+
+  void record(const BusTag& tag, const std::string& channel, const void* data, std::size_t size) {
+    if (!logged(channel)) return;
     lcm::LogEvent event;
     event.eventnum = log_events++;
     event.timestamp = now;
     event.channel = (tag.drone < 0 ? std::string("WORLD") : "D" + std::to_string(drones[std::size_t(tag.drone)].spec.id)) +
                     "/" + channel;
-    event.datalen = int32_t(buffer->data_size);
-    event.data = buffer->data;
+    event.datalen = int32_t(size);
+    event.data = const_cast<void*>(data);
     log->writeEvent(&event);
   }
 
@@ -639,43 +697,30 @@ struct Simulator::Impl {
     for (const auto& msg : out) m.vehicle_end->send(m.encoder.encode(msg));
   }
 
-  // Moves the bytes between each bridge (hosted, or a process over UDP) and its test vehicle;
+  // Moves the bytes between D's bridge (hosted, or a process over UDP) and its test vehicle;
   // whether any moved.
-  bool pump_mavlink() {
-    bool moved = false;
-    for (Drone& d : drones) {
-      if (!d.mavlink) continue;
-      MavlinkSide& m = *d.mavlink;
-      if (m.bridge) moved |= m.bridge->poll_link();
-      const std::vector<uint8_t> bytes = m.vehicle_end->receive();
-      if (bytes.empty()) continue;
-      moved = true;
-      std::vector<mavlink::Message> replies;
-      for (const auto& r : m.parser.feed(bytes.data(), bytes.size())) m.vehicle.receive(now, r.message, replies);
-      for (const auto& r : replies) m.vehicle_end->send(m.encoder.encode(r));
-      for (const std::string& e : m.vehicle.take_events()) {
-        spdlog::info("sim: drone {}: test vehicle: {}", d.spec.id, e);
-      }
+  bool pump_mavlink(Drone& d) {
+    if (!d.mavlink) return false;
+    MavlinkSide& m = *d.mavlink;
+    bool moved = m.bridge && m.bridge->poll_link();
+    const std::vector<uint8_t> bytes = m.vehicle_end->receive();
+    if (bytes.empty()) return moved;
+    std::vector<mavlink::Message> replies;
+    for (const auto& r : m.parser.feed(bytes.data(), bytes.size())) m.vehicle.receive(now, r.message, replies);
+    for (const auto& r : replies) m.vehicle_end->send(m.encoder.encode(r));
+    for (const std::string& e : m.vehicle.take_events()) {
+      spdlog::info("sim: drone {}: test vehicle: {}", d.spec.id, e);
     }
-    return moved;
+    return true;
   }
 
   // Renders every drone's frame on all cores (the renderer is stateless and each drone has its
   // own noise stream, so the frames do not depend on the thread count), then publishes them in
   // drone order.
   template <class Frame, class Render>
-  std::vector<Frame> render_all(Render render) const {
+  std::vector<Frame> render_all(Render render) {
     std::vector<Frame> frames(drones.size());
-    const std::size_t workers =
-        std::min<std::size_t>(drones.size(), std::max(1u, std::thread::hardware_concurrency()));
-    std::vector<std::thread> pool;
-    for (std::size_t w = 1; w < workers; ++w) {
-      pool.emplace_back([&, w] {
-        for (std::size_t i = w; i < drones.size(); i += workers) frames[i] = render(i);
-      });
-    }
-    for (std::size_t i = 0; i < drones.size(); i += workers) frames[i] = render(i);
-    for (std::thread& t : pool) t.join();
+    pool->run(drones.size(), [&](std::size_t i) { frames[i] = render(i); });
     return frames;
   }
 
@@ -773,16 +818,20 @@ struct Simulator::Impl {
     }
   }
 
-  // Lets every module answer what was published, until every bus is quiet.
+  // Lets every module answer what was published, until every bus is quiet. No module hears another
+  // drone's bus, so the drones settle apart, in parallel; what they said is heard after.
   void settle_buses() {
-    for (bool busy = true; busy;) {
-      busy = world_bus->drain() > 0;
-      for (Drone& d : drones) {
-        busy |= d.bus->release_due(now) > 0;
+    world_bus->drain();  // only this process publishes there
+    pool->run(drones.size(), [this](std::size_t i) {
+      Drone& d = drones[i];
+      for (d.settle_round = 0;; ++d.settle_round) {
+        bool busy = d.bus->release_due(now) > 0;
         busy |= d.bus->drain() > 0;
+        busy |= pump_mavlink(d);
+        if (!busy) break;
       }
-      busy |= pump_mavlink();
-    }
+    });
+    hear_all();
   }
 
   void step_physics(int64_t dt_us) {
@@ -890,8 +939,12 @@ struct Simulator::Impl {
   void pace(std::chrono::steady_clock::time_point wall_start) {
     const auto due = wall_start + std::chrono::microseconds(now);
     while (std::chrono::steady_clock::now() < due) {
-      bool any = pump_mavlink();
-      for (Drone& d : drones) any |= d.bus->handle_one(0);
+      bool any = false;
+      for (Drone& d : drones) {
+        any |= pump_mavlink(d);
+        any |= d.bus->handle_one(0);
+      }
+      hear_all();
       if (!any) std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
   }

@@ -112,6 +112,47 @@ TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
   EXPECT_GE(counts.at("D1/STATUS_FLIGHT_BRIDGE"), 3);
 }
 
+// The drones render and settle on a pool of threads: the flight, its log and its result must not
+// depend on how many. Three MP-CDE drones on two threads share them unevenly, and under the ideal
+// comm model each drone's offers reach the others' buses (the order across drones matters).
+TEST(Simulator, TheThreadCountChangesNeitherTheLogNorTheResult) {
+  const Scenario three = parse_scenario(R"(name: three
+pilot: mpcde
+seed: 9
+duration_s: 3
+world:
+  bounds: {min: [-6, -6, 0], max: [6, 6, 3]}
+  random_forest: {count: 8, radius: [0.2, 0.3], min_gap: 1.0, keep_out_m: 1.5}
+drones:
+  - {id: 1, start: [-4, 0, 1.2], goal: [4, 0, 1.2]}
+  - {id: 2, start: [0, -4, 1.2], yaw: 1.57, goal: [0, 4, 1.2]}
+  - {id: 3, start: [4, 1, 1.2], yaw: 3.14, goal: [-4, 1, 1.2]}
+comm: {model: ideal}
+camera: {width: 64, height: 48, rgb_width: 64, rgb_height: 48}
+)", "three.yaml", {});
+  std::vector<std::string> logs, results, dirs;
+  for (std::size_t threads : {1, 2, 3}) {
+    RunOptions options;
+    options.out_dir = temp_dir("threads_" + std::to_string(threads));
+    options.threads = threads;
+    options.extra_modules = [](Bus& bus, int id) {
+      std::vector<std::unique_ptr<Module>> m;
+      m.push_back(std::make_unique<Broadcaster>(ModuleContext{bus, id}));
+      return m;
+    };
+    results.push_back(without_wall_clock(Simulator(three, options).run()).dump());
+    logs.push_back(file_bytes(options.out_dir + "/run.lcmlog"));
+    dirs.push_back(options.out_dir);
+  }
+  const auto counts = channel_counts(dirs[0] + "/run.lcmlog");
+  ASSERT_GT(counts.at("D3/SWARM_TRAJECTORY_IN"), 100);
+  ASSERT_GT(counts.at("D1/TRAJECTORY"), 2);
+  for (std::size_t k = 1; k < logs.size(); ++k) {
+    EXPECT_EQ(results[k], results[0]) << k + 1 << " threads";
+    EXPECT_TRUE(logs[k] == logs[0]) << k + 1 << " threads: the log differs";
+  }
+}
+
 TEST(Simulator, EachDronesMissionCarriesItsOwnSpeedLimitTheVehiclesOtherLimitsAndTheGeofence) {
   RunOptions options;
   options.out_dir = temp_dir("speed_limits");

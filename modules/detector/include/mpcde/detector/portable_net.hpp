@@ -1,7 +1,7 @@
 // A small ONNX engine of our own for the detector's network, so that a seed flies the same on
 // every x86-64 CPU: it has no run-time dispatch whose arithmetic depends on the instruction set.
-// Its kernels come in a baseline (SSE2) and an AVX2 build with bit-identical results; the AVX2
-// one runs where the CPU has it. It runs the operators of plain conv nets (see operators()) and
+// Its kernels come in a baseline (SSE2), an AVX2 and an AVX-512 build with bit-identical results;
+// the widest the CPU has runs. It runs the operators of plain conv nets (see operators()) and
 // refuses any other model clearly; BoxDetectorConfig::engine = "opencv" runs those.
 #pragma once
 
@@ -11,10 +11,14 @@
 
 namespace mpcde::detector {
 
-enum class KernelBuild { kBaseline, kAvx2 };
+enum class KernelBuild { kBaseline, kAvx2, kAvx512 };
 
-// kAvx2 where the CPU has AVX2, unless the environment sets MPCDE_KERNELS=baseline (for the test
-// that a flight does not depend on the build).
+// The builds this CPU runs, slowest (baseline) first.
+std::vector<KernelBuild> kernel_builds_here();
+// baseline, avx2, avx512.
+std::string kernel_build_name(KernelBuild build);
+// The fastest build here, unless the environment's MPCDE_KERNELS names another (for the test that
+// a flight does not depend on the build); std::runtime_error if it names none this CPU runs.
 KernelBuild default_kernel_build();
 
 class PortableNet {

@@ -30,6 +30,7 @@ struct RunOptions {
   std::string out_dir;                 // result.json and run.lcmlog go here (created)
   bool realtime = false;               // live mode: udpm buses, wall-clock pacing, no hosted modules
   BusLayout layout;                    // live mode bus addresses
+  std::size_t threads = 0;             // that render and step the drones; 0: one per core
   std::function<void(const RunProgress&)> progress;  // called about once per simulated second
   // Batch mode: modules to host on each drone's bus beside the pilot's stack (a user's own
   // module under trial, an instrument for a test).
