@@ -52,24 +52,25 @@ void block(const ConvShape& s, const float* input, const float* weights, const f
   }
 }
 
+// The outputs of row Y from X on, in blocks of PIXELS, then of halves of it down to one: the
+// narrow rows of a network's deep layers would otherwise go one output at a time.
+template <int PIXELS>
+void row_outputs(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output,
+         int channel_block, int y, int x) {
+  for (; x + PIXELS <= s.out_width; x += PIXELS) block<PIXELS>(s, input, weights, bias, output, channel_block, y, x);
+  if constexpr (PIXELS > 1) row_outputs<PIXELS / 2>(s, input, weights, bias, output, channel_block, y, x);
+}
+
 }  // namespace
 
 void MPCDE_CONV_KERNEL(const ConvShape& s, const float* input, const float* weights, const float* bias,
                        float* output) {
-  constexpr int kPixels = MPCDE_CONV_PIXELS;
   const int blocks = (s.out_channels + kChannelBlock - 1) / kChannelBlock;
   const long block_weights = long(s.in_channels) * s.kernel_height * s.kernel_width * kChannelBlock;
   for (int b = 0; b < blocks; ++b) {
     const float* w = weights + b * block_weights;
     const float* bias_b = bias + b * kChannelBlock;
-    for (int y = 0; y < s.out_height; ++y) {
-      int x = 0;
-      for (; x + kPixels <= s.out_width; x += kPixels) block<kPixels>(s, input, w, bias_b, output, b, y, x);
-      if constexpr (kPixels > 4) {
-        for (; x + 4 <= s.out_width; x += 4) block<4>(s, input, w, bias_b, output, b, y, x);
-      }
-      for (; x < s.out_width; ++x) block<1>(s, input, w, bias_b, output, b, y, x);
-    }
+    for (int y = 0; y < s.out_height; ++y) row_outputs<MPCDE_CONV_PIXELS>(s, input, w, bias_b, output, b, y, 0);
   }
 }
 
