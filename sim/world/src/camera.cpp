@@ -105,7 +105,9 @@ class FrameTracer {
               const Intrinsics& K, double reach)
       : world_(world), K_(K), origin_(pose.translation()), R_(pose.linear()),
         tiles_x_((K.width + kTile - 1) / kTile), tiles_(tiles_x_ * ((K.height + kTile - 1) / kTile)) {
-    for (int k : world.obstacles_near(origin_.head<2>(), reach)) {
+    // Nearest first, so that each tile's list is in the order raycast_among stops early in.
+    for (const World::RayCandidate& candidate : world.ray_candidates(world.obstacles_near(origin_.head<2>(), reach), origin_)) {
+      const int k = candidate.obstacle;
       const Prism& p = world.obstacles()[k];
       Eigen::Vector2d lo = p.center.array() - p.radius, hi = p.center.array() + p.radius;
       if (p.shape == Prism::Shape::kPolygon) {
@@ -115,7 +117,7 @@ class FrameTracer {
       const auto rect = rect_of_box({lo.x(), lo.y(), p.z_min}, {hi.x(), hi.y(), p.z_max});
       if (!rect) continue;
       for (int ty = rect->j0 / kTile; ty <= rect->j1 / kTile; ++ty) {
-        for (int tx = rect->i0 / kTile; tx <= rect->i1 / kTile; ++tx) tiles_[ty * tiles_x_ + tx].push_back(k);
+        for (int tx = rect->i0 / kTile; tx <= rect->i1 / kTile; ++tx) tiles_[ty * tiles_x_ + tx].push_back(candidate);
       }
     }
     for (const DroneBody& body : drones) {
@@ -232,7 +234,7 @@ class FrameTracer {
   Eigen::Vector3d origin_;
   Eigen::Matrix3d R_;
   int tiles_x_;
-  std::vector<std::vector<int>> tiles_;
+  std::vector<std::vector<World::RayCandidate>> tiles_;
   std::vector<DroneInView> drones_;
 };
 

@@ -26,9 +26,10 @@ void ObservedArea::observe(const World& world, const Eigen::Isometry3d& camera_p
   heading.normalize();
   const double cos_half = std::cos(std::atan(0.5 * intrinsics.width / intrinsics.fx));
 
-  const std::vector<int> near = world.obstacles_near(p.head<2>(), max_range_m);
+  const std::vector<int> near_ids = world.obstacles_near(p.head<2>(), max_range_m);
+  const std::vector<World::RayCandidate> near = world.ray_candidates(near_ids, p);
   std::vector<detail::PrismGeom> footprints;
-  for (int k : near) footprints.push_back(detail::prepare(world.obstacles()[k]));
+  for (int k : near_ids) footprints.push_back(detail::prepare(world.obstacles()[k]));
 
   auto cell_range = [&](double centre, double lo, int n) {
     const int a = int(std::floor((centre - max_range_m - lo) / cell_m_));

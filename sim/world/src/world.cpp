@@ -206,11 +206,29 @@ RayHit World::raycast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dire
   return hit.surface == RayHit::Surface::kNone ? RayHit{} : hit;
 }
 
-RayHit World::raycast_among(const std::vector<int>& candidates, const Eigen::Vector3d& origin,
+std::vector<World::RayCandidate> World::ray_candidates(const std::vector<int>& obstacles,
+                                                       const Eigen::Vector3d& origin) const {
+  std::vector<RayCandidate> out;
+  out.reserve(obstacles.size());
+  for (int i : obstacles) {
+    // A ray's entry point lies on the prism, at least its distance from the origin away; the
+    // margin covers the rounding of the entry's own computation.
+    out.push_back({std::max(0.0, detail::prism_sdf(impl_->geoms.at(std::size_t(i)), origin) - 1e-9), i});
+  }
+  std::sort(out.begin(), out.end(), [](const RayCandidate& a, const RayCandidate& b) {
+    return a.from_m < b.from_m || (a.from_m == b.from_m && a.obstacle < b.obstacle);
+  });
+  return out;
+}
+
+RayHit World::raycast_among(const std::vector<RayCandidate>& candidates, const Eigen::Vector3d& origin,
                             const Eigen::Vector3d& direction_unit, double max_range) const {
   RayHit hit = impl_->plane_hit(origin, direction_unit, max_range);
   hit.distance = std::min(max_range, hit.distance);
-  for (int i : candidates) impl_->test(i, origin, direction_unit, hit);
+  for (const RayCandidate& c : candidates) {
+    if (c.from_m > hit.distance) break;  // this one and every later one begin beyond the hit
+    impl_->test(c.obstacle, origin, direction_unit, hit);
+  }
   return hit.surface == RayHit::Surface::kNone ? RayHit{} : hit;
 }
 

@@ -171,7 +171,7 @@ TEST(World, RaycastAgreesWithExhaustiveSearch) {
     const double yaw = u(-M_PI, M_PI), pitch = u(-0.6, 0.6);
     const Vector3d o(x, y, z);
     const Vector3d d(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
-    const RayHit a = w.raycast(o, d, 8), b = w.raycast_among(every, o, d, 8);
+    const RayHit a = w.raycast(o, d, 8), b = w.raycast_among(w.ray_candidates(every, o), o, d, 8);
     ASSERT_EQ(a.surface, b.surface) << n;
     ASSERT_EQ(a.obstacle, b.obstacle) << n;
     if (a.surface != Surface::kNone) {

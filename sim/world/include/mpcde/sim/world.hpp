@@ -79,9 +79,19 @@ class World {
   // For callers that issue many queries around one place (a camera frame, an S_obs update):
   // indices, ascending, of the obstacles whose footprint comes within `range` of p.
   std::vector<int> obstacles_near(const Eigen::Vector2d& p, double range) const;
-  // raycast() against the listed obstacles only (plus floor and ceiling), without the broad
-  // phase: exact when the list holds every obstacle the ray can reach.
-  RayHit raycast_among(const std::vector<int>& candidates, const Eigen::Vector3d& origin,
+  // An obstacle to test rays from one origin against, with a lower bound (m) on how far along
+  // any ray from there it begins.
+  struct RayCandidate {
+    double from_m;
+    int obstacle;
+  };
+  // OBSTACLES (indices) for rays from ORIGIN, nearest first (ties by index).
+  std::vector<RayCandidate> ray_candidates(const std::vector<int>& obstacles, const Eigen::Vector3d& origin) const;
+  // raycast() against the candidates only (plus floor and ceiling), without the broad phase:
+  // exact when they hold every obstacle the ray can reach and come from ray_candidates() for
+  // ORIGIN, in its order (or a subsequence of it). The test stops at the first candidate that
+  // begins beyond the nearest hit so far.
+  RayHit raycast_among(const std::vector<RayCandidate>& candidates, const Eigen::Vector3d& origin,
                        const Eigen::Vector3d& direction_unit, double max_range) const;
 
  private:
