@@ -927,7 +927,8 @@ struct Simulator::Impl {
 
   // The hosted modules' problems, most frequent first (batch mode; live, each process logs its own).
   nlohmann::json problems_json() const {
-    std::vector<std::pair<ProblemTally::Key, int64_t>> rows(problems.counts().begin(), problems.counts().end());
+    const std::map<ProblemTally::Key, int64_t> counts = problems.counts();
+    std::vector<std::pair<ProblemTally::Key, int64_t>> rows(counts.begin(), counts.end());
     std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
     nlohmann::json out = nlohmann::json::array();
     for (const auto& [key, count] : rows) out.push_back({{"module", key.first}, {"kind", key.second}, {"count", count}});

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <memory>
 #include <optional>
 #include <set>
@@ -29,13 +30,21 @@ class BadInput : public std::runtime_error {
 
 // How often each module reported each kind of problem (a warning's text up to its first colon,
 // "rejected CHANNEL"), every one counted, not only those the log shows: the summary of a run.
+// Safe to add to from several threads (the simulator steps its drones' modules in parallel).
 class ProblemTally {
  public:
   using Key = std::pair<std::string, std::string>;  // module, kind
-  void add(const std::string& module, const std::string& kind) { ++counts_[{module, kind}]; }
-  const std::map<Key, int64_t>& counts() const { return counts_; }
+  void add(const std::string& module, const std::string& kind) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++counts_[{module, kind}];
+  }
+  std::map<Key, int64_t> counts() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return counts_;
+  }
 
  private:
+  mutable std::mutex mutex_;
   std::map<Key, int64_t> counts_;
 };
 
