@@ -69,8 +69,19 @@ GuidePathSearch::Node* GuidePathSearch::open_cell(const Eigen::Vector3i& cell) {
   return (node.state & kOpen) ? &node : nullptr;
 }
 
-std::optional<Eigen::Vector3i> GuidePathSearch::nearest_open_cell(const Eigen::Vector3i& cell,
-                                                                 int radius) {
+bool GuidePathSearch::in_sight_of(const Eigen::Vector3i& cell, const Eigen::Vector3d& start) const {
+  const Eigen::Vector3d from = window_.cell_center(cell);
+  const Eigen::Vector3d way = start - from;
+  const double length = way.norm();
+  const double step = 0.5 * window_.resolution;
+  for (double s = step; s < length; s += step) {
+    if (field_->distance(from + (s / length) * way, nullptr) < 0) return false;
+  }
+  return true;
+}
+
+std::optional<Eigen::Vector3i> GuidePathSearch::nearest_open_cell(const Eigen::Vector3i& cell, int radius,
+                                                                 const Eigen::Vector3d* start) {
   for (int r = 1; r <= radius; ++r) {
     std::optional<Eigen::Vector3i> best;
     int best_squared = std::numeric_limits<int>::max();
@@ -80,7 +91,8 @@ std::optional<Eigen::Vector3i> GuidePathSearch::nearest_open_cell(const Eigen::V
           if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;  // the shell
           const Eigen::Vector3i candidate = cell + Eigen::Vector3i(dx, dy, dz);
           const int squared = dx * dx + dy * dy + dz * dz;
-          if (squared < best_squared && open_cell(candidate)) {
+          if (squared < best_squared && open_cell(candidate) &&
+              (!start || in_sight_of(candidate, *start))) {
             best = candidate;
             best_squared = squared;
           }
@@ -213,9 +225,13 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
     open_cell(goal_cell);  // evaluates the unknown flag
     touch(index_of(goal_cell)).state |= kOpen;
   } else {
-    if (auto moved = nearest_open_cell(goal_cell, int(std::ceil(2 * clearances_.obstacle / res)))) {
-      goal_cell = *moved;
-    }
+    // One in the start's sight, if there is one: across a thin wall the nearest open cell can be
+    // the farthest to fly to, and which face of the wall is nearer can change with every replan
+    // (corridor seed 124 shuttled between them for 35 s).
+    const int radius = int(std::ceil(2 * clearances_.obstacle / res));
+    auto moved = nearest_open_cell(goal_cell, radius, &start);
+    if (!moved) moved = nearest_open_cell(goal_cell, radius, nullptr);
+    if (moved) goal_cell = *moved;
   }
   const Eigen::Vector3d goal_centre = window_.cell_center(goal_cell);
   const int64_t start_index = index_of(start_cell), goal_index = index_of(goal_cell);

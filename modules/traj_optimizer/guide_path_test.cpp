@@ -54,6 +54,26 @@ TEST(GuidePath, FindsAClearShortPathThroughAPillarWall) {
   EXPECT_LE(path->points.size(), 5u);  // shortcut to a few vertices
 }
 
+// A target just inside a thin wall (0.3 m thick, a row of pillars from the window's east edge to
+// x = 0.5) is nearer the wall's far face, but the drone is on the other side: the nearest open
+// cell across the wall is reached only by a 12 m way round the wall's west end. The target moves
+// to the drone's side instead (corridor seed 124 shuttled between the two for 35 s).
+TEST(GuidePath, ABlockedTargetMovesToTheStartsSideOfAThinWall) {
+  std::vector<test_support::Pillar> wall;
+  for (double x = 0.5; x <= 9.01; x += 0.1) wall.push_back({Eigen::Vector2d(x, 0), 0.15});
+  const PillarField field(kWindow, wall);
+  GuidePathSearch search(Clearances{});
+  const Eigen::Vector3d start(5, -1, 1), target(6, 0.1, 1);  // 0.45 m from the north face's open cells
+  const auto path = search.search(field, start, target);
+  ASSERT_TRUE(path);
+  EXPECT_FALSE(path->reached_target);
+  EXPECT_LT(path->points.back().y(), -0.15 - 0.4 + 0.05) << "the end lies on the start's side";
+  EXPECT_LT((path->points.back() - target).norm(), 0.8 + 0.1);
+  double length = 0;
+  for (std::size_t i = 1; i < path->points.size(); ++i) length += (path->points[i] - path->points[i - 1]).norm();
+  EXPECT_LT(length, 2.0);
+}
+
 TEST(GuidePath, AWayLongerThanTheBoundIsNotSought) {
   // The wall's only gap is 2.25 m off the straight line: the way through it is about 9.3 m.
   const PillarField field(kWindow, wall_with_gap(2.25));

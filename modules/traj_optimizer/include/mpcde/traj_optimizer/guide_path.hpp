@@ -42,9 +42,10 @@ class GuidePathSearch {
       : clearances_(clearances), params_(params) {}
 
   // A path from START towards TARGET inside FIELD's window: the first search keeps the clearance
-  // plus the gap margin; if it does not reach the target, a second keeps the clearance alone. A target on a blocked cell is moved
-  // to the nearest open cell within two clearances; an unreachable one is replaced by the
-  // reached node nearest to it. Nullopt when the start lies outside the window or in an
+  // plus the gap margin; if it does not reach the target, a second keeps the clearance alone. A
+  // target on a blocked cell is moved to the nearest open cell within two clearances that the
+  // start has in sight (if none, the nearest); an unreachable one is replaced by the reached
+  // node nearest to it. Nullopt when the start lies outside the window or in an
   // obstacle, or no other node can be reached. When the start is nearer an obstacle than the
   // clearance (or the clearance plus the gap margin), cells at least as clear as the start count
   // as open, so the path can lead out.
@@ -84,7 +85,11 @@ class GuidePathSearch {
   void schedule(const std::vector<PredictedNeighbour>& neighbours, const Eigen::Vector3d& start);
   // True when a neighbour is in the way at P, reached at path cost COST.
   bool neighbour_in_way(const Eigen::Vector3d& p, double cost) const;
-  std::optional<Eigen::Vector3i> nearest_open_cell(const Eigen::Vector3i& cell, int radius);
+  // The open cell nearest CELL within RADIUS cells; with START, only one in its sight.
+  std::optional<Eigen::Vector3i> nearest_open_cell(const Eigen::Vector3i& cell, int radius,
+                                                   const Eigen::Vector3d* start);
+  // Whether the straight way from CELL's centre to START enters no obstacle.
+  bool in_sight_of(const Eigen::Vector3i& cell, const Eigen::Vector3d& start) const;
   // The length of unknown space along the straight segment A-B entered at path cost COST_AT_A,
   // or nullopt when it passes a blocked point.
   std::optional<double> unknown_along(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
