@@ -116,20 +116,10 @@ TEST(Simulator, SameScenarioAndSeedGiveIdenticalResultsAndLogs) {
 // depend on how many. Three MP-CDE drones on two threads share them unevenly, and under the ideal
 // comm model each drone's offers reach the others' buses (the order across drones matters).
 TEST(Simulator, TheThreadCountChangesNeitherTheLogNorTheResult) {
-  const Scenario three = parse_scenario(R"(name: three
-pilot: mpcde
-seed: 9
-duration_s: 3
-world:
-  bounds: {min: [-6, -6, 0], max: [6, 6, 3]}
-  random_forest: {count: 8, radius: [0.2, 0.3], min_gap: 1.0, keep_out_m: 1.5}
-drones:
-  - {id: 1, start: [-4, 0, 1.2], goal: [4, 0, 1.2]}
-  - {id: 2, start: [0, -4, 1.2], yaw: 1.57, goal: [0, 4, 1.2]}
-  - {id: 3, start: [4, 1, 1.2], yaw: 3.14, goal: [-4, 1, 1.2]}
-comm: {model: ideal}
-camera: {width: 64, height: 48, rgb_width: 64, rgb_height: 48}
-)", "three.yaml", {});
+  const Scenario three = small_scenario(
+      {"pilot=mpcde", "seed=9", "duration_s=3", "comm.model=ideal",
+       "drones=[{id: 1, start: [-4, 0, 1.2], goal: [4, 0, 1.2]}, {id: 2, start: [0, -4, 1.2], yaw: 1.57, goal: [0, 4, 1.2]},"
+       " {id: 3, start: [4, 1, 1.2], yaw: 3.14, goal: [-4, 1, 1.2]}]"});
   std::vector<std::string> logs, results, dirs;
   for (std::size_t threads : {1, 2, 3}) {
     RunOptions options;
