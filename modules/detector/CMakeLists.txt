@@ -5,8 +5,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc dnn)
 find_package(Protobuf REQUIRED)
 
 # The portable engine's convolution, one source built per instruction set: NAME, vector LANES
-# (floats), PIXELS of a row at once, and the flags. No FMA and no contraction in any, so that
-# their results are bit-identical (portable/conv_kernel.hpp).
+# (floats), PIXELS of a row at once, and the flags. No contraction into fused multiply-adds in
+# any, so that their results are bit-identical (portable/conv_kernel.hpp).
 set(MPCDE_CONV_OBJECTS)
 function(mpcde_conv_build name lanes pixels)
   add_library(mpcde_${name} OBJECT portable/conv_kernel.cpp)
@@ -23,7 +23,9 @@ function(mpcde_conv_build name lanes pixels)
 endfunction()
 mpcde_conv_build(conv_baseline 4 4)
 mpcde_conv_build(conv_avx2 8 4 -mavx2 -mno-fma)
-mpcde_conv_build(conv_avx512 16 16 -mavx512f -mno-fma)
+# Not -mno-fma here: clang takes it to switch AVX-512F off too (AVX-512F implies FMA there);
+# -ffp-contract=off alone keeps every multiply and add apart.
+mpcde_conv_build(conv_avx512 16 16 -mavx512f)
 
 add_library(mpcde_detector_algo box_detector.cpp localization.cpp portable/portable_net.cpp portable/onnx_subset.proto
   ${MPCDE_CONV_OBJECTS})
