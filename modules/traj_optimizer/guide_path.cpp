@@ -81,27 +81,34 @@ bool GuidePathSearch::in_sight_of(const Eigen::Vector3i& cell, const Eigen::Vect
 }
 
 std::optional<Eigen::Vector3i> GuidePathSearch::nearest_open_cell(const Eigen::Vector3i& cell, int radius,
-                                                                 const Eigen::Vector3d* start) {
+                                                                 const Eigen::Vector3d& start) {
+  std::optional<Eigen::Vector3i> nearest;  // of all: the first shell's that has an open cell
   for (int r = 1; r <= radius; ++r) {
-    std::optional<Eigen::Vector3i> best;
-    int best_squared = std::numeric_limits<int>::max();
+    std::optional<Eigen::Vector3i> shell_nearest, shell_in_sight;
+    int nearest_squared = std::numeric_limits<int>::max(), in_sight_squared = nearest_squared;
     for (int dz = -r; dz <= r; ++dz) {
       for (int dy = -r; dy <= r; ++dy) {
         for (int dx = -r; dx <= r; ++dx) {
           if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;  // the shell
-          const Eigen::Vector3i candidate = cell + Eigen::Vector3i(dx, dy, dz);
           const int squared = dx * dx + dy * dy + dz * dz;
-          if (squared < best_squared && open_cell(candidate) &&
-              (!start || in_sight_of(candidate, *start))) {
-            best = candidate;
-            best_squared = squared;
+          if (squared >= nearest_squared && squared >= in_sight_squared) continue;
+          const Eigen::Vector3i candidate = cell + Eigen::Vector3i(dx, dy, dz);
+          if (!open_cell(candidate)) continue;
+          if (squared < nearest_squared) {
+            shell_nearest = candidate;
+            nearest_squared = squared;
+          }
+          if (squared < in_sight_squared && in_sight_of(candidate, start)) {
+            shell_in_sight = candidate;
+            in_sight_squared = squared;
           }
         }
       }
     }
-    if (best) return best;
+    if (shell_in_sight) return shell_in_sight;
+    if (!nearest) nearest = shell_nearest;
   }
-  return std::nullopt;
+  return nearest;
 }
 
 void GuidePathSearch::schedule(const std::vector<PredictedNeighbour>& neighbours,
@@ -229,9 +236,7 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
     // the farthest to fly to, and which face of the wall is nearer can change with every replan
     // (corridor seed 124 shuttled between them for 35 s).
     const int radius = int(std::ceil(2 * clearances_.obstacle / res));
-    auto moved = nearest_open_cell(goal_cell, radius, &start);
-    if (!moved) moved = nearest_open_cell(goal_cell, radius, nullptr);
-    if (moved) goal_cell = *moved;
+    if (auto moved = nearest_open_cell(goal_cell, radius, start)) goal_cell = *moved;
   }
   const Eigen::Vector3d goal_centre = window_.cell_center(goal_cell);
   const int64_t start_index = index_of(start_cell), goal_index = index_of(goal_cell);

@@ -334,12 +334,15 @@ struct Simulator::Impl {
       return;
     }
     Drone& drone = sim.drones[std::size_t(tag->drone)];
-    if (!sim.logged(channel) && channel != channels::kSetpoint && channel != channels::kSwarmTrajectoryOut &&
-        channel != channels::kProcmanStatus) {
-      return;
-    }
+    if (!sim.logged(channel) && !acted_on(channel)) return;
     const auto* data = static_cast<const uint8_t*>(buffer->data);
     drone.heard.push_back({drone.settle_round, channel, std::vector<uint8_t>(data, data + buffer->data_size)});
+  }
+
+  // The drone channels the world acts on (hear()), whether the log keeps them or not.
+  static bool acted_on(const std::string& channel) {
+    return channel == channels::kSetpoint || channel == channels::kSwarmTrajectoryOut ||
+           channel == channels::kProcmanStatus;
   }
 
   // What the drones' buses carried since the last call, in round order and, within a round, in

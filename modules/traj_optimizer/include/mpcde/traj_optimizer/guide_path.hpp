@@ -85,9 +85,10 @@ class GuidePathSearch {
   void schedule(const std::vector<PredictedNeighbour>& neighbours, const Eigen::Vector3d& start);
   // True when a neighbour is in the way at P, reached at path cost COST.
   bool neighbour_in_way(const Eigen::Vector3d& p, double cost) const;
-  // The open cell nearest CELL within RADIUS cells; with START, only one in its sight.
+  // The open cell nearest CELL within RADIUS cells that START has in sight; if none, the nearest
+  // of all.
   std::optional<Eigen::Vector3i> nearest_open_cell(const Eigen::Vector3i& cell, int radius,
-                                                   const Eigen::Vector3d* start);
+                                                   const Eigen::Vector3d& start);
   // Whether the straight way from CELL's centre to START enters no obstacle.
   bool in_sight_of(const Eigen::Vector3i& cell, const Eigen::Vector3d& start) const;
   // The length of unknown space along the straight segment A-B entered at path cost COST_AT_A,
