@@ -29,6 +29,21 @@ void check_geometry(const GridGeometry& g) {
   }
 }
 
+// A field's distance (m) for a squared distance between centres (cells^2): at most the grid's
+// diagonal. Float, as the fields keep it, so that a check by other means reads the same value.
+struct FieldMetres {
+  explicit FieldMetres(const GridGeometry& g)
+      : resolution(float(g.resolution)),
+        diagonal(float(g.size.cast<double>().norm() * g.resolution)) {}
+  float operator()(float squared) const {
+    return std::min(std::sqrt(std::abs(squared)) * resolution, diagonal);
+  }
+  float resolution, diagonal;
+};
+
+// A ball of more cells than this is checked faster through the field.
+constexpr int kMaxBallSquared = 25;
+
 // Per cell, in metres: outside SET the distance between centres to the nearest cell of SET,
 // inside it resolution minus the distance to the nearest cell outside it, the outside of the grid
 // counting as in SET if OUTSIDE_IN_SET; the grid's diagonal where there is no such cell.
@@ -36,11 +51,10 @@ std::vector<float> signed_distance_field(const GridGeometry& g, const std::vecto
                                          StateSet set, bool outside_in_set) {
   std::vector<float> field;
   signed_squared_distance_transform(g.size, cells, set, outside_in_set, field);
-  const float resolution = float(g.resolution);
-  const float diagonal = float(g.size.cast<double>().norm() * g.resolution);
+  const FieldMetres metres_of(g);
   for (float& d : field) {
-    const float metres = std::min(std::sqrt(std::abs(d)) * resolution, diagonal);
-    d = d < 0 ? resolution - metres : metres;
+    const float metres = metres_of(d);
+    d = d < 0 ? metres_of.resolution - metres : metres;
   }
   return field;
 }
@@ -216,15 +230,52 @@ DistanceSample LocalMap::free_distance(const Eigen::Vector3d& p) const {
   return sample;
 }
 
+const std::vector<Eigen::Vector3i>& LocalMap::clearance_ball() const {
+  if (clearance_ball_) return *clearance_ball_;
+  clearance_ball_.emplace();
+  // A free cell's field value comes from the squared distance to the nearest cell not free (the
+  // outside counts), and grows with it: the first square that reads positive bounds the ball.
+  const FieldMetres metres_of(geometry_);
+  int squared = 0;
+  while (squared <= kMaxBallSquared && !(metres_of(float(squared)) - inflation_radius_ > 0)) {
+    ++squared;
+  }
+  if (squared > kMaxBallSquared) return *clearance_ball_;
+  const int reach = int(std::ceil(std::sqrt(double(squared))));
+  for (int z = -reach; z <= reach; ++z) {
+    for (int y = -reach; y <= reach; ++y) {
+      for (int x = -reach; x <= reach; ++x) {
+        if (x * x + y * y + z * z < squared) clearance_ball_->emplace_back(x, y, z);
+      }
+    }
+  }
+  return *clearance_ball_;
+}
+
+bool LocalMap::clear_cell(const Eigen::Vector3i& cell,
+                          const std::vector<Eigen::Vector3i>& ball) const {
+  // A cell of the ball outside the grid has a cell of the outside layer at least as near.
+  return std::all_of(ball.begin(), ball.end(), [&](const Eigen::Vector3i& offset) {
+    const Eigen::Vector3i near = cell + offset;
+    return geometry_.contains(near) && cells_[geometry_.index(near)] == CellState::kFree;
+  });
+}
+
 bool LocalMap::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
   if (!geometry_.contains(geometry_.cell_of(a)) || !geometry_.contains(geometry_.cell_of(b))) {
     return false;
   }
-  const std::vector<float>& free_distance = free_field();
+  const std::vector<Eigen::Vector3i>* ball = free_distance_.empty() ? &clearance_ball() : nullptr;
+  if (ball && ball->empty()) ball = nullptr;
+  const std::vector<float>* free_distance = ball ? nullptr : &free_field();
   bool free = true;
   for_each_cell_on_segment(geometry_, a, b, [&](const Eigen::Vector3i& cell) {
-    const int64_t c = geometry_.index(cell);
-    free = cells_[c] == CellState::kFree && free_distance[c] - inflation_radius_ > 0;
+    if (ball) {
+      free = clear_cell(cell, *ball);
+    } else {
+      const int64_t c = geometry_.index(cell);
+      free = cells_[c] == CellState::kFree && (*free_distance)[c] - inflation_radius_ > 0;
+    }
     return free;
   });
   return free;

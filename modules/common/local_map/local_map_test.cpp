@@ -171,6 +171,58 @@ TEST(LocalMap, SegmentFreeNeedsKnownFreeCellsWithClearance) {
   EXPECT_TRUE(inflated.segment_free(Eigen::Vector3d(0.95, 0.55, 0.55), Eigen::Vector3d(1.55, 0.55, 0.55)));
 }
 
+TEST(LocalMap, SegmentFreeWithoutTheFieldAgreesWithBruteForceAtEveryInflation) {
+  // Radii whose clearance balls hold 1 to 485 cells, and one (0.6 m) past the ball's limit, where
+  // the check goes through the field; none at a distance between centres (a tie, which the
+  // field's float rounding decides); cells at the grid's edge, where the outside counts.
+  const GridGeometry g = geometry({23, 19, 7}, 0.1, Eigen::Vector3d(0.3, -0.7, 0.0));
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<CellState> cells(g.cell_count());
+  for (auto& c : cells) {
+    const double x = u(rng);
+    c = x < 0.01 ? CellState::kOccupied : x < 0.98 ? CellState::kFree : CellState::kUnknown;
+  }
+  // The documented answer: the cell is free and its centre is farther than the radius from the
+  // centre of every cell that is not free, the layer of cells round the grid included.
+  auto clear_by_brute_force = [&](const Eigen::Vector3i& from, double radius) {
+    if (cells[g.index(from)] != CellState::kFree) return false;
+    double nearest = INFINITY;
+    for (int axis = 0; axis < 3; ++axis) {
+      nearest = std::min<double>(nearest, std::min(from[axis] + 1, g.size[axis] - from[axis]));
+    }
+    for (int64_t c = 0; c < g.cell_count(); ++c) {
+      if (cells[c] == CellState::kFree) continue;
+      const Eigen::Vector3i to(int(c % g.size.x()), int(c / g.size.x() % g.size.y()),
+                               int(c / (int64_t(g.size.x()) * g.size.y())));
+      nearest = std::min(nearest, (to - from).cast<double>().norm());
+    }
+    return nearest * g.resolution > radius;
+  };
+  int clear = 0, blocked = 0;
+  for (const double radius : {0.0, 0.05, 0.11, 0.15, 0.19, 0.25, 0.29, 0.37, 0.49, 0.6}) {
+    const LocalMap map(g, cells, radius);
+    for (int k = 0; k < g.size.z(); ++k) {
+      for (int j = 0; j < g.size.y(); ++j) {
+        for (int i = 0; i < g.size.x(); ++i) {
+          const Eigen::Vector3d p = g.centre_of({i, j, k});
+          const bool expected = clear_by_brute_force({i, j, k}, radius);
+          ASSERT_EQ(map.segment_free(p, p), expected) << i << " " << j << " " << k << " r " << radius;
+          (expected ? clear : blocked)++;
+        }
+      }
+    }
+    // The field, once it exists, gives the same answers.
+    map.free_distance(g.origin);
+    for (int n = 0; n < 200; ++n) {
+      const Eigen::Vector3i c(int(rng() % g.size.x()), int(rng() % g.size.y()), int(rng() % g.size.z()));
+      EXPECT_EQ(map.segment_free(g.centre_of(c), g.centre_of(c)), clear_by_brute_force(c, radius));
+    }
+  }
+  EXPECT_GT(clear, 1000);
+  EXPECT_GT(blocked, 1000);
+}
+
 TEST(LocalMap, FieldsDoNotDependOnWhenOrWhetherTheOtherIsComputed) {
   // Rows longer than the transform's 16-cell search chunks, and a few far-apart obstacles, so
   // that both of its ways of finding minima take part.

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace mpcde::local_map {
@@ -59,7 +60,9 @@ class LocalMap {
   DistanceSample free_distance(const Eigen::Vector3d& p) const;
 
   // True when every cell the segment A-B crosses is free with a positive free_distance at its
-  // centre (the inflated vehicle fits there); false if either end is outside the grid.
+  // centre (the inflated vehicle fits there); false if either end is outside the grid. Unless
+  // free_distance's field exists already, it looks only at the cells within the inflation
+  // radius, the same answer at a small share of the field's cost.
   bool segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
 
  private:
@@ -68,12 +71,18 @@ class LocalMap {
   // The fields, computed on first use.
   const std::vector<float>& obstacle_field() const;
   const std::vector<float>& free_field() const;
+  // The offsets of the cells whose centres are nearer a cell's centre than free_distance's first
+  // positive value: a free cell reads positive exactly when all of them are free cells. Empty
+  // when the field is the cheaper way to tell (too many of them, or no cell can be positive).
+  const std::vector<Eigen::Vector3i>& clearance_ball() const;
+  bool clear_cell(const Eigen::Vector3i& cell, const std::vector<Eigen::Vector3i>& ball) const;
 
   GridGeometry geometry_;
   std::vector<CellState> cells_;
   double inflation_radius_;
   mutable std::vector<float> obstacle_distance_;  // m, per cell, before inflation; empty: not yet
   mutable std::vector<float> free_distance_;      // m, per cell, before inflation; empty: not yet
+  mutable std::optional<std::vector<Eigen::Vector3i>> clearance_ball_;  // not yet: nullopt
 };
 
 // The run-length encoding of CELLS on GEOMETRY as a local_map_t (what LocalMap::to_message
