@@ -10,7 +10,7 @@ add_library(mpcde_runtime
   src/params.cpp)
 target_include_directories(mpcde_runtime PUBLIC include)
 target_link_libraries(mpcde_runtime PUBLIC
-  mpcde_lcmtypes Eigen3::Eigen yaml-cpp spdlog::spdlog CLI11::CLI11)
+  mpcde_lcmtypes mpcde_cpu_build Eigen3::Eigen yaml-cpp spdlog::spdlog CLI11::CLI11)
 
 mpcde_add_test(runtime_test
   SOURCES test/config_test.cpp test/params_test.cpp test/module_test.cpp test/bus_test.cpp

@@ -104,8 +104,9 @@ TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
   EXPECT_EQ(file_bytes("/tmp/mpcde_cli_mcap/run.mcap").substr(0, 8), std::string("\x89MCAP0\r\n", 8));
 }
 
-// The same flight on every CPU: with every optimised kernel turned off (the detector's own
-// baseline build and OpenCV's dispatch) a run's log is byte-identical to the default one.
+// The same flight on every CPU: with every optimised kernel turned off (the baseline builds of
+// the detector's convolution and of the distance transforms, and OpenCV's dispatch) a run's log
+// is byte-identical to the default one.
 TEST(MpcdeCli, ARunFliesTheSameWithTheOptimisedKernelsTurnedOff) {
   const std::string scenario = std::string(MPCDE_SCENARIO_DIR) + "/cross2.yaml --set duration_s=5";
   const Outcome fast = run("run " + scenario + " --out /tmp/mpcde_cli_kernels_default");

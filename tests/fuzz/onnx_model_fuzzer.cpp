@@ -47,11 +47,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const int input_size = 8 + 2 * (data[0] % 8);
   const std::string bytes(reinterpret_cast<const char*>(data + 1), size - 1);
-  const std::vector<KernelBuild> builds = kernel_builds_here();
+  const std::vector<mpcde::cpu_build::Build> builds = mpcde::cpu_build::builds_here();
   std::vector<float> image(3 * input_size * input_size);
   for (std::size_t k = 0; k < image.size(); ++k) image[k] = float(k % 17) / 16;
   std::vector<std::vector<float>> outputs;
-  for (KernelBuild build : builds) {
+  for (mpcde::cpu_build::Build build : builds) {
     try {
       PortableNet net(PortableNet::FromBytes{}, bytes, input_size, build);
       long expected = 1;

@@ -5,43 +5,73 @@
 #include <limits>
 #include <stdexcept>
 
-// Every value here is a whole number below 2^24 or infinite, so float arithmetic on it is exact.
+// Every value here is a whole number below 2^24 or infinite, so float arithmetic on it is exact:
+// the builds (mpcde/cpu_build) differ in the width of their instructions only, never in a value.
+// They are one body inlined into a function per instruction set (GCC's target attribute), within
+// this one file: a file compiled with wider flags would also emit the library templates it
+// uses (std::vector's) in those instructions, for the linker to pick for every caller.
+
+// The vector helpers below take and return AVX registers in a file built for the baseline; GCC
+// warns that such a call would change the ABI, but every one is inlined into its build's
+// function and none is called across files.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
 
 namespace mpcde::local_map {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// Four floats; GCC and Clang lower their vector extensions to the target's SIMD instructions.
-using Vec = float __attribute__((vector_size(16)));
-constexpr int kVecLanes = 4;
-constexpr int kVecs = 4;
-constexpr int kChunk = kVecs * kVecLanes;  // neighbouring cells of a row searched together
-// A longer search costs more than the lower envelopes of its lines (measured on forest maps).
-constexpr int kMaxSteps = 24;
+// Each build's SIMD register of floats (GCC and Clang lower their vector extensions to its
+// instructions); wider vector types than the build's registers would go element by element.
+using Sse2Vec = float __attribute__((vector_size(16)));
+using Avx2Vec = float __attribute__((vector_size(32)));
+using Avx512Vec = float __attribute__((vector_size(64)));
+constexpr int kChunk = 32;  // neighbouring cells of a row searched together
+// A longer search costs more than the lower envelopes of its lines (measured on forest maps with
+// the AVX-512 build).
+constexpr int kMaxSteps = 40;
 
-Vec splat(float x) { return Vec{x, x, x, x}; }
+template <class Vec>
+Vec splat(float x) {
+  return Vec{} + x;
+}
+template <class Vec>
 Vec load(const float* p) {
   Vec v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-void store(float* p, Vec v) { std::memcpy(p, &v, sizeof v); }
-Vec vmin(Vec a, Vec b) { return a < b ? a : b; }
-Vec vmax(Vec a, Vec b) { return a > b ? a : b; }
+template <class Vec>
+void store(float* p, Vec v) {
+  std::memcpy(p, &v, sizeof v);
+}
+template <class Vec>
+Vec vmin(Vec a, Vec b) {
+  return a < b ? a : b;
+}
+template <class Vec>
+Vec vmax(Vec a, Vec b) {
+  return a > b ? a : b;
+}
 
 // One pass along an axis for kChunk neighbouring cells q of a row, from the signed squares V of
 // the passes before: min over r on the axis of (q - r)^2 + (r on q's side ? |V[r]| : 0), a cell
 // on the other side being its own nearest cell of that side. Searching outwards, the candidates
 // at distance t are at least t^2: the search ends once t^2 reaches every cell's best.
+template <class Vec>
 class ChunkSearch {
+  static constexpr int kVecLanes = int(sizeof(Vec) / sizeof(float));
+  static constexpr int kVecs = kChunk / kVecLanes;
+
  public:
   // CELLS: the chunk's values; the outside layer is EDGE_SQUARED away from cells not on its side.
   ChunkSearch(const float* cells, float outside_side, float edge_squared) : cells_(cells) {
     for (int v = 0; v < kVecs; ++v) {
-      const Vec value = load(cells + v * kVecLanes);
-      side_[v] = value < 0 ? splat(-1) : splat(1);
-      const Vec edge = side_[v] != outside_side ? splat(edge_squared) : splat(kInf);
+      const Vec value = load<Vec>(cells + v * kVecLanes);
+      side_[v] = value < 0 ? splat<Vec>(-1) : splat<Vec>(1);
+      const Vec edge = side_[v] != outside_side ? splat<Vec>(edge_squared) : splat<Vec>(kInf);
       best_[v] = vmin(value * side_[v], edge);
     }
   }
@@ -66,15 +96,17 @@ class ChunkSearch {
     Vec most = best_[0];
     for (int v = 1; v < kVecs; ++v) most = vmax(most, best_[v]);
     const auto beyond = most > t_squared;
-    uint64_t halves[2];
-    std::memcpy(halves, &beyond, sizeof halves);
-    return (halves[0] | halves[1]) != 0;
+    uint64_t words[sizeof beyond / 8];
+    std::memcpy(words, &beyond, sizeof words);
+    uint64_t any = 0;
+    for (uint64_t w : words) any |= w;
+    return any != 0;
   }
   // R[l]: the candidate at distance t on cell l's axis.
   void relax(const float* r, float t_squared) {
-    const Vec t = splat(t_squared);
+    const Vec t = splat<Vec>(t_squared);
     for (int v = 0; v < kVecs; ++v) {
-      best_[v] = vmin(best_[v], vmax(side_[v] * load(r + v * kVecLanes) + t, t));
+      best_[v] = vmin(best_[v], vmax(side_[v] * load<Vec>(r + v * kVecLanes) + t, t));
     }
   }
 
@@ -168,11 +200,11 @@ void solve_columns(const float* in, int64_t layer, float* out, int64_t out_layer
   }
 }
 
-}  // namespace
-
-void signed_squared_distance_transform(const Eigen::Vector3i& size,
-                                       const std::vector<CellState>& cells, StateSet set,
-                                       bool outside_in_set, std::vector<float>& out) {
+// The whole transform, searching in registers of Vec, for the builds below to inline.
+template <class Vec>
+[[gnu::always_inline]] inline void transform(const Eigen::Vector3i& size,
+                                             const std::vector<CellState>& cells, StateSet set,
+                                             bool outside_in_set, std::vector<float>& out) {
   if ((size.array() < 1).any() || (size.array() > kMaxGridSide).any() ||
       cells.size() != std::size_t(size.prod())) {
     throw std::invalid_argument(
@@ -257,7 +289,7 @@ void signed_squared_distance_transform(const Eigen::Vector3i& size,
       bool searched = true;
       for (int k = 0; k < nz && searched; ++k) {
         const float edge = float(std::min(k + 1, nz - k));  // to the outside layer
-        ChunkSearch search(in + k * slab + i0, outside_side, edge * edge);
+        ChunkSearch<Vec> search(in + k * slab + i0, outside_side, edge * edge);
         searched = search.run(slab, k, nz - 1 - k);
         search.store_signed(to + k * padded_layer + i0);
       }
@@ -277,7 +309,7 @@ void signed_squared_distance_transform(const Eigen::Vector3i& size,
     bool searched = nx >= kChunk;
     for (int m = 0; searched && m < chunk_count(nx); ++m) {
       const int i0 = chunk_start(m, nx);
-      ChunkSearch search(in + i0, outside_side, kInf);
+      ChunkSearch<Vec> search(in + i0, outside_side, kInf);
       searched = search.run(1, i0 + kChunk, nx - i0);
       search.store_signed(to + i0);
     }
@@ -285,6 +317,50 @@ void signed_squared_distance_transform(const Eigen::Vector3i& size,
     std::copy(in, in + nx, to);
     solve_line(to, nx, outside_side, s.envelope);
   }
+}
+
+// Flattened, so that the searches and the lower envelopes are built for each one's instructions.
+[[gnu::flatten]] void transform_baseline(const Eigen::Vector3i& size,
+                                         const std::vector<CellState>& cells, StateSet set,
+                                         bool outside_in_set, std::vector<float>& out) {
+  transform<Sse2Vec>(size, cells, set, outside_in_set, out);
+}
+[[gnu::flatten, gnu::target("avx2")]] void transform_avx2(const Eigen::Vector3i& size,
+                                                          const std::vector<CellState>& cells,
+                                                          StateSet set, bool outside_in_set,
+                                                          std::vector<float>& out) {
+  transform<Avx2Vec>(size, cells, set, outside_in_set, out);
+}
+[[gnu::flatten, gnu::target("avx512f")]] void transform_avx512(const Eigen::Vector3i& size,
+                                                               const std::vector<CellState>& cells,
+                                                               StateSet set, bool outside_in_set,
+                                                               std::vector<float>& out) {
+  transform<Avx512Vec>(size, cells, set, outside_in_set, out);
+}
+
+}  // namespace
+
+void signed_squared_distance_transform(const Eigen::Vector3i& size,
+                                       const std::vector<CellState>& cells, StateSet set,
+                                       bool outside_in_set, std::vector<float>& out,
+                                       cpu_build::Build build) {
+  if (!cpu_build::runs_here(build)) {
+    throw std::invalid_argument("signed_squared_distance_transform: the " +
+                                cpu_build::build_name(build) + " build does not run on this CPU");
+  }
+  switch (build) {
+    case cpu_build::Build::kBaseline: return transform_baseline(size, cells, set, outside_in_set, out);
+    case cpu_build::Build::kAvx2: return transform_avx2(size, cells, set, outside_in_set, out);
+    case cpu_build::Build::kAvx512: return transform_avx512(size, cells, set, outside_in_set, out);
+  }
+  throw std::invalid_argument("signed_squared_distance_transform: unknown build");
+}
+
+void signed_squared_distance_transform(const Eigen::Vector3i& size,
+                                       const std::vector<CellState>& cells, StateSet set,
+                                       bool outside_in_set, std::vector<float>& out) {
+  static const cpu_build::Build chosen = cpu_build::chosen_build();
+  signed_squared_distance_transform(size, cells, set, outside_in_set, out, chosen);
 }
 
 }  // namespace mpcde::local_map

@@ -8,6 +8,7 @@
 #include <string>
 
 using namespace mpcde::local_map;
+namespace cpu_build = mpcde::cpu_build;
 
 namespace {
 
@@ -78,11 +79,15 @@ void expect_matches_brute_force(const Eigen::Vector3i& size, const std::vector<C
          {state_set(CellState::kOccupied),
           StateSet(state_set(CellState::kOccupied) | state_set(CellState::kUnknown)),
           state_set(CellState::kFree)}) {
-      std::vector<float> out;
-      signed_squared_distance_transform(size, cells, set, outside, out);
-      EXPECT_EQ(out, signed_brute_force(size, cells, set, outside))
-          << what << ", size " << size.transpose() << ", outside in set " << outside << ", set "
-          << int(set);
+      const std::vector<float> expected = signed_brute_force(size, cells, set, outside);
+      // Every build this CPU runs: their instructions differ, their values must not.
+      for (const cpu_build::Build build : cpu_build::builds_here()) {
+        std::vector<float> out;
+        signed_squared_distance_transform(size, cells, set, outside, out, build);
+        EXPECT_EQ(out, expected) << what << ", size " << size.transpose() << ", outside in set "
+                                 << outside << ", set " << int(set) << ", build "
+                                 << cpu_build::build_name(build);
+      }
     }
   }
 }
@@ -91,10 +96,11 @@ void expect_matches_brute_force(const Eigen::Vector3i& size, const std::vector<C
 
 TEST(DistanceTransform, MatchesBruteForceOnRandomGrids) {
   std::mt19937 rng(7);
-  // Rows shorter than a search chunk (16 cells) go by lower envelopes alone; one layer, like the
+  // Rows shorter than a search chunk (32 cells) go by lower envelopes alone; one layer, like the
   // yaw planner's maps, has no search along z.
   const std::vector<Eigen::Vector3i> sizes = {{1, 1, 1},   {7, 1, 1},   {1, 9, 3},  {13, 11, 6},
-                                              {20, 17, 9}, {16, 3, 30}, {37, 3, 4}, {40, 9, 1}};
+                                              {20, 17, 9}, {16, 3, 30}, {37, 3, 4}, {40, 9, 1},
+                                              {70, 3, 5}};
   for (const auto& size : sizes) {
     for (double occupied : {0.0, 0.01, 0.2}) {
       expect_matches_brute_force(size, random_cells(size, occupied, 0.5, rng),
@@ -104,10 +110,10 @@ TEST(DistanceTransform, MatchesBruteForceOnRandomGrids) {
 }
 
 TEST(DistanceTransform, MatchesBruteForceWhereSearchesRunLong) {
-  // Long lines with few cells of one side: searches beyond 24 cells give way to lower envelopes,
+  // Long lines with few cells of one side: searches beyond 40 cells give way to lower envelopes,
   // for some chunks of a row (or of columns) and not for others.
   std::mt19937 rng(11);
-  for (const Eigen::Vector3i& size : {Eigen::Vector3i(90, 3, 4), Eigen::Vector3i(17, 2, 70)}) {
+  for (const Eigen::Vector3i& size : {Eigen::Vector3i(130, 3, 4), Eigen::Vector3i(33, 1, 90)}) {
     for (double occupied : {0.003, 0.02}) {
       expect_matches_brute_force(size, random_cells(size, occupied, 0.99 - occupied, rng),
                                  "occupied " + std::to_string(occupied));

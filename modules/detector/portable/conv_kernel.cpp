@@ -1,16 +1,26 @@
-// Compiled once per build (see CMakeLists.txt): MPCDE_CONV_KERNEL names the function,
-// MPCDE_CONV_LANES is the vector width in floats, MPCDE_CONV_PIXELS the outputs of a row computed
-// together (enough independent sums to keep the adders busy), and the flags pick the instruction
-// set. -ffp-contract=off keeps every multiply and add apart in all of them.
+// Compiled once per build (mpcde/cpu_build): MPCDE_CPU_BUILD names the function, the build's
+// flags pick the instruction set and with it the vector width and the outputs of a row computed
+// together (enough independent sums to keep the adders busy). -ffp-contract=off keeps every
+// multiply and add apart in all of them.
 #include "conv_kernel.hpp"
 
 #include <cstring>
 
+#define MPCDE_CONV_NAME(build) MPCDE_CONV_PASTE(conv_, build)
+#define MPCDE_CONV_PASTE(a, b) a##b
+
 namespace mpcde::detector::portable {
 namespace {
 
+#if defined(__AVX512F__)
+constexpr int kLanes = 16, kPixels = 16;
+#elif defined(__AVX2__)
+constexpr int kLanes = 8, kPixels = 4;
+#else
+constexpr int kLanes = 4, kPixels = 4;
+#endif
+
 // One vector register: a lane per output channel.
-constexpr int kLanes = MPCDE_CONV_LANES;
 typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
 constexpr int kVectors = kChannelBlock / kLanes;
 static_assert(kVectors * kLanes == kChannelBlock, "a block is whole vectors");
@@ -63,14 +73,14 @@ void row_outputs(const ConvShape& s, const float* input, const float* weights, c
 
 }  // namespace
 
-void MPCDE_CONV_KERNEL(const ConvShape& s, const float* input, const float* weights, const float* bias,
+void MPCDE_CONV_NAME(MPCDE_CPU_BUILD)(const ConvShape& s, const float* input, const float* weights, const float* bias,
                        float* output) {
   const int blocks = (s.out_channels + kChannelBlock - 1) / kChannelBlock;
   const long block_weights = long(s.in_channels) * s.kernel_height * s.kernel_width * kChannelBlock;
   for (int b = 0; b < blocks; ++b) {
     const float* w = weights + b * block_weights;
     const float* bias_b = bias + b * kChannelBlock;
-    for (int y = 0; y < s.out_height; ++y) row_outputs<MPCDE_CONV_PIXELS>(s, input, w, bias_b, output, b, y, 0);
+    for (int y = 0; y < s.out_height; ++y) row_outputs<kPixels>(s, input, w, bias_b, output, b, y, 0);
   }
 }
 

@@ -122,58 +122,16 @@ class Attributes {
 
 float sigmoid(float x) { return float(1.0 / (1.0 + std::exp(-double(x)))); }
 
-struct BuildRow {
-  KernelBuild build;
-  const char* name;
-  bool (*cpu_has)();  // whether this CPU has its instructions
-  portable::ConvKernel kernel;
-};
-
-bool every_x86_64() { return true; }
-bool with_avx2() { return __builtin_cpu_supports("avx2"); }
-bool with_avx512() { return __builtin_cpu_supports("avx512f"); }
-
-// Slowest first.
-constexpr BuildRow kBuilds[] = {{KernelBuild::kBaseline, "baseline", every_x86_64, portable::conv_baseline},
-                                {KernelBuild::kAvx2, "avx2", with_avx2, portable::conv_avx2},
-                                {KernelBuild::kAvx512, "avx512", with_avx512, portable::conv_avx512}};
-
-bool runs_here(const BuildRow& row) {
-  __builtin_cpu_init();
-  return row.cpu_has();
-}
-
-const BuildRow& row_of(KernelBuild build) {
-  for (const BuildRow& row : kBuilds) {
-    if (row.build == build) return row;
+portable::ConvKernel kernel_of(cpu_build::Build build) {
+  switch (build) {
+    case cpu_build::Build::kBaseline: return portable::conv_baseline;
+    case cpu_build::Build::kAvx2: return portable::conv_avx2;
+    case cpu_build::Build::kAvx512: return portable::conv_avx512;
   }
   throw std::invalid_argument("unknown kernel build");
 }
 
 }  // namespace
-
-std::vector<KernelBuild> kernel_builds_here() {
-  std::vector<KernelBuild> builds;
-  for (const BuildRow& row : kBuilds) {
-    if (runs_here(row)) builds.push_back(row.build);
-  }
-  return builds;
-}
-
-std::string kernel_build_name(KernelBuild build) { return row_of(build).name; }
-
-KernelBuild default_kernel_build() {
-  const std::vector<KernelBuild> here = kernel_builds_here();
-  const char* forced = std::getenv("MPCDE_KERNELS");
-  if (!forced || !*forced) return here.back();
-  std::string names;
-  for (KernelBuild b : here) {
-    if (kernel_build_name(b) == forced) return b;
-    names += (names.empty() ? "" : ", ") + kernel_build_name(b);
-  }
-  throw std::runtime_error(std::string("MPCDE_KERNELS=") + forced + ": not a kernel build this CPU runs (" +
-                           names + ")");
-}
 
 std::vector<std::string> PortableNet::operators() {
   return {"Add", "Concat", "Constant", "Conv", "Mul", "Relu", "Reshape", "Resize", "Sigmoid"};
@@ -200,9 +158,9 @@ struct PortableNet::Impl {
   int input = -1, output = -1;
   std::vector<float> padded;  // scratch for a convolution's zero-padded input
 
-  Impl(const onnx::ModelProto& model, int input_size, KernelBuild build)
-      : kernel(row_of(build).kernel) {
-    if (!runs_here(row_of(build))) fail("the " + kernel_build_name(build) + " kernels do not run on this CPU");
+  Impl(const onnx::ModelProto& model, int input_size, cpu_build::Build build)
+      : kernel(kernel_of(build)) {
+    if (!cpu_build::runs_here(build)) fail("the " + cpu_build::build_name(build) + " kernels do not run on this CPU");
     if (!model.has_graph()) fail("not a readable ONNX model (no graph)");
     for (const auto& opset : model.opset_import()) {
       if (!opset.domain().empty() && opset.domain() != "ai.onnx") {
@@ -514,9 +472,9 @@ onnx::ModelProto parse_model(const std::string& bytes) {
 
 }  // namespace
 
-PortableNet::PortableNet(const std::string& path, int input_size, KernelBuild build)
+PortableNet::PortableNet(const std::string& path, int input_size, cpu_build::Build build)
     : impl_(std::make_unique<Impl>(read_model(path), input_size, build)) {}
-PortableNet::PortableNet(FromBytes, const std::string& bytes, int input_size, KernelBuild build)
+PortableNet::PortableNet(FromBytes, const std::string& bytes, int input_size, cpu_build::Build build)
     : impl_(std::make_unique<Impl>(parse_model(bytes), input_size, build)) {}
 PortableNet::~PortableNet() = default;
 PortableNet::PortableNet(PortableNet&&) noexcept = default;

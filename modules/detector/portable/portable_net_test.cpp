@@ -62,7 +62,7 @@ TEST(PortableNet, ConvolutionIsTheDirectSumInDouble) {
     const auto b = random_values(c.out_channels, 2);
     const auto x = random_values(std::size_t(c.in_channels) * size * size, 3);
     const std::vector<double> expected = direct_conv(c, size, w, b, x);
-    for (KernelBuild build : kernel_builds_here()) {
+    for (cpu_build::Build build : cpu_build::builds_here()) {
       PortableNet net(PortableNet::FromBytes{}, bytes_of(test_models::one_conv(c, w, b)), size, build);
       const int out = (size + 2 * c.pad - c.kernel) / c.stride + 1;
       ASSERT_EQ(net.output_shape(), (std::vector<int>{1, c.out_channels, out, out}));
@@ -86,7 +86,7 @@ TEST(PortableNet, EveryOperatorDoesWhatItsDefinitionSays) {
   std::memcpy(w.data(), w_raw.data(), w_raw.size());
   std::memcpy(b.data(), b_raw.data(), b_raw.size());
   const std::vector<double> conv = direct_conv({3, 4, 3, 2, 1}, size, w, b, x);
-  for (KernelBuild build : kernel_builds_here()) {
+  for (cpu_build::Build build : cpu_build::builds_here()) {
     PortableNet net(PortableNet::FromBytes{}, bytes_of(model), size, build);
     ASSERT_EQ(net.output_shape(), (std::vector<int>{1, 4, 2 * size * size}));
     const std::vector<float>& y = net.forward(x);
@@ -110,23 +110,23 @@ std::vector<float> test_image(int size) {
 }
 
 TEST(PortableNet, ItsKernelBuildsGiveBitIdenticalOutputs) {
-  const std::vector<KernelBuild> builds = kernel_builds_here();
+  const std::vector<cpu_build::Build> builds = cpu_build::builds_here();
   if (builds.size() < 2) GTEST_SKIP() << "only the baseline build runs on this CPU";
-  PortableNet baseline(MPCDE_DETECTOR_MODEL, 320, KernelBuild::kBaseline);
+  PortableNet baseline(MPCDE_DETECTOR_MODEL, 320, cpu_build::Build::kBaseline);
   const auto image = test_image(320);
   const std::vector<float> a = baseline.forward(image);
   for (std::size_t k = 1; k < builds.size(); ++k) {
     PortableNet wider(MPCDE_DETECTOR_MODEL, 320, builds[k]);
     const std::vector<float>& b = wider.forward(image);
     ASSERT_EQ(a.size(), b.size());
-    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << kernel_build_name(builds[k]);
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << cpu_build::build_name(builds[k]);
   }
 }
 
 // Widths that leave every tail of the kernel's row loop (a block of 8, of 4, single outputs),
 // through channel counts that leave a partial block, agree to the bit across the builds.
 TEST(PortableNet, ItsKernelBuildsAgreeOnEveryRowTail) {
-  const std::vector<KernelBuild> builds = kernel_builds_here();
+  const std::vector<cpu_build::Build> builds = cpu_build::builds_here();
   if (builds.size() < 2) GTEST_SKIP() << "only the baseline build runs on this CPU";
   for (int size : {7, 8, 11, 12, 13, 15, 17}) {
     const Conv c{3, 21, 3, 1, 1};
@@ -134,37 +134,16 @@ TEST(PortableNet, ItsKernelBuildsAgreeOnEveryRowTail) {
     const auto b = random_values(c.out_channels, 6);
     const auto x = random_values(std::size_t(c.in_channels) * size * size, 7);
     const std::string model = bytes_of(test_models::one_conv(c, w, b));
-    PortableNet baseline(PortableNet::FromBytes{}, model, size, KernelBuild::kBaseline);
+    PortableNet baseline(PortableNet::FromBytes{}, model, size, cpu_build::Build::kBaseline);
     const std::vector<float> a = baseline.forward(x);
     for (std::size_t k = 1; k < builds.size(); ++k) {
       PortableNet wider(PortableNet::FromBytes{}, model, size, builds[k]);
       const std::vector<float>& y = wider.forward(x);
       ASSERT_EQ(a.size(), y.size());
       EXPECT_EQ(std::memcmp(a.data(), y.data(), a.size() * sizeof(float)), 0)
-          << kernel_build_name(builds[k]) << ", width " << size;
+          << cpu_build::build_name(builds[k]) << ", width " << size;
     }
   }
-}
-
-TEST(PortableNet, TheEnvironmentPicksABuildThisCpuRunsOrFailsClearly) {
-  const std::vector<KernelBuild> here = kernel_builds_here();
-  ASSERT_EQ(here.front(), KernelBuild::kBaseline);
-  ::unsetenv("MPCDE_KERNELS");
-  EXPECT_EQ(default_kernel_build(), here.back());
-  for (KernelBuild b : here) {
-    ::setenv("MPCDE_KERNELS", kernel_build_name(b).c_str(), 1);
-    EXPECT_EQ(default_kernel_build(), b);
-  }
-  ::setenv("MPCDE_KERNELS", "avx1024", 1);
-  try {
-    default_kernel_build();
-    ADD_FAILURE() << "an unknown build was taken";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("MPCDE_KERNELS=avx1024: not a kernel build this CPU runs (baseline"),
-              std::string::npos)
-        << e.what();
-  }
-  ::unsetenv("MPCDE_KERNELS");
 }
 
 TEST(PortableNet, TheCommittedModelGivesOpenCvsOutputs) {

@@ -1,5 +1,6 @@
 #include "mpcde/runtime/module.hpp"
 
+#include "mpcde/cpu_build/cpu_build.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/messages.hpp"
 
@@ -64,6 +65,8 @@ Module::Module(std::string name, ModuleContext context)
   status_.messages_rejected = 0;
   status_.messages_published = 0;
   status_.warnings = 0;
+  // A bad MPCDE_KERNELS is refused at start, not at the first message that needs a kernel.
+  cpu_build::chosen_build();
 }
 
 Module::~Module() {

@@ -1,9 +1,11 @@
 // A small ONNX engine of our own for the detector's network, so that a seed flies the same on
 // every x86-64 CPU: it has no run-time dispatch whose arithmetic depends on the instruction set.
-// Its kernels come in a baseline (SSE2), an AVX2 and an AVX-512 build with bit-identical results;
-// the widest the CPU has runs. It runs the operators of plain conv nets (see operators()) and
+// Its kernels come in a baseline (SSE2), an AVX2 and an AVX-512 build with bit-identical results
+// (mpcde/cpu_build); the widest the CPU has runs. It runs the operators of plain conv nets (see operators()) and
 // refuses any other model clearly; BoxDetectorConfig::engine = "opencv" runs those.
 #pragma once
+
+#include "mpcde/cpu_build/cpu_build.hpp"
 
 #include <memory>
 #include <string>
@@ -11,25 +13,15 @@
 
 namespace mpcde::detector {
 
-enum class KernelBuild { kBaseline, kAvx2, kAvx512 };
-
-// The builds this CPU runs, slowest (baseline) first.
-std::vector<KernelBuild> kernel_builds_here();
-// baseline, avx2, avx512.
-std::string kernel_build_name(KernelBuild build);
-// The fastest build here, unless the environment's MPCDE_KERNELS names another (for the test that
-// a flight does not depend on the build); std::runtime_error if it names none this CPU runs.
-KernelBuild default_kernel_build();
-
 class PortableNet {
  public:
   // Reads the ONNX model and plans it for one [1, 3, input_size, input_size] input. Throws
   // std::runtime_error saying what is wrong: an unreadable file, an operator or attribute outside
   // the engine's set, shapes that do not fit the input.
-  PortableNet(const std::string& path, int input_size, KernelBuild build = default_kernel_build());
+  PortableNet(const std::string& path, int input_size, cpu_build::Build build = cpu_build::chosen_build());
   // The same from the model's bytes in memory.
   struct FromBytes {};
-  PortableNet(FromBytes, const std::string& bytes, int input_size, KernelBuild build = default_kernel_build());
+  PortableNet(FromBytes, const std::string& bytes, int input_size, cpu_build::Build build = cpu_build::chosen_build());
   ~PortableNet();
   PortableNet(PortableNet&&) noexcept;
   PortableNet& operator=(PortableNet&&) noexcept;

@@ -1,6 +1,7 @@
 // Exact Euclidean distance transforms of a voxel grid, the core of LocalMap's distance fields.
 #pragma once
 
+#include "mpcde/cpu_build/cpu_build.hpp"
 #include "mpcde/local_map/grid.hpp"
 
 #include <cstdint>
@@ -19,9 +20,15 @@ constexpr StateSet state_set(CellState state) { return StateSet(1u << int(state)
 // is in SET if OUTSIDE_IN_SET, else not. Exact: the squares are whole numbers below 2^24.
 // Separable: a 1-D distance along y, then along z and x the minimum over the line of
 // (q - r)^2 plus the previous passes' value at r, found by searching outwards from the cell
-// (16 cells of a row at a time, in SIMD lanes) or, where that would take long, by lower envelopes
+// (32 cells of a row at a time, in SIMD lanes) or, where that would take long, by lower envelopes
 // of parabolas (Felzenszwalb & Huttenlocher; Meijster et al.'s integer scan).
+// BUILD picks the instruction set (every build gives the same values); without it, the one
+// cpu_build::chosen_build() gave at the first call.
 // Throws std::invalid_argument if CELLS does not hold SIZE's cells or a side exceeds kMaxGridSide.
+void signed_squared_distance_transform(const Eigen::Vector3i& size,
+                                       const std::vector<CellState>& cells, StateSet set,
+                                       bool outside_in_set, std::vector<float>& out,
+                                       cpu_build::Build build);
 void signed_squared_distance_transform(const Eigen::Vector3i& size,
                                        const std::vector<CellState>& cells, StateSet set,
                                        bool outside_in_set, std::vector<float>& out);

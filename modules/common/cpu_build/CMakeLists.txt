@@ -1,0 +1,32 @@
+# The instruction-set builds of code compiled once per x86-64 level (cpu_build.hpp) and the
+# choice of the one that runs.
+add_library(mpcde_cpu_build cpu_build.cpp)
+target_include_directories(mpcde_cpu_build PUBLIC include)
+
+mpcde_add_test(cpu_build_test SOURCES cpu_build_test.cpp LIBS mpcde_cpu_build)
+
+# The builds and their flags. No fused multiply-adds in any: they would round differently from
+# the baseline's separate multiply and add. (Not -mno-fma for AVX-512: clang takes it to switch
+# AVX-512F off too; -ffp-contract=off alone keeps every multiply and add apart.)
+set(MPCDE_CPU_BUILDS baseline avx2 avx512 CACHE INTERNAL "")
+set(MPCDE_CPU_BUILD_FLAGS_baseline "" CACHE INTERNAL "")
+set(MPCDE_CPU_BUILD_FLAGS_avx2 -mavx2 -mno-fma CACHE INTERNAL "")
+set(MPCDE_CPU_BUILD_FLAGS_avx512 -mavx512f CACHE INTERNAL "")
+
+# mpcde_add_cpu_builds(NAME SOURCES ... [LIBS ...]): the sources compiled once per build, into
+# object libraries NAME_<build> with MPCDE_CPU_BUILD=<build> defined (for the sources to name
+# their entry points) and that build's flags; NAME_OBJECTS, in the caller's scope, lists the
+# objects of all builds.
+function(mpcde_add_cpu_builds name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  set(objects)
+  foreach(build IN LISTS MPCDE_CPU_BUILDS)
+    add_library(${name}_${build} OBJECT ${ARG_SOURCES})
+    target_compile_definitions(${name}_${build} PRIVATE MPCDE_CPU_BUILD=${build})
+    target_compile_options(${name}_${build} PRIVATE ${MPCDE_CPU_BUILD_FLAGS_${build}} -ffp-contract=off)
+    target_link_libraries(${name}_${build} PRIVATE ${ARG_LIBS})
+    set_target_properties(${name}_${build} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    list(APPEND objects $<TARGET_OBJECTS:${name}_${build}>)
+  endforeach()
+  set(${name}_OBJECTS ${objects} PARENT_SCOPE)
+endfunction()
