@@ -11,12 +11,10 @@
 // this one file: a file compiled with wider flags would also emit the library templates it
 // uses (std::vector's) in those instructions, for the linker to pick for every caller.
 
-// The vector helpers below take and return AVX registers in a file built for the baseline; GCC
-// warns that such a call would change the ABI, but every one is inlined into its build's
-// function and none is called across files.
-#if defined(__GNUC__) && !defined(__clang__)
+// The vector helpers below take and return AVX registers in a file built for the baseline; the
+// compilers warn that such a call would change the ABI, but there is no such call: every one is
+// always inlined into its build's function.
 #pragma GCC diagnostic ignored "-Wpsabi"
-#endif
 
 namespace mpcde::local_map {
 namespace {
@@ -34,25 +32,25 @@ constexpr int kChunk = 32;  // neighbouring cells of a row searched together
 constexpr int kMaxSteps = 40;
 
 template <class Vec>
-Vec splat(float x) {
+[[gnu::always_inline]] inline Vec splat(float x) {
   return Vec{} + x;
 }
 template <class Vec>
-Vec load(const float* p) {
+[[gnu::always_inline]] inline Vec load(const float* p) {
   Vec v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 template <class Vec>
-void store(float* p, Vec v) {
+[[gnu::always_inline]] inline void store(float* p, Vec v) {
   std::memcpy(p, &v, sizeof v);
 }
 template <class Vec>
-Vec vmin(Vec a, Vec b) {
+[[gnu::always_inline]] inline Vec vmin(Vec a, Vec b) {
   return a < b ? a : b;
 }
 template <class Vec>
-Vec vmax(Vec a, Vec b) {
+[[gnu::always_inline]] inline Vec vmax(Vec a, Vec b) {
   return a > b ? a : b;
 }
 
@@ -67,7 +65,8 @@ class ChunkSearch {
 
  public:
   // CELLS: the chunk's values; the outside layer is EDGE_SQUARED away from cells not on its side.
-  ChunkSearch(const float* cells, float outside_side, float edge_squared) : cells_(cells) {
+  [[gnu::always_inline]] ChunkSearch(const float* cells, float outside_side, float edge_squared)
+      : cells_(cells) {
     for (int v = 0; v < kVecs; ++v) {
       const Vec value = load<Vec>(cells + v * kVecLanes);
       side_[v] = value < 0 ? splat<Vec>(-1) : splat<Vec>(1);
@@ -78,7 +77,7 @@ class ChunkSearch {
 
   // Searches the cells at CELLS[+-t * STRIDE], for t up to REACH_DOWN and REACH_UP. False,
   // leaving the result unfinished, when the search would take more than kMaxSteps steps.
-  bool run(int64_t stride, int reach_down, int reach_up) {
+  [[gnu::always_inline]] bool run(int64_t stride, int reach_down, int reach_up) {
     for (int t = 1; t <= std::max(reach_down, reach_up) && open(float(t * t)); ++t) {
       if (t > kMaxSteps) return false;
       if (t <= reach_down) relax(cells_ - t * stride, float(t * t));
@@ -87,12 +86,12 @@ class ChunkSearch {
     return true;
   }
 
-  void store_signed(float* out) const {
+  [[gnu::always_inline]] void store_signed(float* out) const {
     for (int v = 0; v < kVecs; ++v) store(out + v * kVecLanes, side_[v] * best_[v]);
   }
 
  private:
-  bool open(float t_squared) const {
+  [[gnu::always_inline]] bool open(float t_squared) const {
     Vec most = best_[0];
     for (int v = 1; v < kVecs; ++v) most = vmax(most, best_[v]);
     const auto beyond = most > t_squared;
@@ -103,7 +102,7 @@ class ChunkSearch {
     return any != 0;
   }
   // R[l]: the candidate at distance t on cell l's axis.
-  void relax(const float* r, float t_squared) {
+  [[gnu::always_inline]] void relax(const float* r, float t_squared) {
     const Vec t = splat<Vec>(t_squared);
     for (int v = 0; v < kVecs; ++v) {
       best_[v] = vmin(best_[v], vmax(side_[v] * load<Vec>(r + v * kVecLanes) + t, t));
