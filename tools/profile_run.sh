@@ -31,7 +31,7 @@ perf report -i "$out/perf.data" --sort dso,sym --stdio 2>/dev/null | awk '
     if (dso ~ /opencv_dnn/) return "detector: OpenCV DNN";
     if (sym ~ /detector::/) return "detector: portable engine, boxes";
     if (sym ~ /GuidePathSearch/) return "optimiser: guide path A*";
-    if (sym ~ /distance_transform|solve_run|signed_distance_field/) return "distance transforms (yaw planner, optimiser)";
+    if (sym ~ /distance_transform|local_map::.*transform_|solve_run|solve_columns|signed_distance_field/) return "distance transforms (optimiser)";
     if (sym ~ /WorkerPool/) return "simulator: worker pool";
     if (sym ~ /CameraRenderer|sim::|value_noise/) return "simulator: camera rendering and raycasts";
     if (sym ~ /depth_mapper|OccupancyWindow|voxel/ || dso ~ /pcl/) return "mapper: depth integration, voxel filter";
