@@ -26,6 +26,19 @@ std::vector<CellState> cells_with(const GridGeometry& g, CellState fill,
   return cells;
 }
 
+// A random grid: each cell occupied with probability OCCUPIED, else free up to FREE_BELOW, else
+// unknown.
+std::vector<CellState> random_cells(const GridGeometry& g, double occupied, double free_below,
+                                    std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<CellState> cells(g.cell_count());
+  for (auto& c : cells) {
+    const double x = u(rng);
+    c = x < occupied ? CellState::kOccupied : x < free_below ? CellState::kFree : CellState::kUnknown;
+  }
+  return cells;
+}
+
 }  // namespace
 
 TEST(LocalMap, MessageRoundTripKeepsEveryCell) {
@@ -177,12 +190,7 @@ TEST(LocalMap, SegmentFreeWithoutTheFieldAgreesWithBruteForceAtEveryInflation) {
   // field's float rounding decides); cells at the grid's edge, where the outside counts.
   const GridGeometry g = geometry({23, 19, 7}, 0.1, Eigen::Vector3d(0.3, -0.7, 0.0));
   std::mt19937 rng(29);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<CellState> cells(g.cell_count());
-  for (auto& c : cells) {
-    const double x = u(rng);
-    c = x < 0.01 ? CellState::kOccupied : x < 0.98 ? CellState::kFree : CellState::kUnknown;
-  }
+  const std::vector<CellState> cells = random_cells(g, 0.01, 0.98, rng);
   // The documented answer: the cell is free and its centre is farther than the radius from the
   // centre of every cell that is not free, the layer of cells round the grid included.
   auto clear_by_brute_force = [&](const Eigen::Vector3i& from, double radius) {
@@ -224,16 +232,12 @@ TEST(LocalMap, SegmentFreeWithoutTheFieldAgreesWithBruteForceAtEveryInflation) {
 }
 
 TEST(LocalMap, FieldsDoNotDependOnWhenOrWhetherTheOtherIsComputed) {
-  // Rows longer than the transform's 16-cell search chunks, and a few far-apart obstacles, so
+  // Rows longer than the transform's 32-cell search chunks, and a few far-apart obstacles, so
   // that both of its ways of finding minima take part.
   const GridGeometry g = geometry({37, 21, 9}, 0.1, Eigen::Vector3d(-1.3, 0.2, 0.05));
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(0, 1);
-  std::vector<CellState> cells(g.cell_count());
-  for (auto& c : cells) {
-    const double x = u(rng);
-    c = x < 0.004 ? CellState::kOccupied : x < 0.9 ? CellState::kFree : CellState::kUnknown;
-  }
+  const std::vector<CellState> cells = random_cells(g, 0.004, 0.9, rng);
   const LocalMap eager(g, cells, 0.12);
   eager.obstacle_distance(g.origin);  // both fields up front, as the constructor used to
   eager.free_distance(g.origin);
