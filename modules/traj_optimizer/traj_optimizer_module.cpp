@@ -239,6 +239,15 @@ void TrajOptimizerModule::replan(int64_t now) {
 }
 
 void TrajOptimizerModule::fly(int64_t now, PlanResult result) {
+  // A straight brake, once begun, is flown to its end while no plan is found. Replanned from the
+  // drone's state at every cycle, each new stop began gently again (its first deceleration
+  // settled near 0.9 m/s^2, not the limit), so its end moved on with the drone, into the pillar
+  // it was braking for (generalisation report seeds 131-150 at 2.0 m/s). It is sent again, so
+  // that the flight bridge hears the planner.
+  if (result.outcome == PlanOutcome::kBraking && last_plan_ &&
+      last_plan_->outcome == PlanOutcome::kBraking && current_) {
+    result.trajectory = *current_;
+  }
   const polynomial_trajectory_t msg = result.trajectory.to_message(now, trajectory_id_ + 1);
   // What the consumers would refuse is not sent: the input that led to it is refused instead,
   // and the trajectory flown stays (fuzzing found a stop of infinite duration).

@@ -346,6 +346,34 @@ TEST_F(TrajOptimizerTest, PlansAsSoonAsTheFirstMapArrivesAfterHovering) {
   EXPECT_NE(module.last_plan()->reason.find("older than"), std::string::npos);
 }
 
+TEST_F(TrajOptimizerTest, ABrakeOnceBegunIsFlownToItsEndWhileNoPlanIsFound) {
+  // No map, so no plan: a straight brake from 1.5 m/s. Replanned from each new state, the stop
+  // would begin gently again every time and its end move on with the drone.
+  send(channels::kOdometry, odometry(1000000, kStart, {1.5, 0, 0}));
+  send(channels::kMission, mission(1000000, {8, 0, 1}, 1.0));
+  ASSERT_EQ(recorder.trajectories.size(), 1u);
+  ASSERT_EQ(module.last_plan()->outcome, PlanOutcome::kBraking);
+  const PolynomialTrajectory brake = recorder.last();
+  const Eigen::Vector3d stop = brake.at(brake.duration()).position;
+  ASSERT_GT((stop - kStart).norm(), 0.3);
+  // The drone follows it; each cycle asks again and gets the same stop, sent again.
+  for (int k = 1; k <= 5; ++k) {
+    const int64_t now = 1000000 + k * 100000;
+    const auto state = brake.at_utime(now);
+    send(channels::kOdometry, odometry(now, state.position, state.velocity));
+    send(channels::kReplanRequest, replan_request_t{now, replan_request_t::REASON_SAFETY_MARGIN, 0, 0.5});
+    ASSERT_EQ(recorder.trajectories.size(), std::size_t(1 + k));
+    EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kBraking);
+    const PolynomialTrajectory again = recorder.last();
+    EXPECT_EQ(again.start_utime(), brake.start_utime());
+    EXPECT_LT((again.at(again.duration()).position - stop).norm(), 1e-9) << "cycle " << k;
+  }
+  // A plan found ends it.
+  send(channels::kLocalMap, map_with_pillar(1600000, {6, 3}, 0.3));
+  EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kOptimised) << module.last_plan()->reason;
+  EXPECT_NE(recorder.last().start_utime(), brake.start_utime());
+}
+
 TEST_F(TrajOptimizerTest, PlansWithinTheMissionsGeofence) {
   // The fence 0.9 m right of the line leaves 0.7 m beside the pillar on that side, less than two
   // obstacle clearances: the plan passes the pillar on its left and keeps 0.4 m from the fence.

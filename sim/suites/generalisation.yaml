@@ -1,5 +1,5 @@
 # Generalisation: encounters nobody tuned the method on, generated per seed from six families
-# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), 150 seeds each,
+# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), 170 seeds each,
 # communication denied, the forest cycling through none, sparse, medium and dense with the seed.
 # The seeds were split before any result was seen:
 #   seeds 1-10   development: looked at, failures diagnosed, the method changed on them
@@ -17,7 +17,9 @@
 #                6.10); development seeds from the next change on
 #   seeds 131-150 the seventh report, run once (a blocked target moved in the start's sight;
 #                docs/experiments.md 6.11); development seeds from the next change on
-#   seeds 151-   the next report: raise the count; never run before a version is reported on them
+#   seeds 151-170 the eighth report, run once (a brake once begun flown to its end;
+#                docs/experiments.md 6.12); development seeds from the next change on
+#   seeds 171-   the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
 # yaw planner's watch (off by default; modules/yaw_planner/README.md), watchknown_* its looks at
 # tracked neighbours alone; comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
@@ -26,7 +28,7 @@
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 91-110
 name: generalisation
 families: [crossing, converging, overtaking, corridor, circle, random]
-seeds: {first: 1, count: 150}
+seeds: {first: 1, count: 170}
 variants:
   - {name: mpcde_v1.0, max_vel: 1.0}
   - {name: noyaw_v1.0, max_vel: 1.0, set: [modules.yaw_planner.planner=heading]}
