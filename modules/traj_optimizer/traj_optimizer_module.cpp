@@ -243,9 +243,10 @@ void TrajOptimizerModule::fly(int64_t now, PlanResult result) {
   // drone's state at every cycle, each new stop began gently again (its first deceleration
   // settled near 0.9 m/s^2, not the limit), so its end moved on with the drone, into the pillar
   // it was braking for (generalisation report seeds 131-150 at 2.0 m/s). It is sent again, so
-  // that the flight bridge hears the planner.
+  // that the flight bridge hears the planner; once it has ended, a new one holds the drone where
+  // it is (an ended one would be an expired trajectory to the bridge).
   if (result.outcome == PlanOutcome::kBraking && last_plan_ &&
-      last_plan_->outcome == PlanOutcome::kBraking && current_) {
+      last_plan_->outcome == PlanOutcome::kBraking && current_ && now < current_->end_utime()) {
     result.trajectory = *current_;
   }
   const polynomial_trajectory_t msg = result.trajectory.to_message(now, trajectory_id_ + 1);

@@ -368,8 +368,15 @@ TEST_F(TrajOptimizerTest, ABrakeOnceBegunIsFlownToItsEndWhileNoPlanIsFound) {
     EXPECT_EQ(again.start_utime(), brake.start_utime());
     EXPECT_LT((again.at(again.duration()).position - stop).norm(), 1e-9) << "cycle " << k;
   }
+  // Once it has ended, a new stop holds the drone where it is: no expired trajectory is sent.
+  const int64_t after = brake.end_utime() + 100000;
+  send(channels::kOdometry, odometry(after, stop));
+  send(channels::kReplanRequest, replan_request_t{after, replan_request_t::REASON_SAFETY_MARGIN, 0, 0.5});
+  EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kBraking);
+  EXPECT_GT(recorder.last().end_utime(), after);
+  EXPECT_LT((recorder.last().at_utime(after).position - stop).norm(), 1e-9);
   // A plan found ends it.
-  send(channels::kLocalMap, map_with_pillar(1600000, {6, 3}, 0.3));
+  send(channels::kLocalMap, map_with_pillar(after, {6, 3}, 0.3));
   EXPECT_EQ(module.last_plan()->outcome, PlanOutcome::kOptimised) << module.last_plan()->reason;
   EXPECT_NE(recorder.last().start_utime(), brake.start_utime());
 }
