@@ -13,18 +13,17 @@ set(MPCDE_CPU_BUILD_FLAGS_baseline "" CACHE INTERNAL "")
 set(MPCDE_CPU_BUILD_FLAGS_avx2 -mavx2 -mno-fma CACHE INTERNAL "")
 set(MPCDE_CPU_BUILD_FLAGS_avx512 -mavx512f CACHE INTERNAL "")
 
-# mpcde_add_cpu_builds(NAME SOURCES ... [LIBS ...]): the sources compiled once per build, into
+# mpcde_add_cpu_builds(NAME SOURCES ...): the sources compiled once per build, into
 # object libraries NAME_<build> with MPCDE_CPU_BUILD=<build> defined (for the sources to name
 # their entry points) and that build's flags; NAME_OBJECTS, in the caller's scope, lists the
 # objects of all builds.
 function(mpcde_add_cpu_builds name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
   set(objects)
   foreach(build IN LISTS MPCDE_CPU_BUILDS)
     add_library(${name}_${build} OBJECT ${ARG_SOURCES})
     target_compile_definitions(${name}_${build} PRIVATE MPCDE_CPU_BUILD=${build})
     target_compile_options(${name}_${build} PRIVATE ${MPCDE_CPU_BUILD_FLAGS_${build}} -ffp-contract=off)
-    target_link_libraries(${name}_${build} PRIVATE ${ARG_LIBS})
     set_target_properties(${name}_${build} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     list(APPEND objects $<TARGET_OBJECTS:${name}_${build}>)
   endforeach()
