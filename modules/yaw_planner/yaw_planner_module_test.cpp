@@ -33,8 +33,12 @@ struct Outputs {
   }
 };
 
-// The paper's modes alone (the default): the watch's looks are tested on their own.
-Params paper_modes() { return Params{}; }
+// The paper's modes alone (the watch off): the watch's looks are tested on their own.
+Params paper_modes() {
+  Params p;
+  p.enable_watching = false;
+  return p;
+}
 
 class Shell : public ::testing::Test {
  protected:
@@ -116,15 +120,10 @@ TEST_F(Shell, GoodInputExploresAndReportsTheMargin) {
   EXPECT_EQ(module.status().messages_rejected, 0);
 }
 
-// The process with the watch on.
-Params watching() {
-  Params p;
-  p.enable_watching = true;
-  return p;
-}
+// The process as it flies by default: the watch on.
 class WatchingShell : public Shell {
  protected:
-  WatchingShell() : Shell(watching()) {}
+  WatchingShell() : Shell(Params{}) {}
 };
 
 TEST_F(WatchingShell, UnderATightMarginTheWatchLooksRound) {

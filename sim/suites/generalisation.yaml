@@ -19,16 +19,18 @@
 #                docs/experiments.md 6.11); development seeds from the next change on
 #   seeds 151-170 the eighth report, run once (a brake once begun flown to its end;
 #                docs/experiments.md 6.12); development seeds from the next change on
-#   seeds 171-   the next report: raise the count; never run before a version is reported on them
-# The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. watch_*: MP-CDE with the
-# yaw planner's watch (off by default; modules/yaw_planner/README.md), watchknown_* its looks at
-# tracked neighbours alone; comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
+#   seeds 171-190 the ninth report, run once (the yaw planner's watch on by default;
+#                docs/experiments.md 6.13)
+#   seeds 191-   the next report: raise the count; never run before a version is reported on them
+# The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. nowatch_*: MP-CDE without
+# the yaw planner's watch (the paper's modes alone, the default up to the ninth report;
+# modules/yaw_planner/README.md), watchknown_* the watch's looks at tracked neighbours alone; comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
 # by default; modules/traj_optimizer/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 91-110
 name: generalisation
 families: [crossing, converging, overtaking, corridor, circle, random]
-seeds: {first: 1, count: 170}
+seeds: {first: 1, count: 190}
 variants:
   - {name: mpcde_v1.0, max_vel: 1.0}
   - {name: noyaw_v1.0, max_vel: 1.0, set: [modules.yaw_planner.planner=heading]}
@@ -38,7 +40,7 @@ variants:
           modules.yaw_planner.planner=heading, comm.model=fov]
   - {name: mpcde_v0.5, max_vel: 0.5}
   - {name: mpcde_v2.0, max_vel: 2.0}
-  - {name: watch_v1.0, max_vel: 1.0, set: [modules.yaw_planner.enable_watching=true]}
-  - {name: watch_v2.0, max_vel: 2.0, set: [modules.yaw_planner.enable_watching=true]}
-  - {name: watchknown_v1.0, max_vel: 1.0, set: [modules.yaw_planner.enable_watching=true, modules.yaw_planner.watch_empty_bearings=false]}
+  - {name: nowatch_v1.0, max_vel: 1.0, set: [modules.yaw_planner.enable_watching=false]}
+  - {name: nowatch_v2.0, max_vel: 2.0, set: [modules.yaw_planner.enable_watching=false]}
+  - {name: watchknown_v1.0, max_vel: 1.0, set: [modules.yaw_planner.watch_empty_bearings=false]}
   - {name: comfort_v1.0, max_vel: 1.0, set: [modules.traj_optimizer.comfort_distance_m=1.5]}

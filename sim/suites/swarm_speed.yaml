@@ -5,7 +5,8 @@
 #                with the other drones' trajectories, delivered only while the sender is in the
 #                receiver's field of view and line of sight; heading-locked camera
 #   share_fov_delay   the same with 0.5 s delay (the paper's R-MADER adjustment)
-#   watch        MP-CDE with the yaw planner's watch (off by default; modules/yaw_planner/README.md)
+#   nowatch      MP-CDE without the yaw planner's watch: the paper's modes alone (modules/yaw_planner/README.md)
+#   watchknown   the watch's looks at tracked neighbours alone
 #   comfort      MP-CDE with the optimiser's comfort term (off by default; modules/traj_optimizer/README.md)
 # The yaw planner judges Eq. 1 at the MISSION's speed limit (vehicle.max_vel) in every variant.
 # Time limits leave about twice the nominal flight time (18 m at the speed limit); at 0.5 m/s
@@ -16,8 +17,8 @@ scenario: ../scenarios/swarm6_dense.yaml
 seeds: {first: 1, count: 30}
 variants:
   - {name: mpcde_v1.0, set: [vehicle.max_vel=1.0, duration_s=45]}
-  - {name: watch_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.enable_watching=true]}
-  - {name: watchknown_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.enable_watching=true, modules.yaw_planner.watch_empty_bearings=false]}
+  - {name: nowatch_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.enable_watching=false]}
+  - {name: watchknown_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.watch_empty_bearings=false]}
   - {name: comfort_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.traj_optimizer.comfort_distance_m=1.5]}
   - {name: noyaw_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.planner=heading]}
   - name: share_fov_v1.0

@@ -30,7 +30,7 @@ struct Params {
   double horizontal_fov_deg = planner.camera.horizontal_fov_rad / geometry::kDegree;
   double vertical_fov_deg = planner.camera.vertical_fov_rad / geometry::kDegree;
   double tight_glance_deg = 30;
-  bool enable_watching = false;  // the watch: measured, not yet the default (decisions.md)
+  bool enable_watching = true;  // the watch (not in the paper; decisions.md)
   double watch_max_offset_deg = planner.watch.max_offset_rad * 180 / M_PI;
   double plan_rate_hz = 10;
   double inflation_radius_m = 0.15;  // the depth mapper's
