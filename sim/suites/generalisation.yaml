@@ -1,5 +1,5 @@
 # Generalisation: encounters nobody tuned the method on, generated per seed from six families
-# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), 170 seeds each,
+# (`mpcde generate --list`; sim/core/include/mpcde/sim/encounter_generator.hpp), `seeds:` below,
 # communication denied, the forest cycling through none, sparse, medium and dense with the seed.
 # The seeds were split before any result was seen:
 #   seeds 1-10   development: looked at, failures diagnosed, the method changed on them
@@ -27,7 +27,7 @@
 # modules/yaw_planner/README.md), watchknown_* the watch's looks at tracked neighbours alone; comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
 # by default; modules/traj_optimizer/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
-# Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds 91-110
+# Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds FIRST-LAST (the report's)
 name: generalisation
 families: [crossing, converging, overtaking, corridor, circle, random]
 seeds: {first: 1, count: 190}
