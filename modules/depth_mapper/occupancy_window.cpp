@@ -105,9 +105,9 @@ void OccupancyWindow::integrate(const Eigen::Vector3d& origin,
     const Eigen::Vector3i end_cell = geometry_.cell_of(end.cast<double>());
     bool updated_any = false;
     int merged = 0;
-    local_map::for_each_cell_on_segment(geometry_, end.cast<double>(), origin, [&](const Eigen::Vector3i& cell) {
+    local_map::for_each_cell_on_segment(geometry_, end.cast<double>(), origin, [&](const Eigen::Vector3i& cell, int64_t index) {
       if (end_is_return && cell == end_cell) return true;
-      Cell& c = cells_[geometry_.index(cell)];
+      Cell& c = cells_[index];
       if (c.last_frame == frame_) return !updated_any || ++merged < kMergedRayCells;
       updated_any = true;
       merged = 0;

@@ -132,13 +132,13 @@ local_map_t encode_local_map(const GridGeometry& geometry, const std::vector<Cel
   }
   std::vector<int32_t> lengths;
   std::vector<int8_t> states;
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    if (c > 0 && cells[c] == cells[c - 1]) {
-      ++lengths.back();
-      continue;
-    }
-    lengths.push_back(1);
-    states.push_back(int8_t(cells[c]));
+  for (std::size_t begin = 0; begin < cells.size();) {
+    const CellState state = cells[begin];
+    std::size_t end = begin + 1;
+    while (end < cells.size() && cells[end] == state) ++end;
+    lengths.push_back(int32_t(end - begin));
+    states.push_back(int8_t(state));
+    begin = end;
   }
   local_map_t msg{};
   msg.utime = utime;

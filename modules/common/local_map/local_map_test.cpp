@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 using namespace mpcde;
@@ -314,4 +315,37 @@ TEST(GridGeometry, APointFarOutsideHasACellFarOutsideWithoutOverflow) {
     EXPECT_FALSE(grid.contains(grid.cell_of(far))) << far.transpose();
   }
   EXPECT_EQ(grid.cell_of(Eigen::Vector3d(-9.6e9, 0, 1)).x(), -(1 << 30));
+}
+
+TEST(GridGeometry, ASegmentWalkVisitsEveryCellItCrossesWithItsIndex) {
+  const GridGeometry g = geometry(Eigen::Vector3i(17, 11, 7), 0.1);
+  std::mt19937 rng(3);
+  // Ends inside and up to half a grid outside, so that walks enter and leave.
+  std::uniform_real_distribution<double> x(-0.9, 1.8), y(1.5, 3.6), z(0.1, 1.6);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Vector3d a(x(rng), y(rng), z(rng)), b(x(rng), y(rng), z(rng));
+    std::vector<Eigen::Vector3i> cells;
+    for_each_cell_on_segment(g, a, b, [&](const Eigen::Vector3i& cell, int64_t index) {
+      EXPECT_TRUE(g.contains(cell));
+      EXPECT_EQ(index, g.index(cell)) << cell.transpose();
+      cells.push_back(cell);
+      return true;
+    });
+    std::vector<Eigen::Vector3i> cells_alone;
+    for_each_cell_on_segment(g, a, b, [&](const Eigen::Vector3i& cell) {
+      cells_alone.push_back(cell);
+      return true;
+    });
+    EXPECT_EQ(cells, cells_alone);
+    for (std::size_t n = 1; n < cells.size(); ++n) {  // face neighbours, one step at a time
+      EXPECT_EQ((cells[n] - cells[n - 1]).cwiseAbs().sum(), 1);
+    }
+    // Brute force: every cell a fine sampling of the segment meets inside the grid is visited.
+    for (int s = 0; s <= 4000; ++s) {
+      const Eigen::Vector3i cell = g.cell_of(a + (b - a) * (s / 4000.0));
+      if (!g.contains(cell)) continue;
+      EXPECT_NE(std::find(cells.begin(), cells.end(), cell), cells.end())
+          << "trial " << trial << " misses " << cell.transpose();
+    }
+  }
 }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <type_traits>
 #include <utility>
 
 namespace mpcde::local_map {
@@ -70,7 +71,8 @@ inline std::optional<std::pair<double, double>> segment_inside(const GridGeometr
 
 // Calls visit(cell) for every grid cell the segment A-B passes through, in order from A to B
 // (Amanatides & Woo); the part of the segment outside the grid is skipped. Stops early when
-// visit returns false.
+// visit returns false. A visitor taking (cell, index) also gets the cell's grid.index(), stepped
+// along with the cell rather than recomputed.
 template <class Visit>
 void for_each_cell_on_segment(const GridGeometry& grid, const Eigen::Vector3d& a,
                               const Eigen::Vector3d& b, Visit&& visit) {
@@ -105,14 +107,22 @@ void for_each_cell_on_segment(const GridGeometry& grid, const Eigen::Vector3d& a
   // Counting the steps, rather than comparing with the end cell, ends the walk even where
   // rounding picks a different axis at a corner.
   int steps = (end - cell).cwiseAbs().sum();
+  const int64_t index_step[3] = {step[0], step[1] * int64_t(grid.size.x()),
+                                 step[2] * int64_t(grid.size.x()) * grid.size.y()};
+  int64_t index = grid.index(cell);
   while (true) {
-    if (!visit(static_cast<const Eigen::Vector3i&>(cell))) return;
+    if constexpr (std::is_invocable_v<Visit&, const Eigen::Vector3i&, int64_t>) {
+      if (!visit(static_cast<const Eigen::Vector3i&>(cell), index)) return;
+    } else {
+      if (!visit(static_cast<const Eigen::Vector3i&>(cell))) return;
+    }
     if (steps-- <= 0) return;
     int axis = 0;
     if (t_next[1] < t_next[axis]) axis = 1;
     if (t_next[2] < t_next[axis]) axis = 2;
     cell[axis] += step[axis];
     if (cell[axis] < 0 || cell[axis] > last_cell[axis]) return;
+    index += index_step[axis];
     t_next[axis] += t_delta[axis];
   }
 }
