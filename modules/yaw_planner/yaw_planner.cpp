@@ -11,6 +11,12 @@
 #include <stdexcept>
 
 namespace mpcde::yaw_planner {
+namespace {
+
+// Within half the field of view less this, a bearing is in view: the detector needs the whole box.
+constexpr double kInViewMargin = 5 * M_PI / 180;
+
+}  // namespace
 
 double PlannerParams::switching_threshold_s() const {
   return switch_epsilon * M_PI / max_yaw_rate_rad_s;
@@ -113,9 +119,8 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
                                                const Horizon& horizon,
                                                const std::vector<std::size_t>& seen_now,
                                                const std::vector<std::size_t>& unseen,
-                                               double start) const {
+                                               double start, double reach) const {
   const int64_t now = input.now_utime;
-  const double reach = params_.watch.max_offset_rad;
   const double heading = horizon.headings[0];
   const double speed = input.trajectory->at_utime(now).velocity.head<2>().norm();
   const double v_n = input.speed_limit_mps;
@@ -145,7 +150,6 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
   // one that may be (the demo's seed 1 collided when a drone looked away from a neighbour 1.4 m
   // off at an empty bearing). In view: within half the field of view, less a margin for the
   // detector's box.
-  constexpr double kInViewMargin = 5 * M_PI / 180;
   const double half_view = 0.5 * params_.camera.horizontal_fov_rad - kInViewMargin;
   auto keeps_near_in_view = [&](double bearing) {
     const double look = watch_.aim(bearing, heading, reach);
@@ -170,11 +174,21 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
   return std::nullopt;
 }
 
+double YawPlanner::watch_reach(double decision_margin_s) const {
+  const WatchParams& w = params_.watch;
+  if (!w.bound_by_margin) return w.max_offset_rad;
+  // Past this the way ahead leaves the image; the look must turn out, dwell and come back.
+  const double ahead_in_view = 0.5 * params_.camera.horizontal_fov_rad - kInViewMargin;
+  const double time_aside = std::max(0.0, decision_margin_s - w.dwell_s);
+  return std::min(w.max_offset_rad,
+                  std::max(0.0, ahead_in_view) + 0.5 * params_.max_yaw_rate_rad_s * time_aside);
+}
+
 std::vector<double> YawPlanner::watching_yaws(const Horizon& horizon, double bearing,
-                                              double start) const {
+                                              double start, double reach) const {
   std::vector<double> targets{start};
   for (int i = 1; i <= params_.horizon_steps; ++i) {
-    targets.push_back(watch_.aim(bearing, horizon.headings[i], params_.watch.max_offset_rad));
+    targets.push_back(watch_.aim(bearing, horizon.headings[i], reach));
   }
   return follow(start, targets);
 }
@@ -312,9 +326,11 @@ YawPlan YawPlanner::plan(const PlannerInput& input) {
   // anywhere, and its exploring looks for the unseen neighbours and area.
   if (params_.rules.kind == PlannerKind::kMpcde && params_.rules.enable_watching &&
       plan.mode == Mode::kTracking && margin_tight && !situation.force_tracking) {
-    if (const std::optional<double> bearing = watch_bearing(input, horizon, seen, unseen, start)) {
+    const double reach = watch_reach(plan.decision_margin_s);
+    if (const std::optional<double> bearing =
+            watch_bearing(input, horizon, seen, unseen, start, reach)) {
       plan.mode = Mode::kWatching;
-      set_samples(plan, watching_yaws(horizon, *bearing, start));
+      set_samples(plan, watching_yaws(horizon, *bearing, start, reach));
       last_plan_ = plan;
       return plan;
     }

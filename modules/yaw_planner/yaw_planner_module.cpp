@@ -100,6 +100,9 @@ void Params::declare(ParamSet& p) {
            "a bearing held this long in view counts as seen")
       .add("watch_max_offset_deg", watch_max_offset_deg, "deg", 0, 180,
            "under a tight margin a look turns at most this far off the heading")
+      .add("watch_bound_by_margin", q.watch.bound_by_margin,
+           "past the angle that keeps the way ahead in the image a look turns only as far as it "
+           "can turn out, dwell and turn back within the decision margin")
       .add("heading_min_speed_mps", q.heading_min_speed_mps, "m/s", 0, 5,
            "the trajectory slower than this: its heading is held")
       .add("prediction_horizon_s", prediction_horizon_s, "s", 0.05, 10,

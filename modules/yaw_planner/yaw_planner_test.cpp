@@ -284,6 +284,40 @@ TEST(YawPlanner, TheWatchLooksAsideOftenEnoughForANeighbourAtTheSpeedLimit) {
   EXPECT_EQ(share_without, 0);
 }
 
+TEST(YawPlanner, WithTheBoundALookLeavesTheWayAheadOutOfTheImageOnlyAsLongAsTheMarginAllows) {
+  // Down the narrow corridor (tight margin) with the watch, the camera flying each plan. With
+  // watch.bound_by_margin no plan turns farther off the heading than the angle that keeps the
+  // way ahead in the image plus what the camera can turn out and back, after the dwell, in the
+  // plan's decision margin; without the bound looks go past that, to watch.max_offset_rad.
+  const LocalMap map = narrow_corridor();
+  const auto t = forward();
+  auto widest_excess = [&](bool bound) {
+    PlannerParams params = watching_params();
+    params.watch.bound_by_margin = bound;
+    YawPlanner planner{params};
+    const double ahead_in_view = 0.5 * params.camera.horizontal_fov_rad - 5 * M_PI / 180;
+    double yaw = 0, excess = -M_PI;
+    int watching = 0;
+    for (int64_t now = kNow; now < kNow + 8000000; now += kCycle) {
+      const YawPlan plan = planner.plan(input_at(now, &map, &t, nullptr, yaw));
+      expect_well_formed(plan, params);
+      const double allowed = std::min(
+          params.watch.max_offset_rad,
+          ahead_in_view + 0.5 * params.max_yaw_rate_rad_s *
+                              std::max(0.0, plan.decision_margin_s - params.watch.dwell_s));
+      if (plan.mode == Mode::kWatching) {
+        ++watching;
+        for (double y : plan.yaw) excess = std::max(excess, std::abs(y) - allowed);  // heading 0
+      }
+      yaw = *plan.yaw_at(now + kCycle);
+    }
+    EXPECT_GT(watching, 0) << "bound " << bound;
+    return excess;
+  };
+  EXPECT_LE(widest_excess(true), 1e-9);
+  EXPECT_GT(widest_excess(false), 5 * M_PI / 180);
+}
+
 TEST(YawPlanner, ANeighbourTheDroneKnowsOfComesBeforeBearingsThatMayHoldOne) {
   // Down the narrow corridor (tight margin) until the watch's first sweep is done, to a cycle
   // at which a bearing comes due again. Then a tracked neighbour 1 m

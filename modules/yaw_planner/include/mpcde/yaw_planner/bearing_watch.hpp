@@ -32,6 +32,9 @@ struct WatchParams {
   // rad: under a tight margin a look turns at most this far off the heading (60 degrees: the
   // way ahead leaves the 85-degree image for a moment, the sides come into it out to 98 degrees)
   double max_offset_rad = 60 * M_PI / 180;
+  // Beyond the angle that keeps the way ahead in the image, a look turns only as far as it can
+  // turn out, dwell and turn back within the decision margin (false: always to max_offset_rad).
+  bool bound_by_margin = false;
 };
 
 // What the watch judges with, at one cycle.

@@ -138,11 +138,19 @@ class YawPlanner {
   // (in UNSEEN) that could soonest be within C_s, if it could within watch.known_lead_s; else
   // the empty bearing with the least time left below the lead (BearingWatch), if that is sooner
   // than any neighbour in view (SEEN_NOW) could be within C_s.
+  // A look turns at most REACH (rad) off the heading.
   std::optional<double> watch_bearing(const PlannerInput& input, const Horizon& horizon,
                                       const std::vector<std::size_t>& seen_now,
-                                      const std::vector<std::size_t>& unseen, double start) const;
-  // Towards the view of BEARING at every step, within watch.max_offset_rad of the heading.
-  std::vector<double> watching_yaws(const Horizon& horizon, double bearing, double start) const;
+                                      const std::vector<std::size_t>& unseen, double start,
+                                      double reach) const;
+  // How far off the heading a look may turn with DECISION_MARGIN_S (s) of confirmed way left:
+  // watch.max_offset_rad, or with watch.bound_by_margin no farther past the angle that keeps
+  // the way ahead in the image than the camera can turn out and back, with the dwell, in the
+  // margin.
+  double watch_reach(double decision_margin_s) const;
+  // Towards the view of BEARING at every step, within REACH of the heading.
+  std::vector<double> watching_yaws(const Horizon& horizon, double bearing, double start,
+                                    double reach) const;
   std::vector<double> exploring_yaws(const PlannerInput& input, const Horizon& horizon,
                                      const std::vector<std::size_t>& targets, double start,
                                      double envelope);
