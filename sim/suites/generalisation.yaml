@@ -24,7 +24,8 @@
 #   seeds 191-   the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. nowatch_*: MP-CDE without
 # the yaw planner's watch (the paper's modes alone, the default up to the ninth report;
-# modules/yaw_planner/README.md), watchknown_* the watch's looks at tracked neighbours alone; comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
+# modules/yaw_planner/README.md), watchknown_* the watch's looks at tracked neighbours alone; watchbound_* its looks bounded by the
+# decision margin (watch_bound_by_margin); comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
 # by default; modules/traj_optimizer/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds FIRST-LAST (the report's)
@@ -44,3 +45,5 @@ variants:
   - {name: nowatch_v2.0, max_vel: 2.0, set: [modules.yaw_planner.enable_watching=false]}
   - {name: watchknown_v1.0, max_vel: 1.0, set: [modules.yaw_planner.watch_empty_bearings=false]}
   - {name: comfort_v1.0, max_vel: 1.0, set: [modules.traj_optimizer.comfort_distance_m=1.5]}
+  - {name: watchbound_v1.0, max_vel: 1.0, set: [modules.yaw_planner.watch_bound_by_margin=true]}
+  - {name: watchbound_v2.0, max_vel: 2.0, set: [modules.yaw_planner.watch_bound_by_margin=true]}

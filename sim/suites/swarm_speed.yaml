@@ -8,6 +8,7 @@
 #   nowatch      MP-CDE without the yaw planner's watch: the paper's modes alone (modules/yaw_planner/README.md)
 #   watchknown   the watch's looks at tracked neighbours alone
 #   comfort      MP-CDE with the optimiser's comfort term (off by default; modules/traj_optimizer/README.md)
+#   watchbound   the watch with its looks bounded by the decision margin (watch_bound_by_margin)
 # The yaw planner judges Eq. 1 at the MISSION's speed limit (vehicle.max_vel) in every variant.
 # Time limits leave about twice the nominal flight time (18 m at the speed limit); at 0.5 m/s
 # more (120 s against 36 s nominal): six drones untangling in the centre took up to 71 s.
@@ -20,6 +21,7 @@ variants:
   - {name: nowatch_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.enable_watching=false]}
   - {name: watchknown_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.watch_empty_bearings=false]}
   - {name: comfort_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.traj_optimizer.comfort_distance_m=1.5]}
+  - {name: watchbound_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.watch_bound_by_margin=true]}
   - {name: noyaw_v1.0, set: [vehicle.max_vel=1.0, duration_s=45, modules.yaw_planner.planner=heading]}
   - name: share_fov_v1.0
     set: [vehicle.max_vel=1.0, duration_s=45, pilot=sharing, "latency_s={}", "modules={}",
