@@ -13,8 +13,12 @@
 namespace mpcde::yaw_planner {
 namespace {
 
-// Within half the field of view less this, a bearing is in view: the detector needs the whole box.
-constexpr double kInViewMargin = 5 * M_PI / 180;
+// How far off the camera's axis a bearing is in view: half the field of view less a margin for
+// the detector, which needs the whole box.
+double in_view_rad(const CameraModel& camera) {
+  constexpr double kDetectorMargin = 5 * M_PI / 180;
+  return 0.5 * camera.horizontal_fov_rad - kDetectorMargin;
+}
 
 }  // namespace
 
@@ -150,7 +154,7 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
   // one that may be (the demo's seed 1 collided when a drone looked away from a neighbour 1.4 m
   // off at an empty bearing). In view: within half the field of view, less a margin for the
   // detector's box.
-  const double half_view = 0.5 * params_.camera.horizontal_fov_rad - kInViewMargin;
+  const double half_view = in_view_rad(params_.camera);
   auto keeps_near_in_view = [&](double bearing) {
     const double look = watch_.aim(bearing, heading, reach);
     for (double b : near_in_view) {
@@ -177,11 +181,10 @@ std::optional<double> YawPlanner::watch_bearing(const PlannerInput& input,
 double YawPlanner::watch_reach(double decision_margin_s) const {
   const WatchParams& w = params_.watch;
   if (!w.bound_by_margin) return w.max_offset_rad;
-  // Past this the way ahead leaves the image; the look must turn out, dwell and come back.
-  const double ahead_in_view = 0.5 * params_.camera.horizontal_fov_rad - kInViewMargin;
+  // Past in_view_rad the way ahead leaves the image; the look must turn out, dwell and come back.
   const double time_aside = std::max(0.0, decision_margin_s - w.dwell_s);
   return std::min(w.max_offset_rad,
-                  std::max(0.0, ahead_in_view) + 0.5 * params_.max_yaw_rate_rad_s * time_aside);
+                  std::max(0.0, in_view_rad(params_.camera)) + 0.5 * params_.max_yaw_rate_rad_s * time_aside);
 }
 
 std::vector<double> YawPlanner::watching_yaws(const Horizon& horizon, double bearing,

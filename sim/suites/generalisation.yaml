@@ -20,13 +20,13 @@
 #   seeds 151-170 the eighth report, run once (a brake once begun flown to its end;
 #                docs/experiments.md 6.12); development seeds from the next change on
 #   seeds 171-190 the ninth report, run once (the yaw planner's watch on by default;
-#                docs/experiments.md 6.13)
+#                docs/experiments.md 6.13); development seeds since (6.14)
 #   seeds 191-   the next report: raise the count; never run before a version is reported on them
 # The ablation and the FoV-sharing baseline are needed at 1.0 m/s only. nowatch_*: MP-CDE without
 # the yaw planner's watch (the paper's modes alone, the default up to the ninth report;
-# modules/yaw_planner/README.md), watchknown_* the watch's looks at tracked neighbours alone; watchbound_* its looks bounded by the
-# decision margin (watch_bound_by_margin); comfort_*: MP-CDE with the trajectory optimiser's comfort term (off
-# by default; modules/traj_optimizer/README.md).
+# modules/yaw_planner/README.md), watchknown_* the watch's looks at tracked neighbours alone,
+# watchbound_* its looks bounded by the decision margin (watch_bound_by_margin); comfort_*: MP-CDE
+# with the trajectory optimiser's comfort term (off by default; modules/traj_optimizer/README.md).
 # Development at 1 m/s:  build/bin/mpcde batch sim/suites/generalisation.yaml --variant 'mpcde_v1.0/*' --seeds 1-10
 # Report at 1 m/s:       build/bin/mpcde batch sim/suites/generalisation.yaml --variant '*_v1.0/*' --seeds FIRST-LAST (the report's)
 name: generalisation
