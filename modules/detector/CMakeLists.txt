@@ -40,3 +40,5 @@ mpcde_add_test(detector_test SOURCES localization_test.cpp portable/portable_net
   LIBS mpcde_detector_algo mpcde_detector_test_models opencv_dnn)
 target_compile_definitions(detector_test PRIVATE
   MPCDE_DETECTOR_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/model/drone_detector.onnx")
+# Its float reference of the kernel's arithmetic keeps every multiply and add apart, as the kernel.
+target_compile_options(detector_test PRIVATE -ffp-contract=off)

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -16,6 +17,13 @@ namespace mpcde::detector {
 namespace {
 
 constexpr double kLetterboxGrey = 114;  // YOLO's letterbox padding
+
+// A byte's value as the network's input takes it, float(b / 255.0), looked up.
+const std::array<float, 256> kUnitOfByte = [] {
+  std::array<float, 256> unit{};
+  for (int b = 0; b < 256; ++b) unit[b] = float(b / 255.0);
+  return unit;
+}();
 
 // Where the image lies in the square input, rounded as Ultralytics' letterbox rounds (Python's
 // round: half to even, as nearbyint in the default mode).
@@ -138,7 +146,7 @@ struct BoxDetector::Impl {
       for (int x = 0; x < size; ++x) {
         for (int c = 0; c < 3; ++c) {
           const int channel = bgr ? 2 - c : c;  // the model takes RGB
-          blob[std::size_t(channel) * plane + y * size + x] = float(row[3 * x + c] / 255.0);
+          blob[std::size_t(channel) * plane + y * size + x] = kUnitOfByte[row[3 * x + c]];
         }
       }
     }

@@ -39,11 +39,10 @@ void block(const ConvShape& s, const float* input, const float* weights, const f
   for (int p = 0; p < PIXELS; ++p) {
     for (int v = 0; v < kVectors; ++v) sum[p][v] = load(bias + v * kLanes);
   }
-  const int plane = s.in_height * s.in_width;
   const float* w = weights;
   for (int c = 0; c < s.in_channels; ++c) {
     for (int ky = 0; ky < s.kernel_height; ++ky) {
-      const float* row = input + c * plane + (y * s.stride_y + ky) * s.in_width + x * s.stride_x;
+      const float* row = input + c * s.in_plane + (y * s.stride_y + ky) * s.in_row + x * s.stride_x;
       for (int kx = 0; kx < s.kernel_width; ++kx, w += kChannelBlock) {
         Lanes weight[kVectors];
         for (int v = 0; v < kVectors; ++v) weight[v] = load(w + v * kLanes);
@@ -54,11 +53,13 @@ void block(const ConvShape& s, const float* input, const float* weights, const f
       }
     }
   }
-  const int out_plane = s.out_height * s.out_width;
   const int first = channel_block * kChannelBlock;
   for (int j = 0; j < kChannelBlock && first + j < s.out_channels; ++j) {
-    float* out = output + (first + j) * out_plane + y * s.out_width + x;
-    for (int p = 0; p < PIXELS; ++p) out[p] = sum[p][j / kLanes][j % kLanes];
+    float* out = output + (first + j) * s.out_plane + y * s.out_row + x;
+    for (int p = 0; p < PIXELS; ++p) {
+      const float value = sum[p][j / kLanes][j % kLanes];
+      out[p] = !s.relu || value > 0 ? value : 0.f;
+    }
   }
 }
 
@@ -74,13 +75,13 @@ void row_outputs(const ConvShape& s, const float* input, const float* weights, c
 }  // namespace
 
 void MPCDE_CONV_NAME(MPCDE_CPU_BUILD)(const ConvShape& s, const float* input, const float* weights, const float* bias,
-                       float* output) {
+                       float* output, int row_begin, int row_end) {
   const int blocks = (s.out_channels + kChannelBlock - 1) / kChannelBlock;
   const long block_weights = long(s.in_channels) * s.kernel_height * s.kernel_width * kChannelBlock;
   for (int b = 0; b < blocks; ++b) {
     const float* w = weights + b * block_weights;
     const float* bias_b = bias + b * kChannelBlock;
-    for (int y = 0; y < s.out_height; ++y) row_outputs<kPixels>(s, input, w, bias_b, output, b, y, 0);
+    for (int y = row_begin; y < row_end; ++y) row_outputs<kPixels>(s, input, w, bias_b, output, b, y, 0);
   }
 }
 

@@ -17,17 +17,21 @@ struct ConvShape {
   int out_height = 0, out_width = 0;
   int kernel_height = 0, kernel_width = 0;
   int stride_y = 1, stride_x = 1;
+  // Floats from one row, and from one channel's plane, to the next: a plane may lie inside a
+  // larger one, with a zero margin that the next convolution reads as its padding.
+  long in_row = 0, in_plane = 0, out_row = 0, out_plane = 0;
+  bool relu = false;  // stores max(0, sum) as ONNX's Relu does (x > 0 ? x : 0)
 };
 
-// input: [in_channels][in_height][in_width], already padded. weights: per block of
-// kChannelBlock output channels, [in_channels][kernel_height][kernel_width][kChannelBlock]
-// (zeros past out_channels). bias: out_channels rounded up to the block. output:
-// [out_channels][out_height][out_width].
+// Output rows [row_begin, row_end) of the convolution. input: [in_channels] planes of
+// [in_height][in_width], already padded. weights: per block of kChannelBlock output channels,
+// [in_channels][kernel_height][kernel_width][kChannelBlock] (zeros past out_channels). bias:
+// out_channels rounded up to the block. output: [out_channels] planes of [out_height][out_width].
 using ConvKernel = void (*)(const ConvShape& shape, const float* input, const float* weights,
-                            const float* bias, float* output);
+                            const float* bias, float* output, int row_begin, int row_end);
 
-void conv_baseline(const ConvShape&, const float*, const float*, const float*, float*);
-void conv_avx2(const ConvShape&, const float*, const float*, const float*, float*);
-void conv_avx512(const ConvShape&, const float*, const float*, const float*, float*);
+void conv_baseline(const ConvShape&, const float*, const float*, const float*, float*, int, int);
+void conv_avx2(const ConvShape&, const float*, const float*, const float*, float*, int, int);
+void conv_avx512(const ConvShape&, const float*, const float*, const float*, float*, int, int);
 
 }  // namespace mpcde::detector::portable

@@ -46,6 +46,9 @@ struct Value {
   std::vector<int> shape;
   std::vector<float> data;
   bool constant = false;
+  // Zeros around each [H][W] plane of an activation that only convolutions read: their padding,
+  // written once. data then holds planes of [H + 2 margin][W + 2 margin].
+  int margin = 0;
 };
 
 Value tensor_value(const onnx::TensorProto& t) {
@@ -145,8 +148,9 @@ struct PortableNet::Impl {
     int output = -1;
     // Conv
     ConvShape conv;
-    int pad_top = 0, pad_left = 0;
+    int pad_top = 0, pad_left = 0, pad_bottom = 0, pad_right = 0;
     std::vector<float> weights, bias;  // packed per kChannelBlock
+    std::vector<float> padded;  // the input copied into its padding, when it has no margin for it
     // Resize (nearest, integer factors), Concat
     int scale_y = 1, scale_x = 1;
     int axis = 0;
@@ -156,7 +160,7 @@ struct PortableNet::Impl {
   std::vector<Value> values;
   std::vector<Step> steps;
   int input = -1, output = -1;
-  std::vector<float> padded;  // scratch for a convolution's zero-padded input
+  std::vector<int> run_of_row;  // scratch of convolve(): rows of equal input share a number
 
   Impl(const onnx::ModelProto& model, int input_size, cpu_build::Build build)
       : kernel(kernel_of(build)) {
@@ -224,9 +228,71 @@ struct PortableNet::Impl {
     const auto it = by_name.find(graph.output(0).name());
     if (it == by_name.end()) fail("output '" + graph.output(0).name() + "' is not computed");
     output = it->second;
-    for (auto& v : values) {
-      if (!v.constant) v.data.resize(element_count(v.shape));
+    fuse_relus();
+    lay_out_activations();
+  }
+
+  // Which steps read each value; the graph's output counts as a reader (-1).
+  std::vector<std::vector<int>> readers() const {
+    std::vector<std::vector<int>> by_value(values.size());
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      for (int i : steps[k].inputs) {
+        if (i >= 0) by_value[i].push_back(int(k));
+      }
     }
+    by_value[output].push_back(-1);
+    return by_value;
+  }
+
+  // A Relu that alone reads a convolution is done in the convolution's store.
+  void fuse_relus() {
+    const auto by_value = readers();
+    std::vector<bool> fused(steps.size(), false);
+    for (Step& conv : steps) {
+      if (conv.op != "Conv" || by_value[conv.output].size() != 1 || by_value[conv.output][0] < 0) continue;
+      const int reader = by_value[conv.output][0];
+      if (steps[reader].op != "Relu") continue;
+      conv.conv.relu = true;
+      conv.output = steps[reader].output;
+      fused[reader] = true;
+    }
+    std::vector<Step> kept;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      if (!fused[k]) kept.push_back(std::move(steps[k]));
+    }
+    steps = std::move(kept);
+  }
+
+  // An activation (or the input) that only convolutions read gets a margin as wide as their
+  // widest padding, so that they read it in place; every activation gets its memory.
+  void lay_out_activations() {
+    const auto by_value = readers();
+    std::vector<bool> produced(values.size(), false), by_conv(values.size(), false);
+    produced[input] = by_conv[input] = true;
+    for (const Step& step : steps) produced[step.output] = true, by_conv[step.output] = step.op == "Conv";
+    for (std::size_t v = 0; v < values.size(); ++v) {
+      Value& value = values[v];
+      if (value.constant || !produced[v]) continue;
+      bool only_convs = by_conv[v] && value.shape.size() == 4;
+      int margin = 0;
+      for (int reader : by_value[v]) {
+        if (reader < 0 || steps[reader].op != "Conv" || steps[reader].inputs[0] != int(v)) {
+          only_convs = false;
+          break;
+        }
+        const Step& r = steps[reader];
+        margin = std::max({margin, r.pad_top, r.pad_left, r.pad_bottom, r.pad_right});
+      }
+      value.margin = only_convs ? margin : 0;
+      const long stored = value.margin == 0 ? element_count(value.shape)
+                                            : long(value.shape[1]) * (value.shape[2] + 2 * value.margin) *
+                                                  (value.shape[3] + 2 * value.margin);
+      value.data.assign(stored, 0.f);
+    }
+  }
+
+  static bool needs_padding(const Step& step) {
+    return step.pad_top > 0 || step.pad_left > 0 || step.pad_bottom > 0 || step.pad_right > 0;
   }
 
   const Value& at(const Step& step, std::size_t k, const Attributes& a) const {
@@ -363,6 +429,8 @@ struct PortableNet::Impl {
     s.out_width = (s.in_width - s.kernel_width) / s.stride_x + 1;
     step.pad_top = pads[0];
     step.pad_left = pads[1];
+    step.pad_bottom = pads[2];
+    step.pad_right = pads[3];
 
     const int blocks = (out_channels + kChannelBlock - 1) / kChannelBlock;
     const int taps = s.in_channels * s.kernel_height * s.kernel_width;
@@ -384,7 +452,7 @@ struct PortableNet::Impl {
     return out;
   }
 
-  void run(const Step& step) {
+  void run(Step& step) {
     float* out = values[step.output].data.data();
     const long n = long(values[step.output].data.size());
     auto in = [&](std::size_t k) -> const Value& { return values[step.inputs[k]]; };
@@ -396,9 +464,19 @@ struct PortableNet::Impl {
       for (long i = 0; i < n; ++i) out[i] = sigmoid(x[i]);
     } else if (step.op == "Add" || step.op == "Mul") {
       const std::vector<float>&x = in(0).data, &y = in(1).data;
+      // One operand may be a single value; the loops are apart so that each is vectorised.
+      const float* a = x.data();
+      const float* b = y.data();
       const bool add = step.op == "Add";
-      const long sx = x.size() == 1 ? 0 : 1, sy = y.size() == 1 ? 0 : 1;
-      for (long i = 0; i < n; ++i) out[i] = add ? x[i * sx] + y[i * sy] : x[i * sx] * y[i * sy];
+      if (x.size() == 1) {
+        for (long i = 0; i < n; ++i) out[i] = add ? a[0] + b[i] : a[0] * b[i];
+      } else if (y.size() == 1) {
+        for (long i = 0; i < n; ++i) out[i] = add ? a[i] + b[0] : a[i] * b[0];
+      } else if (add) {
+        for (long i = 0; i < n; ++i) out[i] = a[i] + b[i];
+      } else {
+        for (long i = 0; i < n; ++i) out[i] = a[i] * b[i];
+      }
     } else if (step.op == "Conv") {
       convolve(step, in(0));
     } else if (step.op == "Resize") {
@@ -408,7 +486,7 @@ struct PortableNet::Impl {
         for (int y = 0; y < oh; ++y) {
           const float* row = x.data.data() + (long(c) * h + y / step.scale_y) * w;
           float* o = out + (long(c) * oh + y) * ow;
-          for (int xo = 0; xo < ow; ++xo) o[xo] = row[xo / step.scale_x];
+          for (int xi = 0; xi < w; ++xi) std::fill_n(o + xi * step.scale_x, step.scale_x, row[xi]);
         }
       }
     } else if (step.op == "Reshape") {
@@ -429,28 +507,76 @@ struct PortableNet::Impl {
     }
   }
 
-  void convolve(const Step& step, const Value& x) {
-    const ConvShape& s = step.conv;
-    const float* source = x.data.data();
-    if (s.in_height != x.shape[2] || s.in_width != x.shape[3]) {
-      padded.assign(std::size_t(s.in_channels) * s.in_height * s.in_width, 0.f);
+  // The convolution, reading its input in place where it has a margin for the padding. An
+  // output row whose input rows equal those of the row above (the letterbox's grey bands) is the
+  // same sum of the same products: it is copied, not computed.
+  void convolve(Step& step, const Value& x) {
+    ConvShape s = step.conv;
+    const int height = x.shape[2], width = x.shape[3];
+    const float* source;
+    if (x.margin > 0 || !needs_padding(step)) {
+      s.in_row = width + 2 * x.margin;
+      s.in_plane = s.in_row * (height + 2 * x.margin);
+      source = x.data.data() + (x.margin - step.pad_top) * s.in_row + (x.margin - step.pad_left);
+    } else {
+      s.in_row = s.in_width;
+      s.in_plane = long(s.in_height) * s.in_width;
+      if (step.padded.empty()) step.padded.assign(s.in_channels * s.in_plane, 0.f);  // its zeros stay
       for (int c = 0; c < s.in_channels; ++c) {
-        for (int y = 0; y < x.shape[2]; ++y) {
-          std::copy_n(source + (long(c) * x.shape[2] + y) * x.shape[3], x.shape[3],
-                      padded.data() + (long(c) * s.in_height + y + step.pad_top) * s.in_width + step.pad_left);
+        for (int y = 0; y < height; ++y) {
+          std::copy_n(x.data.data() + (long(c) * height + y) * width, width,
+                      step.padded.data() + c * s.in_plane + (y + step.pad_top) * s.in_row + step.pad_left);
         }
       }
-      source = padded.data();
+      source = step.padded.data();
     }
-    kernel(s, source, step.weights.data(), step.bias.data(), values[step.output].data.data());
+    Value& y = values[step.output];
+    s.out_row = s.out_width + 2 * y.margin;
+    s.out_plane = s.out_row * (s.out_height + 2 * y.margin);
+    float* out = y.data.data() + y.margin * s.out_row + y.margin;
+
+    run_of_row.assign(s.in_height, 0);
+    for (int r = 1; r < s.in_height; ++r) {
+      bool same = true;
+      for (int c = 0; c < s.in_channels && same; ++c) {
+        const float* row = source + c * s.in_plane + r * s.in_row;
+        same = std::memcmp(row, row - s.in_row, sizeof(float) * s.in_width) == 0;
+      }
+      run_of_row[r] = run_of_row[r - 1] + (same ? 0 : 1);
+    }
+    auto repeats_row_above = [&](int row) {
+      if (row == 0) return false;
+      for (int ky = 0; ky < s.kernel_height; ++ky) {
+        if (run_of_row[row * s.stride_y + ky] != run_of_row[(row - 1) * s.stride_y + ky]) return false;
+      }
+      return true;
+    };
+    int first_computed = 0;
+    for (int row = 0; row < s.out_height; ++row) {
+      if (!repeats_row_above(row)) continue;
+      kernel(s, source, step.weights.data(), step.bias.data(), out, first_computed, row);
+      for (int m = 0; m < s.out_channels; ++m) {
+        float* plane = out + m * s.out_plane;
+        std::copy_n(plane + (row - 1) * s.out_row, s.out_width, plane + row * s.out_row);
+      }
+      first_computed = row + 1;
+    }
+    kernel(s, source, step.weights.data(), step.bias.data(), out, first_computed, s.out_height);
   }
 
   const std::vector<float>& forward(const std::vector<float>& image) {
-    if (image.size() != values[input].data.size()) {
+    if (long(image.size()) != element_count(values[input].shape)) {
       fail("input of " + std::to_string(image.size()) + " values, not " + shape_text(values[input].shape));
     }
-    values[input].data = image;
-    for (const Step& step : steps) run(step);
+    Value& in = values[input];
+    const int height = in.shape[2], width = in.shape[3], row = width + 2 * in.margin;
+    for (int c = 0; c < in.shape[1]; ++c) {
+      for (int y = 0; y < height; ++y) {
+        std::copy_n(image.data() + (long(c) * height + y) * width, width,
+                    in.data.data() + (long(c) * (height + 2 * in.margin) + y + in.margin) * row + in.margin);
+      }
+    }
+    for (Step& step : steps) run(step);
     return values[output].data;
   }
 };

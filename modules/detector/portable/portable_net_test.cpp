@@ -53,6 +53,71 @@ std::vector<double> direct_conv(const Conv& c, int size, const std::vector<float
   return y;
 }
 
+// The convolution in float as conv_kernel.hpp states its arithmetic: the bias, then every
+// product (those of the zero padding too) added one at a time in the order input channel,
+// kernel row, kernel column; then ONNX's Relu if asked. [out_channels][out][out].
+std::vector<float> float_conv(const Conv& c, int size, const std::vector<float>& w, const std::vector<float>& b,
+                              const std::vector<float>& x, bool relu) {
+  const int out = (size + 2 * c.pad - c.kernel) / c.stride + 1;
+  std::vector<float> y(std::size_t(c.out_channels) * out * out);
+  for (int m = 0; m < c.out_channels; ++m) {
+    for (int oy = 0; oy < out; ++oy) {
+      for (int ox = 0; ox < out; ++ox) {
+        float sum = b[m];
+        for (int ch = 0; ch < c.in_channels; ++ch) {
+          for (int ky = 0; ky < c.kernel; ++ky) {
+            for (int kx = 0; kx < c.kernel; ++kx) {
+              const int iy = oy * c.stride + ky - c.pad, ix = ox * c.stride + kx - c.pad;
+              const bool inside = iy >= 0 && ix >= 0 && iy < size && ix < size;
+              sum += w[((m * c.in_channels + ch) * c.kernel + ky) * c.kernel + kx] *
+                     (inside ? x[(ch * size + iy) * size + ix] : 0.f);
+            }
+          }
+        }
+        y[(m * out + oy) * out + ox] = relu && !(sum > 0) ? 0.f : sum;
+      }
+    }
+  }
+  return y;
+}
+
+// A strided convolution, its Relu and a second convolution, on an input whose top and bottom
+// rows repeat as a letterbox's grey bands do (the engine copies the outputs of repeated input
+// rows rather than computing them): every output equals the float sums to the bit, in every build.
+TEST(PortableNet, TwoConvolutionsAreTheirFloatSumsToTheBitAcrossRepeatedRows) {
+  const int size = 24;
+  const Conv first{3, 8, 3, 2, 1}, second{8, 6, 3, 1, 1};
+  const auto w1 = random_values(8 * 3 * 9, 11), b1 = random_values(8, 12);
+  const auto w2 = random_values(6 * 8 * 9, 13), b2 = random_values(6, 14);
+  onnx::ModelProto model = test_models::one_conv(first, w1, b1);
+  onnx::GraphProto& graph = *model.mutable_graph();
+  graph.mutable_node(0)->set_output(0, "h");
+  test_models::add_node(graph, "Relu", {"h"}, "r");
+  *graph.add_initializer() = test_models::float_tensor("w2", {6, 8, 3, 3}, w2);
+  *graph.add_initializer() = test_models::float_tensor("b2", {6}, b2);
+  onnx::NodeProto& conv = test_models::add_node(graph, "Conv", {"r", "w2", "b2"}, "y");
+  test_models::add_ints(conv, "kernel_shape", {3, 3});
+  test_models::add_ints(conv, "strides", {1, 1});
+  test_models::add_ints(conv, "pads", {1, 1, 1, 1});
+
+  auto x = random_values(3 * size * size, 15);
+  for (int ch = 0; ch < 3; ++ch) {
+    for (int row = 0; row < size; ++row) {
+      const int band = row < 7 ? 0 : row >= 17 ? size - 1 : -1;  // rows 0-6 and 17-23 repeat one row
+      if (band < 0) continue;
+      for (int col = 0; col < size; ++col) x[(ch * size + row) * size + col] = x[(ch * size + band) * size + col];
+    }
+  }
+  const std::vector<float> expected = float_conv(second, 12, w2, b2, float_conv(first, size, w1, b1, x, true), false);
+  for (cpu_build::Build build : cpu_build::builds_here()) {
+    PortableNet net(PortableNet::FromBytes{}, bytes_of(model), size, build);
+    ASSERT_EQ(net.output_shape(), (std::vector<int>{1, 6, 12, 12}));
+    const std::vector<float>& y = net.forward(x);
+    ASSERT_EQ(y.size(), expected.size());
+    EXPECT_EQ(std::memcmp(y.data(), expected.data(), y.size() * sizeof(float)), 0) << cpu_build::build_name(build);
+  }
+}
+
 // The engine's input is [1, 3, S, S]; the convolution cases take three input channels.
 TEST(PortableNet, ConvolutionIsTheDirectSumInDouble) {
   const std::vector<std::pair<Conv, int>> cases = {{{3, 16, 3, 2, 1}, 11}, {{3, 5, 1, 1, 0}, 9}, {{3, 37, 3, 1, 1}, 13},
