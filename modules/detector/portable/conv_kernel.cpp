@@ -13,11 +13,11 @@ namespace mpcde::detector::portable {
 namespace {
 
 #if defined(__AVX512F__)
-constexpr int kLanes = 16, kPixels = 16;
+constexpr int kLanes = 16, kPixels = 16, kRegisters = 32;
 #elif defined(__AVX2__)
-constexpr int kLanes = 8, kPixels = 4;
+constexpr int kLanes = 8, kPixels = 4, kRegisters = 16;
 #else
-constexpr int kLanes = 4, kPixels = 4;
+constexpr int kLanes = 4, kPixels = 4, kRegisters = 16;
 #endif
 
 // One vector register: a lane per output channel.
@@ -25,65 +25,102 @@ typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
 constexpr int kVectors = kChannelBlock / kLanes;
 static_assert(kVectors * kLanes == kChannelBlock, "a block is whole vectors");
 
+// Blocks of channels computed together for PIXELS outputs: as many sums as a full piece of
+// kPixels has, while the sums and the weights fit the vector registers with two to spare.
+constexpr int blocks_together(int pixels) {
+  int blocks = kPixels / pixels;
+  while (blocks > 1 && blocks * kVectors * (pixels + 1) > kRegisters - 2) blocks /= 2;
+  return blocks;
+}
+
 Lanes load(const float* p) {
   Lanes v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
-// PIXELS neighbouring outputs of one row, for one block of output channels. SX and KW, the
-// stride along the row and the kernel's width, are the shape's when 0; when fixed, the taps'
-// offsets are constants and the loop over them unrolls (the same arithmetic either way).
-template <int PIXELS, int SX, int KW>
+// PIXELS neighbouring outputs of one row for BLOCKS blocks of output channels from `first_block`
+// on. SX and KW, the stride along the row and the kernel's width, are the shape's when 0; when
+// fixed, the taps' offsets are constants and the loop over them unrolls (the same arithmetic
+// either way).
+template <int PIXELS, int BLOCKS, int SX, int KW>
 void block(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output,
-           int channel_block, int y, int x) {
+           int first_block, int y, int x) {
   const int stride_x = SX ? SX : s.stride_x, kernel_width = KW ? KW : s.kernel_width;
-  Lanes sum[PIXELS][kVectors];
-  for (int p = 0; p < PIXELS; ++p) {
-    for (int v = 0; v < kVectors; ++v) sum[p][v] = load(bias + v * kLanes);
+  const long block_weights = long(s.in_channels) * s.kernel_height * kernel_width * kChannelBlock;
+  Lanes sum[BLOCKS][PIXELS][kVectors];
+  for (int b = 0; b < BLOCKS; ++b) {
+    for (int p = 0; p < PIXELS; ++p) {
+      for (int v = 0; v < kVectors; ++v) sum[b][p][v] = load(bias + (first_block + b) * kChannelBlock + v * kLanes);
+    }
   }
-  const float* w = weights;
+  const float* w = weights + first_block * block_weights;
   for (int c = 0; c < s.in_channels; ++c) {
     for (int ky = 0; ky < s.kernel_height; ++ky) {
       const float* row = input + c * s.in_plane + (y * s.stride_y + ky) * s.in_row + x * stride_x;
       for (int kx = 0; kx < kernel_width; ++kx, w += kChannelBlock) {
-        Lanes weight[kVectors];
-        for (int v = 0; v < kVectors; ++v) weight[v] = load(w + v * kLanes);
+        Lanes weight[BLOCKS][kVectors];
+        for (int b = 0; b < BLOCKS; ++b) {
+          for (int v = 0; v < kVectors; ++v) weight[b][v] = load(w + b * block_weights + v * kLanes);
+        }
         for (int p = 0; p < PIXELS; ++p) {
           const float x_in = row[p * stride_x + kx];
-          for (int v = 0; v < kVectors; ++v) sum[p][v] += weight[v] * x_in;
+          for (int b = 0; b < BLOCKS; ++b) {
+            for (int v = 0; v < kVectors; ++v) sum[b][p][v] += weight[b][v] * x_in;
+          }
         }
       }
     }
   }
-  const int first = channel_block * kChannelBlock;
-  for (int j = 0; j < kChannelBlock && first + j < s.out_channels; ++j) {
-    float* out = output + (first + j) * s.out_plane + y * s.out_row + x;
-    for (int p = 0; p < PIXELS; ++p) {
-      const float value = sum[p][j / kLanes][j % kLanes];
-      out[p] = !s.relu || value > 0 ? value : 0.f;
+  for (int b = 0; b < BLOCKS; ++b) {
+    const int first = (first_block + b) * kChannelBlock;
+    for (int j = 0; j < kChannelBlock && first + j < s.out_channels; ++j) {
+      float* out = output + (first + j) * s.out_plane + y * s.out_row + x;
+      for (int p = 0; p < PIXELS; ++p) {
+        const float value = sum[b][p][j / kLanes][j % kLanes];
+        out[p] = !s.relu || value > 0 ? value : 0.f;
+      }
     }
   }
 }
 
-// The outputs of row Y from X on, in blocks of PIXELS, then of halves of it down to one: the
-// narrow rows of a network's deep layers would otherwise go one output at a time.
+// PIXELS outputs at (y, x) for every block of channels from `first_block` on, BLOCKS at a time,
+// then halves of BLOCKS.
+template <int PIXELS, int BLOCKS, int SX, int KW>
+void blocks_from(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output,
+                 int first_block, int y, int x) {
+  const int blocks = (s.out_channels + kChannelBlock - 1) / kChannelBlock;
+  for (; first_block + BLOCKS <= blocks; first_block += BLOCKS) {
+    block<PIXELS, BLOCKS, SX, KW>(s, input, weights, bias, output, first_block, y, x);
+  }
+  if constexpr (BLOCKS > 1) blocks_from<PIXELS, BLOCKS / 2, SX, KW>(s, input, weights, bias, output, first_block, y, x);
+}
+
+// The last outputs of row Y from X on, fewer than kPixels: in pieces of PIXELS, then of halves of
+// it, each for several blocks of channels at once, so that as many sums as a full piece has keep
+// the adders busy in the narrow rows of a network's deep layers.
 template <int PIXELS, int SX, int KW>
-void row_outputs(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output,
-         int channel_block, int y, int x) {
-  for (; x + PIXELS <= s.out_width; x += PIXELS) block<PIXELS, SX, KW>(s, input, weights, bias, output, channel_block, y, x);
-  if constexpr (PIXELS > 1) row_outputs<PIXELS / 2, SX, KW>(s, input, weights, bias, output, channel_block, y, x);
+void row_tail(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output, int y,
+              int x) {
+  if (x + PIXELS <= s.out_width) {
+    blocks_from<PIXELS, blocks_together(PIXELS), SX, KW>(s, input, weights, bias, output, 0, y, x);
+    x += PIXELS;
+  }
+  if constexpr (PIXELS > 1) row_tail<PIXELS / 2, SX, KW>(s, input, weights, bias, output, y, x);
 }
 
 template <int SX, int KW>
 void rows(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output,
           int row_begin, int row_end) {
   const int blocks = (s.out_channels + kChannelBlock - 1) / kChannelBlock;
-  const long block_weights = long(s.in_channels) * s.kernel_height * s.kernel_width * kChannelBlock;
+  const int tail = s.out_width - s.out_width % kPixels;
   for (int b = 0; b < blocks; ++b) {
-    const float* w = weights + b * block_weights;
-    const float* bias_b = bias + b * kChannelBlock;
-    for (int y = row_begin; y < row_end; ++y) row_outputs<kPixels, SX, KW>(s, input, w, bias_b, output, b, y, 0);
+    for (int y = row_begin; y < row_end; ++y) {
+      for (int x = 0; x < tail; x += kPixels) block<kPixels, 1, SX, KW>(s, input, weights, bias, output, b, y, x);
+    }
+  }
+  if constexpr (kPixels > 1) {
+    for (int y = row_begin; y < row_end; ++y) row_tail<kPixels / 2, SX, KW>(s, input, weights, bias, output, y, tail);
   }
 }
 
