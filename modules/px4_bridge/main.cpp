@@ -18,6 +18,7 @@
 #include "mpcde/runtime/config.hpp"
 #include "mpcde/runtime/decoding.hpp"
 #include "mpcde/runtime/inputs.hpp"
+#include "mpcde/runtime/memory.hpp"
 
 namespace {
 
@@ -106,6 +107,7 @@ int send_mission(mpcde::Bus& bus, int drone_id, mpcde::mission_v3_t mission) {
 
 int main(int argc, char** argv) {
   using namespace mpcde;
+  reuse_freed_memory();
   CLI::App app{"Flies the drone's planner through a PX4 vehicle over MAVLink offboard control.",
                "mpcde-px4-bridge"};
   int drone_id = 0;

@@ -11,6 +11,7 @@
 #include "mpcde/logs/mcap_export.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/config.hpp"
+#include "mpcde/runtime/memory.hpp"
 #include "mpcde/sim/encounter_generator.hpp"
 #include "mpcde/sim/scenario.hpp"
 #include "mpcde/sim/simulator.hpp"
@@ -79,6 +80,7 @@ void quiet_console(const std::string& out_dir, bool live) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mpcde::reuse_freed_memory();
   CLI::App app{"mpcde: communication-denied quadrotor swarm framework"};
   app.require_subcommand(1);
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "mpcde/runtime/bus.hpp"
+#include "mpcde/runtime/memory.hpp"
 #include "mpcde/runtime/module.hpp"
 #include "mpcde/runtime/params.hpp"
 
@@ -24,6 +25,7 @@ constexpr int kIdlePollsPerStatus = 10;
 
 template <class M>
 int module_main(int argc, char** argv, const std::string& name, const std::string& description) {
+  reuse_freed_memory();
   CLI::App app{description, name};
   int drone_id = 0;
   std::string url;
