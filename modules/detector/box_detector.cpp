@@ -78,7 +78,6 @@ struct BoxDetector::Impl {
   int num_classes = 0;
   int output_count = 0;  // N, the candidates
   cv::Mat canvas;  // the letterboxed input, reused
-  std::vector<float> blob;  // the canvas as the portable engine's input
   cv::Mat opencv_output;
 
   explicit Impl(const BoxDetectorConfig& c) : config(c) {
@@ -139,18 +138,15 @@ struct BoxDetector::Impl {
       opencv_output = net.forward();
       return opencv_output.ptr<float>();
     }
-    const int size = config.input_size, plane = size * size;
-    blob.resize(3 * std::size_t(plane));
+    const int size = config.input_size;
     for (int y = 0; y < size; ++y) {
       const uint8_t* row = canvas.ptr<uint8_t>(y);
-      for (int x = 0; x < size; ++x) {
-        for (int c = 0; c < 3; ++c) {
-          const int channel = bgr ? 2 - c : c;  // the model takes RGB
-          blob[std::size_t(channel) * plane + y * size + x] = kUnitOfByte[row[3 * x + c]];
-        }
+      for (int c = 0; c < 3; ++c) {
+        float* input = portable->input_row(bgr ? 2 - c : c, y);  // the model takes RGB
+        for (int x = 0; x < size; ++x) input[x] = kUnitOfByte[row[3 * x + c]];
       }
     }
-    return portable->forward(blob).data();
+    return portable->forward().data();
   }
 
   std::vector<ImageBox> detect(const RgbView& image) {

@@ -568,14 +568,23 @@ struct PortableNet::Impl {
     if (long(image.size()) != element_count(values[input].shape)) {
       fail("input of " + std::to_string(image.size()) + " values, not " + shape_text(values[input].shape));
     }
-    Value& in = values[input];
-    const int height = in.shape[2], width = in.shape[3], row = width + 2 * in.margin;
-    for (int c = 0; c < in.shape[1]; ++c) {
-      for (int y = 0; y < height; ++y) {
-        std::copy_n(image.data() + (long(c) * height + y) * width, width,
-                    in.data.data() + (long(c) * (height + 2 * in.margin) + y + in.margin) * row + in.margin);
-      }
+    const int channels = values[input].shape[1], height = values[input].shape[2], width = values[input].shape[3];
+    for (int c = 0; c < channels; ++c) {
+      for (int y = 0; y < height; ++y) std::copy_n(image.data() + (long(c) * height + y) * width, width, input_row(c, y));
     }
+    return forward();
+  }
+
+  float* input_row(int channel, int y) {
+    Value& in = values[input];
+    if (channel < 0 || channel >= in.shape[1] || y < 0 || y >= in.shape[2]) {
+      fail("no input row " + std::to_string(y) + " of channel " + std::to_string(channel));
+    }
+    const int row = in.shape[3] + 2 * in.margin;
+    return in.data.data() + (long(channel) * (in.shape[2] + 2 * in.margin) + y + in.margin) * row + in.margin;
+  }
+
+  const std::vector<float>& forward() {
     for (Step& step : steps) run(step);
     return values[output].data;
   }
@@ -607,6 +616,8 @@ PortableNet::PortableNet(PortableNet&&) noexcept = default;
 PortableNet& PortableNet::operator=(PortableNet&&) noexcept = default;
 
 const std::vector<float>& PortableNet::forward(const std::vector<float>& input) { return impl_->forward(input); }
+float* PortableNet::input_row(int channel, int y) { return impl_->input_row(channel, y); }
+const std::vector<float>& PortableNet::forward() { return impl_->forward(); }
 const std::vector<int>& PortableNet::output_shape() const { return impl_->values[impl_->output].shape; }
 
 }  // namespace mpcde::detector

@@ -29,6 +29,10 @@ class PortableNet {
   // Runs the network on an NCHW input of 3 * input_size^2 floats. The output (row-major, in
   // output_shape()) stays valid until the next call.
   const std::vector<float>& forward(const std::vector<float>& input);
+  // The same on an input written in place: row Y of channel C is input_size floats at
+  // input_row(C, Y), kept until written again.
+  float* input_row(int channel, int y);
+  const std::vector<float>& forward();
   const std::vector<int>& output_shape() const;
 
   // The ONNX operators the engine runs.
