@@ -27,6 +27,7 @@
 #include "mpcde/sim/worker_pool.hpp"
 
 #include <lcm/lcm-cpp.hpp>
+#include <poll.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -825,8 +826,9 @@ struct Simulator::Impl {
   // drone's bus, so the drones settle apart, in parallel; what they said is heard after.
   void settle_buses() {
     world_bus->drain();  // only this process publishes there
-    pool->run(drones.size(), [this](std::size_t i) {
-      Drone& d = drones[i];
+    const std::vector<std::size_t> busy = drones_with_work();
+    pool->run(busy.size(), [&](std::size_t k) {
+      Drone& d = drones[busy[k]];
       for (d.settle_round = 0;; ++d.settle_round) {
         bool busy = d.bus->release_due(now) > 0;
         busy |= d.bus->drain() > 0;
@@ -835,6 +837,22 @@ struct Simulator::Impl {
       }
     });
     hear_all();
+  }
+
+  // The drones whose bus may have something to handle now, in drone order. Batch mode: those with
+  // a message queued (memq's notify pipe is readable exactly while its queue holds one), a
+  // deferred message due or a MAVLink link to pump; most steps have none, and waking the pool for
+  // them would cost more than the step. Live mode: all.
+  std::vector<std::size_t> drones_with_work() {
+    std::vector<std::size_t> busy;
+    std::vector<pollfd> queued(drones.size());
+    for (std::size_t i = 0; i < drones.size(); ++i) queued[i] = {drones[i].bus->lcm().getFileno(), POLLIN, 0};
+    const bool polled = !options.realtime && poll(queued.data(), queued.size(), 0) >= 0;
+    for (std::size_t i = 0; i < drones.size(); ++i) {
+      const Drone& d = drones[i];
+      if (!polled || (queued[i].revents & POLLIN) || d.bus->has_due(now) || d.mavlink) busy.push_back(i);
+    }
+    return busy;
   }
 
   void step_physics(int64_t dt_us) {

@@ -66,6 +66,8 @@ class Bus {
   // Publishes every deferred message due at or before UTIME; returns how many.
   int release_due(int64_t utime);
   bool has_deferred() const { return !deferred_.empty(); }
+  // Whether release_due(UTIME) would publish any.
+  bool has_due(int64_t utime) const { return !deferred_.empty() && deferred_.begin()->first.first <= utime; }
 
  private:
   std::string url_;
