@@ -15,7 +15,7 @@ namespace {
 #if defined(__AVX512F__)
 constexpr int kLanes = 16, kPixels = 16, kRegisters = 32;
 #elif defined(__AVX2__)
-constexpr int kLanes = 8, kPixels = 4, kRegisters = 16;
+constexpr int kLanes = 8, kPixels = 6, kRegisters = 16;  // 12 sums and 2 weights
 #else
 constexpr int kLanes = 4, kPixels = 4, kRegisters = 16;
 #endif
@@ -96,15 +96,14 @@ void blocks_from(const ConvShape& s, const float* input, const float* weights, c
   if constexpr (BLOCKS > 1) blocks_from<PIXELS, BLOCKS / 2, SX, KW>(s, input, weights, bias, output, first_block, y, x);
 }
 
-// The last outputs of row Y from X on, fewer than kPixels: in pieces of PIXELS, then of halves of
-// it, each for several blocks of channels at once, so that as many sums as a full piece has keep
-// the adders busy in the narrow rows of a network's deep layers.
+// The last outputs of row Y from X on, fewer than kPixels: in as many pieces of PIXELS as fit,
+// then of half of it, each for several blocks of channels at once, so that as many sums as a
+// full piece has keep the adders busy in the narrow rows of a network's deep layers.
 template <int PIXELS, int SX, int KW>
 void row_tail(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output, int y,
               int x) {
-  if (x + PIXELS <= s.out_width) {
+  for (; x + PIXELS <= s.out_width; x += PIXELS) {
     blocks_from<PIXELS, blocks_together(PIXELS), SX, KW>(s, input, weights, bias, output, 0, y, x);
-    x += PIXELS;
   }
   if constexpr (PIXELS > 1) row_tail<PIXELS / 2, SX, KW>(s, input, weights, bias, output, y, x);
 }
