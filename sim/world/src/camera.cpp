@@ -105,6 +105,8 @@ class FrameTracer {
               const Intrinsics& K, double reach)
       : world_(world), K_(K), origin_(pose.translation()), R_(pose.linear()),
         tiles_x_((K.width + kTile - 1) / kTile), tiles_(tiles_x_ * ((K.height + kTile - 1) / kTile)) {
+    for (int i = 0; i < K.width; ++i) column_x_.push_back((i + 0.5 - K.cx) / K.fx);
+    for (int j = 0; j < K.height; ++j) row_y_.push_back((j + 0.5 - K.cy) / K.fy);
     // Nearest first, so that each tile's list is in the order raycast_among stops early in.
     for (const World::RayCandidate& candidate : world.ray_candidates(world.obstacles_near(origin_.head<2>(), reach), origin_)) {
       const int k = candidate.obstacle;
@@ -142,7 +144,7 @@ class FrameTracer {
 
   // Unit ray through the centre of pixel (i, j), in W; `axial` is its optical-axis component.
   Eigen::Vector3d ray(int i, int j, double& axial) const {
-    const double x = (i + 0.5 - K_.cx) / K_.fx, y = (j + 0.5 - K_.cy) / K_.fy;
+    const double x = column_x_[i], y = row_y_[j];
     axial = 1 / std::sqrt(x * x + y * y + 1);
     return (x * R_.col(0) + y * R_.col(1) + R_.col(2)) * axial;
   }
@@ -233,6 +235,7 @@ class FrameTracer {
   Intrinsics K_;
   Eigen::Vector3d origin_;
   Eigen::Matrix3d R_;
+  std::vector<double> column_x_, row_y_;  // x / z of each column's centre, y / z of each row's
   int tiles_x_;
   std::vector<std::vector<World::RayCandidate>> tiles_;
   std::vector<DroneInView> drones_;
@@ -310,7 +313,18 @@ const Eigen::Vector3d kAccents[] = {{0.90, 0.15, 0.10}, {0.95, 0.55, 0.05}, {0.2
 
 class Shader {
  public:
-  Shader(const Appearance& a, const World& world) : a_(a), world_(world), light_(a.light_direction.normalized()) {}
+  Shader(const Appearance& a, const World& world) : a_(a), world_(world), light_(a.light_direction.normalized()) {
+    for (std::size_t k = 0; k < world.obstacles().size(); ++k) {
+      const Prism& prism = world.obstacles()[k];
+      Bark b;
+      b.seed = a_.texture_seed + uint64_t(k) * 0x9E3779B97F4A7C15ull;
+      b.tone = 0.8 + 0.4 * lattice(int64_t(k), 0, a_.texture_seed);
+      const double girth = 2 * M_PI * prism.radius;
+      b.coarse = std::max<int64_t>(3, int64_t(9 * girth + 0.5));
+      b.fine = std::max<int64_t>(3, int64_t(25 * girth + 0.5));
+      bark_.push_back(b);
+    }
+  }
 
   Eigen::Vector3d operator()(const Hit& hit, const Eigen::Vector3d& d, const std::vector<DroneInView>& drones) const {
     if (hit.kind == Hit::Kind::kDrone) {
@@ -347,7 +361,8 @@ class Shader {
   // Bark: streaks long in height, short around the trunk, and a tone per obstacle.
   Eigen::Vector3d bark_albedo(int obstacle, const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
     const Prism& prism = world_.obstacles()[obstacle];
-    const uint64_t seed = a_.texture_seed + uint64_t(obstacle) * 0x9E3779B97F4A7C15ull;
+    const Bark& bark = bark_[obstacle];
+    const uint64_t seed = bark.seed;
     double grain;
     if (std::abs(n.z()) > 0.5) {  // top or bottom face
       grain = value_noise(9 * p.x(), 9 * p.y(), seed);
@@ -355,17 +370,13 @@ class Shader {
       double turn = fast_atan2(p.y() - prism.center.y(), p.x() - prism.center.x()) / (2 * M_PI);
       if (turn < 0) turn += 1;
       if (turn >= 1) turn = 0;  // -1e-17 + 1 rounds to 1
-      const double girth = 2 * M_PI * prism.radius;
-      const int64_t coarse = std::max<int64_t>(3, int64_t(9 * girth + 0.5));
-      const int64_t fine = std::max<int64_t>(3, int64_t(25 * girth + 0.5));
-      grain = 0.65 * value_noise(turn * coarse, 0.7 * p.z(), seed, coarse) +
-              0.35 * value_noise(turn * fine, 2.5 * p.z(), seed + 1, fine);
+      grain = 0.65 * value_noise(turn * bark.coarse, 0.7 * p.z(), seed, bark.coarse) +
+              0.35 * value_noise(turn * bark.fine, 2.5 * p.z(), seed + 1, bark.fine);
     } else {
       const double along = p.x() * -n.y() + p.y() * n.x();
       grain = 0.65 * value_noise(9 * along, 0.7 * p.z(), seed) + 0.35 * value_noise(25 * along, 2.5 * p.z(), seed + 1);
     }
-    const double tone = 0.8 + 0.4 * lattice(obstacle, 0, a_.texture_seed);
-    return a_.obstacle_base * tone * (1 + 3 * a_.texture_contrast * (grain - 0.5));
+    return a_.obstacle_base * bark.tone * (1 + 3 * a_.texture_contrast * (grain - 0.5));
   }
 
   static Eigen::Vector3d drone_albedo(Material m, int id) {
@@ -388,9 +399,18 @@ class Shader {
     return keep * c + (1 - keep) * a_.sky_horizon;
   }
 
+  // What an obstacle's bark does not take from the pixel: its noise seed, tone, and streaks
+  // around a trunk (coarse and fine).
+  struct Bark {
+    uint64_t seed;
+    double tone;
+    int64_t coarse, fine;
+  };
+
   const Appearance& a_;
   const World& world_;
   Eigen::Vector3d light_;
+  std::vector<Bark> bark_;  // per obstacle
 };
 
 uint8_t to_byte(double c) { return uint8_t(std::clamp(c, 0.0, 1.0) * 255 + 0.5); }
