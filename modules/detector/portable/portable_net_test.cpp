@@ -1,5 +1,6 @@
 // The portable engine against independent references: direct sums in double for its operators,
-// OpenCV's DNN for the committed model; and its two kernel builds against each other.
+// in float in the kernel's stated order for its bits, OpenCV's DNN for the committed model; and its
+// kernel builds against each other.
 #include "mpcde/detector/portable_net.hpp"
 
 #include "mpcde/detector/testing/onnx_models.hpp"
@@ -28,53 +29,30 @@ std::vector<float> random_values(std::size_t n, unsigned seed) {
   return v;
 }
 
-// The convolution as its definition reads, in double: [out_channels][out][out].
-std::vector<double> direct_conv(const Conv& c, int size, const std::vector<float>& w, const std::vector<float>& b,
-                                const std::vector<float>& x) {
+// The convolution as its definition reads, summed in SUM: [out_channels][out][out]. In float it
+// is the arithmetic conv_kernel.hpp states: the bias, then every product (those of the zero
+// padding too) added one at a time in the order input channel, kernel row, kernel column; then
+// ONNX's Relu if asked.
+template <class Sum>
+std::vector<Sum> conv_sums(const Conv& c, int size, const std::vector<float>& w, const std::vector<float>& b,
+                           const std::vector<float>& x, bool relu = false) {
   const int out = (size + 2 * c.pad - c.kernel) / c.stride + 1;
-  std::vector<double> y(std::size_t(c.out_channels) * out * out);
+  std::vector<Sum> y(std::size_t(c.out_channels) * out * out);
   for (int m = 0; m < c.out_channels; ++m) {
     for (int oy = 0; oy < out; ++oy) {
       for (int ox = 0; ox < out; ++ox) {
-        double sum = b[m];
-        for (int ch = 0; ch < c.in_channels; ++ch) {
-          for (int ky = 0; ky < c.kernel; ++ky) {
-            for (int kx = 0; kx < c.kernel; ++kx) {
-              const int iy = oy * c.stride + ky - c.pad, ix = ox * c.stride + kx - c.pad;
-              if (iy < 0 || ix < 0 || iy >= size || ix >= size) continue;
-              sum += double(w[((m * c.in_channels + ch) * c.kernel + ky) * c.kernel + kx]) * x[(ch * size + iy) * size + ix];
-            }
-          }
-        }
-        y[(m * out + oy) * out + ox] = sum;
-      }
-    }
-  }
-  return y;
-}
-
-// The convolution in float as conv_kernel.hpp states its arithmetic: the bias, then every
-// product (those of the zero padding too) added one at a time in the order input channel,
-// kernel row, kernel column; then ONNX's Relu if asked. [out_channels][out][out].
-std::vector<float> float_conv(const Conv& c, int size, const std::vector<float>& w, const std::vector<float>& b,
-                              const std::vector<float>& x, bool relu) {
-  const int out = (size + 2 * c.pad - c.kernel) / c.stride + 1;
-  std::vector<float> y(std::size_t(c.out_channels) * out * out);
-  for (int m = 0; m < c.out_channels; ++m) {
-    for (int oy = 0; oy < out; ++oy) {
-      for (int ox = 0; ox < out; ++ox) {
-        float sum = b[m];
+        Sum sum = b[m];
         for (int ch = 0; ch < c.in_channels; ++ch) {
           for (int ky = 0; ky < c.kernel; ++ky) {
             for (int kx = 0; kx < c.kernel; ++kx) {
               const int iy = oy * c.stride + ky - c.pad, ix = ox * c.stride + kx - c.pad;
               const bool inside = iy >= 0 && ix >= 0 && iy < size && ix < size;
-              sum += w[((m * c.in_channels + ch) * c.kernel + ky) * c.kernel + kx] *
-                     (inside ? x[(ch * size + iy) * size + ix] : 0.f);
+              sum += Sum(w[((m * c.in_channels + ch) * c.kernel + ky) * c.kernel + kx]) *
+                     Sum(inside ? x[(ch * size + iy) * size + ix] : 0.f);
             }
           }
         }
-        y[(m * out + oy) * out + ox] = relu && !(sum > 0) ? 0.f : sum;
+        y[(m * out + oy) * out + ox] = relu && !(sum > 0) ? Sum(0) : sum;
       }
     }
   }
@@ -108,7 +86,7 @@ TEST(PortableNet, TwoConvolutionsAreTheirFloatSumsToTheBitAcrossRepeatedRows) {
       for (int col = 0; col < size; ++col) x[(ch * size + row) * size + col] = x[(ch * size + band) * size + col];
     }
   }
-  const std::vector<float> expected = float_conv(second, 12, w2, b2, float_conv(first, size, w1, b1, x, true), false);
+  const std::vector<float> expected = conv_sums<float>(second, 12, w2, b2, conv_sums<float>(first, size, w1, b1, x, true));
   for (cpu_build::Build build : cpu_build::builds_here()) {
     PortableNet net(PortableNet::FromBytes{}, bytes_of(model), size, build);
     ASSERT_EQ(net.output_shape(), (std::vector<int>{1, 6, 12, 12}));
@@ -126,7 +104,7 @@ TEST(PortableNet, ConvolutionIsTheDirectSumInDouble) {
     const auto w = random_values(std::size_t(c.out_channels) * c.in_channels * c.kernel * c.kernel, 1);
     const auto b = random_values(c.out_channels, 2);
     const auto x = random_values(std::size_t(c.in_channels) * size * size, 3);
-    const std::vector<double> expected = direct_conv(c, size, w, b, x);
+    const std::vector<double> expected = conv_sums<double>(c, size, w, b, x);
     for (cpu_build::Build build : cpu_build::builds_here()) {
       PortableNet net(PortableNet::FromBytes{}, bytes_of(test_models::one_conv(c, w, b)), size, build);
       const int out = (size + 2 * c.pad - c.kernel) / c.stride + 1;
@@ -150,7 +128,7 @@ TEST(PortableNet, EveryOperatorDoesWhatItsDefinitionSays) {
   std::vector<float> w(w_raw.size() / 4), b(b_raw.size() / 4);
   std::memcpy(w.data(), w_raw.data(), w_raw.size());
   std::memcpy(b.data(), b_raw.data(), b_raw.size());
-  const std::vector<double> conv = direct_conv({3, 4, 3, 2, 1}, size, w, b, x);
+  const std::vector<double> conv = conv_sums<double>({3, 4, 3, 2, 1}, size, w, b, x);
   for (cpu_build::Build build : cpu_build::builds_here()) {
     PortableNet net(PortableNet::FromBytes{}, bytes_of(model), size, build);
     ASSERT_EQ(net.output_shape(), (std::vector<int>{1, 4, 2 * size * size}));
