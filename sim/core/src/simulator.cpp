@@ -826,9 +826,9 @@ struct Simulator::Impl {
   // drone's bus, so the drones settle apart, in parallel; what they said is heard after.
   void settle_buses() {
     world_bus->drain();  // only this process publishes there
-    const std::vector<std::size_t> busy = drones_with_work();
-    pool->run(busy.size(), [&](std::size_t k) {
-      Drone& d = drones[busy[k]];
+    const std::vector<std::size_t> working = drones_with_work();
+    pool->run(working.size(), [&](std::size_t k) {
+      Drone& d = drones[working[k]];
       for (d.settle_round = 0;; ++d.settle_round) {
         bool busy = d.bus->release_due(now) > 0;
         busy |= d.bus->drain() > 0;
@@ -844,15 +844,15 @@ struct Simulator::Impl {
   // deferred message due or a MAVLink link to pump; most steps have none, and waking the pool for
   // them would cost more than the step. Live mode: all.
   std::vector<std::size_t> drones_with_work() {
-    std::vector<std::size_t> busy;
+    std::vector<std::size_t> working;
     std::vector<pollfd> queued(drones.size());
     for (std::size_t i = 0; i < drones.size(); ++i) queued[i] = {drones[i].bus->lcm().getFileno(), POLLIN, 0};
     const bool polled = !options.realtime && poll(queued.data(), queued.size(), 0) >= 0;
     for (std::size_t i = 0; i < drones.size(); ++i) {
       const Drone& d = drones[i];
-      if (!polled || (queued[i].revents & POLLIN) || d.bus->has_due(now) || d.mavlink) busy.push_back(i);
+      if (!polled || (queued[i].revents & POLLIN) || d.bus->has_due(now) || d.mavlink) working.push_back(i);
     }
-    return busy;
+    return working;
   }
 
   void step_physics(int64_t dt_us) {
