@@ -283,11 +283,12 @@ struct PortableNet::Impl {
         const Step& r = steps[reader];
         margin = std::max({margin, r.pad_top, r.pad_left, r.pad_bottom, r.pad_right});
       }
-      value.margin = only_convs ? margin : 0;
-      const long stored = value.margin == 0 ? element_count(value.shape)
-                                            : long(value.shape[1]) * (value.shape[2] + 2 * value.margin) *
-                                                  (value.shape[3] + 2 * value.margin);
-      value.data.assign(stored, 0.f);
+      // A margin wider than the limit allows (a lopsided padding) is left out: its readers copy.
+      const long with_margin = only_convs ? element_count({value.shape[0], value.shape[1], value.shape[2] + 2 * margin,
+                                                           value.shape[3] + 2 * margin})
+                                          : kMaxFloats + 1;
+      value.margin = with_margin <= kMaxFloats ? margin : 0;
+      value.data.assign(value.margin > 0 ? with_margin : element_count(value.shape), 0.f);
     }
   }
 
@@ -424,6 +425,9 @@ struct PortableNet::Impl {
     s.stride_x = strides[1];
     if (s.in_height < s.kernel_height || s.in_width < s.kernel_width) {
       fail(a.where() + ": kernel larger than its input " + shape_text(x.shape));
+    }
+    if (element_count({s.in_channels, s.in_height, s.in_width}) > kMaxFloats) {
+      fail(a.where() + ": its padded input needs more than " + std::to_string(kMaxFloats) + " floats");
     }
     s.out_height = (s.in_height - s.kernel_height) / s.stride_y + 1;
     s.out_width = (s.in_width - s.kernel_width) / s.stride_x + 1;

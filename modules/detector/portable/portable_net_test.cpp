@@ -237,6 +237,10 @@ TEST(PortableNet, RefusesWhatItDoesNotRunSayingWhat) {
 
   // Activations past the engine's limit.
   EXPECT_NE(load_error(bytes, 4096).find("needs more than"), std::string::npos) << load_error(bytes, 4096);
+
+  // A padding so wide that the padded input would take 1.2 GB, for a strided output of 3 x 3.
+  const std::string padded = bytes_of(test_models::one_conv({3, 4, 3, 4096, 5000}, w, b));
+  EXPECT_NE(load_error(padded).find("its padded input needs more than"), std::string::npos) << load_error(padded);
 }
 
 }  // namespace
