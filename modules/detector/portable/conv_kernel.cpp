@@ -24,6 +24,7 @@ constexpr int kLanes = 4, kPixels = 4, kRegisters = 16;
 typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
 constexpr int kVectors = kChannelBlock / kLanes;
 static_assert(kVectors * kLanes == kChannelBlock, "a block is whole vectors");
+static_assert(kPixels > 1, "a row's tail is in pieces of kPixels / 2 and less");
 
 // Blocks of channels computed together for PIXELS outputs: as many sums as a full piece of
 // kPixels has, while the sums and the weights fit the vector registers with two to spare.
@@ -118,9 +119,7 @@ void rows(const ConvShape& s, const float* input, const float* weights, const fl
       for (int x = 0; x < tail; x += kPixels) block<kPixels, 1, SX, KW>(s, input, weights, bias, output, b, y, x);
     }
   }
-  if constexpr (kPixels > 1) {
-    for (int y = row_begin; y < row_end; ++y) row_tail<kPixels / 2, SX, KW>(s, input, weights, bias, output, y, tail);
-  }
+  for (int y = row_begin; y < row_end; ++y) row_tail<kPixels / 2, SX, KW>(s, input, weights, bias, output, y, tail);
 }
 
 }  // namespace

@@ -269,7 +269,10 @@ struct PortableNet::Impl {
     const auto by_value = readers();
     std::vector<bool> produced(values.size(), false), by_conv(values.size(), false);
     produced[input] = by_conv[input] = true;
-    for (const Step& step : steps) produced[step.output] = true, by_conv[step.output] = step.op == "Conv";
+    for (const Step& step : steps) {
+      produced[step.output] = true;
+      by_conv[step.output] = step.op == "Conv";
+    }
     for (std::size_t v = 0; v < values.size(); ++v) {
       Value& value = values[v];
       if (value.constant || !produced[v]) continue;

@@ -153,7 +153,7 @@ void Bus::publish_deferred(const std::string& channel, std::vector<uint8_t> byte
 
 int Bus::release_due(int64_t utime) {
   int released = 0;
-  while (!deferred_.empty() && deferred_.begin()->first.first <= utime) {
+  while (has_due(utime)) {
     const auto& [channel, bytes] = deferred_.begin()->second;
     lcm_->publish(channel, bytes.data(), unsigned(bytes.size()));
     deferred_.erase(deferred_.begin());
