@@ -4,6 +4,7 @@
 // Exits 2 on a bad command line or a bus or port it cannot open; SIGINT or SIGTERM end it.
 #include "mpcde/logs/foxglove_bridge.hpp"
 #include "mpcde/runtime/bus.hpp"
+#include "mpcde/runtime/channels.hpp"
 
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -113,7 +114,15 @@ int main(int argc, char** argv) {
     mpcde::BusLayout layout;
     layout.base_port = base_port;
     std::vector<std::pair<std::string, std::string>> buses;  // url, prefix
-    for (int id : mpcde::parse_drone_list(drones_text)) buses.emplace_back(layout.drone_url(id), "D" + std::to_string(id) + "/");
+    for (int id : mpcde::parse_drone_list(drones_text)) {
+      const std::string prefix = "D" + std::to_string(id) + "/";
+      buses.emplace_back(layout.drone_url(id), prefix);
+      for (const mpcde::channels::ChannelSpec& stream : mpcde::channels::registry()) {
+        if (images && stream.port_offset != 0) {
+          buses.emplace_back(mpcde::stream_url(layout.drone_url(id), stream.port_offset), prefix);
+        }
+      }
+    }
     if (world) buses.emplace_back(layout.world_url(), "WORLD/");
     for (const auto& [url, prefix] : buses) {
       mpcde::check_multicast_route(url);

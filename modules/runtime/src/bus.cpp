@@ -1,9 +1,12 @@
 #include "mpcde/runtime/bus.hpp"
 
+#include "mpcde/runtime/channels.hpp"
+
 #include <algorithm>
 
 #include <arpa/inet.h>
 #include <net/if.h>
+#include <poll.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -133,17 +136,83 @@ void check_multicast_route(const std::string& url) {
   }
 }
 
-Bus::Bus(const std::string& url) : url_(url), lcm_(std::make_unique<lcm::LCM>(url)) {
+std::string stream_url(const std::string& url, int port_offset) {
+  const std::string prefix = "udpm://";
+  if (url.rfind(prefix, 0) != 0) return url;
+  const std::size_t colon = url.find(':', prefix.size());
+  const std::size_t end = url.find('?', prefix.size());
+  if (colon == std::string::npos || colon > end) throw BusError(url + ": no port");
+  const std::string digits = url.substr(colon + 1, end == std::string::npos ? end : end - colon - 1);
+  if (digits.empty() || digits.size() > 5 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    throw BusError(url + ": '" + digits + "' is not a port");
+  }
+  const int port = std::stoi(digits) + port_offset;
+  if (port > 65535) {
+    throw BusError(url + ": its streams' ports would pass 65535 (the last is " +
+                   std::to_string(port) + ")");
+  }
+  return url.substr(0, colon + 1) + std::to_string(port) +
+         (end == std::string::npos ? "" : url.substr(end));
+}
+
+Bus::Bus(const std::string& url)
+    : url_(url), lcm_(std::make_unique<lcm::LCM>(url)), listened_{lcm_.get()} {
   if (!lcm_->good()) throw BusError("cannot open LCM bus '" + url + "'");
+}
+
+lcm::LCM* Bus::stream_of(const std::string& channel) {
+  const channels::ChannelSpec* spec = channels::find(channel);
+  if (!spec || spec->port_offset == 0) return nullptr;
+  const std::string url = stream_url(url_, spec->port_offset);
+  if (url == url_) return nullptr;  // one instance carries everything
+  std::unique_ptr<lcm::LCM>& stream = streams_[spec->port_offset];
+  if (!stream) {
+    auto opened = std::make_unique<lcm::LCM>(url);
+    if (!opened->good()) throw BusError("cannot open the " + channel + " stream's bus '" + url + "'");
+    stream = std::move(opened);
+  }
+  return stream.get();
+}
+
+lcm::LCM& Bus::publisher_of(const std::string& channel) {
+  lcm::LCM* stream = stream_of(channel);
+  return stream ? *stream : *lcm_;
+}
+
+std::vector<lcm::LCM*> Bus::listeners_of(const std::string& channel) {
+  lcm::LCM* stream = stream_of(channel);
+  if (!stream) return {lcm_.get()};
+  if (std::find(listened_.begin(), listened_.end(), stream) == listened_.end()) {
+    listened_.push_back(stream);
+  }
+  return {lcm_.get(), stream};
 }
 
 int Bus::drain() {
   int handled = 0;
-  while (lcm_->handleTimeout(0) > 0) ++handled;
+  // Round the ports until none has a message (a handler may publish on any); one port drains
+  // in one round.
+  for (int round = -1; round != 0 && !(round > 0 && listened_.size() == 1);) {
+    round = 0;
+    for (lcm::LCM* l : listened_) {
+      while (l->handleTimeout(0) > 0) ++round;
+    }
+    handled += round;
+  }
   return handled;
 }
 
-bool Bus::handle_one(int timeout_ms) { return lcm_->handleTimeout(timeout_ms) > 0; }
+bool Bus::handle_one(int timeout_ms) {
+  if (listened_.size() == 1) return lcm_->handleTimeout(timeout_ms) > 0;
+  std::vector<pollfd> fds;
+  for (lcm::LCM* l : listened_) fds.push_back({l->getFileno(), POLLIN, 0});
+  if (poll(fds.data(), nfds_t(fds.size()), timeout_ms) <= 0) return false;
+  for (std::size_t i = 0; i < fds.size(); ++i) {
+    if (fds[i].revents) return listened_[i]->handleTimeout(0) > 0;
+  }
+  return false;
+}
 
 void Bus::publish_deferred(const std::string& channel, std::vector<uint8_t> bytes,
                            int64_t release_utime) {
@@ -155,7 +224,7 @@ int Bus::release_due(int64_t utime) {
   int released = 0;
   while (has_due(utime)) {
     const auto& [channel, bytes] = deferred_.begin()->second;
-    lcm_->publish(channel, bytes.data(), unsigned(bytes.size()));
+    publisher_of(channel).publish(channel, bytes.data(), unsigned(bytes.size()));
     deferred_.erase(deferred_.begin());
     ++released;
   }

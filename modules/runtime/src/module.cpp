@@ -70,7 +70,7 @@ Module::Module(std::string name, ModuleContext context)
 }
 
 Module::~Module() {
-  for (lcm::Subscription* s : subscriptions_) bus_.lcm().unsubscribe(s);
+  for (const auto& [lcm, subscription] : subscriptions_) lcm->unsubscribe(subscription);
 }
 
 std::string Module::status_channel() const { return channels::status_channel(name_); }

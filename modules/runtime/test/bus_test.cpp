@@ -1,8 +1,14 @@
 #include "mpcde/runtime/bus.hpp"
 
+#include "mpcde/runtime/channels.hpp"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <set>
+#include <string>
+#include <vector>
 
 using mpcde::BusError;
 using mpcde::BusLayout;
@@ -44,4 +50,95 @@ TEST(BusLayout, DroneListsAreRangesAndIdsEachOnce) {
   for (const char* bad : {"", "1-", "-3", "0-3", "3-1", "x", "1,,2", "251", "1-2x"}) {
     EXPECT_THROW(mpcde::parse_drone_list(bad), mpcde::BusError) << bad;
   }
+}
+
+TEST(StreamUrl, AStreamIsTheBusPortPlusItsOffset) {
+  EXPECT_EQ(mpcde::stream_url("udpm://239.255.76.67:7671?ttl=0", 250), "udpm://239.255.76.67:7921?ttl=0");
+  EXPECT_EQ(mpcde::stream_url("udpm://239.255.76.67:7671", 500), "udpm://239.255.76.67:8171");
+  EXPECT_EQ(mpcde::stream_url("memq://", 250), "memq://");  // one instance carries every channel
+  EXPECT_THROW(mpcde::stream_url("udpm://239.255.76.67:65300?ttl=0", 500), BusError);
+  for (const char* bad : {"udpm://239.255.76.67?ttl=0", "udpm://239.255.76.67:?ttl=0",
+                          "udpm://239.255.76.67:7x1?ttl=0", "udpm://239.255.76.67:1234567"}) {
+    EXPECT_THROW(mpcde::stream_url(bad, 250), BusError) << bad;
+  }
+}
+
+TEST(BusLayout, NoStreamPortIsAnotherBusOrAVehiclePort) {
+  BusLayout layout;
+  std::set<int> bus_ports{layout.base_port}, stream_ports;
+  for (int id = 1; id <= 250; ++id) {
+    bus_ports.insert(layout.base_port + id);
+    bus_ports.insert(layout.mavlink_port(id));
+  }
+  for (const mpcde::channels::ChannelSpec& spec : mpcde::channels::registry()) {
+    if (spec.port_offset == 0) continue;
+    EXPECT_EQ(spec.bus, mpcde::channels::BusKind::kDrone) << spec.name;
+    for (int id = 1; id <= 250; ++id) {
+      const int port = layout.base_port + id + spec.port_offset;
+      EXPECT_EQ(bus_ports.count(port), 0u) << spec.name << " of drone " << id;
+      EXPECT_TRUE(stream_ports.insert(port).second) << spec.name << " of drone " << id;
+    }
+  }
+  EXPECT_EQ(stream_ports.size(), 500u) << "DEPTH and RGB have ports of their own";
+}
+
+namespace {
+
+struct Heard {
+  std::vector<std::string> channels;
+  void on_message(const lcm::ReceiveBuffer*, const std::string& channel) { channels.push_back(channel); }
+};
+
+// Handles what BUS's ports and OTHER have received within about 300 ms.
+void settle(mpcde::Bus& bus, lcm::LCM& other) {
+  for (int i = 0; i < 30; ++i) {
+    bus.handle_one(5);
+    other.handleTimeout(5);
+  }
+}
+
+}  // namespace
+
+TEST(Bus, ImagesGoOnTheirOwnPortsAndOnlyTheirReadersHearThem) {
+  const std::string url = "udpm://239.255.76.67:7991?ttl=0";
+  try {
+    mpcde::check_multicast_route(url);
+  } catch (const BusError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  mpcde::Bus reader(url), publisher(url);
+  lcm::LCM bystander(url);  // a module that reads no images: the bus's port only
+  Heard read, bystood;
+  for (const char* channel : {mpcde::channels::kRgb, mpcde::channels::kOdometry}) {
+    for (lcm::LCM* l : reader.listeners_of(channel)) l->subscribe(channel, &Heard::on_message, &read);
+  }
+  EXPECT_EQ(reader.listeners_of(mpcde::channels::kOdometry).size(), 1u);
+  bystander.subscribe(".*", &Heard::on_message, &bystood);
+  const uint8_t payload[4] = {1, 2, 3, 4};
+  EXPECT_NE(&publisher.publisher_of(mpcde::channels::kRgb), &publisher.lcm());
+  EXPECT_EQ(&publisher.publisher_of(mpcde::channels::kOdometry), &publisher.lcm());
+  publisher.publisher_of(mpcde::channels::kRgb).publish(mpcde::channels::kRgb, payload, 4);
+  publisher.publisher_of(mpcde::channels::kOdometry).publish(mpcde::channels::kOdometry, payload, 4);
+  // An image played back onto the bus's own port (lcm-logplayer) still reaches its reader.
+  publisher.lcm().publish(mpcde::channels::kRgb, payload, 4);
+  settle(reader, bystander);
+  std::sort(read.channels.begin(), read.channels.end());
+  EXPECT_EQ(read.channels, (std::vector<std::string>{"ODOMETRY", "RGB", "RGB"}));
+  std::sort(bystood.channels.begin(), bystood.channels.end());
+  EXPECT_EQ(bystood.channels, (std::vector<std::string>{"ODOMETRY", "RGB"}))
+      << "the bystander hears the image played onto the bus's port, not the one on the stream's";
+}
+
+TEST(Bus, OnMemqEveryChannelIsOnOneInstance) {
+  mpcde::Bus bus("memq://");
+  Heard heard;
+  const std::vector<lcm::LCM*> listeners = bus.listeners_of(mpcde::channels::kRgb);
+  ASSERT_EQ(listeners.size(), 1u);
+  EXPECT_EQ(listeners[0], &bus.lcm());
+  EXPECT_EQ(&bus.publisher_of(mpcde::channels::kDepth), &bus.lcm());
+  bus.lcm().subscribe(".*", &Heard::on_message, &heard);
+  const uint8_t payload[4] = {1, 2, 3, 4};
+  bus.publisher_of(mpcde::channels::kDepth).publish(mpcde::channels::kDepth, payload, 4);
+  EXPECT_EQ(bus.drain(), 1);
+  EXPECT_EQ(heard.channels, (std::vector<std::string>{"DEPTH"}));
 }

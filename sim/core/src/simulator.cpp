@@ -262,6 +262,13 @@ struct Simulator::Impl {
       fault_rngs.emplace_back(seed ^ 0xfa0170fa0170ULL);
       if (options.realtime) check_multicast_route(d.bus->url());
       d.bus->lcm().subscribeFunction(".*", &Impl::on_message, d.tag.get());
+      // Live, the images travel on ports of their own, which this process hears only to log them.
+      for (const char* stream : {channels::kDepth, channels::kRgb}) {
+        if (!logged(stream)) continue;
+        for (lcm::LCM* lcm : d.bus->listeners_of(stream)) {
+          if (lcm != &d.bus->lcm()) lcm->subscribeFunction(stream, &Impl::on_message, d.tag.get());
+        }
+      }
       if (!options.realtime) {
         d.modules = host_drone_stack(scenario.pilot, *d.bus, spec.id, scenario.latency_s,
                                      scenario.module_params, &problems);
@@ -565,11 +572,11 @@ struct Simulator::Impl {
       if (delay) {
         delayed.emplace(now + seconds_to_utime(delay_s), std::make_tuple(i, channel, bytes));
       } else {
-        d.bus->lcm().publish(channel, bytes.data(), unsigned(bytes.size()));
+        d.bus->publisher_of(channel).publish(channel, bytes.data(), unsigned(bytes.size()));
       }
     }
     if (held != held_back.end()) {  // the message held back goes after this one
-      d.bus->lcm().publish(channel, held->second.data(), unsigned(held->second.size()));
+      d.bus->publisher_of(channel).publish(channel, held->second.data(), unsigned(held->second.size()));
       held_back.erase(held);
     }
   }
@@ -583,7 +590,7 @@ struct Simulator::Impl {
   void release_delayed() {
     while (!delayed.empty() && delayed.begin()->first <= now) {
       const auto& [i, channel, bytes] = delayed.begin()->second;
-      drones[i].bus->lcm().publish(channel, bytes.data(), unsigned(bytes.size()));
+      drones[i].bus->publisher_of(channel).publish(channel, bytes.data(), unsigned(bytes.size()));
       delayed.erase(delayed.begin());
     }
   }
@@ -816,7 +823,7 @@ struct Simulator::Impl {
   void deliver_comm() {
     while (!in_flight.empty() && in_flight.begin()->first <= now) {
       const auto& [drone, bytes] = in_flight.begin()->second;
-      drones[std::size_t(drone)].bus->lcm().publish(channels::kSwarmTrajectoryIn, bytes.data(),
+      drones[std::size_t(drone)].bus->publisher_of(channels::kSwarmTrajectoryIn).publish(channels::kSwarmTrajectoryIn, bytes.data(),
                                                      unsigned(bytes.size()));
       in_flight.erase(in_flight.begin());
     }

@@ -1,5 +1,6 @@
 // Per-drone LCM buses. Drone i's bus is its own multicast port on the host (ttl=0); the world
-// bus (simulator truth) has port base+0. A module learns its bus only from here.
+// bus (simulator truth) has port base+0. A module learns its bus only from here. The camera
+// streams of a drone bus travel on ports of their own (channels::ChannelSpec::port_offset).
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -43,20 +44,34 @@ std::string resolve_bus_url(const std::optional<std::string>& cli_url);
 // group leaves through the loopback interface. Other providers (memq, file) pass.
 void check_multicast_route(const std::string& url);
 
-// One LCM instance with a drain for deterministic stepping.
+// The URL of the port PORT_OFFSET above udpm URL's, options kept; other providers (memq, file)
+// carry every channel on one instance: URL itself. Throws BusError past port 65535.
+std::string stream_url(const std::string& url, int port_offset);
+
+// One bus, with a drain for deterministic stepping. On udpm, each camera stream has an LCM
+// instance on its own port, opened when the stream is first published or listened to, so that
+// a process that does neither is not sent the images.
 class Bus {
  public:
   explicit Bus(const std::string& url);
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
 
+  // The instance on the bus's own port.
   lcm::LCM& lcm() { return *lcm_; }
   const std::string& url() const { return url_; }
+
+  // Where CHANNEL is published: its stream's port, else the bus's.
+  lcm::LCM& publisher_of(const std::string& channel);
+  // Where CHANNEL is heard: the bus's port and, for a stream, its own (a recorded log played
+  // back onto the bus, or a camera driver that knows one port, sends images there).
+  std::vector<lcm::LCM*> listeners_of(const std::string& channel);
 
   // Handles every message already queued (memq, or received sockets) without waiting; returns
   // how many were handled. Messages published by handlers are handled in the same call.
   int drain();
-  // Waits up to TIMEOUT_MS for one message and handles it; returns false on timeout.
+  // Waits up to TIMEOUT_MS for one message on any of the bus's ports and handles it; returns
+  // false on timeout.
   bool handle_one(int timeout_ms);
 
   // Modelled compute latency in batch mode: the message is published once release_due() reaches
@@ -70,8 +85,17 @@ class Bus {
   bool has_due(int64_t utime) const { return !deferred_.empty() && deferred_.begin()->first.first <= utime; }
 
  private:
+  // The stream instance for CHANNEL's port, opened now if need be; nullptr when CHANNEL has no
+  // port of its own here.
+  lcm::LCM* stream_of(const std::string& channel);
+
   std::string url_;
   std::unique_ptr<lcm::LCM> lcm_;
+  std::map<int, std::unique_ptr<lcm::LCM>> streams_;  // by port offset
+  // The instances handled: the bus's and the streams listened to. Handling a stream (or asking
+  // for its file descriptor) makes LCM join its port, and a mere publisher would then be sent
+  // its own images.
+  std::vector<lcm::LCM*> listened_;
   // (release time, sequence) -> (channel, bytes)
   std::map<std::pair<int64_t, uint64_t>, std::pair<std::string, std::vector<uint8_t>>> deferred_;
   uint64_t deferred_sequence_ = 0;

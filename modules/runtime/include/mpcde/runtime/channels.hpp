@@ -42,6 +42,10 @@ struct ChannelSpec {
   std::string subscribers;
   bool logged;               // recorded into run.lcmlog
   std::string meaning;
+  // 0: on its bus's port. A camera stream travels on a port of its own, the drone bus's plus
+  // this: a udpm socket is sent every message on its port, and the images outweigh the rest of
+  // the bus many times over, so the modules that do not read them are spared them (Bus).
+  int port_offset = 0;
 };
 
 // The status channel of the module named MODULE (lower case, as in the registry's columns).

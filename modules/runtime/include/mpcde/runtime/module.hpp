@@ -17,6 +17,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mpcde {
@@ -127,7 +128,7 @@ class Module {
   int64_t rejected_at_last_status_ = 0;
   module_status_t status_;
   std::vector<std::unique_ptr<Route>> routes_;
-  std::vector<lcm::Subscription*> subscriptions_;
+  std::vector<std::pair<lcm::LCM*, lcm::Subscription*>> subscriptions_;
 };
 
 template <class Msg, class Self>
@@ -152,7 +153,9 @@ void Module::subscribe(const std::string& channel, void (Self::*handler)(const M
     (self->*handler)(msg);
     accept(msg.utime);
   };
-  subscriptions_.push_back(bus_.lcm().subscribeFunction(channel, &Module::on_message, route.get()));
+  for (lcm::LCM* lcm : bus_.listeners_of(channel)) {
+    subscriptions_.emplace_back(lcm, lcm->subscribeFunction(channel, &Module::on_message, route.get()));
+  }
   routes_.push_back(std::move(route));
 }
 
@@ -160,7 +163,7 @@ template <class Msg>
 void Module::publish(const std::string& channel, const Msg& msg) {
   ++status_.messages_published;
   if (compute_latency_us_ <= 0) {
-    bus_.lcm().publish(channel, &msg);
+    bus_.publisher_of(channel).publish(channel, &msg);
     return;
   }
   std::vector<uint8_t> bytes = encode_message(msg);
