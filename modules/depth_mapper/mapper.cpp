@@ -58,14 +58,16 @@ void Mapper::integrate(const DepthImage& image) {
 
   const Eigen::Matrix3f rotation = image.camera_to_world.linear().cast<float>();
   const Eigen::Vector3f origin = image.camera_to_world.translation().cast<float>();
+  column_x_.resize(w);
+  row_y_.resize(h);
+  for (int u = 0; u < w; ++u) column_x_[u] = float((u + 0.5 - image.cx) / image.fx);
+  for (int v = 0; v < h; ++v) row_y_[v] = float((v + 0.5 - image.cy) / image.fy);
   returns_.clear();
   clears_.clear();
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       // The pixel's ray scaled to unit z-depth, in the world frame.
-      const Eigen::Vector3f ray =
-          rotation * Eigen::Vector3f(float((u + 0.5 - image.cx) / image.fx),
-                                     float((v + 0.5 - image.cy) / image.fy), 1.0f);
+      const Eigen::Vector3f ray = rotation * Eigen::Vector3f(column_x_[u], row_y_[v], 1.0f);
       const float z = image.depth_m[v * w + u];
       if (no_return_[v * w + u]) {
         if (clear_depth > 0 && surrounded_by_no_returns(u, v)) {

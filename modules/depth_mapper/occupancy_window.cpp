@@ -102,11 +102,13 @@ void OccupancyWindow::integrate(const Eigen::Vector3d& origin,
   // to the end would visit the same cells again and again. Updated cells before the ray's first
   // own update (returns around its end) do not count.
   auto walk_back = [&](const Eigen::Vector3f& end, bool end_is_return) {
+    // The walk visits cells of the grid only: an end cell outside it is none of them.
     const Eigen::Vector3i end_cell = geometry_.cell_of(end.cast<double>());
+    const int64_t end_index = end_is_return && geometry_.contains(end_cell) ? geometry_.index(end_cell) : -1;
     bool updated_any = false;
     int merged = 0;
-    local_map::for_each_cell_on_segment(geometry_, end.cast<double>(), origin, [&](const Eigen::Vector3i& cell, int64_t index) {
-      if (end_is_return && cell == end_cell) return true;
+    local_map::for_each_cell_on_segment(geometry_, end.cast<double>(), origin, [&](int64_t index) {
+      if (index == end_index) return true;
       Cell& c = cells_[index];
       if (c.last_frame == frame_) return !updated_any || ++merged < kMergedRayCells;
       updated_any = true;

@@ -54,6 +54,7 @@ class Mapper {
   OccupancyWindow window_;
   std::vector<Eigen::Vector3f> returns_, clears_;  // per-frame scratch
   std::vector<uint8_t> no_return_;
+  std::vector<float> column_x_, row_y_;  // x / z of each column's pixel centres, y / z of each row's
 };
 
 }  // namespace mpcde::depth_mapper

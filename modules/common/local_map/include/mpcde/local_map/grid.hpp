@@ -72,7 +72,8 @@ inline std::optional<std::pair<double, double>> segment_inside(const GridGeometr
 // Calls visit(cell) for every grid cell the segment A-B passes through, in order from A to B
 // (Amanatides & Woo); the part of the segment outside the grid is skipped. Stops early when
 // visit returns false. A visitor taking (cell, index) also gets the cell's grid.index(), stepped
-// along with the cell rather than recomputed.
+// along with the cell rather than recomputed; one taking (index) alone gets only that, and the
+// walk then keeps the cell out of memory.
 template <class Visit>
 void for_each_cell_on_segment(const GridGeometry& grid, const Eigen::Vector3d& a,
                               const Eigen::Vector3d& b, Visit&& visit) {
@@ -91,8 +92,8 @@ void for_each_cell_on_segment(const GridGeometry& grid, const Eigen::Vector3d& a
   Eigen::Vector3i cell = clamped_cell(start);
   const Eigen::Vector3i end = clamped_cell(p + t_leave * d);
 
-  Eigen::Vector3i step;
-  Eigen::Vector3d t_next, t_delta;  // in units of the segment parameter t
+  int step[3];
+  double t_next[3], t_delta[3];  // in units of the segment parameter t
   constexpr double kNever = std::numeric_limits<double>::infinity();
   for (int axis = 0; axis < 3; ++axis) {
     step[axis] = d[axis] > 0 ? 1 : (d[axis] < 0 ? -1 : 0);
@@ -110,20 +111,35 @@ void for_each_cell_on_segment(const GridGeometry& grid, const Eigen::Vector3d& a
   const int64_t index_step[3] = {step[0], step[1] * int64_t(grid.size.x()),
                                  step[2] * int64_t(grid.size.x()) * grid.size.y()};
   int64_t index = grid.index(cell);
+  // Each axis's state in its own variables: indexing them by a run-time axis kept them in memory.
+  int x = cell.x(), y = cell.y(), z = cell.z();
+  double tx = t_next[0], ty = t_next[1], tz = t_next[2];
   while (true) {
     if constexpr (std::is_invocable_v<Visit&, const Eigen::Vector3i&, int64_t>) {
-      if (!visit(static_cast<const Eigen::Vector3i&>(cell), index)) return;
+      if (!visit(static_cast<const Eigen::Vector3i&>(Eigen::Vector3i(x, y, z)), index)) return;
+    } else if constexpr (std::is_invocable_v<Visit&, int64_t>) {
+      if (!visit(index)) return;
     } else {
-      if (!visit(static_cast<const Eigen::Vector3i&>(cell))) return;
+      if (!visit(static_cast<const Eigen::Vector3i&>(Eigen::Vector3i(x, y, z)))) return;
     }
     if (steps-- <= 0) return;
-    int axis = 0;
-    if (t_next[1] < t_next[axis]) axis = 1;
-    if (t_next[2] < t_next[axis]) axis = 2;
-    cell[axis] += step[axis];
-    if (cell[axis] < 0 || cell[axis] > last_cell[axis]) return;
-    index += index_step[axis];
-    t_next[axis] += t_delta[axis];
+    // The axis of the nearest boundary; on a tie the lower axis, x before y before z.
+    if (tz < (ty < tx ? ty : tx)) {
+      z += step[2];
+      if (z < 0 || z > last_cell.z()) return;
+      index += index_step[2];
+      tz += t_delta[2];
+    } else if (ty < tx) {
+      y += step[1];
+      if (y < 0 || y > last_cell.y()) return;
+      index += index_step[1];
+      ty += t_delta[1];
+    } else {
+      x += step[0];
+      if (x < 0 || x > last_cell.x()) return;
+      index += index_step[0];
+      tx += t_delta[0];
+    }
   }
 }
 
