@@ -22,6 +22,41 @@ int lattice_index(double coordinate, double resolution) {
   return int(std::floor(coordinate / resolution + 0.5));
 }
 
+// Scrolls CELLS (SIZE's grid) in place so that new cell (i, j, k) holds old (i + shift.x,
+// j + shift.y, k), and the cells scrolled in hold FILL. The old cell lies a fixed distance along
+// the vector from the new; moving the rows in that direction's order reads each old row before
+// it is overwritten.
+template <class T>
+void scroll(std::vector<T>& cells, const Eigen::Vector3i& size, const Eigen::Vector2i& shift, const T& fill) {
+  const int nx = size.x(), ny = size.y(), nz = size.z();
+  const int i_begin = std::max(0, -shift.x()), i_end = std::min(nx, nx - shift.x());
+  const int j_begin = std::max(0, -shift.y()), j_end = std::min(ny, ny - shift.y());
+  if (i_begin >= i_end || j_begin >= j_end) {
+    std::fill(cells.begin(), cells.end(), fill);
+    return;
+  }
+  const int64_t offset = shift.x() + int64_t(nx) * shift.y();
+  const int64_t rows = int64_t(ny) * nz;
+  for (int64_t n = 0; n < rows; ++n) {
+    const int64_t row = offset > 0 ? n : rows - 1 - n;
+    const int j = int(row % ny);
+    const auto begin = cells.begin() + row * nx;
+    if (j < j_begin || j >= j_end) {
+      std::fill(begin, begin + nx, fill);
+      continue;
+    }
+    // The old row may overlap the new one (shift.y 0): copied in the direction that reads first.
+    const auto from = begin + i_begin + offset;
+    if (offset > 0) {
+      std::move(from, from + (i_end - i_begin), begin + i_begin);
+    } else {
+      std::move_backward(from, from + (i_end - i_begin), begin + i_end);
+    }
+    std::fill(begin, begin + i_begin, fill);
+    std::fill(begin + i_end, begin + nx, fill);
+  }
+}
+
 }  // namespace
 
 OccupancyWindow::OccupancyWindow(const WindowShape& shape, const OccupancyModel& m) {
@@ -55,6 +90,7 @@ OccupancyWindow::OccupancyWindow(const WindowShape& shape, const OccupancyModel&
   occupied_ = log_odds(m.occupied);
   free_ = log_odds(m.free);
   cells_.assign(geometry_.cell_count(), Cell{kNeverObserved, 0});
+  states_.assign(cells_.size(), local_map::CellState::kUnknown);
 }
 
 void OccupancyWindow::centre_on(const Eigen::Vector3d& p) {
@@ -62,26 +98,18 @@ void OccupancyWindow::centre_on(const Eigen::Vector3d& p) {
                                lattice_index(p.y(), geometry_.resolution) - geometry_.size.y() / 2);
   const Eigen::Vector2i shift = wanted - min_cell_;
   if (shift.isZero()) return;
-  const int nx = geometry_.size.x(), ny = geometry_.size.y(), nz = geometry_.size.z();
-  std::vector<Cell> moved(cells_.size(), Cell{kNeverObserved, 0});
-  // New cell (i, j) is old cell (i + shift.x, j + shift.y): copy the overlap row by row.
-  const int i_begin = std::max(0, -shift.x()), i_end = std::min(nx, nx - shift.x());
-  const int j_begin = std::max(0, -shift.y()), j_end = std::min(ny, ny - shift.y());
-  for (int k = 0; k < nz && i_begin < i_end; ++k) {
-    for (int j = j_begin; j < j_end; ++j) {
-      const auto from = cells_.begin() + geometry_.index({i_begin + shift.x(), j + shift.y(), k});
-      std::copy(from, from + (i_end - i_begin), moved.begin() + geometry_.index({i_begin, j, k}));
-    }
-  }
-  cells_.swap(moved);
+  scroll(cells_, geometry_.size, shift, Cell{kNeverObserved, 0});
+  scroll(states_, geometry_.size, shift, local_map::CellState::kUnknown);
   min_cell_ = wanted;
   geometry_.origin.head<2>() = (min_cell_.cast<double>().array() - 0.5) * geometry_.resolution;
 }
 
-void OccupancyWindow::mark(Cell& cell, float log_odds_change) const {
+void OccupancyWindow::mark(int64_t index, float log_odds_change) {
+  Cell& cell = cells_[std::size_t(index)];
   const float before = std::isnan(cell.log_odds) ? 0.0f : cell.log_odds;
   cell.log_odds = std::clamp(before + log_odds_change, min_, max_);
   cell.last_frame = frame_;
+  states_[std::size_t(index)] = classify(cell.log_odds);
 }
 
 void OccupancyWindow::integrate(const Eigen::Vector3d& origin,
@@ -94,8 +122,8 @@ void OccupancyWindow::integrate(const Eigen::Vector3d& origin,
   for (const Eigen::Vector3f& hit : hits) {
     const Eigen::Vector3i cell = geometry_.cell_of(hit.cast<double>());
     if (!geometry_.contains(cell)) continue;
-    Cell& c = cells_[geometry_.index(cell)];
-    if (c.last_frame != frame_) mark(c, hit_);
+    const int64_t index = geometry_.index(cell);
+    if (cells_[std::size_t(index)].last_frame != frame_) mark(index, hit_);
   }
   // Rays are walked from their end towards the camera and stop once they run into cells that
   // rays of this frame already updated: near the camera the rays bundle, and walking every one
@@ -114,7 +142,7 @@ void OccupancyWindow::integrate(const Eigen::Vector3d& origin,
       updated_any = true;
       merged = 0;
       if (end_is_return || !(c.log_odds >= occupied_)) {
-        mark(c, miss_);
+        mark(index, miss_);
       } else {
         c.last_frame = frame_;  // no-return rays keep occupied cells as they are
       }
@@ -132,15 +160,7 @@ local_map::CellState OccupancyWindow::classify(float l) const {
 }
 
 local_map::CellState OccupancyWindow::state(const Eigen::Vector3i& cell) const {
-  return geometry_.contains(cell) ? classify(cells_[geometry_.index(cell)].log_odds)
-                                   : local_map::CellState::kUnknown;
-}
-
-std::vector<local_map::CellState> OccupancyWindow::states() const {
-  std::vector<local_map::CellState> out(cells_.size());
-  std::transform(cells_.begin(), cells_.end(), out.begin(),
-                 [this](const Cell& c) { return classify(c.log_odds); });
-  return out;
+  return geometry_.contains(cell) ? states_[std::size_t(geometry_.index(cell))] : local_map::CellState::kUnknown;
 }
 
 }  // namespace mpcde::depth_mapper

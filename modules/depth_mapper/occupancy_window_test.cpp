@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
 
 using namespace mpcde::depth_mapper;
 namespace local_map = mpcde::local_map;
@@ -95,4 +98,48 @@ TEST(OccupancyWindow, RaysFromOutsideTheWindowUpdateOnlyTheCellsInside) {
   EXPECT_EQ(state_at(w, {1.9, 0, 1}), local_map::CellState::kFree);
   const std::vector<local_map::CellState> states = w.states();
   EXPECT_EQ(std::count(states.begin(), states.end(), local_map::CellState::kOccupied), 0);
+}
+
+TEST(OccupancyWindow, ScrollingMovesEveryCellWhereverTheWindowGoes) {
+  OccupancyWindow w = small_window();
+  // Many rays of many lengths: cells free, occupied and unknown all over the window.
+  std::vector<Eigen::Vector3f> hits;
+  for (int k = 0; k < 300; ++k) {
+    const double a = 0.37 * k, r = 0.4 + 0.006 * k;
+    hits.emplace_back(float(r * std::cos(a)), float(r * std::sin(a)), float(0.2 + 0.005 * k));
+  }
+  for (int frame = 0; frame < 3; ++frame) w.integrate({0, 0, 1}, hits, {});  // three misses: free
+  const local_map::GridGeometry& g = w.geometry();
+  // Each cell's state, by its world centre, before and after every move; the centre's lattice
+  // coordinates are whole numbers, so they tell one cell from another exactly.
+  auto world_states = [&] {
+    std::map<std::array<long, 3>, local_map::CellState> out;
+    for (int k = 0; k < g.size.z(); ++k) {
+      for (int j = 0; j < g.size.y(); ++j) {
+        for (int i = 0; i < g.size.x(); ++i) {
+          const Eigen::Vector3d c = g.centre_of({i, j, k}) / g.resolution;
+          out[{std::lround(c.x()), std::lround(c.y()), std::lround(c.z())}] = w.state({i, j, k});
+        }
+      }
+    }
+    return out;
+  };
+  auto before = world_states();
+  ASSERT_GT(std::count_if(before.begin(), before.end(), [](const auto& e) { return e.second == local_map::CellState::kOccupied; }), 50);
+  ASSERT_GT(std::count_if(before.begin(), before.end(), [](const auto& e) { return e.second == local_map::CellState::kFree; }), 50);
+  const Eigen::Vector2d moves[] = {{0.3, 0}, {-0.7, 0}, {0, 0.5}, {0, -0.9}, {0.4, 0.6},
+                                   {-0.5, 0.2}, {0.8, -1.1}, {-3.6, 0.1}, {0.2, 3.8}, {-1.3, -1.7}};
+  Eigen::Vector2d at(0, 0);
+  for (const Eigen::Vector2d& move : moves) {
+    at += move;
+    w.centre_on({at.x(), at.y(), 1});
+    const auto after = world_states();
+    for (const auto& [cell, state] : after) {
+      const auto it = before.find(cell);
+      const local_map::CellState expected = it == before.end() ? local_map::CellState::kUnknown : it->second;
+      ASSERT_EQ(state, expected) << "cell " << cell[0] << ", " << cell[1] << ", " << cell[2] << " after moving to "
+                                 << at.transpose();
+    }
+    before = after;
+  }
 }

@@ -4,6 +4,7 @@
 #include "mpcde/runtime/messages.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -132,9 +133,16 @@ local_map_t encode_local_map(const GridGeometry& geometry, const std::vector<Cel
   }
   std::vector<int32_t> lengths;
   std::vector<int8_t> states;
+  static_assert(sizeof(CellState) == 1);
   for (std::size_t begin = 0; begin < cells.size();) {
     const CellState state = cells[begin];
     std::size_t end = begin + 1;
+    // Eight cells at a time while they all match: most runs are long.
+    const uint64_t eight = 0x0101010101010101ull * uint8_t(state);
+    for (uint64_t word; end + 8 <= cells.size(); end += 8) {
+      std::memcpy(&word, &cells[end], 8);
+      if (word != eight) break;
+    }
     while (end < cells.size() && cells[end] == state) ++end;
     lengths.push_back(int32_t(end - begin));
     states.push_back(int8_t(state));

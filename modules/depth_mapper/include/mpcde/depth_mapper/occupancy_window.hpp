@@ -52,7 +52,8 @@ class OccupancyWindow {
                  const std::vector<Eigen::Vector3f>& clears);
 
   local_map::CellState state(const Eigen::Vector3i& cell) const;  // kUnknown outside the window
-  std::vector<local_map::CellState> states() const;               // every cell, in GridGeometry order
+  // Every cell, in GridGeometry order (kept up to date as cells change).
+  const std::vector<local_map::CellState>& states() const { return states_; }
 
  private:
   // One cell's record, together so that a ray touches one cache line per cell.
@@ -60,13 +61,14 @@ class OccupancyWindow {
     float log_odds;       // NaN: never observed
     uint32_t last_frame;  // the frame that last changed it
   };
-  void mark(Cell& cell, float log_odds_change) const;
+  void mark(int64_t index, float log_odds_change);
   local_map::CellState classify(float log_odds) const;
 
   local_map::GridGeometry geometry_;
   Eigen::Vector2i min_cell_;  // lattice index of the window's cell (0, 0) in x and y
   float hit_, miss_, min_, max_, occupied_, free_;  // log-odds
   std::vector<Cell> cells_;
+  std::vector<local_map::CellState> states_;  // classify() of each cell's log-odds
   uint32_t frame_ = 0;
 };
 
