@@ -152,8 +152,18 @@ std::string stream_url(const std::string& url, int port_offset) {
     throw BusError(url + ": its streams' ports would pass 65535 (the last is " +
                    std::to_string(port) + ")");
   }
-  return url.substr(0, colon + 1) + std::to_string(port) +
-         (end == std::string::npos ? "" : url.substr(end));
+  std::string out = url.substr(0, colon + 1) + std::to_string(port) +
+                    (end == std::string::npos ? "" : url.substr(end));
+  // A stream's messages are hundreds of kilobytes in 64 kB datagrams: the kernel's default receive
+  // buffer (208 kB) overflows whenever the reading thread is one image late. Asking for more than
+  // net.core.rmem_max would make LCM warn, and the kernel would grant only that.
+  constexpr long kWanted = 4l << 20;
+  long most = 0;
+  std::ifstream("/proc/sys/net/core/rmem_max") >> most;
+  if (most > 0 && out.find("recv_buf_size=") == std::string::npos) {
+    out += (end == std::string::npos ? "?" : "&") + ("recv_buf_size=" + std::to_string(std::min(most, kWanted)));
+  }
+  return out;
 }
 
 Bus::Bus(const std::string& url)

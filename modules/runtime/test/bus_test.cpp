@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
 #include <set>
 #include <string>
 #include <vector>
@@ -52,9 +53,15 @@ TEST(BusLayout, DroneListsAreRangesAndIdsEachOnce) {
   }
 }
 
-TEST(StreamUrl, AStreamIsTheBusPortPlusItsOffset) {
-  EXPECT_EQ(mpcde::stream_url("udpm://239.255.76.67:7671?ttl=0", 250), "udpm://239.255.76.67:7921?ttl=0");
-  EXPECT_EQ(mpcde::stream_url("udpm://239.255.76.67:7671", 500), "udpm://239.255.76.67:8171");
+TEST(StreamUrl, AStreamIsTheBusPortPlusItsOffsetWithRoomForImages) {
+  long most = 0;
+  std::ifstream("/proc/sys/net/core/rmem_max") >> most;
+  ASSERT_GT(most, 0);
+  const std::string buffer = "recv_buf_size=" + std::to_string(std::min(most, 4l << 20));
+  EXPECT_EQ(mpcde::stream_url("udpm://239.255.76.67:7671?ttl=0", 250), "udpm://239.255.76.67:7921?ttl=0&" + buffer);
+  EXPECT_EQ(mpcde::stream_url("udpm://239.255.76.67:7671", 500), "udpm://239.255.76.67:8171?" + buffer);
+  EXPECT_EQ(mpcde::stream_url("udpm://239.255.76.67:7671?ttl=0&recv_buf_size=65536", 250),
+            "udpm://239.255.76.67:7921?ttl=0&recv_buf_size=65536");  // the bus's own choice
   EXPECT_EQ(mpcde::stream_url("memq://", 250), "memq://");  // one instance carries every channel
   EXPECT_THROW(mpcde::stream_url("udpm://239.255.76.67:65300?ttl=0", 500), BusError);
   for (const char* bad : {"udpm://239.255.76.67?ttl=0", "udpm://239.255.76.67:?ttl=0",

@@ -44,8 +44,9 @@ std::string resolve_bus_url(const std::optional<std::string>& cli_url);
 // group leaves through the loopback interface. Other providers (memq, file) pass.
 void check_multicast_route(const std::string& url);
 
-// The URL of the port PORT_OFFSET above udpm URL's, options kept; other providers (memq, file)
-// carry every channel on one instance: URL itself. Throws BusError past port 65535.
+// The URL of the port PORT_OFFSET above udpm URL's, options kept, with a kernel receive buffer
+// for several images (4 MB, or net.core.rmem_max if less) unless URL names one; other providers
+// (memq, file) carry every channel on one instance: URL itself. Throws BusError past port 65535.
 std::string stream_url(const std::string& url, int port_offset);
 
 // One bus, with a drain for deterministic stepping. On udpm, each camera stream has an LCM
