@@ -177,9 +177,9 @@ nlohmann::json run_live(const Scenario& scenario, RunOptions options) {
                                 "--lcm-url", url, "--log-dir", (run_dir / name).string()}));
       loggers.push_back(
           spawn({"lcm-logger", "--lcm-url=" + url, "-f", (run_dir / (name + ".lcmlog")).string()}));
-      // The camera streams' own ports, only when the run keeps its images.
+      // The streams' own ports, only where the run keeps the stream.
       for (const channels::ChannelSpec& stream : channels::registry()) {
-        if (stream.port_offset == 0 || !scenario.log_images) continue;
+        if (stream.port_offset == 0 || !scenario.logs(stream.name)) continue;
         loggers.push_back(spawn({"lcm-logger", "--lcm-url=" + stream_url(url, stream.port_offset), "-f",
                                  (run_dir / (name + "." + stream.name + ".lcmlog")).string()}));
       }

@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
       const std::string prefix = "D" + std::to_string(id) + "/";
       buses.emplace_back(layout.drone_url(id), prefix);
       for (const mpcde::channels::ChannelSpec& stream : mpcde::channels::registry()) {
-        if (images && stream.port_offset != 0) {
+        if (stream.port_offset != 0 && (images || !mpcde::channels::image_channel(stream.name))) {
           buses.emplace_back(mpcde::stream_url(layout.drone_url(id), stream.port_offset), prefix);
         }
       }

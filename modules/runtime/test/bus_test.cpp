@@ -86,7 +86,7 @@ TEST(BusLayout, NoStreamPortIsAnotherBusOrAVehiclePort) {
       EXPECT_TRUE(stream_ports.insert(port).second) << spec.name << " of drone " << id;
     }
   }
-  EXPECT_EQ(stream_ports.size(), 500u) << "DEPTH and RGB have ports of their own";
+  EXPECT_EQ(stream_ports.size(), 750u) << "DEPTH, RGB and LOCAL_MAP have ports of their own";
 }
 
 namespace {

@@ -424,6 +424,12 @@ void check_drones_clear(const Scenario& s, const std::vector<ConfigNode>& drones
 
 }  // namespace
 
+bool Scenario::logs(const std::string& channel) const {
+  const channels::ChannelSpec* spec = channels::find(channel);
+  const bool map = channel == channels::kLocalMap;
+  return !spec || spec->logged || (channels::image_channel(channel) && log_images) || (map && log_maps);
+}
+
 bool FaultSpec::applies_to(int drone_id) const {
   return drones.empty() || std::find(drones.begin(), drones.end(), drone_id) != drones.end();
 }

@@ -262,11 +262,11 @@ struct Simulator::Impl {
       fault_rngs.emplace_back(seed ^ 0xfa0170fa0170ULL);
       if (options.realtime) check_multicast_route(d.bus->url());
       d.bus->lcm().subscribeFunction(".*", &Impl::on_message, d.tag.get());
-      // Live, the images travel on ports of their own, which this process hears only to log them.
-      for (const char* stream : {channels::kDepth, channels::kRgb}) {
-        if (!logged(stream)) continue;
-        for (lcm::LCM* lcm : d.bus->listeners_of(stream)) {
-          if (lcm != &d.bus->lcm()) lcm->subscribeFunction(stream, &Impl::on_message, d.tag.get());
+      // Live, the streams travel on ports of their own, which this process hears only to log them.
+      for (const channels::ChannelSpec& stream : channels::registry()) {
+        if (stream.port_offset == 0 || !scenario.logs(stream.name)) continue;
+        for (lcm::LCM* lcm : d.bus->listeners_of(stream.name)) {
+          if (lcm != &d.bus->lcm()) lcm->subscribeFunction(stream.name, &Impl::on_message, d.tag.get());
         }
       }
       if (!options.realtime) {
@@ -342,7 +342,7 @@ struct Simulator::Impl {
       return;
     }
     Drone& drone = sim.drones[std::size_t(tag->drone)];
-    if (!sim.logged(channel) && !acted_on(channel)) return;
+    if (!sim.scenario.logs(channel) && !acted_on(channel)) return;
     const auto* data = static_cast<const uint8_t*>(buffer->data);
     drone.heard.push_back({drone.settle_round, channel, std::vector<uint8_t>(data, data + buffer->data_size)});
   }
@@ -407,16 +407,9 @@ struct Simulator::Impl {
     }
   }
 
-  // Whether run.lcmlog keeps CHANNEL: what the channel table logs, images and maps if asked.
-  bool logged(const std::string& channel) const {
-    const channels::ChannelSpec* spec = channels::find(channel);
-    const bool image = channel == channels::kDepth || channel == channels::kRgb;
-    const bool map = channel == channels::kLocalMap;
-    return !spec || spec->logged || (image && scenario.log_images) || (map && scenario.log_maps);
-  }
 
   void record(const BusTag& tag, const std::string& channel, const void* data, std::size_t size) {
-    if (!logged(channel)) return;
+    if (!scenario.logs(channel)) return;
     lcm::LogEvent event;
     event.eventnum = log_events++;
     event.timestamp = now;

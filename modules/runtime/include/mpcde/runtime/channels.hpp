@@ -42,14 +42,16 @@ struct ChannelSpec {
   std::string subscribers;
   bool logged;               // recorded into run.lcmlog
   std::string meaning;
-  // 0: on its bus's port. A camera stream travels on a port of its own, the drone bus's plus
-  // this: a udpm socket is sent every message on its port, and the images outweigh the rest of
-  // the bus many times over, so the modules that do not read them are spared them (Bus).
+  // 0: on its bus's port. A stream (the images, the local map) travels on a port of its own, the
+  // drone bus's plus this: a udpm socket is sent every message on its port, and each stream
+  // outweighs the rest of the bus, so the processes that do not read it are spared it (Bus).
   int port_offset = 0;
 };
 
 // The status channel of the module named MODULE (lower case, as in the registry's columns).
 std::string status_channel(const std::string& module);
+// DEPTH and RGB: the camera images, kept out of logs and views unless asked for.
+bool image_channel(const std::string& channel);
 
 const std::vector<ChannelSpec>& registry();
 const ChannelSpec* find(const std::string& name);

@@ -110,6 +110,9 @@ struct Scenario {
   bool log_images = false;  // DEPTH and RGB into run.lcmlog (large)
   bool log_maps = false;    // LOCAL_MAP into run.lcmlog (about 0.6 MB/s per drone)
   std::vector<FaultSpec> faults;
+  // Whether run.lcmlog keeps CHANNEL: what the channel registry logs, and images and maps if
+  // asked.
+  bool logs(const std::string& channel) const;
   // Whether any drone flies through the PX4 bridge (bridge: mavlink).
   bool any_via_mavlink() const {
     for (const DroneSpec& d : drones) {
