@@ -30,6 +30,11 @@ constexpr int kChunk = 32;  // neighbouring cells of a row searched together
 // A longer search costs more than the lower envelopes of its lines (measured on forest maps with
 // the AVX-512 build).
 constexpr int kMaxSteps = 40;
+// A search asks whether it is done every this many steps: asking costs more than a step, and the
+// steps past the end change nothing. kMaxSteps + 1 is a step that asks, so a search falls back
+// to the envelopes exactly where asking at every step would.
+constexpr int kStepsPerTest = 4;
+static_assert(kMaxSteps % kStepsPerTest == 0);
 
 template <class Vec>
 [[gnu::always_inline]] inline Vec splat(float x) {
@@ -52,6 +57,21 @@ template <class Vec>
 template <class Vec>
 [[gnu::always_inline]] inline Vec vmax(Vec a, Vec b) {
   return a > b ? a : b;
+}
+// The largest lane, by halving in registers (a comparison's lanes read back through memory
+// stalled the searches).
+[[gnu::always_inline]] inline float lane_max(Sse2Vec v) {
+  v = vmax(v, __builtin_shufflevector(v, v, 2, 3, 0, 1));
+  v = vmax(v, __builtin_shufflevector(v, v, 1, 0, 3, 2));
+  return v[0];
+}
+[[gnu::always_inline]] inline float lane_max(Avx2Vec v) {
+  using Half = Sse2Vec;
+  return lane_max(vmax(Half(__builtin_shufflevector(v, v, 0, 1, 2, 3)), Half(__builtin_shufflevector(v, v, 4, 5, 6, 7))));
+}
+[[gnu::always_inline]] inline float lane_max(Avx512Vec v) {
+  return lane_max(vmax(Avx2Vec(__builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7)),
+                       Avx2Vec(__builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15))));
 }
 
 // One pass along an axis for kChunk neighbouring cells q of a row, from the signed squares V of
@@ -78,7 +98,8 @@ class ChunkSearch {
   // Searches the cells at CELLS[+-t * STRIDE], for t up to REACH_DOWN and REACH_UP. False,
   // leaving the result unfinished, when the search would take more than kMaxSteps steps.
   [[gnu::always_inline]] bool run(int64_t stride, int reach_down, int reach_up) {
-    for (int t = 1; t <= std::max(reach_down, reach_up) && open(float(t * t)); ++t) {
+    for (int t = 1; t <= std::max(reach_down, reach_up); ++t) {
+      if ((t - 1) % kStepsPerTest == 0 && !open(float(t * t))) break;
       if (t > kMaxSteps) return false;
       if (t <= reach_down) relax(cells_ - t * stride, float(t * t));
       if (t <= reach_up) relax(cells_ + t * stride, float(t * t));
@@ -94,12 +115,7 @@ class ChunkSearch {
   [[gnu::always_inline]] bool open(float t_squared) const {
     Vec most = best_[0];
     for (int v = 1; v < kVecs; ++v) most = vmax(most, best_[v]);
-    const auto beyond = most > t_squared;
-    uint64_t words[sizeof beyond / 8];
-    std::memcpy(words, &beyond, sizeof words);
-    uint64_t any = 0;
-    for (uint64_t w : words) any |= w;
-    return any != 0;
+    return lane_max(most) > t_squared;
   }
   // R[l]: the candidate at distance t on cell l's axis.
   [[gnu::always_inline]] void relax(const float* r, float t_squared) {
