@@ -283,18 +283,31 @@ int64_t floor_int(double x) {
 }
 
 // Smooth value noise in [0, 1). With `period` > 0 it wraps x (seamless around a cylinder) and
-// needs 0 <= x < period.
-double value_noise(double x, double y, uint64_t seed, int64_t period = 0) {
-  const int64_t x0 = floor_int(x), y0 = floor_int(y), y1 = y0 + 1;
-  const int64_t x1 = x0 + 1 == period ? 0 : x0 + 1;
-  const double fx = double(x0), fy = double(y0);
-  auto smooth = [](double s) { return s * s * (3 - 2 * s); };
-  const double sx = smooth(x - fx), sy = smooth(y - fy);
-  const double a = lattice(x0, y0, seed), b = lattice(x1, y0, seed);
-  const double c = lattice(x0, y1, seed), d = lattice(x1, y1, seed);
-  const double bottom = a + sx * (b - a), top = c + sx * (d - c);
-  return bottom + sy * (top - bottom);
-}
+// needs 0 <= x < period. It keeps the corners of the last lattice cell it was asked in:
+// neighbouring pixels mostly fall in the same one, and the four hashes were most of its cost.
+class ValueNoise {
+ public:
+  double operator()(double x, double y, uint64_t seed, int64_t period = 0) {
+    const int64_t x0 = floor_int(x), y0 = floor_int(y), y1 = y0 + 1;
+    const int64_t x1 = x0 + 1 == period ? 0 : x0 + 1;
+    if (!(known_ && seed == seed_ && x0 == x0_ && x1 == x1_ && y0 == y0_)) {
+      a_ = lattice(x0, y0, seed), b_ = lattice(x1, y0, seed);
+      c_ = lattice(x0, y1, seed), d_ = lattice(x1, y1, seed);
+      known_ = true, seed_ = seed, x0_ = x0, x1_ = x1, y0_ = y0;
+    }
+    const double fx = double(x0), fy = double(y0);
+    auto smooth = [](double s) { return s * s * (3 - 2 * s); };
+    const double sx = smooth(x - fx), sy = smooth(y - fy);
+    const double bottom = a_ + sx * (b_ - a_), top = c_ + sx * (d_ - c_);
+    return bottom + sy * (top - bottom);
+  }
+
+ private:
+  bool known_ = false;
+  uint64_t seed_ = 0;
+  int64_t x0_ = 0, x1_ = 0, y0_ = 0;
+  double a_ = 0, b_ = 0, c_ = 0, d_ = 0;
+};
 
 // atan2 to ~1e-5 rad, several times cheaper than std::atan2: texture coordinates only.
 double fast_atan2(double y, double x) {
@@ -354,7 +367,7 @@ class Shader {
 
   Eigen::Vector3d floor_albedo(const Eigen::Vector3d& p) const {
     const int64_t cell = floor_int(p.x() / a_.floor_tile_m) + floor_int(p.y() / a_.floor_tile_m);
-    const double grain = value_noise(3 * p.x(), 3 * p.y(), a_.texture_seed) - 0.5;
+    const double grain = floor_noise_(3 * p.x(), 3 * p.y(), a_.texture_seed) - 0.5;
     return ((cell & 1) ? a_.floor_a : a_.floor_b) * (1 + 1.2 * a_.texture_contrast * grain);
   }
 
@@ -365,16 +378,16 @@ class Shader {
     const uint64_t seed = bark.seed;
     double grain;
     if (std::abs(n.z()) > 0.5) {  // top or bottom face
-      grain = value_noise(9 * p.x(), 9 * p.y(), seed);
+      grain = top_noise_(9 * p.x(), 9 * p.y(), seed);
     } else if (prism.shape == Prism::Shape::kCylinder) {
       double turn = fast_atan2(p.y() - prism.center.y(), p.x() - prism.center.x()) / (2 * M_PI);
       if (turn < 0) turn += 1;
       if (turn >= 1) turn = 0;  // -1e-17 + 1 rounds to 1
-      grain = 0.65 * value_noise(turn * bark.coarse, 0.7 * p.z(), seed, bark.coarse) +
-              0.35 * value_noise(turn * bark.fine, 2.5 * p.z(), seed + 1, bark.fine);
+      grain = 0.65 * coarse_noise_(turn * bark.coarse, 0.7 * p.z(), seed, bark.coarse) +
+              0.35 * fine_noise_(turn * bark.fine, 2.5 * p.z(), seed + 1, bark.fine);
     } else {
       const double along = p.x() * -n.y() + p.y() * n.x();
-      grain = 0.65 * value_noise(9 * along, 0.7 * p.z(), seed) + 0.35 * value_noise(25 * along, 2.5 * p.z(), seed + 1);
+      grain = 0.65 * coarse_noise_(9 * along, 0.7 * p.z(), seed) + 0.35 * fine_noise_(25 * along, 2.5 * p.z(), seed + 1);
     }
     return a_.obstacle_base * bark.tone * (1 + 3 * a_.texture_contrast * (grain - 0.5));
   }
@@ -411,6 +424,9 @@ class Shader {
   const World& world_;
   Eigen::Vector3d light_;
   std::vector<Bark> bark_;  // per obstacle
+  // One per kind of surface, so that each keeps its last lattice cell (a Shader shades one frame,
+  // on one thread).
+  mutable ValueNoise floor_noise_, top_noise_, coarse_noise_, fine_noise_;
 };
 
 uint8_t to_byte(double c) { return uint8_t(std::clamp(c, 0.0, 1.0) * 255 + 0.5); }
