@@ -15,6 +15,8 @@
 namespace mpcde {
 namespace {
 
+const std::string kUdpm = "udpm://";
+
 const char* kRouteFix =
     "multicast must stay on this host: run (as root) "
     "'ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo'";
@@ -85,11 +87,11 @@ std::string BusLayout::drone_url(int drone_id) const {
   if (drone_id < 1 || drone_id > 250) {
     throw BusError("drone id " + std::to_string(drone_id) + " out of range [1, 250]");
   }
-  return "udpm://" + group + ":" + std::to_string(base_port + drone_id) + "?ttl=0";
+  return kUdpm + group + ":" + std::to_string(base_port + drone_id) + "?ttl=0";
 }
 
 std::string BusLayout::world_url() const {
-  return "udpm://" + group + ":" + std::to_string(base_port) + "?ttl=0";
+  return kUdpm + group + ":" + std::to_string(base_port) + "?ttl=0";
 }
 
 std::string resolve_bus_url(const std::optional<std::string>& cli_url) {
@@ -100,9 +102,8 @@ std::string resolve_bus_url(const std::optional<std::string>& cli_url) {
 }
 
 void check_multicast_route(const std::string& url) {
-  const std::string prefix = "udpm://";
-  if (url.rfind(prefix, 0) != 0) return;
-  const std::string rest = url.substr(prefix.size());
+  if (url.rfind(kUdpm, 0) != 0) return;
+  const std::string rest = url.substr(kUdpm.size());
   const std::string group = rest.substr(0, rest.find_first_of(":?"));
   // Exactly one ttl option, exactly "0": a mere "ttl=0" somewhere let "ttl=0x1" (LCM reads 1)
   // and "ttl=0&ttl=1" through.
@@ -137,10 +138,9 @@ void check_multicast_route(const std::string& url) {
 }
 
 std::string stream_url(const std::string& url, int port_offset) {
-  const std::string prefix = "udpm://";
-  if (url.rfind(prefix, 0) != 0) return url;
-  const std::size_t colon = url.find(':', prefix.size());
-  const std::size_t end = url.find('?', prefix.size());
+  if (url.rfind(kUdpm, 0) != 0) return url;
+  const std::size_t colon = url.find(':', kUdpm.size());
+  const std::size_t end = url.find('?', kUdpm.size());
   if (colon == std::string::npos || colon > end) throw BusError(url + ": no port");
   const std::string digits = url.substr(colon + 1, end == std::string::npos ? end : end - colon - 1);
   if (digits.empty() || digits.size() > 5 ||
@@ -167,17 +167,22 @@ std::string stream_url(const std::string& url, int port_offset) {
 }
 
 Bus::Bus(const std::string& url)
-    : url_(url), lcm_(std::make_unique<lcm::LCM>(url)), listened_{lcm_.get()} {
+    : url_(url), lcm_(std::make_unique<lcm::LCM>(url)), listened_{lcm_.get()},
+      has_streams_(url.rfind(kUdpm, 0) == 0) {
   if (!lcm_->good()) throw BusError("cannot open LCM bus '" + url + "'");
+  // A port the streams cannot have is an error now, not at the first image.
+  for (const channels::ChannelSpec& spec : channels::registry()) {
+    if (has_streams_ && spec.port_offset != 0) stream_url(url, spec.port_offset);
+  }
 }
 
 lcm::LCM* Bus::stream_of(const std::string& channel) {
+  if (!has_streams_) return nullptr;
   const channels::ChannelSpec* spec = channels::find(channel);
   if (!spec || spec->port_offset == 0) return nullptr;
-  const std::string url = stream_url(url_, spec->port_offset);
-  if (url == url_) return nullptr;  // one instance carries everything
   std::unique_ptr<lcm::LCM>& stream = streams_[spec->port_offset];
   if (!stream) {
+    const std::string url = stream_url(url_, spec->port_offset);
     auto opened = std::make_unique<lcm::LCM>(url);
     if (!opened->good()) throw BusError("cannot open the " + channel + " stream's bus '" + url + "'");
     stream = std::move(opened);

@@ -149,3 +149,8 @@ TEST(Bus, OnMemqEveryChannelIsOnOneInstance) {
   EXPECT_EQ(bus.drain(), 1);
   EXPECT_EQ(heard.channels, (std::vector<std::string>{"DEPTH"}));
 }
+
+TEST(Bus, APortItsStreamsCannotHaveIsRefusedAtOnce) {
+  EXPECT_THROW(mpcde::Bus("udpm://239.255.76.67:65300?ttl=0"), BusError);
+  EXPECT_NO_THROW(mpcde::Bus("udpm://239.255.76.67:7991?ttl=0"));
+}

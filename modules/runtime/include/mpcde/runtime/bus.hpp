@@ -97,6 +97,7 @@ class Bus {
   // for its file descriptor) makes LCM join its port, and a mere publisher would then be sent
   // its own images.
   std::vector<lcm::LCM*> listened_;
+  bool has_streams_;  // udpm: the streams have ports of their own; else all share lcm_
   // (release time, sequence) -> (channel, bytes)
   std::map<std::pair<int64_t, uint64_t>, std::pair<std::string, std::vector<uint8_t>>> deferred_;
   uint64_t deferred_sequence_ = 0;
