@@ -38,7 +38,7 @@ std::vector<Eigen::Vector3f> voxel_filter(const std::vector<Eigen::Vector3f>& po
     const Eigen::Vector3f q = points[std::size_t(p)] - offset;
     for (int axis = 0; axis < 3; ++axis) {
       const float c = std::floor(q[axis] * inverse);
-      if (!(std::abs(c) <= float(1 << 30))) {
+      if (!(std::abs(c) < float(1 << 30))) {
         throw std::invalid_argument("voxel_filter: a point not within 2^30 voxels of the lattice's corner");
       }
       voxel[std::size_t(p)][axis] = int(c);

@@ -98,6 +98,10 @@ TEST(CloudFilter, TheVoxelsOrderAndCentroidsOfPclsVoxelGrid) {
 
 TEST(CloudFilter, RefusesAPointTooFarToIndex) {
   EXPECT_THROW(voxel_filter({{0, 0, 0}, {1e30f, 0, 0}}, kLattice, 0), std::invalid_argument);
+  // 2^30 voxels from the corner is too far already: the box's side would not fit an int.
+  const VoxelLattice unit{1.0, Eigen::Vector3d::Zero()};
+  EXPECT_THROW(voxel_filter({{0, 0, 0}, {-1073741824.0f, 0, 0}}, unit, 0), std::invalid_argument);
+  EXPECT_EQ(voxel_filter({{0, 0, 0}, {-1073741760.0f, 0, 0}}, unit, 0).size(), 2u);
 }
 
 TEST(CloudFilter, OneCentroidPerMapCell) {

@@ -337,6 +337,13 @@ TEST(GridGeometry, ASegmentWalkVisitsEveryCellItCrossesWithItsIndex) {
       return true;
     });
     EXPECT_EQ(cells, cells_alone);
+    std::vector<int64_t> indices_alone;
+    for_each_cell_on_segment(g, a, b, [&](int64_t index) {
+      indices_alone.push_back(index);
+      return true;
+    });
+    ASSERT_EQ(indices_alone.size(), cells.size());
+    for (std::size_t n = 0; n < cells.size(); ++n) EXPECT_EQ(indices_alone[n], g.index(cells[n]));
     for (std::size_t n = 1; n < cells.size(); ++n) {  // face neighbours, one step at a time
       EXPECT_EQ((cells[n] - cells[n - 1]).cwiseAbs().sum(), 1);
     }

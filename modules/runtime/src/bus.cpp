@@ -223,8 +223,13 @@ bool Bus::handle_one(int timeout_ms) {
   std::vector<pollfd> fds;
   for (lcm::LCM* l : listened_) fds.push_back({l->getFileno(), POLLIN, 0});
   if (poll(fds.data(), nfds_t(fds.size()), timeout_ms) <= 0) return false;
-  for (std::size_t i = 0; i < fds.size(); ++i) {
-    if (fds[i].revents) return listened_[i]->handleTimeout(0) > 0;
+  // The first ready port after the one handled last, so that a busy port does not keep the
+  // others waiting.
+  for (std::size_t k = 1; k <= fds.size(); ++k) {
+    const std::size_t i = (last_handled_ + k) % fds.size();
+    if (!fds[i].revents) continue;
+    last_handled_ = i;
+    return listened_[i]->handleTimeout(0) > 0;
   }
   return false;
 }
@@ -238,9 +243,10 @@ void Bus::publish_deferred(const std::string& channel, std::vector<uint8_t> byte
 int Bus::release_due(int64_t utime) {
   int released = 0;
   while (has_due(utime)) {
-    const auto& [channel, bytes] = deferred_.begin()->second;
+    // Taken out first: a publication that throws does not stay due.
+    const auto message = deferred_.extract(deferred_.begin());
+    const auto& [channel, bytes] = message.mapped();
     publisher_of(channel).publish(channel, bytes.data(), unsigned(bytes.size()));
-    deferred_.erase(deferred_.begin());
     ++released;
   }
   return released;

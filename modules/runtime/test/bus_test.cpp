@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 using mpcde::BusError;
@@ -134,6 +136,14 @@ TEST(Bus, ImagesGoOnTheirOwnPortsAndOnlyTheirReadersHearThem) {
   std::sort(bystood.channels.begin(), bystood.channels.end());
   EXPECT_EQ(bystood.channels, (std::vector<std::string>{"ODOMETRY", "RGB"}))
       << "the bystander hears the image played onto the bus's port, not the one on the stream's";
+  // A drain takes what every port holds.
+  read.channels.clear();
+  publisher.publisher_of(mpcde::channels::kRgb).publish(mpcde::channels::kRgb, payload, 4);
+  publisher.lcm().publish(mpcde::channels::kOdometry, payload, 4);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(reader.drain(), 2);
+  std::sort(read.channels.begin(), read.channels.end());
+  EXPECT_EQ(read.channels, (std::vector<std::string>{"ODOMETRY", "RGB"}));
 }
 
 TEST(Bus, OnMemqEveryChannelIsOnOneInstance) {

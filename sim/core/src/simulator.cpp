@@ -95,7 +95,6 @@ obstacle_t to_message(const Prism& p) {
   return o;
 }
 
-
 }  // namespace
 
 struct Simulator::Impl {
@@ -406,7 +405,6 @@ struct Simulator::Impl {
       }
     }
   }
-
 
   void record(const BusTag& tag, const std::string& channel, const void* data, std::size_t size) {
     if (!scenario.logs(channel)) return;
@@ -816,8 +814,8 @@ struct Simulator::Impl {
   void deliver_comm() {
     while (!in_flight.empty() && in_flight.begin()->first <= now) {
       const auto& [drone, bytes] = in_flight.begin()->second;
-      drones[std::size_t(drone)].bus->publisher_of(channels::kSwarmTrajectoryIn).publish(channels::kSwarmTrajectoryIn, bytes.data(),
-                                                     unsigned(bytes.size()));
+      drones[std::size_t(drone)].bus->lcm().publish(channels::kSwarmTrajectoryIn, bytes.data(),
+                                                    unsigned(bytes.size()));
       in_flight.erase(in_flight.begin());
     }
   }

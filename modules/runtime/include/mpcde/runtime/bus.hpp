@@ -1,6 +1,7 @@
 // Per-drone LCM buses. Drone i's bus is its own multicast port on the host (ttl=0); the world
-// bus (simulator truth) has port base+0. A module learns its bus only from here. The camera
-// streams of a drone bus travel on ports of their own (channels::ChannelSpec::port_offset).
+// bus (simulator truth) has port base+0. A module learns its bus only from here. The streams
+// of a drone bus (images, the local map) travel on ports of their own
+// (channels::ChannelSpec::port_offset).
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -49,9 +50,9 @@ void check_multicast_route(const std::string& url);
 // (memq, file) carry every channel on one instance: URL itself. Throws BusError past port 65535.
 std::string stream_url(const std::string& url, int port_offset);
 
-// One bus, with a drain for deterministic stepping. On udpm, each camera stream has an LCM
-// instance on its own port, opened when the stream is first published or listened to, so that
-// a process that does neither is not sent the images.
+// One bus, with a drain for deterministic stepping. On udpm, each stream has an LCM instance on
+// its own port, opened when the stream is first published or listened to, so that a process
+// that does neither is not sent it.
 class Bus {
  public:
   explicit Bus(const std::string& url);
@@ -98,6 +99,7 @@ class Bus {
   // its own images.
   std::vector<lcm::LCM*> listened_;
   bool has_streams_;  // udpm: the streams have ports of their own; else all share lcm_
+  std::size_t last_handled_ = 0;  // in listened_, by handle_one
   // (release time, sequence) -> (channel, bytes)
   std::map<std::pair<int64_t, uint64_t>, std::pair<std::string, std::vector<uint8_t>>> deferred_;
   uint64_t deferred_sequence_ = 0;

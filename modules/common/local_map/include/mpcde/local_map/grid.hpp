@@ -72,8 +72,8 @@ inline std::optional<std::pair<double, double>> segment_inside(const GridGeometr
 // Calls visit(cell) for every grid cell the segment A-B passes through, in order from A to B
 // (Amanatides & Woo); the part of the segment outside the grid is skipped. Stops early when
 // visit returns false. A visitor taking (cell, index) also gets the cell's grid.index(), stepped
-// along with the cell rather than recomputed; one taking (index) alone gets only that, and the
-// walk then keeps the cell out of memory.
+// along with the cell rather than recomputed; one that takes only an int64_t index (and not a
+// cell) gets only that, and the walk then keeps the cell out of memory.
 template <class Visit>
 void for_each_cell_on_segment(const GridGeometry& grid, const Eigen::Vector3d& a,
                               const Eigen::Vector3d& b, Visit&& visit) {
@@ -117,10 +117,10 @@ void for_each_cell_on_segment(const GridGeometry& grid, const Eigen::Vector3d& a
   while (true) {
     if constexpr (std::is_invocable_v<Visit&, const Eigen::Vector3i&, int64_t>) {
       if (!visit(static_cast<const Eigen::Vector3i&>(Eigen::Vector3i(x, y, z)), index)) return;
-    } else if constexpr (std::is_invocable_v<Visit&, int64_t>) {
-      if (!visit(index)) return;
-    } else {
+    } else if constexpr (std::is_invocable_v<Visit&, const Eigen::Vector3i&>) {
       if (!visit(static_cast<const Eigen::Vector3i&>(Eigen::Vector3i(x, y, z)))) return;
+    } else {
+      if (!visit(index)) return;
     }
     if (steps-- <= 0) return;
     // The axis of the nearest boundary; on a tie the lower axis, x before y before z.
