@@ -178,10 +178,10 @@ nlohmann::json run_live(const Scenario& scenario, RunOptions options) {
       loggers.push_back(
           spawn({"lcm-logger", "--lcm-url=" + url, "-f", (run_dir / (name + ".lcmlog")).string()}));
       // The streams' own ports, only where the run keeps the stream.
-      for (const channels::ChannelSpec& stream : channels::registry()) {
-        if (stream.port_offset == 0 || !scenario.logs(stream.name)) continue;
-        loggers.push_back(spawn({"lcm-logger", "--lcm-url=" + stream_url(url, stream.port_offset), "-f",
-                                 (run_dir / (name + "." + stream.name + ".lcmlog")).string()}));
+      for (const channels::ChannelSpec* stream : channels::streams()) {
+        if (!scenario.logs(stream->name)) continue;
+        loggers.push_back(spawn({"lcm-logger", "--lcm-url=" + stream_url(url, stream->port_offset), "-f",
+                                 (run_dir / (name + "." + stream->name + ".lcmlog")).string()}));
       }
     }
     spdlog::info("live: {} deputies up, logs in {}; inspect with tools/lcm-spy --drone N",

@@ -117,9 +117,9 @@ int main(int argc, char** argv) {
     for (int id : mpcde::parse_drone_list(drones_text)) {
       const std::string prefix = "D" + std::to_string(id) + "/";
       buses.emplace_back(layout.drone_url(id), prefix);
-      for (const mpcde::channels::ChannelSpec& stream : mpcde::channels::registry()) {
-        if (stream.port_offset != 0 && (images || !mpcde::channels::image_channel(stream.name))) {
-          buses.emplace_back(mpcde::stream_url(layout.drone_url(id), stream.port_offset), prefix);
+      for (const mpcde::channels::ChannelSpec* stream : mpcde::channels::streams()) {
+        if (images || !mpcde::channels::image_channel(stream->name)) {
+          buses.emplace_back(mpcde::stream_url(layout.drone_url(id), stream->port_offset), prefix);
         }
       }
     }

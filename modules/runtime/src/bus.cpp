@@ -158,8 +158,11 @@ std::string stream_url(const std::string& url, int port_offset) {
   // buffer (208 kB) overflows whenever the reading thread is one image late. Asking for more than
   // net.core.rmem_max would make LCM warn, and the kernel would grant only that.
   constexpr long kWanted = 4l << 20;
-  long most = 0;
-  std::ifstream("/proc/sys/net/core/rmem_max") >> most;
+  static const long most = [] {
+    long limit = 0;
+    std::ifstream("/proc/sys/net/core/rmem_max") >> limit;
+    return limit;
+  }();
   if (most > 0 && out.find("recv_buf_size=") == std::string::npos) {
     out += (end == std::string::npos ? "?" : "&") + ("recv_buf_size=" + std::to_string(std::min(most, kWanted)));
   }
@@ -171,8 +174,8 @@ Bus::Bus(const std::string& url)
       has_streams_(url.rfind(kUdpm, 0) == 0) {
   if (!lcm_->good()) throw BusError("cannot open LCM bus '" + url + "'");
   // A port the streams cannot have is an error now, not at the first image.
-  for (const channels::ChannelSpec& spec : channels::registry()) {
-    if (has_streams_ && spec.port_offset != 0) stream_url(url, spec.port_offset);
+  for (const channels::ChannelSpec* stream : channels::streams()) {
+    if (has_streams_) stream_url(url, stream->port_offset);
   }
 }
 
@@ -208,14 +211,14 @@ int Bus::drain() {
   int handled = 0;
   // Round the ports until none has a message (a handler may publish on any); one port drains
   // in one round.
-  for (int round = -1; round != 0 && !(round > 0 && listened_.size() == 1);) {
-    round = 0;
+  for (;;) {
+    int round = 0;
     for (lcm::LCM* l : listened_) {
       while (l->handleTimeout(0) > 0) ++round;
     }
     handled += round;
+    if (round == 0 || listened_.size() == 1) return handled;
   }
-  return handled;
 }
 
 bool Bus::handle_one(int timeout_ms) {

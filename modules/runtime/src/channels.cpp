@@ -71,6 +71,17 @@ const std::vector<ChannelSpec>& registry() {
   return table;
 }
 
+const std::vector<const ChannelSpec*>& streams() {
+  static const std::vector<const ChannelSpec*> out = [] {
+    std::vector<const ChannelSpec*> found;
+    for (const ChannelSpec& spec : registry()) {
+      if (spec.port_offset != 0) found.push_back(&spec);
+    }
+    return found;
+  }();
+  return out;
+}
+
 const ChannelSpec* find(const std::string& name) {
   for (const ChannelSpec& spec : registry()) {
     if (spec.name == name) return &spec;

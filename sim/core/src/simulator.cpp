@@ -262,10 +262,10 @@ struct Simulator::Impl {
       if (options.realtime) check_multicast_route(d.bus->url());
       d.bus->lcm().subscribeFunction(".*", &Impl::on_message, d.tag.get());
       // Live, the streams travel on ports of their own, which this process hears only to log them.
-      for (const channels::ChannelSpec& stream : channels::registry()) {
-        if (stream.port_offset == 0 || !scenario.logs(stream.name)) continue;
-        for (lcm::LCM* lcm : d.bus->listeners_of(stream.name)) {
-          if (lcm != &d.bus->lcm()) lcm->subscribeFunction(stream.name, &Impl::on_message, d.tag.get());
+      for (const channels::ChannelSpec* stream : channels::streams()) {
+        if (!scenario.logs(stream->name)) continue;
+        for (lcm::LCM* lcm : d.bus->listeners_of(stream->name)) {
+          if (lcm != &d.bus->lcm()) lcm->subscribeFunction(stream->name, &Impl::on_message, d.tag.get());
         }
       }
       if (!options.realtime) {

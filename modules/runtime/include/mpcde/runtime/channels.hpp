@@ -54,6 +54,8 @@ std::string status_channel(const std::string& module);
 bool image_channel(const std::string& channel);
 
 const std::vector<ChannelSpec>& registry();
+// The registry's streams: the channels with a port of their own.
+const std::vector<const ChannelSpec*>& streams();
 const ChannelSpec* find(const std::string& name);
 // The registry as the Markdown of docs/channels.md.
 std::string registry_markdown();
