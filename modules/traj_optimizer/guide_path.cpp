@@ -14,11 +14,13 @@ constexpr uint8_t kEvaluated = 1;  // kOpen and kUnknown are known
 constexpr uint8_t kOpen = 2;       // traversable
 constexpr uint8_t kUnknown = 4;
 constexpr uint8_t kClosed = 8;
+constexpr uint8_t kMeasured = 16;  // kBeyond is known
+constexpr uint8_t kBeyond = 32;    // outside a bounded search's ellipsoid
 
 constexpr double kScheduleStep = 0.1;  // s, between a neighbour's looked-up positions
 
-// The 26 moves of the lattice in a fixed order (ties in the queue are broken by the order of
-// pushes), each with its length in cells.
+// The 26 moves of the lattice in a fixed order (which of equal priorities the queue pops first
+// depends on the order of pushes), each with its length in cells.
 struct Move {
   Eigen::Vector3i offset;
   double cells;
@@ -57,16 +59,23 @@ GuidePathSearch::Node& GuidePathSearch::touch(int64_t index) {
   return node;
 }
 
-GuidePathSearch::Node* GuidePathSearch::open_cell(const Eigen::Vector3i& cell) {
-  if ((cell.array() < 0).any() || (cell.array() >= window_.size.array()).any()) return nullptr;
-  Node& node = touch(index_of(cell));
+bool GuidePathSearch::in_window(const Eigen::Vector3i& cell) const {
+  return (cell.array() >= 0).all() && (cell.array() < window_.size.array()).all();
+}
+
+bool GuidePathSearch::is_open(Node& node, const Eigen::Vector3d& centre) const {
   if (!(node.state & kEvaluated)) {
-    const Eigen::Vector3d centre = window_.cell_center(cell);
     node.state |= kEvaluated;
     if (field_->distance(centre, nullptr) >= threshold_) node.state |= kOpen;
     if (field_->is_unknown(centre)) node.state |= kUnknown;
   }
-  return (node.state & kOpen) ? &node : nullptr;
+  return node.state & kOpen;
+}
+
+GuidePathSearch::Node* GuidePathSearch::open_cell(const Eigen::Vector3i& cell) {
+  if (!in_window(cell)) return nullptr;
+  Node& node = touch(index_of(cell));
+  return is_open(node, window_.cell_center(cell)) ? &node : nullptr;
 }
 
 bool GuidePathSearch::in_sight_of(const Eigen::Vector3i& cell, const Eigen::Vector3d& start) const {
@@ -134,13 +143,34 @@ void GuidePathSearch::schedule(const std::vector<PredictedNeighbour>& neighbours
   }
 }
 
+bool GuidePathSearch::blocks(const Schedule& s, const Eigen::Vector3d& p, std::size_t step) const {
+  if ((p.array() < s.min.array()).any() || (p.array() > s.max.array()).any()) return false;
+  const std::size_t k = std::min(s.positions.size() - 1, step);
+  return ellipsoidal_distance(p, s.positions[k], clearances_.ellipsoid_c) < s.required;
+}
+
+std::size_t GuidePathSearch::step_at(double cost) const {
+  return std::size_t(cost / speed_ / kScheduleStep + 0.5);
+}
+
 bool GuidePathSearch::neighbour_in_way(const Eigen::Vector3d& p, double cost) const {
+  const std::size_t step = step_at(cost);
   for (const Schedule& s : schedules_) {
-    if ((p.array() < s.min.array()).any() || (p.array() > s.max.array()).any()) continue;
-    const std::size_t k = std::min(s.positions.size() - 1, std::size_t(cost / speed_ / kScheduleStep + 0.5));
-    if (ellipsoidal_distance(p, s.positions[k], clearances_.ellipsoid_c) < s.required) return true;
+    if (blocks(s, p, step)) return true;
   }
   return false;
+}
+
+bool GuidePathSearch::neighbour_holds(const Eigen::Vector3d& p, double earliest) const {
+  std::size_t last = 0;  // the step after which every schedule stays at its last position
+  for (const Schedule& s : schedules_) last = std::max(last, s.positions.size() - 1);
+  if (schedules_.empty()) return false;
+  for (std::size_t step = std::min(step_at(earliest), last); step <= last; ++step) {
+    if (!std::any_of(schedules_.begin(), schedules_.end(), [&](const Schedule& s) { return blocks(s, p, step); })) {
+      return false;
+    }
+  }
+  return true;
 }
 
 std::optional<double> GuidePathSearch::unknown_along(const Eigen::Vector3d& a,
@@ -199,15 +229,16 @@ std::optional<GuidePath> GuidePathSearch::search(const DistanceField& field,
   const double least = std::min(clearances_.obstacle, start_distance);
   const double preferred = std::min(clearances_.obstacle + params_.gap_margin, start_distance);
   if (preferred > least) {
-    auto wide = search_at(preferred, least, start, target);
-    if (wide && wide->reached_target) return wide;
+    auto wide = search_at(preferred, least, start, target, true);
+    if (wide) return wide;
   }
-  return search_at(least, least, start, target);
+  return search_at(least, least, start, target, std::isfinite(max_length));
 }
 
 std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double target_threshold,
                                                     const Eigen::Vector3d& start,
-                                                    const Eigen::Vector3d& target) {
+                                                    const Eigen::Vector3d& target,
+                                                    bool reaching_only) {
   const DistanceField& field = *field_;
   threshold_ = threshold;
 
@@ -232,6 +263,7 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
     open_cell(goal_cell);  // evaluates the unknown flag
     touch(index_of(goal_cell)).state |= kOpen;
   } else {
+    if (reaching_only) return std::nullopt;  // the path would end elsewhere
     // One in the start's sight, if there is one: across a thin wall the nearest open cell can be
     // the farthest to fly to, and which face of the wall is nearer can change with every replan
     // (corridor seed 124 shuttled between them for 35 s).
@@ -240,6 +272,14 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
   }
   const Eigen::Vector3d goal_centre = window_.cell_center(goal_cell);
   const int64_t start_index = index_of(start_cell), goal_index = index_of(goal_cell);
+  if (reaching_only && start_index != goal_index) {
+    // No path costs less than the straight way between the cells' centres, less what summing
+    // in float can lose (under 2^-23 of the sum per move, and a path has fewer moves than the
+    // window has cells). A neighbour on the goal from then on would make the search fail only
+    // after visiting every cell it can reach.
+    const double straight = (window_.cell_center(start_cell) - goal_centre).norm();
+    if (neighbour_holds(goal_centre, straight * (1 - 0x1p-23 * double(cells)))) return std::nullopt;
+  }
 
   std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<>> queue;
   Node& source = touch(start_index);
@@ -255,6 +295,13 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
   // (the start and the target lie off their cells' centres): the bound is widened by a diagonal
   // so that the target's cell always counts and a straight way within the bound is kept.
   const double bound = max_length_ + std::sqrt(3.0) * res;
+  auto beyond = [&](Node& node, const Eigen::Vector3d& centre) {
+    if (!(node.state & kMeasured)) {
+      node.state |= kMeasured;
+      if ((centre - start).norm() + (target - centre).norm() > bound) node.state |= kBeyond;
+    }
+    return bool(node.state & kBeyond);
+  };
   while (!queue.empty()) {
     const QueueEntry top = queue.top();
     queue.pop();
@@ -275,21 +322,23 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
     const float cost = node.cost;
     for (const Move& move : kMoves) {
       const Eigen::Vector3i next = cell + move.offset;
+      if (!in_window(next)) continue;
+      Node& neighbour = touch(index_of(next));
+      if (neighbour.state & kClosed) continue;  // a closed node is open and within the bound
       const Eigen::Vector3d centre = window_.cell_center(next);
-      if (bounded && (centre - start).norm() + (target - centre).norm() > bound) continue;
-      Node* neighbour = open_cell(next);
-      if (!neighbour || (neighbour->state & kClosed)) continue;
-      const double unknown = (neighbour->state & kUnknown) ? params_.unknown_cost : 0.0;
+      if ((bounded && beyond(neighbour, centre)) || !is_open(neighbour, centre)) continue;
+      const double unknown = (neighbour.state & kUnknown) ? params_.unknown_cost : 0.0;
       const float next_cost = float(cost + res * move.cells * (1 + unknown));
-      if (next_cost >= neighbour->cost) continue;
+      if (next_cost >= neighbour.cost) continue;
       if (neighbour_in_way(centre, next_cost)) continue;
-      neighbour->cost = next_cost;
-      neighbour->parent = top.index;
+      neighbour.cost = next_cost;
+      neighbour.parent = top.index;
       const double heuristic = params_.heuristic_weight * (centre - goal_centre).norm();
       queue.push({float(next_cost + heuristic), int32_t(index_of(next))});
     }
   }
 
+  if (reaching_only && !reached) return std::nullopt;
   const int64_t end_index = reached ? goal_index : best_index;
   if (end_index == start_index && start_index != goal_index) return std::nullopt;
   std::vector<Eigen::Vector3d> points;

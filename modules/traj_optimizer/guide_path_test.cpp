@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 using namespace mpcde::traj_optimizer;
 using test_support::Box;
@@ -87,15 +88,8 @@ TEST(GuidePath, AWayLongerThanTheBoundIsNotSought) {
   }
   EXPECT_GT(way, 9.0);
 
-  // Bounded below that way, the target is not reached and nothing outside the ellipsoid (grown
-  // by the cell diagonal the search allows for centres) is.
-  const double bound = 8.6;
-  const auto short_only = search.search(field, kStart, kTarget, {}, 1.0, bound);
-  ASSERT_TRUE(short_only);
-  EXPECT_FALSE(short_only->reached_target);
-  for (const Eigen::Vector3d& p : short_only->points) {
-    EXPECT_LE((p - kStart).norm() + (kTarget - p).norm(), bound + std::sqrt(3.0) * 0.1 + 1e-9);
-  }
+  // Bounded below that way, nothing: a bounded search reaches the target or fails.
+  EXPECT_FALSE(search.search(field, kStart, kTarget, {}, 1.0, 8.6));
   // Bounded at the straight distance, an open straight way is still found.
   const PillarField open(kWindow, {});
   const auto straight = search.search(open, kStart, kTarget, {}, 1.0, (kTarget - kStart).norm());
@@ -231,4 +225,38 @@ TEST(GuidePath, TakesAWideGapOverOneBarelyWiderThanTwoClearances) {
   ASSERT_TRUE(through);
   EXPECT_TRUE(through->reached_target);
   EXPECT_NEAR(crossing_y(*through), 0.05, 0.06);
+}
+
+// A neighbour predicted to stay on the target (the tracker holds a prediction beyond its horizon)
+// keeps it from being reached however the drone goes; one that leaves before the drone can get
+// there, or comes only after, does not.
+TEST(GuidePath, ATargetANeighbourHoldsIsNotReached) {
+  const PillarField open(kWindow, {});
+  GuidePathSearch search(Clearances{});
+  const double clearance = 0.7, keep = clearance + Clearances{}.margin;
+  const std::vector<PredictedNeighbour> holding = {
+      PredictedNeighbour::constant_velocity(kTarget, Eigen::Vector3d::Zero(), 0, 1.2, clearance)};
+  const auto short_of = search.search(open, kStart, kTarget, holding, 1.0);
+  ASSERT_TRUE(short_of);
+  EXPECT_FALSE(short_of->reached_target);
+  const double end_distance = ellipsoidal_distance(short_of->points.back(), kTarget, 4.0);
+  EXPECT_GE(end_distance, keep);
+  EXPECT_LT(end_distance, keep + 0.2);
+  EXPECT_FALSE(search.search(open, kStart, kTarget, holding, 1.0, 20.0));
+
+  // Arriving at 1 m/s takes 8 s: a neighbour there now and gone at 2 m/s within 1 s, and one
+  // that comes to the target from 6 m away at 0.5 m/s (12 s), leave it to the drone.
+  const std::vector<PredictedNeighbour> leaving = {
+      PredictedNeighbour::constant_velocity(kTarget, {0, 2, 0}, 0, 1.0, clearance)};
+  const std::vector<PredictedNeighbour> coming = {
+      PredictedNeighbour::constant_velocity(kTarget + Eigen::Vector3d(0, 6, 0), {0, -0.5, 0}, 0, 12,
+                                            clearance)};
+  for (const auto* neighbours : {&leaving, &coming}) {
+    for (double bound : {std::numeric_limits<double>::infinity(), 20.0}) {
+      const auto reached = search.search(open, kStart, kTarget, *neighbours, 1.0, bound);
+      ASSERT_TRUE(reached);
+      EXPECT_TRUE(reached->reached_target);
+      EXPECT_EQ(reached->points.back(), kTarget);
+    }
+  }
 }

@@ -256,7 +256,7 @@ PlanResult TrajectoryPlanner::plan(const PlanRequest& request) {
           keep_right(start.position, request.goal, params_.keep_right_deg * geometry::kDegree), target_margin);
       const double max_length = params_.keep_right_detour * (right - start.position).norm();
       path = search_to(right, max_length);
-      if (path && !(path->reached_target && length(path->points) <= max_length)) {
+      if (path && length(path->points) > max_length) {  // a bounded search reaches or fails
         path.reset();
       }
     }

@@ -54,7 +54,8 @@ class GuidePathSearch {
   // MAX_LENGTH (m) asks for a way no longer than that: a cell no such polyline can pass
   // (|start - c| + |c - target| > MAX_LENGTH, plus a cell diagonal for cells judged by their
   // centres) is not entered, so the search for a short way ends within that ellipsoid instead
-  // of exploring the whole window when there is none. The caller checks the length it needs.
+  // of exploring the whole window when there is none. A bounded search wants the target or
+  // nothing: nullopt when it does not reach it. The caller checks the length it needs.
   std::optional<GuidePath> search(const DistanceField& field, const Eigen::Vector3d& start,
                                   const Eigen::Vector3d& target,
                                   const std::vector<PredictedNeighbour>& neighbours = {},
@@ -70,9 +71,11 @@ class GuidePathSearch {
   };
   // The search proper, with cells nearer an obstacle than THRESHOLD (m) blocked, but the target
   // and its cell only when nearer than TARGET_THRESHOLD; FIELD_, WINDOW_, SPEED_ and SCHEDULES_
-  // are set.
+  // are set. With REACHING_ONLY, nullopt unless the path reaches the target, and at once when
+  // the target is blocked or a neighbour holds it (the whole search would show the same).
   std::optional<GuidePath> search_at(double threshold, double target_threshold,
-                                     const Eigen::Vector3d& start, const Eigen::Vector3d& target);
+                                     const Eigen::Vector3d& start, const Eigen::Vector3d& target,
+                                     bool reaching_only);
   Node& touch(int64_t index);
   // A neighbour's positions at the schedule's steps, and the distance to keep from them.
   struct Schedule {
@@ -80,11 +83,20 @@ class GuidePathSearch {
     double required;
     Eigen::Vector3d min, max;  // the positions' bounds, grown by what blocks around them
   };
+  bool in_window(const Eigen::Vector3i& cell) const;
+  // Whether the node of the cell centred at CENTRE is open; evaluated on first asking.
+  bool is_open(Node& node, const Eigen::Vector3d& centre) const;
   // The cell's node when the cell is inside the window and open, else null.
   Node* open_cell(const Eigen::Vector3i& cell);
   void schedule(const std::vector<PredictedNeighbour>& neighbours, const Eigen::Vector3d& start);
+  // The schedules' step at path cost COST (m), before the clamp to a schedule's last.
+  std::size_t step_at(double cost) const;
+  // Whether S's neighbour is in the way at P at STEP.
+  bool blocks(const Schedule& s, const Eigen::Vector3d& p, std::size_t step) const;
   // True when a neighbour is in the way at P, reached at path cost COST.
   bool neighbour_in_way(const Eigen::Vector3d& p, double cost) const;
+  // True when at every path cost from EARLIEST (m) on some neighbour is in the way at P.
+  bool neighbour_holds(const Eigen::Vector3d& p, double earliest) const;
   // The open cell nearest CELL within RADIUS cells that START has in sight; if none, the nearest
   // of all.
   std::optional<Eigen::Vector3i> nearest_open_cell(const Eigen::Vector3i& cell, int radius,
