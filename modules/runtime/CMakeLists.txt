@@ -5,6 +5,7 @@ add_library(mpcde_runtime
   src/channels.cpp
   src/config.cpp
   src/inputs.cpp
+  src/lcm_wire.cpp
   src/memory.cpp
   src/messages.cpp
   src/module.cpp
@@ -15,5 +16,5 @@ target_link_libraries(mpcde_runtime PUBLIC
 
 mpcde_add_test(runtime_test
   SOURCES test/config_test.cpp test/params_test.cpp test/module_test.cpp test/bus_test.cpp
-          test/inputs_test.cpp test/memory_test.cpp
+          test/inputs_test.cpp test/memory_test.cpp test/lcm_wire_test.cpp
   LIBS mpcde_runtime)

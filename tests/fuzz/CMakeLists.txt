@@ -1,5 +1,6 @@
 # libFuzzer harnesses, built only in a clang build with -DMPCDE_FUZZ=ON (tools/mpcde fuzz makes
 # one and runs them): every module through its own subscriptions, every message type's decoder,
+# the direct bus reading's datagram parser,
 # procman's orders and statuses, the detector's model reader and engine, the PX4 bridge with the
 # simulator's MAVLink test vehicle. Target `mpcde_fuzzers`
 # builds them all.
@@ -17,6 +18,7 @@ function(mpcde_add_fuzzer name)
 endfunction()
 
 mpcde_add_fuzzer(fuzz_decode SOURCES decode_fuzzer.cpp LIBS mpcde_runtime)
+mpcde_add_fuzzer(fuzz_lcm_wire SOURCES lcm_wire_fuzzer.cpp LIBS mpcde_runtime)
 mpcde_add_fuzzer(fuzz_procman SOURCES procman_fuzzer.cpp LIBS mpcde_procman)
 mpcde_add_fuzzer(fuzz_onnx_model SOURCES onnx_model_fuzzer.cpp LIBS mpcde_detector_test_models mpcde_runtime)
 mpcde_add_fuzzer(fuzz_px4_bridge SOURCES px4_bridge_fuzzer.cpp LIBS mpcde_px4_bridge mpcde_sim_dynamics)

@@ -4,11 +4,19 @@
 
 #include <algorithm>
 
+#include <spdlog/spdlog.h>
+
 #include <arpa/inet.h>
 #include <net/if.h>
+#include <netinet/in.h>
 #include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -50,7 +58,78 @@ unsigned interface_flags(const std::string& iface) {
   return hex.empty() ? 0u : unsigned(std::stoul(hex, nullptr, 16));
 }
 
+// Direct reading takes up to this many datagrams per system call, each up to the largest UDP
+// payload (LCM's fragments are nearly that).
+constexpr int kBatch = 8;
+constexpr std::size_t kDatagramCapacity = 65536;
+
+// A udpm URL's group, port and receive buffer size (0: the kernel's), as LCM reads them.
+struct UdpmAddress {
+  in_addr group{};
+  int port = 7667;
+  int receive_buffer = 0;
+};
+
+UdpmAddress parse_udpm(const std::string& url) {
+  UdpmAddress a;
+  const std::string rest = url.substr(kUdpm.size());
+  const std::size_t query = rest.find('?');
+  const std::string where = rest.substr(0, query);
+  const std::size_t colon = where.find(':');
+  const std::string group = where.substr(0, colon);
+  if (inet_pton(AF_INET, group.empty() ? "239.255.76.67" : group.c_str(), &a.group) != 1) {
+    throw BusError(url + ": '" + group + "' is not an IPv4 group");
+  }
+  try {
+    if (colon != std::string::npos) a.port = std::stoi(where.substr(colon + 1));
+    std::stringstream options(query == std::string::npos ? "" : rest.substr(query + 1));
+    for (std::string option; std::getline(options, option, '&');) {
+      if (option.rfind("recv_buf_size=", 0) == 0) a.receive_buffer = std::stoi(option.substr(14));
+    }
+  } catch (const std::logic_error&) {
+    throw BusError(url + ": not a udpm URL with a port");
+  }
+  if (a.port < 1 || a.port > 65535) throw BusError(url + ": port out of range");
+  return a;
+}
+
 }  // namespace
+
+// A socket joined to one port of the bus, as LCM's receive thread would open it, and what its
+// datagrams have carried so far.
+struct Bus::Receiver {
+  explicit Receiver(const std::string& url) : url(url) {
+    const UdpmAddress a = parse_udpm(url);
+    fd = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (fd < 0) throw BusError(url + ": socket: " + std::strerror(errno));
+    const int one = 1;
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_ANY);
+    address.sin_port = htons(uint16_t(a.port));
+    ip_mreq membership{};
+    membership.imr_multiaddr = a.group;
+    membership.imr_interface.s_addr = htonl(INADDR_ANY);
+    const bool ok =
+        setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) == 0 &&
+        (a.receive_buffer <= 0 ||
+         setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &a.receive_buffer, sizeof a.receive_buffer) == 0) &&
+        bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0 &&
+        setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &membership, sizeof membership) == 0;
+    if (!ok) {
+      const std::string why = std::strerror(errno);
+      close(fd);
+      throw BusError(url + ": cannot listen: " + why);
+    }
+  }
+  ~Receiver() { close(fd); }
+  Receiver(const Receiver&) = delete;
+  Receiver& operator=(const Receiver&) = delete;
+
+  std::string url;
+  int fd = -1;
+  lcm_wire::Reassembler wire;
+};
 
 std::vector<int> parse_drone_list(const std::string& text) {
   std::vector<int> ids;
@@ -169,10 +248,12 @@ std::string stream_url(const std::string& url, int port_offset) {
   return out;
 }
 
-Bus::Bus(const std::string& url)
-    : url_(url), lcm_(std::make_unique<lcm::LCM>(url)), listened_{lcm_.get()},
-      has_streams_(url.rfind(kUdpm, 0) == 0) {
+Bus::Bus(const std::string& url, Reading reading)
+    : url_(url), lcm_(std::make_unique<lcm::LCM>(url)), has_streams_(url.rfind(kUdpm, 0) == 0),
+      direct_(has_streams_ && reading == Reading::kDirect) {
   if (!lcm_->good()) throw BusError("cannot open LCM bus '" + url + "'");
+  // Directly read, LCM must never start receiving: asking an instance for its descriptor would.
+  if (!direct_) listened_.push_back(lcm_.get());
   // A port the streams cannot have is an error now, not at the first image.
   for (const channels::ChannelSpec* stream : channels::streams()) {
     if (has_streams_) stream_url(url, stream->port_offset);
@@ -207,7 +288,104 @@ std::vector<lcm::LCM*> Bus::listeners_of(const std::string& channel) {
   return {lcm_.get(), stream};
 }
 
+Bus::~Bus() = default;
+
+int Bus::subscribe(const std::string& channel, Handler handler) {
+  const int id = next_subscription_++;
+  if (direct_) {
+    listen_directly(0);
+    const channels::ChannelSpec* spec = channels::find(channel);
+    if (spec && spec->port_offset != 0) listen_directly(spec->port_offset);
+    subscribers_[id] = Subscriber{channel, std::move(handler)};
+    return id;
+  }
+  Subscriber& subscriber = subscribers_[id] = Subscriber{channel, std::move(handler)};
+  auto deliver = [](const lcm::ReceiveBuffer* buffer, const std::string& on, Subscriber* s) {
+    s->handler(on, buffer->data, int(buffer->data_size));
+  };
+  for (lcm::LCM* l : listeners_of(channel)) {
+    lcm_subscriptions_[id].emplace_back(l, l->subscribeFunction(channel, +deliver, &subscriber));
+  }
+  return id;
+}
+
+void Bus::unsubscribe(int subscription) {
+  for (const auto& [l, s] : lcm_subscriptions_[subscription]) l->unsubscribe(s);
+  lcm_subscriptions_.erase(subscription);
+  subscribers_.erase(subscription);
+}
+
+int64_t Bus::malformed_datagrams() const {
+  int64_t n = 0;
+  for (const auto& r : receivers_) n += r->wire.malformed();
+  return n;
+}
+
+int64_t Bus::abandoned_messages() const {
+  int64_t n = 0;
+  for (const auto& r : receivers_) n += r->wire.abandoned();
+  return n;
+}
+
+void Bus::listen_directly(int port_offset) {
+  const std::string url = port_offset == 0 ? url_ : stream_url(url_, port_offset);
+  for (const auto& r : receivers_) {
+    if (r->url == url) return;
+  }
+  receivers_.push_back(std::make_unique<Receiver>(url));
+  datagrams_.resize(kBatch * kDatagramCapacity);
+}
+
+int Bus::read_datagrams(Receiver& r, int* handled) {
+  mmsghdr headers[kBatch];
+  iovec parts[kBatch];
+  sockaddr_in senders[kBatch];
+  int received = 0;
+  for (;;) {
+    for (int k = 0; k < kBatch; ++k) {
+      parts[k] = {datagrams_.data() + k * kDatagramCapacity, kDatagramCapacity};
+      headers[k] = {};
+      headers[k].msg_hdr.msg_iov = &parts[k];
+      headers[k].msg_hdr.msg_iovlen = 1;
+      headers[k].msg_hdr.msg_name = &senders[k];
+      headers[k].msg_hdr.msg_namelen = sizeof senders[k];
+    }
+    const int n = recvmmsg(r.fd, headers, kBatch, MSG_DONTWAIT, nullptr);
+    if (n <= 0) return received;  // nothing more now (or an error poll will report again)
+    received += n;
+    for (int k = 0; k < n; ++k) {
+      const int64_t refused = r.wire.malformed();
+      const uint64_t sender = uint64_t(ntohl(senders[k].sin_addr.s_addr)) << 16 | ntohs(senders[k].sin_port);
+      lcm_wire::MessageView message;
+      const bool whole = !(headers[k].msg_hdr.msg_flags & MSG_TRUNC) &&
+                         r.wire.add(static_cast<const uint8_t*>(parts[k].iov_base), headers[k].msg_len,
+                                    sender, &message);
+      if (r.wire.malformed() > refused) {
+        const int64_t count = malformed_datagrams();
+        if (count <= 10 || count % 100 == 0) {
+          spdlog::warn("{}: datagram refused: {} (#{})", r.url, r.wire.last_problem(), count);
+        }
+      }
+      if (!whole) continue;
+      for (auto& [id, subscriber] : subscribers_) {
+        if (subscriber.channel != message.channel) continue;
+        subscriber.handler(message.channel, message.data, int(message.size));
+        ++*handled;
+      }
+    }
+    if (n < kBatch) return received;
+  }
+}
+
 int Bus::drain() {
+  if (direct_) {
+    int handled = 0;
+    for (bool any = true; any;) {
+      any = false;
+      for (const auto& r : receivers_) any |= read_datagrams(*r, &handled) > 0;
+    }
+    return handled;
+  }
   int handled = 0;
   // Round the ports until none has a message (a handler may publish on any); one port drains
   // in one round.
@@ -222,6 +400,25 @@ int Bus::drain() {
 }
 
 bool Bus::handle_one(int timeout_ms) {
+  if (direct_) {
+    // Datagrams of channels nobody here reads wake the poll too: wait on until one is read.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    std::vector<pollfd> fds;
+    for (const auto& r : receivers_) fds.push_back({r->fd, POLLIN, 0});
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      if (poll(fds.data(), nfds_t(fds.size()), int(std::max<int64_t>(0, left.count()))) <= 0) {
+        return false;
+      }
+      int handled = 0;
+      for (std::size_t i = 0; i < fds.size(); ++i) {
+        if (fds[i].revents) read_datagrams(*receivers_[i], &handled);
+      }
+      if (handled > 0) return true;
+      if (left.count() <= 0) return false;
+    }
+  }
   if (listened_.size() == 1) return lcm_->handleTimeout(timeout_ms) > 0;
   std::vector<pollfd> fds;
   for (lcm::LCM* l : listened_) fds.push_back({l->getFileno(), POLLIN, 0});
@@ -232,7 +429,8 @@ bool Bus::handle_one(int timeout_ms) {
     const std::size_t i = (last_handled_ + k) % fds.size();
     if (!fds[i].revents) continue;
     last_handled_ = i;
-    return listened_[i]->handleTimeout(0) > 0;
+    // Ready, so handle() does not wait: handleTimeout(0) would ask the kernel again first.
+    return listened_[i]->handle() == 0;
   }
   return false;
 }

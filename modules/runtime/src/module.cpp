@@ -70,7 +70,7 @@ Module::Module(std::string name, ModuleContext context)
 }
 
 Module::~Module() {
-  for (const auto& [lcm, subscription] : subscriptions_) lcm->unsubscribe(subscription);
+  for (int subscription : subscriptions_) bus_.unsubscribe(subscription);
 }
 
 std::string Module::status_channel() const { return channels::status_channel(name_); }
@@ -81,11 +81,10 @@ std::vector<std::string> Module::input_channels() const {
   return names;
 }
 
-void Module::on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel,
-                        Route* route) {
+void Module::on_message(const void* data, int size, const std::string& channel, Route* route) {
   Module* self = route->module;
   try {
-    route->dispatch(buffer->data, int(buffer->data_size));
+    route->dispatch(data, size);
   } catch (const BadInput& e) {
     self->reject(channel, e.what());
   } catch (const std::exception& e) {

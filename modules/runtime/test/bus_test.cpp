@@ -4,10 +4,17 @@
 
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <string>
 #include <thread>
@@ -163,4 +170,74 @@ TEST(Bus, OnMemqEveryChannelIsOnOneInstance) {
 TEST(Bus, APortItsStreamsCannotHaveIsRefusedAtOnce) {
   EXPECT_THROW(mpcde::Bus("udpm://239.255.76.67:65300?ttl=0"), BusError);
   EXPECT_NO_THROW(mpcde::Bus("udpm://239.255.76.67:7991?ttl=0"));
+}
+
+namespace {
+
+int thread_count() {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) n += entry.is_directory();
+  return n;
+}
+
+}  // namespace
+
+// Read directly, a bus takes LCM's own datagrams (short and fragmented, on the bus's port and a
+// stream's) without LCM's receive thread, and refuses a datagram that is not LCM's.
+TEST(Bus, ReadDirectlyItHearsWhatLcmSendsWithoutItsThread) {
+  const std::string url = "udpm://239.255.76.67:7993?ttl=0";
+  try {
+    mpcde::check_multicast_route(url);
+  } catch (const BusError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const int threads = thread_count();
+  mpcde::Bus reader(url, mpcde::Bus::Reading::kDirect);
+  std::map<std::string, std::vector<std::vector<uint8_t>>> heard;
+  auto keep = [&](const std::string& channel, const void* data, int size) {
+    const auto* bytes = static_cast<const uint8_t*>(data);
+    heard[channel].emplace_back(bytes, bytes + size);
+  };
+  reader.subscribe(mpcde::channels::kOdometry, keep);
+  const int rgb = reader.subscribe(mpcde::channels::kRgb, keep);
+  EXPECT_EQ(thread_count(), threads) << "no receive thread";
+
+  lcm::LCM publisher(url), stream(mpcde::stream_url(url, mpcde::channels::find(mpcde::channels::kRgb)->port_offset));
+  std::vector<uint8_t> small(120), image(300000);
+  for (std::size_t i = 0; i < image.size(); ++i) image[i] = uint8_t(i * 31 + (i >> 9));
+  for (std::size_t i = 0; i < small.size(); ++i) small[i] = uint8_t(i);
+  publisher.publish(mpcde::channels::kOdometry, small.data(), unsigned(small.size()));
+  publisher.publish(mpcde::channels::kTracks, small.data(), unsigned(small.size()));  // not read
+  stream.publish(mpcde::channels::kRgb, image.data(), unsigned(image.size()));       // 5 fragments
+  publisher.publish(mpcde::channels::kRgb, small.data(), unsigned(small.size()));   // played back
+  const int sender = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(7993);
+  inet_pton(AF_INET, "239.255.76.67", &to.sin_addr);
+  const char garbage[] = "not an LCM datagram";
+  sendto(sender, garbage, sizeof garbage, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  close(sender);
+
+  for (int i = 0; i < 100 && (heard[mpcde::channels::kRgb].size() < 2 || heard[mpcde::channels::kOdometry].empty()); ++i) {
+    reader.handle_one(20);
+  }
+  ASSERT_EQ(heard[mpcde::channels::kOdometry].size(), 1u);
+  EXPECT_EQ(heard[mpcde::channels::kOdometry][0], small);
+  ASSERT_EQ(heard[mpcde::channels::kRgb].size(), 2u);
+  EXPECT_TRUE(heard[mpcde::channels::kRgb][0] == image || heard[mpcde::channels::kRgb][1] == image);
+  EXPECT_TRUE(heard[mpcde::channels::kRgb][0] == small || heard[mpcde::channels::kRgb][1] == small);
+  EXPECT_EQ(heard.count(mpcde::channels::kTracks), 0u);
+  EXPECT_FALSE(reader.handle_one(50));
+  EXPECT_EQ(reader.malformed_datagrams(), 1);
+  EXPECT_EQ(thread_count(), threads);
+
+  // Unsubscribed, a channel is no longer handed out.
+  reader.unsubscribe(rgb);
+  heard.clear();
+  stream.publish(mpcde::channels::kRgb, image.data(), unsigned(image.size()));
+  publisher.publish(mpcde::channels::kOdometry, small.data(), unsigned(small.size()));
+  for (int i = 0; i < 50 && heard[mpcde::channels::kOdometry].empty(); ++i) reader.handle_one(20);
+  EXPECT_EQ(heard[mpcde::channels::kOdometry].size(), 1u);
+  EXPECT_EQ(heard.count(mpcde::channels::kRgb), 0u);
 }

@@ -4,9 +4,12 @@
 // (channels::ChannelSpec::port_offset).
 #pragma once
 
+#include "mpcde/runtime/lcm_wire.hpp"
+
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -55,9 +58,27 @@ std::string stream_url(const std::string& url, int port_offset);
 // that does neither is not sent it.
 class Bus {
  public:
-  explicit Bus(const std::string& url);
+  // How a udpm bus is read. kLcm: by its LCM instances, whatever subscribed to them (lcm() or
+  // subscribe()); LCM's receive thread wakes for every datagram on a port and hands each
+  // subscribed message to the handling thread, another wake-up. kDirect: subscribe()'s channels
+  // by the bus's own sockets, which take whatever has arrived at one wake-up (the module
+  // processes; lcm() is then for publishing only). Other providers are always read by LCM.
+  enum class Reading { kLcm, kDirect };
+  explicit Bus(const std::string& url, Reading reading = Reading::kLcm);
+  ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
+
+  // A message's channel and encoded bytes, valid for the call.
+  using Handler = std::function<void(const std::string& channel, const void* data, int size)>;
+  // Calls HANDLER with every message on CHANNEL (an exact name) wherever the channel is heard
+  // (listeners_of); returns what unsubscribe() takes. Not from inside a handler.
+  int subscribe(const std::string& channel, Handler handler);
+  void unsubscribe(int subscription);
+  // Direct reading: datagrams refused as not LCM's (each logged, the first ten and then every
+  // hundredth), and messages abandoned for a lost fragment.
+  int64_t malformed_datagrams() const;
+  int64_t abandoned_messages() const;
 
   // The instance on the bus's own port.
   lcm::LCM& lcm() { return *lcm_; }
@@ -72,8 +93,8 @@ class Bus {
   // Handles every message already queued (memq, or received sockets) without waiting; returns
   // how many were handled. Messages published by handlers are handled in the same call.
   int drain();
-  // Waits up to TIMEOUT_MS for one message on any of the bus's ports and handles it; returns
-  // false on timeout.
+  // Waits up to TIMEOUT_MS for a message on any of the bus's ports and handles it (read
+  // directly: every message that has arrived); returns false on timeout.
   bool handle_one(int timeout_ms);
 
   // Modelled compute latency in batch mode: the message is published once release_due() reaches
@@ -90,6 +111,16 @@ class Bus {
   // The stream instance for CHANNEL's port, opened now if need be; nullptr when CHANNEL has no
   // port of its own here.
   lcm::LCM* stream_of(const std::string& channel);
+  // Direct reading.
+  struct Receiver;
+  struct Subscriber {
+    std::string channel;
+    Handler handler;  // empty once unsubscribed
+  };
+  // Opens the direct reading of the port PORT_OFFSET above the bus's, if not yet open.
+  void listen_directly(int port_offset);
+  // Reads what has arrived on R and hands out the messages; returns how many datagrams came.
+  int read_datagrams(Receiver& r, int* handled);
 
   std::string url_;
   std::unique_ptr<lcm::LCM> lcm_;
@@ -99,7 +130,13 @@ class Bus {
   // its own images.
   std::vector<lcm::LCM*> listened_;
   bool has_streams_;  // udpm: the streams have ports of their own; else all share lcm_
+  bool direct_;       // udpm read by the bus's own sockets
   std::size_t last_handled_ = 0;  // in listened_, by handle_one
+  std::map<int, Subscriber> subscribers_;  // by subscription
+  std::map<int, std::vector<std::pair<lcm::LCM*, lcm::Subscription*>>> lcm_subscriptions_;
+  int next_subscription_ = 0;
+  std::vector<std::unique_ptr<Receiver>> receivers_;  // direct reading: one per port
+  std::vector<uint8_t> datagrams_;                    // their reading batch
   // (release time, sequence) -> (channel, bytes)
   std::map<std::pair<int64_t, uint64_t>, std::pair<std::string, std::vector<uint8_t>>> deferred_;
   uint64_t deferred_sequence_ = 0;

@@ -102,7 +102,7 @@ class Module {
     std::string channel;
     std::function<void(const void* data, int size)> dispatch;
   };
-  static void on_message(const lcm::ReceiveBuffer* buffer, const std::string& channel, Route* route);
+  static void on_message(const void* data, int size, const std::string& channel, Route* route);
   void accept(int64_t utime);
   // Why UTIME cannot be a time this module should run on, "" when it can.
   std::string implausible_time(int64_t utime, const std::string& channel);
@@ -128,7 +128,7 @@ class Module {
   int64_t rejected_at_last_status_ = 0;
   module_status_t status_;
   std::vector<std::unique_ptr<Route>> routes_;
-  std::vector<std::pair<lcm::LCM*, lcm::Subscription*>> subscriptions_;
+  std::vector<int> subscriptions_;  // the bus's
 };
 
 template <class Msg, class Self>
@@ -153,9 +153,9 @@ void Module::subscribe(const std::string& channel, void (Self::*handler)(const M
     (self->*handler)(msg);
     accept(msg.utime);
   };
-  for (lcm::LCM* lcm : bus_.listeners_of(channel)) {
-    subscriptions_.emplace_back(lcm, lcm->subscribeFunction(channel, &Module::on_message, route.get()));
-  }
+  subscriptions_.push_back(bus_.subscribe(channel, [r = route.get()](const std::string& on, const void* data, int size) {
+    on_message(data, size, on, r);
+  }));
   routes_.push_back(std::move(route));
 }
 

@@ -52,7 +52,7 @@ int module_main(int argc, char** argv, const std::string& name, const std::strin
     for (const auto& o : overrides) declared.apply_override(o, "--set");
     const std::string bus_url = resolve_bus_url(url.empty() ? std::nullopt : std::optional(url));
     check_multicast_route(bus_url);
-    Bus bus(bus_url);
+    Bus bus(bus_url, Bus::Reading::kDirect);
     std::optional<M> module;
     module.emplace(ModuleContext{bus, drone_id}, params);
     std::signal(SIGINT, detail::request_stop);
