@@ -549,17 +549,23 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
   frame.width = width;
   frame.height = height;
   frame.rgb.resize(std::size_t(width) * height * 3);
+  // A row is traced, then shaded: each pass is one kind of work, pixel after pixel, which the
+  // processor overlaps better than the two interleaved.
+  std::vector<Hit> hits(static_cast<std::size_t>(width));
+  std::vector<Eigen::Vector3d> rays(static_cast<std::size_t>(width));
   for (int j = 0; j < height; ++j) {
     for (int i = 0; i < width; ++i) {
       double axial;
-      const Eigen::Vector3d d = tracer.ray(i, j, axial);
-      const Hit hit = tracer.trace(i, j, d, reach, [&](int k) { ++tally[k].total; });
-      if (hit.kind == Hit::Kind::kDrone) {
-        Tally& t = tally[hit.drone];
+      rays[i] = tracer.ray(i, j, axial);
+      hits[i] = tracer.trace(i, j, rays[i], reach, [&](int k) { ++tally[k].total; });
+      if (hits[i].kind == Hit::Kind::kDrone) {
+        Tally& t = tally[hits[i].drone];
         ++t.visible;
         t.i0 = std::min(t.i0, i), t.i1 = std::max(t.i1, i), t.j0 = std::min(t.j0, j), t.j1 = std::max(t.j1, j);
       }
-      const Eigen::Vector3d c = shade(hit, d, tracer.drones());
+    }
+    for (int i = 0; i < width; ++i) {
+      const Eigen::Vector3d c = shade(hits[i], rays[i], tracer.drones());
       uint8_t* out = &frame.rgb[(std::size_t(j) * width + i) * 3];
       out[0] = to_byte(c.x()), out[1] = to_byte(c.y()), out[2] = to_byte(c.z());
     }
