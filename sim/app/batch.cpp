@@ -399,8 +399,11 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
   std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run%s on %d cores\n",
                suite.name.c_str(), jobs.size(), done_before, pending.size(), shard.c_str(),
                options.cores);
-  // The cores shared among the runs at a time, so that they do not wait on each other's threads.
-  const int threads_per_run = std::max(1, int(std::thread::hardware_concurrency()) / options.cores);
+  // Each run may use twice its share of the cores: while every slot runs, the threads take turns
+  // on the cores at little cost; at a suite's end, the last runs spread over the cores the
+  // finished ones leave idle (swarm_speed's six runs on 2 cores: 108 -> 105 s).
+  const int cores = std::max(1, int(std::thread::hardware_concurrency()));
+  const int threads_per_run = std::clamp(2 * cores / options.cores, 1, cores);
   const auto started = std::chrono::steady_clock::now();
   std::map<pid_t, const Job*> running;
   std::size_t next = 0, finished = 0;
