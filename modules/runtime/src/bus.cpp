@@ -361,6 +361,7 @@ int Bus::read_datagrams(Receiver& r, int* handled) {
                          r.wire.add(static_cast<const uint8_t*>(parts[k].iov_base), headers[k].msg_len,
                                     sender, &message);
       if (r.wire.malformed() > refused) {
+        last_refusal_ = r.url + ": " + r.wire.last_problem();
         const int64_t count = malformed_datagrams();
         if (count <= 10 || count % 100 == 0) {
           spdlog::warn("{}: datagram refused: {} (#{})", r.url, r.wire.last_problem(), count);

@@ -56,7 +56,8 @@ Module::Module(std::string name, ModuleContext context)
       drone_id_(context.drone_id),
       bus_(context.bus),
       compute_latency_us_(context.compute_latency_us),
-      problems_(context.problems) {
+      problems_(context.problems),
+      bus_refusals_counted_(context.bus.malformed_datagrams()) {
   status_.utime = 0;
   status_.drone_id = drone_id_;
   status_.module = name_;
@@ -179,6 +180,13 @@ void Module::accept(int64_t utime) {
 }
 
 void Module::publish_status() {
+  // What the bus refused before any channel could be read from it is this module's lost input.
+  if (const int64_t refused = bus_.malformed_datagrams(); refused > bus_refusals_counted_) {
+    status_.messages_rejected += refused - bus_refusals_counted_;
+    bus_refusals_counted_ = refused;
+    status_.last_error = "bus: datagram refused: " + bus_.last_refusal();
+    status_.health = module_status_t::HEALTH_DEGRADED;
+  }
   if (status_.messages_rejected == rejected_at_last_status_) {
     status_.health = module_status_t::HEALTH_OK;
   }

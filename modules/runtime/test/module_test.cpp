@@ -5,6 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -315,4 +320,34 @@ TEST(Module, ComputeLatencyDefersOutputsOnTheBus) {
   EXPECT_EQ(bus.release_due(1045000), 1);
   bus.drain();
   EXPECT_EQ(echoed, std::vector<int64_t>{1000000});
+}
+
+// Read directly, a datagram the bus refuses is the module's lost input: counted in its status,
+// with why, and the input after it still handled.
+TEST(Module, ADatagramItsBusRefusesIsCountedInItsStatus) {
+  const std::string url = "udpm://239.255.76.67:7995?ttl=0";
+  try {
+    check_multicast_route(url);
+  } catch (const BusError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  Bus bus(url, Bus::Reading::kDirect);
+  EchoModule module(ModuleContext{bus, 1});
+  const int sender = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(7995);
+  inet_pton(AF_INET, "239.255.76.67", &to.sin_addr);
+  const char garbage[] = "LC0";
+  sendto(sender, garbage, sizeof garbage, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  close(sender);
+  lcm::LCM publisher(url);
+  const odometry_t odometry = odometry_at(1000, 2.5);
+  publisher.publish("ODOMETRY", &odometry);
+  for (int i = 0; i < 50 && module.heard.empty(); ++i) bus.handle_one(20);
+  ASSERT_EQ(module.heard, std::vector<double>{2.5});
+  module.publish_status();  // the status counts it by the time it is published, once
+  module.publish_status();
+  EXPECT_EQ(module.status().messages_rejected, 1);
+  EXPECT_NE(module.status().last_error.find("datagram refused"), std::string::npos) << module.status().last_error;
 }

@@ -76,9 +76,12 @@ class Bus {
   int subscribe(const std::string& channel, Handler handler);
   void unsubscribe(int subscription);
   // Direct reading: datagrams refused as not LCM's (each logged, the first ten and then every
-  // hundredth), and messages abandoned for a lost fragment.
+  // hundredth; a Module's status counts them as rejections), and messages abandoned for a lost
+  // fragment.
   int64_t malformed_datagrams() const;
   int64_t abandoned_messages() const;
+  // Why the last malformed datagram was refused ("" before one).
+  const std::string& last_refusal() const { return last_refusal_; }
 
   // The instance on the bus's own port.
   lcm::LCM& lcm() { return *lcm_; }
@@ -137,6 +140,7 @@ class Bus {
   int next_subscription_ = 0;
   std::vector<std::unique_ptr<Receiver>> receivers_;  // direct reading: one per port
   std::vector<uint8_t> datagrams_;                    // their reading batch
+  std::string last_refusal_;
   // (release time, sequence) -> (channel, bytes)
   std::map<std::pair<int64_t, uint64_t>, std::pair<std::string, std::vector<uint8_t>>> deferred_;
   uint64_t deferred_sequence_ = 0;

@@ -126,6 +126,7 @@ class Module {
   int64_t clock_utime_ = -1;  // the newest stamp on the clock (-1: none yet)
   int64_t last_status_utime_ = -1;
   int64_t rejected_at_last_status_ = 0;
+  int64_t bus_refusals_counted_;  // the bus's malformed datagrams already in the status
   module_status_t status_;
   std::vector<std::unique_ptr<Route>> routes_;
   std::vector<int> subscriptions_;  // the bus's
