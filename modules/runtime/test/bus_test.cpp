@@ -4,10 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
+#include "raw_datagram.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -210,14 +207,8 @@ TEST(Bus, ReadDirectlyItHearsWhatLcmSendsWithoutItsThread) {
   publisher.publish(mpcde::channels::kTracks, small.data(), unsigned(small.size()));  // not read
   stream.publish(mpcde::channels::kRgb, image.data(), unsigned(image.size()));       // 5 fragments
   publisher.publish(mpcde::channels::kRgb, small.data(), unsigned(small.size()));   // played back
-  const int sender = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(7993);
-  inet_pton(AF_INET, "239.255.76.67", &to.sin_addr);
   const char garbage[] = "not an LCM datagram";
-  sendto(sender, garbage, sizeof garbage, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
-  close(sender);
+  mpcde::test::send_raw_datagram(7993, garbage, sizeof garbage);
 
   for (int i = 0; i < 100 && (heard[mpcde::channels::kRgb].size() < 2 || heard[mpcde::channels::kOdometry].empty()); ++i) {
     reader.handle_one(20);

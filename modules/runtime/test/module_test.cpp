@@ -5,10 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
+#include "raw_datagram.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -333,14 +330,8 @@ TEST(Module, ADatagramItsBusRefusesIsCountedInItsStatus) {
   }
   Bus bus(url, Bus::Reading::kDirect);
   EchoModule module(ModuleContext{bus, 1});
-  const int sender = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(7995);
-  inet_pton(AF_INET, "239.255.76.67", &to.sin_addr);
   const char garbage[] = "LC0";
-  sendto(sender, garbage, sizeof garbage, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
-  close(sender);
+  test::send_raw_datagram(7995, garbage, sizeof garbage);
   lcm::LCM publisher(url);
   const odometry_t odometry = odometry_at(1000, 2.5);
   publisher.publish("ODOMETRY", &odometry);
