@@ -162,9 +162,9 @@ bool GuidePathSearch::neighbour_in_way(const Eigen::Vector3d& p, double cost) co
 }
 
 bool GuidePathSearch::neighbour_holds(const Eigen::Vector3d& p, double earliest) const {
+  if (schedules_.empty()) return false;
   std::size_t last = 0;  // the step after which every schedule stays at its last position
   for (const Schedule& s : schedules_) last = std::max(last, s.positions.size() - 1);
-  if (schedules_.empty()) return false;
   for (std::size_t step = std::min(step_at(earliest), last); step <= last; ++step) {
     if (!std::any_of(schedules_.begin(), schedules_.end(), [&](const Schedule& s) { return blocks(s, p, step); })) {
       return false;
@@ -323,7 +323,8 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
     for (const Move& move : kMoves) {
       const Eigen::Vector3i next = cell + move.offset;
       if (!in_window(next)) continue;
-      Node& neighbour = touch(index_of(next));
+      const int64_t index = index_of(next);
+      Node& neighbour = touch(index);
       if (neighbour.state & kClosed) continue;  // a closed node is open and within the bound
       const Eigen::Vector3d centre = window_.cell_center(next);
       if ((bounded && beyond(neighbour, centre)) || !is_open(neighbour, centre)) continue;
@@ -334,7 +335,7 @@ std::optional<GuidePath> GuidePathSearch::search_at(double threshold, double tar
       neighbour.cost = next_cost;
       neighbour.parent = top.index;
       const double heuristic = params_.heuristic_weight * (centre - goal_centre).norm();
-      queue.push({float(next_cost + heuristic), int32_t(index_of(next))});
+      queue.push({float(next_cost + heuristic), int32_t(index)});
     }
   }
 

@@ -321,18 +321,13 @@ int64_t Bus::malformed_datagrams() const {
   return n;
 }
 
-int64_t Bus::abandoned_messages() const {
-  int64_t n = 0;
-  for (const auto& r : receivers_) n += r->wire.abandoned();
-  return n;
-}
-
 void Bus::listen_directly(int port_offset) {
   const std::string url = port_offset == 0 ? url_ : stream_url(url_, port_offset);
   for (const auto& r : receivers_) {
     if (r->url == url) return;
   }
   receivers_.push_back(std::make_unique<Receiver>(url));
+  receiver_fds_.push_back({receivers_.back()->fd, POLLIN, 0});
   datagrams_.resize(kBatch * kDatagramCapacity);
 }
 
@@ -363,9 +358,7 @@ int Bus::read_datagrams(Receiver& r, int* handled) {
       if (r.wire.malformed() > refused) {
         last_refusal_ = r.url + ": " + r.wire.last_problem();
         const int64_t count = malformed_datagrams();
-        if (count <= 10 || count % 100 == 0) {
-          spdlog::warn("{}: datagram refused: {} (#{})", r.url, r.wire.last_problem(), count);
-        }
+        if (count <= 10 || count % 100 == 0) spdlog::warn("datagram refused: {} (#{})", last_refusal_, count);
       }
       if (!whole) continue;
       for (auto& [id, subscriber] : subscribers_) {
@@ -403,18 +396,17 @@ int Bus::drain() {
 bool Bus::handle_one(int timeout_ms) {
   if (direct_) {
     // Datagrams of channels nobody here reads wake the poll too: wait on until one is read.
+    // (Wall time: the process shell's wait, as poll's own timeout is.)
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-    std::vector<pollfd> fds;
-    for (const auto& r : receivers_) fds.push_back({r->fd, POLLIN, 0});
     for (;;) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
           deadline - std::chrono::steady_clock::now());
-      if (poll(fds.data(), nfds_t(fds.size()), int(std::max<int64_t>(0, left.count()))) <= 0) {
+      if (poll(receiver_fds_.data(), nfds_t(receiver_fds_.size()), int(std::max<int64_t>(0, left.count()))) <= 0) {
         return false;
       }
       int handled = 0;
-      for (std::size_t i = 0; i < fds.size(); ++i) {
-        if (fds[i].revents) read_datagrams(*receivers_[i], &handled);
+      for (std::size_t i = 0; i < receiver_fds_.size(); ++i) {
+        if (receiver_fds_[i].revents) read_datagrams(*receivers_[i], &handled);
       }
       if (handled > 0) return true;
       if (left.count() <= 0) return false;

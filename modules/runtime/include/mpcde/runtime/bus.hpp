@@ -7,6 +7,7 @@
 #include "mpcde/runtime/lcm_wire.hpp"
 
 #include <lcm/lcm-cpp.hpp>
+#include <poll.h>
 
 #include <cstdint>
 #include <functional>
@@ -76,10 +77,8 @@ class Bus {
   int subscribe(const std::string& channel, Handler handler);
   void unsubscribe(int subscription);
   // Direct reading: datagrams refused as not LCM's (each logged, the first ten and then every
-  // hundredth; a Module's status counts them as rejections), and messages abandoned for a lost
-  // fragment.
+  // hundredth; a Module's status counts them as rejections).
   int64_t malformed_datagrams() const;
-  int64_t abandoned_messages() const;
   // Why the last malformed datagram was refused ("" before one).
   const std::string& last_refusal() const { return last_refusal_; }
 
@@ -118,7 +117,7 @@ class Bus {
   struct Receiver;
   struct Subscriber {
     std::string channel;
-    Handler handler;  // empty once unsubscribed
+    Handler handler;
   };
   // Opens the direct reading of the port PORT_OFFSET above the bus's, if not yet open.
   void listen_directly(int port_offset);
@@ -139,6 +138,7 @@ class Bus {
   std::map<int, std::vector<std::pair<lcm::LCM*, lcm::Subscription*>>> lcm_subscriptions_;
   int next_subscription_ = 0;
   std::vector<std::unique_ptr<Receiver>> receivers_;  // direct reading: one per port
+  std::vector<pollfd> receiver_fds_;                  // theirs, in order, for handle_one
   std::vector<uint8_t> datagrams_;                    // their reading batch
   std::string last_refusal_;
   // (release time, sequence) -> (channel, bytes)
