@@ -89,14 +89,20 @@ struct DroneInView {
   Eigen::Vector3d origin_model;  // camera origin in the model frame
 };
 
-struct Hit {
-  enum class Kind { kNone, kWorld, kDrone } kind = Kind::kNone;
+// The nearest part of a drone on a pixel's ray; drone < 0 where the ray meets none nearer than
+// the world.
+struct DroneHit {
   double t = kInf;
-  RayHit world;   // kWorld
-  int drone = -1;  // kDrone: index among the drones in view
-  int part = -1;   // kDrone: index into quadrotor()
+  int drone = -1;  // index among the drones in view
+  int part = -1;   // index into quadrotor()
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
 };
+
+// Distance to the nearest surface a pixel's ray meets (world or drone), inf for none.
+double nearest_t(const RayHit& world, const DroneHit& drone) {
+  if (drone.drone >= 0) return drone.t;
+  return world.surface == RayHit::Surface::kNone ? kInf : world.distance;
+}
 
 class FrameTracer {
  public:
@@ -149,52 +155,48 @@ class FrameTracer {
     return (x * R_.col(0) + y * R_.col(1) + R_.col(2)) * axial;
   }
 
-  // The nearest surface within t_max along ray d of pixel (i, j). on_drone(k) is told of every
-  // drone the ray meets, hidden or not.
+  // The nearest world surface and drone part along each ray d[i] of row j, within t_max[i]:
+  // the world a tile's pixels at a time, then each drone over the pixels it may cover.
+  // on_drone(k) is told of every ray that meets drone k, hidden or not.
   template <class OnDrone>
-  Hit trace(int i, int j, const Eigen::Vector3d& d, double t_max, OnDrone&& on_drone) const {
-    Hit hit;
-    hit.world = world_.raycast_among(tiles_[(j / kTile) * tiles_x_ + i / kTile], origin_, d, t_max);
-    if (hit.world.surface != RayHit::Surface::kNone) {
-      hit.kind = Hit::Kind::kWorld;
-      hit.t = hit.world.distance;
-      hit.normal = hit.world.normal;
+  void trace_row(int j, const Eigen::Vector3d* d, const double* t_max, RayHit* world, DroneHit* drone,
+                 OnDrone&& on_drone) const {
+    const int ty = j / kTile;
+    for (int i0 = 0; i0 < K_.width; i0 += kTile) {
+      world_.raycast_among(tiles_[ty * tiles_x_ + i0 / kTile], origin_, d + i0, t_max + i0,
+                           std::min(kTile, K_.width - i0), world + i0);
     }
+    std::fill(drone, drone + K_.width, DroneHit{});
+    const auto& parts = quadrotor();
     for (int k = 0; k < int(drones_.size()); ++k) {
       const DroneInView& v = drones_[k];
-      if (!v.rect.contains(i, j)) continue;
-      const double b = d.dot(v.rel);
-      const double disc = b * b - v.sphere_c;
-      if (disc < 0) continue;
-      const double root = std::sqrt(disc);
-      if (-b + root < 0 || -b - root > t_max) continue;
-      const Eigen::Vector3d dm = v.to_body * d;
-      double best = t_max / v.scale;
-      double t_envelope;
-      Eigen::Vector3d n_envelope;
-      if (!detail::ray_entry(quadrotor_envelope(), v.origin_model, dm, best, t_envelope, n_envelope)) continue;
-      int part = -1;
-      Eigen::Vector3d normal;
-      const auto& parts = quadrotor();
-      for (int p = 0; p < int(parts.size()); ++p) {
-        double t;
-        Eigen::Vector3d n;
-        if (detail::ray_entry(parts[p].geom, v.origin_model, dm, best, t, n) && (part < 0 || t < best)) {
-          best = t, part = p, normal = n;
+      if (j < v.rect.j0 || j > v.rect.j1) continue;
+      for (int i = v.rect.i0; i <= v.rect.i1; ++i) {
+        const double b = d[i].dot(v.rel);
+        const double disc = b * b - v.sphere_c;
+        if (disc < 0) continue;
+        const double root = std::sqrt(disc);
+        if (-b + root < 0 || -b - root > t_max[i]) continue;
+        const Eigen::Vector3d dm = v.to_body * d[i];
+        double best = t_max[i] / v.scale;
+        double t_envelope;
+        Eigen::Vector3d n_envelope;
+        if (!detail::ray_entry(quadrotor_envelope(), v.origin_model, dm, best, t_envelope, n_envelope)) continue;
+        int part = -1;
+        Eigen::Vector3d normal;
+        for (int p = 0; p < int(parts.size()); ++p) {
+          double t;
+          Eigen::Vector3d n;
+          if (detail::ray_entry(parts[p].geom, v.origin_model, dm, best, t, n) && (part < 0 || t < best)) {
+            best = t, part = p, normal = n;
+          }
         }
-      }
-      if (part < 0) continue;
-      const double t = best * v.scale;
-      on_drone(k);
-      if (t < hit.t) {
-        hit.kind = Hit::Kind::kDrone;
-        hit.t = t;
-        hit.drone = k;
-        hit.part = part;
-        hit.normal = v.to_world * normal;
+        if (part < 0) continue;
+        const double t = best * v.scale;
+        on_drone(k);
+        if (t < nearest_t(world[i], drone[i])) drone[i] = {t, k, part, v.to_world * normal};
       }
     }
-    return hit;
   }
 
   const std::vector<DroneInView>& drones() const { return drones_; }
@@ -339,21 +341,22 @@ class Shader {
     }
   }
 
-  Eigen::Vector3d operator()(const Hit& hit, const Eigen::Vector3d& d, const std::vector<DroneInView>& drones) const {
-    if (hit.kind == Hit::Kind::kDrone) {
-      const Eigen::Vector3d& n = hit.normal;
-      Eigen::Vector3d c = lit(drone_albedo(quadrotor()[hit.part].material, drones[hit.drone].body->id), n);
+  Eigen::Vector3d operator()(const RayHit& world, const DroneHit& drone, const Eigen::Vector3d& d,
+                             const std::vector<DroneInView>& drones) const {
+    if (drone.drone >= 0) {
+      const Eigen::Vector3d& n = drone.normal;
+      Eigen::Vector3d c = lit(drone_albedo(quadrotor()[drone.part].material, drones[drone.drone].body->id), n);
       // A plastic highlight helps the shape read at a few pixels.
       const double n_dot_h = n.dot((light_ - d).normalized());
       if (n_dot_h > 0 && n.dot(light_) > 0) {
         const double p8 = std::pow(n_dot_h, 8);  // exponent 24
         c += Eigen::Vector3d::Constant(0.25 * p8 * p8 * p8);
       }
-      return fog(c, hit.t);
+      return fog(c, drone.t);
     }
-    if (hit.kind == Hit::Kind::kNone || hit.world.surface == RayHit::Surface::kCeiling) return sky(d);
-    if (hit.world.surface == RayHit::Surface::kFloor) return fog(lit(floor_albedo(hit.world.point), hit.normal), hit.t);
-    return fog(lit(bark_albedo(hit.world.obstacle, hit.world.point, hit.normal), hit.normal), hit.t);
+    if (world.surface == RayHit::Surface::kNone || world.surface == RayHit::Surface::kCeiling) return sky(d);
+    if (world.surface == RayHit::Surface::kFloor) return fog(lit(floor_albedo(world.point), world.normal), world.distance);
+    return fog(lit(bark_albedo(world.obstacle, world.point, world.normal), world.normal), world.distance);
   }
 
  private:
@@ -513,13 +516,19 @@ DepthFrame CameraRenderer::render_depth(const World& world, const std::vector<Dr
   frame.height = K.height;
   frame.depth_m.assign(std::size_t(K.width) * K.height, 0.0f);
   auto in_range = [&](double z) { return z >= spec_.min_range_m && z <= spec_.max_range_m; };
+  std::vector<Eigen::Vector3d> rays(std::size_t(K.width));
+  std::vector<double> axial(std::size_t(K.width)), t_max(std::size_t(K.width));
+  std::vector<RayHit> world_hits(std::size_t(K.width));
+  std::vector<DroneHit> drone_hits(std::size_t(K.width));
   for (int j = 0; j < K.height; ++j) {
     for (int i = 0; i < K.width; ++i) {
-      double axial;
-      const Eigen::Vector3d d = tracer.ray(i, j, axial);
-      const Hit hit = tracer.trace(i, j, d, spec_.max_range_m / axial, [](int) {});
-      const double z = hit.t * axial;
-      if (hit.kind == Hit::Kind::kNone || !in_range(z)) continue;
+      rays[i] = tracer.ray(i, j, axial[i]);
+      t_max[i] = spec_.max_range_m / axial[i];
+    }
+    tracer.trace_row(j, rays.data(), t_max.data(), world_hits.data(), drone_hits.data(), [](int) {});
+    for (int i = 0; i < K.width; ++i) {
+      const double z = nearest_t(world_hits[i], drone_hits[i]) * axial[i];
+      if (!in_range(z)) continue;
       if (detail::uniform01(rng) < spec_.dropout_probability) continue;
       const double measured = z + spec_.depth_noise_per_m2 * z * z * gaussian();
       if (in_range(measured)) frame.depth_m[std::size_t(j) * K.width + i] = float(measured);
@@ -551,21 +560,24 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
   frame.rgb.resize(std::size_t(width) * height * 3);
   // A row is traced, then shaded: each pass is one kind of work, pixel after pixel, which the
   // processor overlaps better than the two interleaved.
-  std::vector<Hit> hits(static_cast<std::size_t>(width));
   std::vector<Eigen::Vector3d> rays(static_cast<std::size_t>(width));
+  const std::vector<double> t_max(static_cast<std::size_t>(width), reach);
+  std::vector<RayHit> world_hits(static_cast<std::size_t>(width));
+  std::vector<DroneHit> drone_hits(static_cast<std::size_t>(width));
   for (int j = 0; j < height; ++j) {
     for (int i = 0; i < width; ++i) {
       double axial;
       rays[i] = tracer.ray(i, j, axial);
-      hits[i] = tracer.trace(i, j, rays[i], reach, [&](int k) { ++tally[k].total; });
-      if (hits[i].kind == Hit::Kind::kDrone) {
-        Tally& t = tally[hits[i].drone];
+    }
+    tracer.trace_row(j, rays.data(), t_max.data(), world_hits.data(), drone_hits.data(), [&](int k) { ++tally[k].total; });
+    for (int i = 0; i < width; ++i) {
+      const DroneHit& drone = drone_hits[i];
+      if (drone.drone >= 0) {
+        Tally& t = tally[drone.drone];
         ++t.visible;
         t.i0 = std::min(t.i0, i), t.i1 = std::max(t.i1, i), t.j0 = std::min(t.j0, j), t.j1 = std::max(t.j1, j);
       }
-    }
-    for (int i = 0; i < width; ++i) {
-      const Eigen::Vector3d c = shade(hits[i], rays[i], tracer.drones());
+      const Eigen::Vector3d c = shade(world_hits[i], drone, rays[i], tracer.drones());
       uint8_t* out = &frame.rgb[(std::size_t(j) * width + i) * 3];
       out[0] = to_byte(c.x()), out[1] = to_byte(c.y()), out[2] = to_byte(c.z());
     }

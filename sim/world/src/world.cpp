@@ -95,7 +95,7 @@ struct World::Impl {
   }
 
   // The floor or ceiling hit within max_range, or kNone. While obstacles are tested, a kNone
-  // hit's distance holds the range left to search.
+  // hit's distance holds the range left to search; the point is set once the nearest is known.
   RayHit plane_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range) const {
     RayHit hit;
     double t = kInf;
@@ -110,7 +110,6 @@ struct World::Impl {
     }
     if (!(t <= max_range)) return RayHit{};
     hit.distance = t;
-    hit.point = o + t * d;
     return hit;
   }
 
@@ -126,8 +125,16 @@ struct World::Impl {
     hit.surface = RayHit::Surface::kObstacle;
     hit.distance = t;
     hit.obstacle = i;
-    hit.point = o + t * d;
     hit.normal = n;
+  }
+
+  // The hit as raycast() returns it, once every surface has been tested.
+  static void finish(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit) {
+    if (hit.surface == RayHit::Surface::kNone) {
+      hit = RayHit{};
+    } else {
+      hit.point = o + hit.distance * d;
+    }
   }
 };
 
@@ -203,7 +210,8 @@ RayHit World::raycast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dire
     });
     impl_->b2.RayCast(&crossings, b2v(a), b2v(b));
   }
-  return hit.surface == RayHit::Surface::kNone ? RayHit{} : hit;
+  Impl::finish(o, d, hit);
+  return hit;
 }
 
 std::vector<World::RayCandidate> World::ray_candidates(const std::vector<int>& obstacles,
@@ -223,13 +231,31 @@ std::vector<World::RayCandidate> World::ray_candidates(const std::vector<int>& o
 
 RayHit World::raycast_among(const std::vector<RayCandidate>& candidates, const Eigen::Vector3d& origin,
                             const Eigen::Vector3d& direction_unit, double max_range) const {
-  RayHit hit = impl_->plane_hit(origin, direction_unit, max_range);
-  hit.distance = std::min(max_range, hit.distance);
-  for (const RayCandidate& c : candidates) {
-    if (c.from_m > hit.distance) break;  // this one and every later one begin beyond the hit
-    impl_->test(c.obstacle, origin, direction_unit, hit);
+  RayHit hit;
+  raycast_among(candidates, origin, &direction_unit, &max_range, 1, &hit);
+  return hit;
+}
+
+void World::raycast_among(const std::vector<RayCandidate>& candidates, const Eigen::Vector3d& origin,
+                          const Eigen::Vector3d* directions, const double* max_ranges, int count,
+                          RayHit* hits) const {
+  double farthest = 0;  // the most range any ray has left to search
+  for (int r = 0; r < count; ++r) {
+    hits[r] = impl_->plane_hit(origin, directions[r], max_ranges[r]);
+    hits[r].distance = std::min(max_ranges[r], hits[r].distance);
+    farthest = std::max(farthest, hits[r].distance);
   }
-  return hit.surface == RayHit::Surface::kNone ? RayHit{} : hit;
+  // Each ray meets the candidates in their order, as it would alone; a candidate that begins
+  // beyond a ray's nearest hit so far cannot be nearer, nor can any after it.
+  for (const RayCandidate& c : candidates) {
+    if (c.from_m > farthest) break;
+    farthest = 0;
+    for (int r = 0; r < count; ++r) {
+      if (c.from_m <= hits[r].distance) impl_->test(c.obstacle, origin, directions[r], hits[r]);
+      farthest = std::max(farthest, hits[r].distance);
+    }
+  }
+  for (int r = 0; r < count; ++r) Impl::finish(origin, directions[r], hits[r]);
 }
 
 bool World::segment_clear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) const {

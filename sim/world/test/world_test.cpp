@@ -182,6 +182,44 @@ TEST(World, RaycastAgreesWithExhaustiveSearch) {
   EXPECT_GT(obstacle_hits, 500);
 }
 
+// A block of rays from one origin, cast together, each with its own range: every ray's hit is
+// the one raycast() finds for it alone (the candidates end for one ray while others go on).
+TEST(World, RaysCastTogetherHitWhatEachHitsAlone) {
+  const World w(kBounds, generate_forest(forest_preset("dense"), 11, {}));
+  std::vector<int> every(w.obstacles().size());
+  std::iota(every.begin(), every.end(), 0);
+  std::mt19937_64 rng(5);
+  auto u = [&](double lo, double hi) { return lo + (hi - lo) * double(rng() >> 11) * 0x1.0p-53; };
+  int obstacle_hits = 0, other = 0;
+  for (int block = 0; block < 200; ++block) {
+    const Vector3d o(u(-8, 8), u(-8, 8), u(0.1, 2.9));
+    const double yaw = u(-M_PI, M_PI);
+    constexpr int kRays = 16;
+    std::vector<Vector3d> d(kRays);
+    std::vector<double> range(kRays);
+    for (int r = 0; r < kRays; ++r) {
+      const double a = yaw + 0.02 * r, pitch = u(-0.6, 0.6);
+      d[r] = Vector3d(std::cos(pitch) * std::cos(a), std::cos(pitch) * std::sin(a), std::sin(pitch));
+      range[r] = r % 3 == 0 ? 0.5 : u(1, 12);  // some end before the nearest trunk
+    }
+    std::vector<RayHit> together(kRays);
+    w.raycast_among(w.ray_candidates(w.obstacles_near(o.head<2>(), 12), o), o, d.data(), range.data(), kRays,
+                    together.data());
+    for (int r = 0; r < kRays; ++r) {
+      const RayHit alone = w.raycast(o, d[r], range[r]);
+      ASSERT_EQ(alone.surface, together[r].surface) << block << " " << r;
+      ASSERT_EQ(alone.obstacle, together[r].obstacle) << block << " " << r;
+      if (alone.surface == Surface::kNone) continue;
+      ASSERT_NEAR(alone.distance, together[r].distance, 1e-12) << block << " " << r;
+      ASSERT_LE((alone.point - together[r].point).norm(), 1e-12) << block << " " << r;
+      ASSERT_LE((alone.normal - together[r].normal).norm(), 1e-12) << block << " " << r;
+      (alone.surface == Surface::kObstacle ? obstacle_hits : other) += 1;
+    }
+  }
+  EXPECT_GT(obstacle_hits, 300);
+  EXPECT_GT(other, 300);
+}
+
 TEST(World, SegmentClear) {
   const World w(kBounds, {make_cylinder({0, 0}, 0.5, 0, 2)});
   EXPECT_FALSE(w.segment_clear({-2, 0, 1}, {2, 0, 1}, 0));   // through the pillar
