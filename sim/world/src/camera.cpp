@@ -312,14 +312,22 @@ class ValueNoise {
 };
 
 // atan2 to ~1e-5 rad, several times cheaper than std::atan2: texture coordinates only.
+// Selects rather than branches, so that a loop of it vectorises.
 double fast_atan2(double y, double x) {
   const double ax = std::abs(x), ay = std::abs(y);
   const double z = std::min(ax, ay) / std::max(std::max(ax, ay), 1e-300);
   const double z2 = z * z;
   double a = z * (0.99997726 + z2 * (-0.33262347 + z2 * (0.19354346 + z2 * (-0.11643287 + z2 * (0.05265332 + z2 * -0.01172120)))));
-  if (ay > ax) a = M_PI / 2 - a;
-  if (x < 0) a = M_PI - a;
+  a = ay > ax ? M_PI / 2 - a : a;
+  a = x < 0 ? M_PI - a : a;
   return y < 0 ? -a : a;
+}
+
+// The direction (dx, dy) from a trunk's axis as a fraction of a turn, in [0, 1).
+double turn_of(double dy, double dx) {
+  double turn = fast_atan2(dy, dx) / (2 * M_PI);
+  turn = turn < 0 ? turn + 1 : turn;
+  return turn >= 1 ? 0 : turn;  // -1e-17 + 1 rounds to 1
 }
 
 const Eigen::Vector3d kAccents[] = {{0.90, 0.15, 0.10}, {0.95, 0.55, 0.05}, {0.20, 0.80, 0.20},
@@ -341,8 +349,9 @@ class Shader {
     }
   }
 
+  // `turn`: turns() of the pixel, read on a trunk's side.
   Eigen::Vector3d operator()(const RayHit& world, const DroneHit& drone, const Eigen::Vector3d& d,
-                             const std::vector<DroneInView>& drones) const {
+                             const std::vector<DroneInView>& drones, double turn) const {
     if (drone.drone >= 0) {
       const Eigen::Vector3d& n = drone.normal;
       Eigen::Vector3d c = lit(drone_albedo(quadrotor()[drone.part].material, drones[drone.drone].body->id), n);
@@ -356,8 +365,39 @@ class Shader {
     }
     if (world.surface == RayHit::Surface::kNone || world.surface == RayHit::Surface::kCeiling) return sky(d);
     if (world.surface == RayHit::Surface::kFloor) return fog(lit(floor_albedo(world.point), world.normal), world.distance);
-    return fog(lit(bark_albedo(world.obstacle, world.point, world.normal), world.normal), world.distance);
+    return fog(lit(bark_albedo(world.obstacle, world.point, world.normal, turn), world.normal), world.distance);
   }
+
+  // Room for turns(), reused from row to row.
+  struct Scratch {
+    std::vector<int> pixel;
+    std::vector<double> dy, dx, turn;
+  };
+
+  // turn[i]: where pixel i's hit lies around its trunk (turn_of), for each pixel on a cylinder's
+  // side; the row's such pixels gathered, so that one loop over them vectorises. Other pixels'
+  // turns are left as they were.
+  void turns(const RayHit* world, int count, Scratch& scratch, double* turn) const {
+    scratch.pixel.clear(), scratch.dy.clear(), scratch.dx.clear();
+    for (int i = 0; i < count; ++i) {
+      // The pixels bark_albedo() reads a turn for.
+      if (world[i].surface != RayHit::Surface::kObstacle || std::abs(world[i].normal.z()) > 0.5) continue;
+      const Prism& prism = world_.obstacles()[world[i].obstacle];
+      if (prism.shape != Prism::Shape::kCylinder) continue;
+      const Eigen::Vector2d& centre = prism.center;
+      scratch.pixel.push_back(i);
+      scratch.dy.push_back(world[i].point.y() - centre.y());
+      scratch.dx.push_back(world[i].point.x() - centre.x());
+    }
+    const int n = int(scratch.pixel.size());
+    scratch.turn.resize(std::size_t(n));
+    const double* dy = scratch.dy.data();
+    const double* dx = scratch.dx.data();
+    double* out = scratch.turn.data();
+    for (int k = 0; k < n; ++k) out[k] = turn_of(dy[k], dx[k]);
+    for (int k = 0; k < n; ++k) turn[scratch.pixel[k]] = out[k];
+  }
+
 
  private:
   Eigen::Vector3d sky(const Eigen::Vector3d& d) const {
@@ -375,7 +415,7 @@ class Shader {
   }
 
   // Bark: streaks long in height, short around the trunk, and a tone per obstacle.
-  Eigen::Vector3d bark_albedo(int obstacle, const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
+  Eigen::Vector3d bark_albedo(int obstacle, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double turn) const {
     const Prism& prism = world_.obstacles()[obstacle];
     const Bark& bark = bark_[obstacle];
     const uint64_t seed = bark.seed;
@@ -383,9 +423,6 @@ class Shader {
     if (std::abs(n.z()) > 0.5) {  // top or bottom face
       grain = top_noise_(9 * p.x(), 9 * p.y(), seed);
     } else if (prism.shape == Prism::Shape::kCylinder) {
-      double turn = fast_atan2(p.y() - prism.center.y(), p.x() - prism.center.x()) / (2 * M_PI);
-      if (turn < 0) turn += 1;
-      if (turn >= 1) turn = 0;  // -1e-17 + 1 rounds to 1
       grain = 0.65 * coarse_noise_(turn * bark.coarse, 0.7 * p.z(), seed, bark.coarse) +
               0.35 * fine_noise_(turn * bark.fine, 2.5 * p.z(), seed + 1, bark.fine);
     } else {
@@ -564,12 +601,15 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
   const std::vector<double> t_max(static_cast<std::size_t>(width), reach);
   std::vector<RayHit> world_hits(static_cast<std::size_t>(width));
   std::vector<DroneHit> drone_hits(static_cast<std::size_t>(width));
+  std::vector<double> turn(static_cast<std::size_t>(width));
+  Shader::Scratch scratch;
   for (int j = 0; j < height; ++j) {
     for (int i = 0; i < width; ++i) {
       double axial;
       rays[i] = tracer.ray(i, j, axial);
     }
     tracer.trace_row(j, rays.data(), t_max.data(), world_hits.data(), drone_hits.data(), [&](int k) { ++tally[k].total; });
+    shade.turns(world_hits.data(), width, scratch, turn.data());
     for (int i = 0; i < width; ++i) {
       const DroneHit& drone = drone_hits[i];
       if (drone.drone >= 0) {
@@ -577,7 +617,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
         ++t.visible;
         t.i0 = std::min(t.i0, i), t.i1 = std::max(t.i1, i), t.j0 = std::min(t.j0, j), t.j1 = std::max(t.j1, j);
       }
-      const Eigen::Vector3d c = shade(world_hits[i], drone, rays[i], tracer.drones());
+      const Eigen::Vector3d c = shade(world_hits[i], drone, rays[i], tracer.drones(), turn[i]);
       uint8_t* out = &frame.rgb[(std::size_t(j) * width + i) * 3];
       out[0] = to_byte(c.x()), out[1] = to_byte(c.y()), out[2] = to_byte(c.z());
     }
