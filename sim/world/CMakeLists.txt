@@ -12,7 +12,8 @@ target_include_directories(mpcde_sim_world PUBLIC include PRIVATE src)
 target_link_libraries(mpcde_sim_world PUBLIC Eigen3::Eigen PRIVATE box2d::box2d mpcde_geometry)
 # The camera reads no floating-point exception flags; without them GCC vectorises its loops of
 # selects (fast_atan2), which it would not otherwise, and every value stays the same.
-# (-fno-math-errno is not for here: it lets GCC rewrite cos(atan(x)) as 1 / sqrt(x^2 + 1).)
+# (-fno-math-errno is not for this library: it lets GCC rewrite observed_area.cpp's cos(atan(x))
+# as 1 / sqrt(x^2 + 1), which rounds otherwise.)
 set_source_files_properties(src/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 
 mpcde_add_test(sim_world_test

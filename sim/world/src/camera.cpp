@@ -76,7 +76,6 @@ const std::vector<Part>& quadrotor() {
 
 struct PixelRect {
   int i0, j0, i1, j1;  // inclusive
-  bool contains(int i, int j) const { return i >= i0 && i <= i1 && j >= j0 && j <= j1; }
 };
 
 struct DroneInView {
@@ -336,7 +335,7 @@ const Eigen::Vector3d kAccents[] = {{0.90, 0.15, 0.10}, {0.95, 0.55, 0.05}, {0.2
 
 class Shader {
  public:
-  Shader(const Appearance& a, const World& world) : a_(a), world_(world), light_(a.light_direction.normalized()) {
+  Shader(const Appearance& a, const World& world) : a_(a), obstacles_(world.obstacles()), light_(a.light_direction.normalized()) {
     for (std::size_t k = 0; k < world.obstacles().size(); ++k) {
       const Prism& prism = world.obstacles()[k];
       Bark b;
@@ -365,39 +364,35 @@ class Shader {
     }
     if (world.surface == RayHit::Surface::kNone || world.surface == RayHit::Surface::kCeiling) return sky(d);
     if (world.surface == RayHit::Surface::kFloor) return fog(lit(floor_albedo(world.point), world.normal), world.distance);
-    return fog(lit(bark_albedo(world.obstacle, world.point, world.normal, turn), world.normal), world.distance);
+    return fog(lit(bark_albedo(world, turn), world.normal), world.distance);
   }
 
   // Room for turns(), reused from row to row.
   struct Scratch {
     std::vector<int> pixel;
-    std::vector<double> dy, dx, turn;
+    std::vector<double> dy, dx, gathered;
   };
 
-  // turn[i]: where pixel i's hit lies around its trunk (turn_of), for each pixel on a cylinder's
+  // turn[i]: where pixel i's hit lies around its trunk (turn_of), for each pixel on a trunk's
   // side; the row's such pixels gathered, so that one loop over them vectorises. Other pixels'
   // turns are left as they were.
   void turns(const RayHit* world, int count, Scratch& scratch, double* turn) const {
     scratch.pixel.clear(), scratch.dy.clear(), scratch.dx.clear();
     for (int i = 0; i < count; ++i) {
-      // The pixels bark_albedo() reads a turn for.
-      if (world[i].surface != RayHit::Surface::kObstacle || std::abs(world[i].normal.z()) > 0.5) continue;
-      const Prism& prism = world_.obstacles()[world[i].obstacle];
-      if (prism.shape != Prism::Shape::kCylinder) continue;
-      const Eigen::Vector2d& centre = prism.center;
+      if (!on_trunk_side(world[i])) continue;
+      const Eigen::Vector2d& centre = obstacles_[world[i].obstacle].center;
       scratch.pixel.push_back(i);
       scratch.dy.push_back(world[i].point.y() - centre.y());
       scratch.dx.push_back(world[i].point.x() - centre.x());
     }
     const int n = int(scratch.pixel.size());
-    scratch.turn.resize(std::size_t(n));
+    scratch.gathered.resize(std::size_t(n));
     const double* dy = scratch.dy.data();
     const double* dx = scratch.dx.data();
-    double* out = scratch.turn.data();
+    double* out = scratch.gathered.data();
     for (int k = 0; k < n; ++k) out[k] = turn_of(dy[k], dx[k]);
     for (int k = 0; k < n; ++k) turn[scratch.pixel[k]] = out[k];
   }
-
 
  private:
   Eigen::Vector3d sky(const Eigen::Vector3d& d) const {
@@ -414,15 +409,25 @@ class Shader {
     return ((cell & 1) ? a_.floor_a : a_.floor_b) * (1 + 1.2 * a_.texture_contrast * grain);
   }
 
-  // Bark: streaks long in height, short around the trunk, and a tone per obstacle.
-  Eigen::Vector3d bark_albedo(int obstacle, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double turn) const {
-    const Prism& prism = world_.obstacles()[obstacle];
-    const Bark& bark = bark_[obstacle];
+  static bool top_or_bottom(const Eigen::Vector3d& normal) { return std::abs(normal.z()) > 0.5; }
+
+  // A hit on a cylinder's side: where bark_albedo() reads the turn around the trunk.
+  bool on_trunk_side(const RayHit& hit) const {
+    return hit.surface == RayHit::Surface::kObstacle && !top_or_bottom(hit.normal) &&
+           obstacles_[hit.obstacle].shape == Prism::Shape::kCylinder;
+  }
+
+  // Bark: streaks long in height, short around the trunk, and a tone per obstacle. `turn`: the
+  // hit's turns(), read on a trunk's side.
+  Eigen::Vector3d bark_albedo(const RayHit& hit, double turn) const {
+    const Eigen::Vector3d& p = hit.point;
+    const Eigen::Vector3d& n = hit.normal;
+    const Bark& bark = bark_[hit.obstacle];
     const uint64_t seed = bark.seed;
     double grain;
-    if (std::abs(n.z()) > 0.5) {  // top or bottom face
+    if (top_or_bottom(n)) {
       grain = top_noise_(9 * p.x(), 9 * p.y(), seed);
-    } else if (prism.shape == Prism::Shape::kCylinder) {
+    } else if (on_trunk_side(hit)) {
       grain = 0.65 * coarse_noise_(turn * bark.coarse, 0.7 * p.z(), seed, bark.coarse) +
               0.35 * fine_noise_(turn * bark.fine, 2.5 * p.z(), seed + 1, bark.fine);
     } else {
@@ -461,7 +466,7 @@ class Shader {
   };
 
   const Appearance& a_;
-  const World& world_;
+  const std::vector<Prism>& obstacles_;
   Eigen::Vector3d light_;
   std::vector<Bark> bark_;  // per obstacle
   // One per kind of surface, so that each keeps its last lattice cell (a Shader shades one frame,

@@ -183,16 +183,16 @@ TEST(World, RaycastAgreesWithExhaustiveSearch) {
 }
 
 // A block of rays from one origin, cast together, each with its own range: every ray's hit is
-// the one raycast() finds for it alone (the candidates end for one ray while others go on).
+// the one raycast() finds for it alone (the candidates end for one ray while others go on), and
+// exactly what raycast_among() gives it alone.
 TEST(World, RaysCastTogetherHitWhatEachHitsAlone) {
   const World w(kBounds, generate_forest(forest_preset("dense"), 11, {}));
-  std::vector<int> every(w.obstacles().size());
-  std::iota(every.begin(), every.end(), 0);
   std::mt19937_64 rng(5);
   auto u = [&](double lo, double hi) { return lo + (hi - lo) * double(rng() >> 11) * 0x1.0p-53; };
   int obstacle_hits = 0, other = 0;
   for (int block = 0; block < 200; ++block) {
-    const Vector3d o(u(-8, 8), u(-8, 8), u(0.1, 2.9));
+    Vector3d o(u(-8, 8), u(-8, 8), u(0.1, 2.9));
+    if (block == 0) o.head<2>() = w.obstacles()[0].center;  // inside a trunk
     const double yaw = u(-M_PI, M_PI);
     constexpr int kRays = 16;
     std::vector<Vector3d> d(kRays);
@@ -200,15 +200,20 @@ TEST(World, RaysCastTogetherHitWhatEachHitsAlone) {
     for (int r = 0; r < kRays; ++r) {
       const double a = yaw + 0.02 * r, pitch = u(-0.6, 0.6);
       d[r] = Vector3d(std::cos(pitch) * std::cos(a), std::cos(pitch) * std::sin(a), std::sin(pitch));
-      range[r] = r % 3 == 0 ? 0.5 : u(1, 12);  // some end before the nearest trunk
+      range[r] = r == 1 ? 0 : r % 3 == 0 ? 0.5 : u(1, 12);  // some end before the nearest trunk
     }
+    const std::vector<World::RayCandidate> candidates = w.ray_candidates(w.obstacles_near(o.head<2>(), 12), o);
     std::vector<RayHit> together(kRays);
-    w.raycast_among(w.ray_candidates(w.obstacles_near(o.head<2>(), 12), o), o, d.data(), range.data(), kRays,
-                    together.data());
+    w.raycast_among(candidates, o, d.data(), range.data(), kRays, together.data());
     for (int r = 0; r < kRays; ++r) {
-      const RayHit alone = w.raycast(o, d[r], range[r]);
+      const RayHit alone = w.raycast(o, d[r], range[r]), among = w.raycast_among(candidates, o, d[r], range[r]);
       ASSERT_EQ(alone.surface, together[r].surface) << block << " " << r;
       ASSERT_EQ(alone.obstacle, together[r].obstacle) << block << " " << r;
+      ASSERT_EQ(among.surface, together[r].surface) << block << " " << r;
+      ASSERT_EQ(among.obstacle, together[r].obstacle) << block << " " << r;
+      ASSERT_EQ(among.distance, together[r].distance) << block << " " << r;
+      ASSERT_EQ(among.point, together[r].point) << block << " " << r;
+      ASSERT_EQ(among.normal, together[r].normal) << block << " " << r;
       if (alone.surface == Surface::kNone) continue;
       ASSERT_NEAR(alone.distance, together[r].distance, 1e-12) << block << " " << r;
       ASSERT_LE((alone.point - together[r].point).norm(), 1e-12) << block << " " << r;

@@ -94,7 +94,8 @@ class World {
   RayHit raycast_among(const std::vector<RayCandidate>& candidates, const Eigen::Vector3d& origin,
                        const Eigen::Vector3d& direction_unit, double max_range) const;
   // raycast_among() for COUNT rays from ORIGIN that share the candidates (a camera's block of
-  // pixels): hits[r] is raycast_among(candidates, origin, directions[r], max_ranges[r]).
+  // pixels): hits[r] is raycast_among(candidates, origin, directions[r], max_ranges[r]). A ray
+  // of NaN range meets nothing.
   void raycast_among(const std::vector<RayCandidate>& candidates, const Eigen::Vector3d& origin,
                      const Eigen::Vector3d* directions, const double* max_ranges, int count, RayHit* hits) const;
 
