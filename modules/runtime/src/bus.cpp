@@ -25,6 +25,40 @@ namespace {
 
 const std::string kUdpm = "udpm://";
 
+// A udpm URL, "udpm://GROUP[:PORT][?OPTION&...]", cut where LCM cuts it.
+struct UdpmParts {
+  std::string group;
+  std::string port;                         // the digits as written; "" when the URL has none
+  std::size_t port_at = std::string::npos;  // where they begin in the URL
+  std::vector<std::string> options;
+};
+
+UdpmParts split_udpm(const std::string& url) {
+  UdpmParts parts;
+  const std::size_t start = kUdpm.size(), query = url.find('?', start);
+  const std::size_t colon = url.find(':', start);
+  const bool has_port = colon != std::string::npos && colon < query;
+  parts.group = url.substr(start, (has_port ? colon : query) - start);
+  if (has_port) {
+    parts.port_at = colon + 1;
+    parts.port = url.substr(colon + 1, query == std::string::npos ? query : query - colon - 1);
+  }
+  std::stringstream options(query == std::string::npos ? "" : url.substr(query + 1));
+  for (std::string option; std::getline(options, option, '&');) parts.options.push_back(option);
+  return parts;
+}
+
+// The port a udpm URL names; throws unless it names one in digits.
+int port_of(const std::string& url, const UdpmParts& parts) {
+  if (parts.port_at == std::string::npos) throw BusError(url + ": no port");
+  const std::string& digits = parts.port;
+  if (digits.empty() || digits.size() > 5 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    throw BusError(url + ": '" + digits + "' is not a port");
+  }
+  return std::stoi(digits);
+}
+
 const char* kRouteFix =
     "multicast must stay on this host: run (as root) "
     "'ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo'";
@@ -72,22 +106,17 @@ struct UdpmAddress {
 
 UdpmAddress parse_udpm(const std::string& url) {
   UdpmAddress a;
-  const std::string rest = url.substr(kUdpm.size());
-  const std::size_t query = rest.find('?');
-  const std::string where = rest.substr(0, query);
-  const std::size_t colon = where.find(':');
-  const std::string group = where.substr(0, colon);
-  if (inet_pton(AF_INET, group.empty() ? "239.255.76.67" : group.c_str(), &a.group) != 1) {
-    throw BusError(url + ": '" + group + "' is not an IPv4 group");
+  const UdpmParts parts = split_udpm(url);
+  if (inet_pton(AF_INET, parts.group.empty() ? "239.255.76.67" : parts.group.c_str(), &a.group) != 1) {
+    throw BusError(url + ": '" + parts.group + "' is not an IPv4 group");
   }
+  if (parts.port_at != std::string::npos) a.port = port_of(url, parts);
   try {
-    if (colon != std::string::npos) a.port = std::stoi(where.substr(colon + 1));
-    std::stringstream options(query == std::string::npos ? "" : rest.substr(query + 1));
-    for (std::string option; std::getline(options, option, '&');) {
+    for (const std::string& option : parts.options) {
       if (option.rfind("recv_buf_size=", 0) == 0) a.receive_buffer = std::stoi(option.substr(14));
     }
   } catch (const std::logic_error&) {
-    throw BusError(url + ": not a udpm URL with a port");
+    throw BusError(url + ": recv_buf_size is not a number");
   }
   if (a.port < 1 || a.port > 65535) throw BusError(url + ": port out of range");
   return a;
@@ -182,15 +211,13 @@ std::string resolve_bus_url(const std::optional<std::string>& cli_url) {
 
 void check_multicast_route(const std::string& url) {
   if (url.rfind(kUdpm, 0) != 0) return;
-  const std::string rest = url.substr(kUdpm.size());
-  const std::string group = rest.substr(0, rest.find_first_of(":?"));
+  const UdpmParts parts = split_udpm(url);
+  const std::string& group = parts.group;
   // Exactly one ttl option, exactly "0": a mere "ttl=0" somewhere let "ttl=0x1" (LCM reads 1)
   // and "ttl=0&ttl=1" through.
   int ttl_options = 0;
   bool ttl_zero = false;
-  const std::size_t query = rest.find('?');
-  std::stringstream options(query == std::string::npos ? "" : rest.substr(query + 1));
-  for (std::string option; std::getline(options, option, '&');) {
+  for (const std::string& option : parts.options) {
     if (option.rfind("ttl=", 0) != 0) continue;
     ++ttl_options;
     ttl_zero = option == "ttl=0";
@@ -218,21 +245,14 @@ void check_multicast_route(const std::string& url) {
 
 std::string stream_url(const std::string& url, int port_offset) {
   if (url.rfind(kUdpm, 0) != 0) return url;
-  const std::size_t colon = url.find(':', kUdpm.size());
-  const std::size_t end = url.find('?', kUdpm.size());
-  if (colon == std::string::npos || colon > end) throw BusError(url + ": no port");
-  const std::string digits = url.substr(colon + 1, end == std::string::npos ? end : end - colon - 1);
-  if (digits.empty() || digits.size() > 5 ||
-      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-    throw BusError(url + ": '" + digits + "' is not a port");
-  }
-  const int port = std::stoi(digits) + port_offset;
+  const UdpmParts parts = split_udpm(url);
+  const int port = port_of(url, parts) + port_offset;
   if (port > 65535) {
     throw BusError(url + ": its streams' ports would pass 65535 (the last is " +
                    std::to_string(port) + ")");
   }
-  std::string out = url.substr(0, colon + 1) + std::to_string(port) +
-                    (end == std::string::npos ? "" : url.substr(end));
+  const std::size_t end = parts.port_at + parts.port.size();  // the query, if any
+  std::string out = url.substr(0, parts.port_at) + std::to_string(port) + url.substr(end);
   // A stream's messages are hundreds of kilobytes in 64 kB datagrams: the kernel's default receive
   // buffer (208 kB) overflows whenever the reading thread is one image late. Asking for more than
   // net.core.rmem_max would make LCM warn, and the kernel would grant only that.
@@ -243,7 +263,7 @@ std::string stream_url(const std::string& url, int port_offset) {
     return limit;
   }();
   if (most > 0 && out.find("recv_buf_size=") == std::string::npos) {
-    out += (end == std::string::npos ? "?" : "&") + ("recv_buf_size=" + std::to_string(std::min(most, kWanted)));
+    out += (end == url.size() ? "?" : "&") + ("recv_buf_size=" + std::to_string(std::min(most, kWanted)));
   }
   return out;
 }
@@ -310,8 +330,10 @@ int Bus::subscribe(const std::string& channel, Handler handler) {
 }
 
 void Bus::unsubscribe(int subscription) {
-  for (const auto& [l, s] : lcm_subscriptions_[subscription]) l->unsubscribe(s);
-  lcm_subscriptions_.erase(subscription);
+  if (const auto it = lcm_subscriptions_.find(subscription); it != lcm_subscriptions_.end()) {
+    for (const auto& [l, s] : it->second) l->unsubscribe(s);
+    lcm_subscriptions_.erase(it);
+  }
   subscribers_.erase(subscription);
 }
 

@@ -336,8 +336,8 @@ const Eigen::Vector3d kAccents[] = {{0.90, 0.15, 0.10}, {0.95, 0.55, 0.05}, {0.2
 class Shader {
  public:
   Shader(const Appearance& a, const World& world) : a_(a), obstacles_(world.obstacles()), light_(a.light_direction.normalized()) {
-    for (std::size_t k = 0; k < world.obstacles().size(); ++k) {
-      const Prism& prism = world.obstacles()[k];
+    for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+      const Prism& prism = obstacles_[k];
       Bark b;
       b.seed = a_.texture_seed + uint64_t(k) * 0x9E3779B97F4A7C15ull;
       b.tone = 0.8 + 0.4 * lattice(int64_t(k), 0, a_.texture_seed);
