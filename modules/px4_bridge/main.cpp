@@ -11,6 +11,7 @@
 #include <iostream>
 #include <optional>
 
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/odometry_t.hpp"
 #include "mpcde/px4_bridge/px4_bridge_module.hpp"
 #include "mpcde/runtime/bus.hpp"
@@ -107,6 +108,7 @@ int send_mission(mpcde::Bus& bus, int drone_id, mpcde::mission_v3_t mission) {
 
 int main(int argc, char** argv) {
   using namespace mpcde;
+  cpu_build::use_baseline_libm(argv);
   reuse_freed_memory();
   CLI::App app{"Flies the drone's planner through a PX4 vehicle over MAVLink offboard control.",
                "mpcde-px4-bridge"};

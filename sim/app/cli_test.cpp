@@ -5,6 +5,7 @@
 
 #include "mpcde/test_support/command.hpp"
 #include "mpcde/test_support/log.hpp"
+#include "mpcde/test_support/oldest_cpu.hpp"
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
@@ -104,16 +105,15 @@ TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
   EXPECT_EQ(file_bytes("/tmp/mpcde_cli_mcap/run.mcap").substr(0, 8), std::string("\x89MCAP0\r\n", 8));
 }
 
-// The same flight on every CPU: with every optimised kernel turned off (the baseline builds of
-// the detector's convolution and of the distance transforms, and OpenCV's dispatch) a run's log
-// is byte-identical to the default one.
+// The same flight on every CPU: with every optimised build turned off (the baseline builds of the
+// detector's convolution and of the distance transforms, OpenCV's dispatch, glibc's builds of
+// libm) a run's log is byte-identical to the default one.
 TEST(MpcdeCli, ARunFliesTheSameWithTheOptimisedKernelsTurnedOff) {
-  const std::string scenario = std::string(MPCDE_SCENARIO_DIR) + "/cross2.yaml --set duration_s=5";
+  const std::string scenario = std::string(MPCDE_SCENARIO_DIR) + "/cross2.yaml --set duration_s=9";
   const Outcome fast = run("run " + scenario + " --out /tmp/mpcde_cli_kernels_default");
   ASSERT_EQ(fast.exit_code, 0) << fast.output;
   const Outcome slow = mpcde::testing::run_command(
-      "MPCDE_KERNELS=baseline OPENCV_CPU_DISABLE=AVX512F,AVX512-SKX,AVX2,FMA3,AVX,FP16,SSE4.2,SSE4.1 " +
-      std::string(MPCDE_BIN) + " run " + scenario + " --out /tmp/mpcde_cli_kernels_baseline");
+      std::string(mpcde::testing::kAsOnTheOldestCpu) + MPCDE_BIN + " run " + scenario + " --out /tmp/mpcde_cli_kernels_baseline");
   ASSERT_EQ(slow.exit_code, 0) << slow.output;
   const std::string log = file_bytes("/tmp/mpcde_cli_kernels_default/run.lcmlog");
   EXPECT_TRUE(log == file_bytes("/tmp/mpcde_cli_kernels_baseline/run.lcmlog"));

@@ -8,6 +8,7 @@
 #include "batch.hpp"
 #include "live_launcher.hpp"
 
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/logs/mcap_export.hpp"
 #include "mpcde/runtime/channels.hpp"
 #include "mpcde/runtime/config.hpp"
@@ -80,6 +81,7 @@ void quiet_console(const std::string& out_dir, bool live) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mpcde::cpu_build::use_baseline_libm(argv);
   mpcde::reuse_freed_memory();
   CLI::App app{"mpcde: communication-denied quadrotor swarm framework"};
   app.require_subcommand(1);

@@ -4,6 +4,7 @@
 //                     [--channel CHANNEL]... [--max-report N]
 //   mpcde-replay cut LOG --drone N --module NAME... --until SECONDS --out OUT [--pilot P]
 // Exit codes: run and cut 0 done, 2 bad input; diff 0 equal, 1 different, 2 bad input.
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/replay/log_diff.hpp"
 #include "mpcde/replay/replay.hpp"
 
@@ -53,6 +54,7 @@ int diff_command(const std::string& reference, const std::string& replayed,
 }  // namespace
 
 int main(int argc, char** argv) {
+  mpcde::cpu_build::use_baseline_libm(argv);
   CLI::App app{"mpcde-replay: replay one module on a recorded log, compare replayed logs"};
   app.require_subcommand(1);
 

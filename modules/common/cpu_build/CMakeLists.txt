@@ -1,7 +1,14 @@
 # The instruction-set builds of code compiled once per x86-64 level (cpu_build.hpp) and the
 # choice of the one that runs.
-add_library(mpcde_cpu_build cpu_build.cpp)
+add_library(mpcde_cpu_build cpu_build.cpp baseline_libm.cpp)
 target_include_directories(mpcde_cpu_build PUBLIC include)
+
+# The mains of the test and benchmark programs (mpcde_add_test, mpcde_add_benchmark), which run on
+# libm's baseline code as every program of the pipeline does (baseline_libm.hpp).
+add_library(mpcde_test_main STATIC test_main.cpp)
+target_link_libraries(mpcde_test_main PUBLIC mpcde_cpu_build GTest::gtest)
+add_library(mpcde_bench_main STATIC bench_main.cpp)
+target_link_libraries(mpcde_bench_main PUBLIC mpcde_cpu_build benchmark::benchmark)
 
 mpcde_add_test(cpu_build_test SOURCES cpu_build_test.cpp LIBS mpcde_cpu_build)
 
@@ -29,3 +36,10 @@ function(mpcde_add_cpu_builds name)
   endforeach()
   set(${name}_OBJECTS ${objects} PARENT_SCOPE)
 endfunction()
+
+add_executable(libm_battery libm_battery_main.cpp)
+target_link_libraries(libm_battery PRIVATE mpcde_cpu_build)
+set_target_properties(libm_battery PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+mpcde_add_test(baseline_libm_test SOURCES baseline_libm_test.cpp LIBS mpcde_cpu_build)
+target_compile_definitions(baseline_libm_test PRIVATE LIBM_BATTERY="$<TARGET_FILE:libm_battery>")
+add_dependencies(baseline_libm_test libm_battery)

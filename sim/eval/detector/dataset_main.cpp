@@ -3,6 +3,7 @@
 //   OUT/labels/NNNNNN.txt  "0 cx cy w h" per drone to detect, normalised to the image size
 //   OUT/ignore/NNNNNN.txt  the same for drones a trainer should neither reward nor punish:
 //                          mostly hidden, or only a few pixels
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/eval/scene_sampler.hpp"
 
 #include <CLI/CLI.hpp>
@@ -37,6 +38,7 @@ void write_box(std::ofstream& out, const mpcde::sim::DroneBox& b, const mpcde::s
 }  // namespace
 
 int main(int argc, char** argv) {
+  mpcde::cpu_build::use_baseline_libm(argv);
   CLI::App app{"Renders labelled images of drones from the simulator (YOLO layout, PPM images).",
                "mpcde-detector-dataset"};
   std::string out_dir;

@@ -1,4 +1,5 @@
 // mpcde-detector-eval: precision, recall and 3-D error of a model on held-out simulator renders.
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/eval/evaluation.hpp"
 
 #include <CLI/CLI.hpp>
@@ -7,6 +8,7 @@
 #include <iostream>
 
 int main(int argc, char** argv) {
+  mpcde::cpu_build::use_baseline_libm(argv);
   using namespace mpcde::detector;
   CLI::App app{"Evaluates a detector model on simulator renders the training set does not contain.",
                "mpcde-detector-eval"};

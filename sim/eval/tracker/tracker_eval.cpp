@@ -3,6 +3,7 @@
 // inside the chi-square gate update it, and it restarts after t_drop without one (the tracker's
 // reach gate and speed limit are not applied: the high-speed targets fly 3-5 m/s).
 // --from-logs adds the same filters on the real detector's output in simulator logs.
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/eval/log_replay.hpp"
 #include "mpcde/eval/rmse.hpp"
 #include "mpcde/eval/target_simulation.hpp"
@@ -375,6 +376,7 @@ std::string report(const std::vector<Scenario>& scenarios, const DetectorModel& 
 }  // namespace
 
 int main(int argc, char** argv) {
+  mpcde::cpu_build::use_baseline_libm(argv);
   CLI::App app{"AKF-versus-KF comparison of the neighbour tracker's filter", "mpcde-tracker-eval"};
   std::string euroc_path = "/work/shared/data/euroc_V1_02_groundtruth.csv";
   std::string out_path;

@@ -1,6 +1,7 @@
 // The planners side by side on the simulated corridor flight (corridor_flight.hpp), three
 // forests: the observed area S_obs, the share of each mode, the camera's mean offset from the
 // heading and the confirmed path ahead (tau_s), in the clearing and in the corridor.
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/eval/corridor_flight.hpp"
 
 #include <cmath>
@@ -22,7 +23,8 @@ void print_part(const char* name, const FlightPart& p) {
 
 }  // namespace
 
-int main() {
+int main(int, char** argv) {
+  mpcde::cpu_build::use_baseline_libm(argv);
   const CorridorCourse course;
   const std::pair<const char*, PlannerKind> planners[] = {{"heading", PlannerKind::kHeading},
                                                           {"mpcde", PlannerKind::kMpcde},

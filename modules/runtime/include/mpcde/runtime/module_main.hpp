@@ -2,6 +2,7 @@
 // M must offer `using Params = ...` (with `void declare(ParamSet&)`) and M(ModuleContext, Params).
 #pragma once
 
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/runtime/bus.hpp"
 #include "mpcde/runtime/memory.hpp"
 #include "mpcde/runtime/module.hpp"
@@ -25,6 +26,7 @@ constexpr int kIdlePollsPerStatus = 10;
 
 template <class M>
 int module_main(int argc, char** argv, const std::string& name, const std::string& description) {
+  cpu_build::use_baseline_libm(argv);
   reuse_freed_memory();
   CLI::App app{description, name};
   int drone_id = 0;
