@@ -25,7 +25,7 @@ target_link_libraries(mpcde-foxglove-bridge PRIVATE mpcde_foxglove mpcde_runtime
                       Threads::Threads CLI11::CLI11)
 
 add_executable(mpcde-log tools/src/mpcde_log_main.cpp)
-target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_mcap mpcde_analysis PkgConfig::LCM CLI11::CLI11)
+target_link_libraries(mpcde-log PRIVATE mpcde_logs mpcde_mcap mpcde_analysis mpcde_cpu_build PkgConfig::LCM CLI11::CLI11)
 
 # Run analysis and plots: `mpcde-log analyze | video | bars`.
 add_subdirectory(analysis)

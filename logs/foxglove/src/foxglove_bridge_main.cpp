@@ -2,6 +2,7 @@
 // drones' buses, live, for Foxglove (foxglove.websocket.v1 on a WebSocket): connect Foxglove to
 // ws://ADDRESS:PORT. It only listens on the buses, like lcm-spy: it never publishes onto one.
 // Exits 2 on a bad command line or a bus or port it cannot open; SIGINT or SIGTERM end it.
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/logs/foxglove_bridge.hpp"
 #include "mpcde/runtime/bus.hpp"
 #include "mpcde/runtime/channels.hpp"
@@ -94,6 +95,7 @@ struct Listener {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mpcde::cpu_build::use_baseline_libm(argv);
   CLI::App app{"the drones' buses, live, for Foxglove (foxglove.websocket.v1)", "mpcde-foxglove-bridge"};
   std::string drones_text;
   bool world = false;

@@ -14,6 +14,7 @@
 //                                            the log as MCAP, for Foxglove
 // A damaged or truncated log: every good event before the damage is used, the damage is
 // reported with its byte offset, and the exit code is 2.
+#include "mpcde/cpu_build/baseline_libm.hpp"
 #include "mpcde/analysis/plot_scripts.hpp"
 #include "mpcde/analysis/path_deviation.hpp"
 #include "mpcde/analysis/run_analysis.hpp"
@@ -216,6 +217,7 @@ int to_mcap(const std::string& path, const std::string& out_path, const std::str
 }  // namespace
 
 int main(int argc, char** argv) {
+  mpcde::cpu_build::use_baseline_libm(argv);
   CLI::App app{"mpcde-log: tools for mpcde run logs"};
   app.require_subcommand(1);
   std::string path, out_path;

@@ -12,8 +12,9 @@
 namespace mpcde::cpu_build {
 namespace {
 
-constexpr char kHwcaps[] = "glibc.cpu.hwcaps=";
-constexpr const char* kMasks[] = {"-FMA", "-FMA4"};
+constexpr char kHwcapsPrefix[] = "glibc.cpu.hwcaps=";
+// glibc takes its FMA builds where the CPU has FMA (with AVX2) or AMD's FMA4.
+const std::vector<std::string> kMasks = {"-FMA", "-FMA4"};
 
 std::vector<std::string> split(const std::string& text, char separator) {
   std::vector<std::string> parts;
@@ -35,37 +36,49 @@ std::string joined(const std::vector<std::string>& parts, char separator) {
 }  // namespace
 
 std::optional<std::string> tunables_for_baseline_libm(const char* current) {
-  const std::string masks = std::string(kMasks[0]) + "," + kMasks[1];
-  if (!current || !*current) return kHwcaps + masks;
+  if (!current || !*current) return kHwcapsPrefix + joined(kMasks, ',');
   std::vector<std::string> tunables = split(current, ':');
   // glibc keeps the last value a tunable is given.
   for (auto it = tunables.rbegin(); it != tunables.rend(); ++it) {
-    if (it->rfind(kHwcaps, 0) != 0) continue;
-    std::vector<std::string> caps = split(it->substr(sizeof kHwcaps - 1), ',');
+    if (it->rfind(kHwcapsPrefix, 0) != 0) continue;
+    std::vector<std::string> caps = split(it->substr(sizeof kHwcapsPrefix - 1), ',');
     bool added = false;
-    for (const char* mask : kMasks) {
+    for (const std::string& mask : kMasks) {
       bool present = false;
       for (const std::string& cap : caps) present = present || cap == mask;
       if (!present) caps.push_back(mask), added = true;
     }
     if (!added) return std::nullopt;
-    *it = kHwcaps + joined(caps, ',');
+    *it = kHwcapsPrefix + joined(caps, ',');
     return joined(tunables, ':');
   }
-  tunables.push_back(kHwcaps + masks);
+  tunables.push_back(kHwcapsPrefix + joined(kMasks, ','));
   return joined(tunables, ':');
 }
 
 void use_baseline_libm(char** argv) {
-  const std::optional<std::string> wanted = tunables_for_baseline_libm(std::getenv("GLIBC_TUNABLES"));
-  // A set-user-ID program's tunables are not its caller's to set; glibc may drop them.
-  if (!wanted || getauxval(AT_SECURE)) return;
+  const char* current = std::getenv("GLIBC_TUNABLES");
+  const std::optional<std::string> wanted = tunables_for_baseline_libm(current);
+  if (!wanted) return;
+  auto warn = [&](const std::string& why) {
+    std::fprintf(stderr, "%s: %s: its floating-point results may differ on another CPU\n", argv[0], why.c_str());
+  };
+  // glibc drops the tunables of a set-user-ID program: restarting would never end.
+  if (getauxval(AT_SECURE)) return warn("runs set-user-ID, where glibc takes no GLIBC_TUNABLES");
+  // Started as `ld.so PROGRAM`, the process's executable is the loader (which has no loader of
+  // its own): /proc/self/exe would start the loader alone.
+  if (getauxval(AT_BASE) == 0) return warn("started through the dynamic loader, it cannot restart itself");
+  const std::optional<std::string> before = current ? std::optional<std::string>(current) : std::nullopt;
   ::setenv("GLIBC_TUNABLES", wanted->c_str(), 1);
   ::execv("/proc/self/exe", argv);
-  std::fprintf(stderr,
-               "%s: could not restart on libm's baseline code (%s): its floating-point results may differ on "
-               "another CPU\n",
-               argv[0], std::strerror(errno));
+  const int error = errno;
+  // This process still runs the CPU's own builds: its children must not take it for restarted.
+  if (before) {
+    ::setenv("GLIBC_TUNABLES", before->c_str(), 1);
+  } else {
+    ::unsetenv("GLIBC_TUNABLES");
+  }
+  warn(std::string("could not restart on libm's baseline code (") + std::strerror(error) + ")");
 }
 
 }  // namespace mpcde::cpu_build

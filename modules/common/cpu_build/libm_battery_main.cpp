@@ -11,7 +11,7 @@
 
 namespace {
 
-// FNV-1a over the bits of f(x, y) for a fixed sequence of arguments in [-lo, hi] (a splitmix
+// FNV-1a over the bits of f(x, y) for a fixed sequence of arguments in [lo, hi) (a splitmix
 // sequence: the same on every machine).
 template <class T>
 uint64_t hash_of(const std::function<T(T, T)>& f, double lo, double hi) {
@@ -49,6 +49,8 @@ int main(int argc, char** argv) {
       {"atan2", hash_of<double>(D([](double x, double y) { return std::atan2(y, x); }), -10, 10)},
       {"asin", hash_of<double>(D([](double x, double) { return std::asin(x); }), -1, 1)},
       {"acos", hash_of<double>(D([](double x, double) { return std::acos(x); }), -1, 1)},
+      // A sine and a cosine of one argument: GCC calls sincos.
+      {"sincos", hash_of<double>(D([](double x, double) { return std::sin(x) + 3 * std::cos(x); }), -100, 100)},
       {"expf", hash_of<float>(F([](float x, float) { return std::exp(x); }), -30, 30)},
       {"logf", hash_of<float>(F([](float x, float) { return std::log(x); }), 1e-6, 1e3)},
       {"powf", hash_of<float>(F([](float x, float y) { return std::pow(x, y); }), 0, 8)},

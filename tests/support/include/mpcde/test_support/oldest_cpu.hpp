@@ -1,6 +1,8 @@
-// The environment that makes a program of the pipeline run as on the oldest x86-64 CPU, SSE2
-// and nothing after: every optimised build of ours (MPCDE_KERNELS), of OpenCV's dispatch and of
-// glibc's (libm, the string functions) turned off. A shell prefix for a command line.
+// The environment that makes a program of the pipeline run as on the oldest x86-64 CPU: every
+// optimised build of ours (MPCDE_KERNELS), of OpenCV's dispatch and of glibc's (libm, the string
+// functions) turned off, glibc told that the features its dispatch asks for past SSE2 are absent
+// (a superset of what every program masks itself, mpcde/cpu_build/baseline_libm.hpp; glibc
+// ignores a name it does not know). A shell prefix for a command line.
 #pragma once
 
 namespace mpcde::testing {

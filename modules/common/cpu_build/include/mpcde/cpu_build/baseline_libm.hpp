@@ -17,8 +17,11 @@ std::optional<std::string> tunables_for_baseline_libm(const char* current);
 
 // Called first thing by each program's main, before any thread starts: unless GLIBC_TUNABLES
 // masks FMA and FMA4 already, restarts the program (the same process, arguments and
-// environment) with them masked. Set the variable beforehand to skip the restart (under
-// valgrind, which does not follow it). If the restart fails, the program goes on and says so.
+// environment; exec of /proc/self/exe) with them masked. Set the variable beforehand to skip
+// the restart, as under valgrind (which by default runs a restarted program natively). Where it
+// cannot restart (an exec that fails, a set-user-ID program, a program started through the
+// dynamic loader by name) the program goes on as it started, the variable as it was, and says
+// so on stderr.
 void use_baseline_libm(char** argv);
 
 }  // namespace mpcde::cpu_build
