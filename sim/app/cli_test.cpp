@@ -110,9 +110,8 @@ TEST(MpcdeCli, CompletedRunExitsZeroAndPrintsTheSummary) {
 // libm) a run's log is byte-identical to the default one.
 TEST(MpcdeCli, ARunFliesTheSameWithTheOptimisedKernelsTurnedOff) {
   const std::string scenario = std::string(MPCDE_SCENARIO_DIR) + "/cross2.yaml --set duration_s=9";
-  // Started as a user starts it (the test runs restarted, on libm's baseline code, itself).
-  const Outcome fast = mpcde::testing::run_command("env -u GLIBC_TUNABLES " + std::string(MPCDE_BIN) + " run " +
-                                                   scenario + " --out /tmp/mpcde_cli_kernels_default");
+  const Outcome fast = mpcde::testing::run_command(std::string(mpcde::testing::kAsAUserStartsIt) + MPCDE_BIN +
+                                                   " run " + scenario + " --out /tmp/mpcde_cli_kernels_default");
   ASSERT_EQ(fast.exit_code, 0) << fast.output;
   const Outcome slow = mpcde::testing::run_command(
       std::string(mpcde::testing::kAsOnTheOldestCpu) + MPCDE_BIN + " run " + scenario + " --out /tmp/mpcde_cli_kernels_baseline");

@@ -3,6 +3,7 @@
 #include <sys/auxv.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -44,9 +45,7 @@ std::optional<std::string> tunables_for_baseline_libm(const char* current) {
     std::vector<std::string> caps = split(it->substr(sizeof kHwcapsPrefix - 1), ',');
     bool added = false;
     for (const std::string& mask : kMasks) {
-      bool present = false;
-      for (const std::string& cap : caps) present = present || cap == mask;
-      if (!present) caps.push_back(mask), added = true;
+      if (std::find(caps.begin(), caps.end(), mask) == caps.end()) caps.push_back(mask), added = true;
     }
     if (!added) return std::nullopt;
     *it = kHwcapsPrefix + joined(caps, ',');

@@ -24,10 +24,9 @@ TEST(BaselineLibm, TheTunablesMaskFmaAndFma4AndKeepWhatElseTheySay) {
 
 // A program that calls use_baseline_libm() gets from libm what the oldest x86-64 CPU gets; one
 // that does not, or cannot restart, gets other bits on a CPU where glibc takes its FMA builds (so
-// the battery of functions sees the difference the restart removes). The test programs run
-// restarted themselves: their children start with GLIBC_TUNABLES unset, as a user's would.
+// the battery of functions sees the difference the restart removes).
 TEST(BaselineLibm, AProgramComputesAsTheOldestCpuDoes) {
-  const std::string battery = LIBM_BATTERY, plain = "env -u GLIBC_TUNABLES ";
+  const std::string battery = LIBM_BATTERY, plain = mpcde::testing::kAsAUserStartsIt;
   const auto here = mpcde::testing::run_command(plain + battery);
   const auto oldest = mpcde::testing::run_command(std::string(mpcde::testing::kAsOnTheOldestCpu) + battery);
   ASSERT_EQ(here.exit_code, 0) << here.output;

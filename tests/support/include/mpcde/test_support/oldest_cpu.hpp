@@ -12,4 +12,8 @@ inline constexpr char kAsOnTheOldestCpu[] =
     "GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX,-AVX2,-AVX512F,-AVX512VL,-AVX512BW,-AVX512DQ,-AVX512CD,-FMA,-FMA4,"
     "-F16C,-SSSE3,-SSE4_1,-SSE4_2,-POPCNT,-LZCNT,-MOVBE,-BMI1,-BMI2,-ERMS,-FSRM ";
 
+// A program started as a user starts it: the test programs run restarted on libm's baseline code
+// (mpcde/cpu_build/baseline_libm.hpp), and their children would inherit that.
+inline constexpr char kAsAUserStartsIt[] = "env -u GLIBC_TUNABLES ";
+
 }  // namespace mpcde::testing
