@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 namespace mpcde::detector {
@@ -77,8 +78,11 @@ struct BoxDetector::Impl {
   cv::dnn::Net net;                       // engine "opencv"
   int num_classes = 0;
   int output_count = 0;  // N, the candidates
-  cv::Mat canvas;  // the letterboxed input, reused
+  cv::Mat canvas;  // the letterboxed input, reused (engine "opencv")
   cv::Mat opencv_output;
+  // The letterbox the portable engine's input rows last held: its grey bands stay written
+  // while the image keeps its place.
+  std::optional<std::array<int, 4>> input_letterbox;
 
   explicit Impl(const BoxDetectorConfig& c) : config(c) {
     const std::string name = "detector model '" + config.model_path + "'";
@@ -131,19 +135,30 @@ struct BoxDetector::Impl {
     return std::vector<int>(output.size.p, output.size.p + output.dims);
   }
 
-  // The letterboxed canvas through the network: [1, 4 + classes, n], row-major.
-  const float* infer(bool bgr) {
+  // The letterboxed image through the network: [1, 4 + classes, n], row-major. `image` is the
+  // part `fit` places, already resized to it.
+  const float* infer(const cv::Mat& image, const Letterbox& fit, bool bgr) {
+    const int size = config.input_size;
     if (!portable) {
+      cv::copyMakeBorder(image, canvas, fit.top, size - fit.height - fit.top, fit.left, size - fit.width - fit.left,
+                         cv::BORDER_CONSTANT, cv::Scalar::all(kLetterboxGrey));
       net.setInput(cv::dnn::blobFromImage(canvas, 1 / 255.0, cv::Size(), cv::Scalar(), bgr, false));
       opencv_output = net.forward();
       return opencv_output.ptr<float>();
     }
-    const int size = config.input_size;
-    for (int y = 0; y < size; ++y) {
-      const uint8_t* row = canvas.ptr<uint8_t>(y);
+    const std::array<int, 4> place{fit.left, fit.top, fit.width, fit.height};
+    if (input_letterbox != place) {
+      const float grey = kUnitOfByte[std::size_t(kLetterboxGrey)];
       for (int c = 0; c < 3; ++c) {
-        float* input = portable->input_row(bgr ? 2 - c : c, y);  // the model takes RGB
-        for (int x = 0; x < size; ++x) input[x] = kUnitOfByte[row[3 * x + c]];
+        for (int y = 0; y < size; ++y) std::fill_n(portable->input_row(c, y), size, grey);
+      }
+      input_letterbox = place;
+    }
+    for (int y = 0; y < fit.height; ++y) {
+      const uint8_t* row = image.ptr<uint8_t>(y);
+      for (int c = 0; c < 3; ++c) {
+        float* input = portable->input_row(bgr ? 2 - c : c, fit.top + y) + fit.left;  // the model takes RGB
+        for (int x = 0; x < fit.width; ++x) input[x] = kUnitOfByte[row[3 * x + c]];
       }
     }
     return portable->forward().data();
@@ -160,9 +175,7 @@ struct BoxDetector::Impl {
     if (fit.width != image.width || fit.height != image.height) {
       cv::resize(source, resized, cv::Size(fit.width, fit.height), 0, 0, cv::INTER_LINEAR);
     }
-    cv::copyMakeBorder(resized, canvas, fit.top, size - fit.height - fit.top, fit.left,
-                       size - fit.width - fit.left, cv::BORDER_CONSTANT, cv::Scalar::all(kLetterboxGrey));
-    const float* attributes = infer(image.bgr);
+    const float* attributes = infer(resized, fit, image.bgr);
     // Row r of the [1, 4 + classes, n] output holds attribute r of every candidate.
     const int n = output_count;
     std::vector<ImageBox> candidates;

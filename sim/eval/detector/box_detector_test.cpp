@@ -124,6 +124,36 @@ TEST(BoxDetector, LetterboxesOtherImageSizesIntoItsInput) {
   EXPECT_GT(iou(boxes[0], box_of(only_drone(frame))), 0.5);
 }
 
+// The portable engine's input keeps the letterbox's grey bands from frame to frame; images
+// placed otherwise in turn (bands above and below, then beside, then above and below again) each
+// give exactly what a detector that saw nothing before gives: every candidate box, down to faint
+// ones all over the image.
+TEST(BoxDetector, ImagesLetterboxedOtherwiseInTurnGiveWhatAFreshDetectorGives) {
+  BoxDetectorConfig config = committed();
+  config.score_threshold = 1e-4;
+  config.nms_iou = 1;
+  SceneSpec wide, tall;
+  tall.rgb_width = 240;
+  tall.rgb_height = 320;
+  const sim::RgbFrame frames[] = {render_rgb(wide, fixtures::one_drone_ahead()),
+                                  render_rgb(tall, fixtures::one_drone_ahead()),
+                                  render_rgb(wide, sample_scene(wide, 4242, 3))};
+  BoxDetector in_turn(config);
+  int boxes_seen = 0;
+  for (const sim::RgbFrame& frame : frames) {
+    const auto got = in_turn.detect({frame.rgb.data(), frame.width, frame.height});
+    const auto want = BoxDetector(config).detect({frame.rgb.data(), frame.width, frame.height});
+    ASSERT_EQ(got.size(), want.size()) << frame.width << " x " << frame.height;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].score, want[i].score);
+      EXPECT_EQ(got[i].u_min, want[i].u_min);
+      EXPECT_EQ(got[i].v_max, want[i].v_max);
+    }
+    boxes_seen += int(got.size());
+  }
+  EXPECT_GT(boxes_seen, 100);
+}
+
 // A small held-out set (a scene stream training never draws from): the bar.
 TEST(BoxDetector, HeldOutPrecisionAndRecallOfNearDrones) {
   BoxDetector detector(committed());
