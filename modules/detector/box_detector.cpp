@@ -11,7 +11,6 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <optional>
 #include <stdexcept>
 
 namespace mpcde::detector {
@@ -80,9 +79,6 @@ struct BoxDetector::Impl {
   int output_count = 0;  // N, the candidates
   cv::Mat canvas;  // the letterboxed input, reused (engine "opencv")
   cv::Mat opencv_output;
-  // The letterbox the portable engine's input rows last held: its grey bands stay written
-  // while the image keeps its place.
-  std::optional<std::array<int, 4>> input_letterbox;
 
   explicit Impl(const BoxDetectorConfig& c) : config(c) {
     const std::string name = "detector model '" + config.model_path + "'";
@@ -146,13 +142,16 @@ struct BoxDetector::Impl {
       opencv_output = net.forward();
       return opencv_output.ptr<float>();
     }
-    const std::array<int, 4> place{fit.left, fit.top, fit.width, fit.height};
-    if (input_letterbox != place) {
+    // The input's grey bands stay written while images keep their place (input_tag: the
+    // letterbox's place, 16 bits each: a side of more floats is past the engine's limit).
+    const int64_t place = int64_t(fit.left) | int64_t(fit.top) << 16 | int64_t(fit.width) << 32 |
+                          int64_t(fit.height) << 48;
+    if (portable->input_tag() != place) {
       const float grey = kUnitOfByte[std::size_t(kLetterboxGrey)];
       for (int c = 0; c < 3; ++c) {
         for (int y = 0; y < size; ++y) std::fill_n(portable->input_row(c, y), size, grey);
       }
-      input_letterbox = place;
+      portable->input_tag() = place;
     }
     for (int y = 0; y < fit.height; ++y) {
       const uint8_t* row = image.ptr<uint8_t>(y);

@@ -4,6 +4,7 @@
 #include "portable/onnx_subset.pb.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -11,6 +12,9 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <mutex>
+#include <sstream>
+#include <tuple>
 #include <stdexcept>
 
 namespace mpcde::detector {
@@ -44,11 +48,21 @@ long element_count(const std::vector<int>& shape) {
 // A tensor of the graph: its shape, and its values when they are known before the input.
 struct Value {
   std::vector<int> shape;
-  std::vector<float> data;
+  std::vector<float> data;  // a constant's; an activation's are in each Frame
   bool constant = false;
   // Zeros around each [H][W] plane of an activation that only convolutions read: their padding,
-  // written once. data then holds planes of [H + 2 margin][W + 2 margin].
+  // written once. Its data then holds planes of [H + 2 margin][W + 2 margin].
   int margin = 0;
+  long floats = 0;  // an activation's, margins included
+};
+
+// What a run of the network writes: every activation (the input's rows among them), and the
+// convolutions' scratch. A plan's frames are one per thread, shared by the nets of that plan.
+struct Frame {
+  std::vector<std::vector<float>> data;    // per value: an activation's
+  std::vector<std::vector<float>> padded;  // per step: its input copied into its padding, when it has no margin for it
+  std::vector<int> run_of_row;             // scratch of convolve(): rows of equal input share a number
+  int64_t input_tag = -1;
 };
 
 Value tensor_value(const onnx::TensorProto& t) {
@@ -150,17 +164,23 @@ struct PortableNet::Impl {
     ConvShape conv;
     int pad_top = 0, pad_left = 0, pad_bottom = 0, pad_right = 0;
     std::vector<float> weights, bias;  // packed per kChannelBlock
-    std::vector<float> padded;  // the input copied into its padding, when it has no margin for it
     // Resize (nearest, integer factors), Concat
     int scale_y = 1, scale_x = 1;
     int axis = 0;
   };
 
+  const uint64_t id = next_id();  // this plan's, never another's
   portable::ConvKernel kernel;
   std::vector<Value> values;
   std::vector<Step> steps;
   int input = -1, output = -1;
-  std::vector<int> run_of_row;  // scratch of convolve(): rows of equal input share a number
+
+  static std::shared_ptr<const Impl> plan_of(const std::string& bytes, int input_size, cpu_build::Build build);
+  static Frame& frame_of(const std::shared_ptr<const Impl>& plan);
+  static uint64_t next_id() {
+    static std::atomic<uint64_t> ids{0};
+    return ++ids;
+  }
 
   Impl(const onnx::ModelProto& model, int input_size, cpu_build::Build build)
       : kernel(kernel_of(build)) {
@@ -217,10 +237,13 @@ struct PortableNet::Impl {
       const bool all_constant = std::all_of(step.inputs.begin(), step.inputs.end(),
                                             [&](int i) { return i < 0 || values[i].constant; });
       if (step.op == "Constant") continue;
-      if (all_constant) {
-        values[step.output].data.resize(element_count(values[step.output].shape));
-        run(step);  // folded once here
-        values[step.output].constant = true;
+      if (all_constant) {  // folded once here
+        Value& folded = values[step.output];
+        folded.constant = true;
+        folded.data.resize(element_count(folded.shape));
+        Frame scratch;
+        std::vector<float> padded;
+        run(step, scratch, folded.data, padded);
         continue;
       }
       steps.push_back(std::move(step));
@@ -291,8 +314,22 @@ struct PortableNet::Impl {
                                                            value.shape[3] + 2 * margin})
                                           : kMaxFloats + 1;
       value.margin = with_margin <= kMaxFloats ? margin : 0;
-      value.data.assign(value.margin > 0 ? with_margin : element_count(value.shape), 0.f);
+      value.floats = value.margin > 0 ? with_margin : element_count(value.shape);
     }
+  }
+
+  // A frame with every activation's memory, zeros in its margins.
+  std::unique_ptr<Frame> new_frame() const {
+    auto frame = std::make_unique<Frame>();
+    frame->data.resize(values.size());
+    for (std::size_t v = 0; v < values.size(); ++v) frame->data[v].assign(std::size_t(values[v].floats), 0.f);
+    frame->padded.resize(steps.size());
+    return frame;
+  }
+
+  // A value's numbers: a constant's, or an activation's in the frame.
+  const std::vector<float>& data(const Frame& frame, int v) const {
+    return values[v].constant ? values[v].data : frame.data[std::size_t(v)];
   }
 
   static bool needs_padding(const Step& step) {
@@ -459,18 +496,20 @@ struct PortableNet::Impl {
     return out;
   }
 
-  void run(Step& step) {
-    float* out = values[step.output].data.data();
-    const long n = long(values[step.output].data.size());
-    auto in = [&](std::size_t k) -> const Value& { return values[step.inputs[k]]; };
+  // The step, its output to `result` (the output value's numbers); `padded`: its scratch.
+  void run(const Step& step, Frame& frame, std::vector<float>& result, std::vector<float>& padded) const {
+    float* out = result.data();
+    const long n = long(result.size());
+    auto in = [&](std::size_t k) -> const std::vector<float>& { return data(frame, step.inputs[k]); };
+    auto shape_of_input = [&](std::size_t k) -> const std::vector<int>& { return values[step.inputs[k]].shape; };
     if (step.op == "Relu") {
-      const float* x = in(0).data.data();
+      const float* x = in(0).data();
       for (long i = 0; i < n; ++i) out[i] = x[i] > 0 ? x[i] : 0.f;
     } else if (step.op == "Sigmoid") {
-      const float* x = in(0).data.data();
+      const float* x = in(0).data();
       for (long i = 0; i < n; ++i) out[i] = sigmoid(x[i]);
     } else if (step.op == "Add" || step.op == "Mul") {
-      const std::vector<float>&x = in(0).data, &y = in(1).data;
+      const std::vector<float>&x = in(0), &y = in(1);
       // One operand may be a single value; the loops are apart so that each is vectorised.
       const float* a = x.data();
       const float* b = y.data();
@@ -485,19 +524,19 @@ struct PortableNet::Impl {
         for (long i = 0; i < n; ++i) out[i] = a[i] * b[i];
       }
     } else if (step.op == "Conv") {
-      convolve(step, in(0));
+      convolve(step, values[step.inputs[0]], in(0), values[step.output], result, padded, frame.run_of_row);
     } else if (step.op == "Resize") {
-      const Value& x = in(0);
-      const int h = x.shape[2], w = x.shape[3], oh = h * step.scale_y, ow = w * step.scale_x;
-      for (int c = 0; c < x.shape[1]; ++c) {
+      const std::vector<int>& x = shape_of_input(0);
+      const int h = x[2], w = x[3], oh = h * step.scale_y, ow = w * step.scale_x;
+      for (int c = 0; c < x[1]; ++c) {
         for (int y = 0; y < oh; ++y) {
-          const float* row = x.data.data() + (long(c) * h + y / step.scale_y) * w;
+          const float* row = in(0).data() + (long(c) * h + y / step.scale_y) * w;
           float* o = out + (long(c) * oh + y) * ow;
           for (int xi = 0; xi < w; ++xi) std::fill_n(o + xi * step.scale_x, step.scale_x, row[xi]);
         }
       }
     } else if (step.op == "Reshape") {
-      std::copy(in(0).data.begin(), in(0).data.end(), out);
+      std::copy(in(0).begin(), in(0).end(), out);
     } else if (step.op == "Concat") {
       const std::vector<int>& shape = values[step.output].shape;
       long outer = 1, inner = 1;
@@ -505,9 +544,9 @@ struct PortableNet::Impl {
       for (std::size_t d = step.axis + 1; d < shape.size(); ++d) inner *= shape[d];
       long offset = 0;
       for (std::size_t k = 0; k < step.inputs.size(); ++k) {
-        const long run_length = long(in(k).shape[step.axis]) * inner;
+        const long run_length = long(shape_of_input(k)[step.axis]) * inner;
         for (long o = 0; o < outer; ++o) {
-          std::copy_n(in(k).data.data() + o * run_length, run_length, out + o * shape[step.axis] * inner + offset);
+          std::copy_n(in(k).data() + o * run_length, run_length, out + o * shape[step.axis] * inner + offset);
         }
         offset += run_length;
       }
@@ -517,30 +556,30 @@ struct PortableNet::Impl {
   // The convolution, reading its input in place where it has a margin for the padding. An
   // output row whose input rows equal those of the row above (the letterbox's grey bands) is the
   // same sum of the same products: it is copied, not computed.
-  void convolve(Step& step, const Value& x) {
+  void convolve(const Step& step, const Value& x, const std::vector<float>& x_data, const Value& y,
+                std::vector<float>& y_data, std::vector<float>& padded, std::vector<int>& run_of_row) const {
     ConvShape s = step.conv;
     const int height = x.shape[2], width = x.shape[3];
     const float* source;
     if (x.margin > 0 || !needs_padding(step)) {
       s.in_row = width + 2 * x.margin;
       s.in_plane = s.in_row * (height + 2 * x.margin);
-      source = x.data.data() + (x.margin - step.pad_top) * s.in_row + (x.margin - step.pad_left);
+      source = x_data.data() + (x.margin - step.pad_top) * s.in_row + (x.margin - step.pad_left);
     } else {
       s.in_row = s.in_width;
       s.in_plane = long(s.in_height) * s.in_width;
-      if (step.padded.empty()) step.padded.assign(s.in_channels * s.in_plane, 0.f);  // its zeros stay
+      if (padded.empty()) padded.assign(s.in_channels * s.in_plane, 0.f);  // its zeros stay
       for (int c = 0; c < s.in_channels; ++c) {
-        for (int y = 0; y < height; ++y) {
-          std::copy_n(x.data.data() + (long(c) * height + y) * width, width,
-                      step.padded.data() + c * s.in_plane + (y + step.pad_top) * s.in_row + step.pad_left);
+        for (int row = 0; row < height; ++row) {
+          std::copy_n(x_data.data() + (long(c) * height + row) * width, width,
+                      padded.data() + c * s.in_plane + (row + step.pad_top) * s.in_row + step.pad_left);
         }
       }
-      source = step.padded.data();
+      source = padded.data();
     }
-    Value& y = values[step.output];
     s.out_row = s.out_width + 2 * y.margin;
     s.out_plane = s.out_row * (s.out_height + 2 * y.margin);
-    float* out = y.data.data() + y.margin * s.out_row + y.margin;
+    float* out = y_data.data() + y.margin * s.out_row + y.margin;
 
     run_of_row.assign(s.in_height, 0);
     for (int r = 1; r < s.in_height; ++r) {
@@ -571,39 +610,31 @@ struct PortableNet::Impl {
     kernel(s, source, step.weights.data(), step.bias.data(), out, first_computed, s.out_height);
   }
 
-  const std::vector<float>& forward(const std::vector<float>& image) {
-    if (long(image.size()) != element_count(values[input].shape)) {
-      fail("input of " + std::to_string(image.size()) + " values, not " + shape_text(values[input].shape));
-    }
-    const int channels = values[input].shape[1], height = values[input].shape[2], width = values[input].shape[3];
-    for (int c = 0; c < channels; ++c) {
-      for (int y = 0; y < height; ++y) std::copy_n(image.data() + (long(c) * height + y) * width, width, input_row(c, y));
-    }
-    return forward();
-  }
-
-  float* input_row(int channel, int y) {
-    Value& in = values[input];
+  float* input_row(Frame& frame, int channel, int y) const {
+    const Value& in = values[input];
     if (channel < 0 || channel >= in.shape[1] || y < 0 || y >= in.shape[2]) {
       fail("no input row " + std::to_string(y) + " of channel " + std::to_string(channel));
     }
     const int row = in.shape[3] + 2 * in.margin;
-    return in.data.data() + (long(channel) * (in.shape[2] + 2 * in.margin) + y + in.margin) * row + in.margin;
+    return frame.data[std::size_t(input)].data() +
+           (long(channel) * (in.shape[2] + 2 * in.margin) + y + in.margin) * row + in.margin;
   }
 
-  const std::vector<float>& forward() {
-    for (Step& step : steps) run(step);
-    return values[output].data;
+  const std::vector<float>& forward(Frame& frame) const {
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      run(steps[k], frame, frame.data[std::size_t(steps[k].output)], frame.padded[k]);
+    }
+    return frame.data[std::size_t(output)];
   }
 };
 
 namespace {
 
-onnx::ModelProto read_model(const std::string& path) {
+std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  onnx::ModelProto model;
-  if (!in || !model.ParseFromIstream(&in)) fail("not a readable ONNX model");
-  return model;
+  std::ostringstream bytes;
+  if (!in || !(bytes << in.rdbuf())) fail("not a readable ONNX model");
+  return bytes.str();
 }
 
 onnx::ModelProto parse_model(const std::string& bytes) {
@@ -614,17 +645,78 @@ onnx::ModelProto parse_model(const std::string& bytes) {
 
 }  // namespace
 
+// Nets of the same model bytes, input size and kernels share one plan: read-only, so that the
+// weights are in memory (and the caches) once, however many nets run it.
+std::shared_ptr<const PortableNet::Impl> PortableNet::Impl::plan_of(const std::string& bytes, int input_size,
+                                                                    cpu_build::Build build) {
+  using Key = std::tuple<std::string, int, int>;
+  static std::mutex mutex;
+  static std::map<Key, std::weak_ptr<const Impl>> plans;
+  Key key{bytes, input_size, int(build)};
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = plans.find(key);
+    if (it != plans.end()) {
+      if (auto plan = it->second.lock()) return plan;
+    }
+  }
+  auto plan = std::make_shared<const Impl>(parse_model(bytes), input_size, build);
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = plans.begin(); it != plans.end();) it = it->second.expired() ? plans.erase(it) : std::next(it);
+  plans[std::move(key)] = plan;
+  return plan;
+}
+
+// A plan's frame on the calling thread: the nets of one plan take turns in it, so that its
+// activations stay in the caches from one net's run to the next (six drones' detectors in one
+// process ran 12 % slower per frame each with frames of their own).
+Frame& PortableNet::Impl::frame_of(const std::shared_ptr<const Impl>& plan) {
+  struct Entry {
+    std::weak_ptr<const Impl> plan;
+    std::unique_ptr<Frame> frame;
+  };
+  thread_local std::vector<Entry> frames;
+  thread_local uint64_t last_id = 0;  // the plan last asked for, and its frame (input_row is asked per row)
+  thread_local Frame* last_frame = nullptr;
+  if (plan->id == last_id) return *last_frame;
+  auto same = [&](const Entry& e) { return !e.plan.owner_before(plan) && !plan.owner_before(e.plan); };
+  auto it = std::find_if(frames.begin(), frames.end(), same);
+  if (it == frames.end()) {
+    frames.erase(std::remove_if(frames.begin(), frames.end(), [](const Entry& e) { return e.plan.expired(); }),
+                 frames.end());
+    frames.push_back({plan, plan->new_frame()});
+    it = frames.end() - 1;
+  }
+  last_id = plan->id;
+  last_frame = it->frame.get();
+  return *last_frame;
+}
+
 PortableNet::PortableNet(const std::string& path, int input_size, cpu_build::Build build)
-    : impl_(std::make_unique<Impl>(read_model(path), input_size, build)) {}
+    : impl_(Impl::plan_of(read_file(path), input_size, build)) {}
 PortableNet::PortableNet(FromBytes, const std::string& bytes, int input_size, cpu_build::Build build)
-    : impl_(std::make_unique<Impl>(parse_model(bytes), input_size, build)) {}
+    : impl_(Impl::plan_of(bytes, input_size, build)) {}
 PortableNet::~PortableNet() = default;
 PortableNet::PortableNet(PortableNet&&) noexcept = default;
 PortableNet& PortableNet::operator=(PortableNet&&) noexcept = default;
 
-const std::vector<float>& PortableNet::forward(const std::vector<float>& input) { return impl_->forward(input); }
-float* PortableNet::input_row(int channel, int y) { return impl_->input_row(channel, y); }
-const std::vector<float>& PortableNet::forward() { return impl_->forward(); }
+const std::vector<float>& PortableNet::forward(const std::vector<float>& input) {
+  const std::vector<int>& shape = impl_->values[impl_->input].shape;
+  if (long(input.size()) != element_count(shape)) {
+    fail("input of " + std::to_string(input.size()) + " values, not " + shape_text(shape));
+  }
+  Frame& frame = Impl::frame_of(impl_);
+  const int channels = shape[1], height = shape[2], width = shape[3];
+  for (int c = 0; c < channels; ++c) {
+    for (int y = 0; y < height; ++y) {
+      std::copy_n(input.data() + (long(c) * height + y) * width, width, impl_->input_row(frame, c, y));
+    }
+  }
+  return impl_->forward(frame);
+}
+float* PortableNet::input_row(int channel, int y) { return impl_->input_row(Impl::frame_of(impl_), channel, y); }
+int64_t& PortableNet::input_tag() { return Impl::frame_of(impl_).input_tag; }
+const std::vector<float>& PortableNet::forward() { return impl_->forward(Impl::frame_of(impl_)); }
 const std::vector<int>& PortableNet::output_shape() const { return impl_->values[impl_->output].shape; }
 
 }  // namespace mpcde::detector

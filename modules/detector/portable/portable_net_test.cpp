@@ -8,11 +8,13 @@
 #include <gtest/gtest.h>
 #include <opencv2/dnn.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <thread>
 
 namespace mpcde::detector {
 namespace {
@@ -206,6 +208,39 @@ TEST(PortableNet, TheCommittedModelGivesOpenCvsOutputs) {
   }
   EXPECT_LT(worst_box, 1e-3) << "pixels";
   EXPECT_LT(worst_score, 1e-5);
+}
+
+// Nets of one model share their plan and, per thread, their frame: taking turns on a thread, or
+// running at once on two, each net's output is the lone net's for its input, to the bit.
+TEST(PortableNet, NetsOfOneModelInTurnAndOnTwoThreadsGiveTheLoneNetsOutputs) {
+  const int size = 320;  // the committed model's
+  const auto first = test_image(size);
+  std::vector<float> second = first;
+  std::reverse(second.begin(), second.end());
+  std::vector<float> expected_first, expected_second;
+  {
+    PortableNet lone(MPCDE_DETECTOR_MODEL, size);
+    expected_first = lone.forward(first);
+    expected_second = lone.forward(second);
+  }
+  ASSERT_NE(expected_first, expected_second);
+  PortableNet a(MPCDE_DETECTOR_MODEL, size), b(MPCDE_DETECTOR_MODEL, size);
+  EXPECT_EQ(a.input_tag(), -1);
+  a.input_tag() = 7;  // kept with the thread's input rows, which both nets write
+  EXPECT_EQ(b.input_tag(), 7);
+  for (int round = 0; round < 2; ++round) {
+    EXPECT_EQ(a.forward(first), expected_first);
+    EXPECT_EQ(b.forward(second), expected_second);
+  }
+  std::vector<float> on_thread;
+  std::thread other([&] {
+    PortableNet c(MPCDE_DETECTOR_MODEL, size);
+    EXPECT_EQ(c.input_tag(), -1);  // a frame of its own
+    for (int round = 0; round < 20; ++round) on_thread = c.forward(second);
+  });
+  for (int round = 0; round < 20; ++round) EXPECT_EQ(a.forward(first), expected_first);
+  other.join();
+  EXPECT_EQ(on_thread, expected_second);
 }
 
 std::string load_error(const std::string& bytes, int size = 320) {

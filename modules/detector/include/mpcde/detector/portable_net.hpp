@@ -7,6 +7,7 @@
 
 #include "mpcde/cpu_build/cpu_build.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,13 +27,21 @@ class PortableNet {
   PortableNet(PortableNet&&) noexcept;
   PortableNet& operator=(PortableNet&&) noexcept;
 
+  // Nets of the same model, input size and build share their plan (the weights) and, on each
+  // thread, one frame: the memory a run writes, the input among it. So a net's input and output
+  // are those of its thread's frame: write the input and run on one thread, and read the output
+  // before another net of the same model runs there.
+
   // Runs the network on an NCHW input of 3 * input_size^2 floats. The output (row-major, in
-  // output_shape()) stays valid until the next call.
+  // output_shape()) stays valid until the next run of this model on this thread.
   const std::vector<float>& forward(const std::vector<float>& input);
   // The same on an input written in place: row Y of channel C is input_size floats at
-  // input_row(C, Y), kept until written again.
+  // input_row(C, Y), kept until written again (by any net of the model on the thread).
   float* input_row(int channel, int y);
   const std::vector<float>& forward();
+  // A number kept with the input rows, -1 at first: a caller that writes only part of the input
+  // notes there what the rest holds.
+  int64_t& input_tag();
   const std::vector<int>& output_shape() const;
 
   // The ONNX operators the engine runs.
@@ -40,7 +49,7 @@ class PortableNet {
 
  private:
   struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<const Impl> impl_;
 };
 
 }  // namespace mpcde::detector
