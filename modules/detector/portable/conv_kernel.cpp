@@ -5,8 +5,9 @@
 #include "conv_kernel.hpp"
 
 #include <cstring>
+#include <vector>
 
-#define MPCDE_CONV_NAME(build) MPCDE_CONV_PASTE(conv_, build)
+#define MPCDE_CONV_NAME(build) MPCDE_CONV_PASTE(kernels_, build)
 #define MPCDE_CONV_PASTE(a, b) a##b
 
 namespace mpcde::detector::portable {
@@ -122,15 +123,139 @@ void rows(const ConvShape& s, const float* input, const float* weights, const fl
   for (int y = row_begin; y < row_end; ++y) row_tail<kPixels / 2, SX, KW>(s, input, weights, bias, output, y, tail);
 }
 
-}  // namespace
-
 // The strides and widths of plain conv nets get their own unrolled code.
-void MPCDE_CONV_NAME(MPCDE_CPU_BUILD)(const ConvShape& s, const float* input, const float* weights, const float* bias,
-                       float* output, int row_begin, int row_end) {
+void conv(const ConvShape& s, const float* input, const float* weights, const float* bias, float* output,
+          int row_begin, int row_end) {
   if (s.kernel_width == 3 && s.stride_x == 1) return rows<1, 3>(s, input, weights, bias, output, row_begin, row_end);
   if (s.kernel_width == 3 && s.stride_x == 2) return rows<2, 3>(s, input, weights, bias, output, row_begin, row_end);
   if (s.kernel_width == 1 && s.stride_x == 1) return rows<1, 1>(s, input, weights, bias, output, row_begin, row_end);
   rows<0, 0>(s, input, weights, bias, output, row_begin, row_end);
 }
+
+// The loops run along a row or a plane, so that the compiler vectorises them at the build's
+// width.
+void winograd_input(const ConvShape& s, const float* input, float* transformed, long plane) {
+  const int tiles_y = s.out_height / 2, pitch = tile_pitch(s), width = 2 * pitch;  // width: the patches' columns
+  const long run = tile_run(s), tiles = long(tiles_y) * pitch;
+  std::vector<float> scratch(4 * (std::size_t(tiles_y) * width + 2));  // B^T d, 2 columns past the last tile
+  for (int c = 0; c < s.in_channels; ++c) {
+    float* __restrict t0 = scratch.data();
+    float* __restrict t1 = t0 + (tiles_y * width + 2);
+    float* __restrict t2 = t1 + (tiles_y * width + 2);
+    float* __restrict t3 = t2 + (tiles_y * width + 2);
+    for (int ty = 0; ty < tiles_y; ++ty) {  // a row of tiles at a time
+      const float* __restrict d0 = input + c * s.in_plane + 2 * ty * s.in_row;
+      const float* __restrict d1 = d0 + s.in_row;
+      const float* __restrict d2 = d1 + s.in_row;
+      const float* __restrict d3 = d2 + s.in_row;
+      const int at = ty * width;
+      for (int x = 0; x < width; ++x) {
+        t0[at + x] = d0[x] - d2[x], t1[at + x] = d1[x] + d2[x], t2[at + x] = d2[x] - d1[x], t3[at + x] = d1[x] - d3[x];
+      }
+    }
+    const float* rows[4] = {t0, t1, t2, t3};
+    for (int r = 0; r < 4; ++r) {  // times B, the whole plane at once
+      const float* __restrict t = rows[r];
+      float* __restrict v0 = transformed + (4 * r) * plane + c * run;
+      float* __restrict v1 = v0 + plane;
+      float* __restrict v2 = v1 + plane;
+      float* __restrict v3 = v2 + plane;
+      for (long i = 0; i < tiles; ++i) {
+        const float a = t[2 * i], b = t[2 * i + 1], e = t[2 * i + 2], f = t[2 * i + 3];
+        v0[i] = a - e, v1[i] = b + e, v2[i] = e - b, v3[i] = b - f;
+      }
+    }
+  }
+}
+
+// Output channels of one plane computed together, each for several vectors of tiles: as many
+// sums as the registers hold with the inputs and a weight.
+#if defined(__AVX512F__)
+constexpr int kSumChannels = 8, kSumVectors = 3;
+#else
+constexpr int kSumChannels = 4, kSumVectors = 3;
+#endif
+static_assert(kSumChannels * kSumVectors + kSumVectors + 1 <= kRegisters, "the sums fit the registers");
+
+// The sums of CHANNELS output channels from `m` on for the VECTORS * kLanes tiles from `t` on.
+template <int CHANNELS, int VECTORS>
+void tile_sums(int in_channels, long run, const float* v, const float* w, float* p, int m, long t) {
+  Lanes sum[CHANNELS][VECTORS] = {};
+  for (int c = 0; c < in_channels; ++c) {
+    Lanes x[VECTORS];
+    for (int k = 0; k < VECTORS; ++k) x[k] = load(v + c * run + t + k * kLanes);
+    for (int r = 0; r < CHANNELS; ++r) {
+      const float weight = w[long(m + r) * in_channels + c];
+      for (int k = 0; k < VECTORS; ++k) sum[r][k] += weight * x[k];
+    }
+  }
+  for (int r = 0; r < CHANNELS; ++r) {
+    for (int k = 0; k < VECTORS; ++k) std::memcpy(p + (m + r) * run + t + k * kLanes, &sum[r][k], sizeof(Lanes));
+  }
+}
+
+// Output channels from `m` on, CHANNELS at a time, then fewer.
+template <int CHANNELS, int VECTORS>
+void channels_from(int in_channels, int out_channels, long run, const float* v, const float* w, float* p, int m,
+                   long t) {
+  for (; m + CHANNELS <= out_channels; m += CHANNELS) tile_sums<CHANNELS, VECTORS>(in_channels, run, v, w, p, m, t);
+  if constexpr (CHANNELS > 1) channels_from<CHANNELS / 2, VECTORS>(in_channels, out_channels, run, v, w, p, m, t);
+}
+
+// Tiles from `t` on, VECTORS vectors at a time, then fewer.
+template <int VECTORS>
+void tiles_from(int in_channels, int out_channels, long run, const float* v, const float* w, float* p, long t) {
+  for (; t + VECTORS * kLanes <= run; t += VECTORS * kLanes) {
+    channels_from<kSumChannels, VECTORS>(in_channels, out_channels, run, v, w, p, 0, t);
+  }
+  if constexpr (VECTORS > 1) tiles_from<VECTORS - 1>(in_channels, out_channels, run, v, w, p, t);
+}
+
+void winograd_sums(const ConvShape& s, const float* transformed, long transformed_plane, const float* weights,
+                   float* products, long products_plane) {
+  const long run = tile_run(s);
+  const long weights_plane = long(s.out_channels) * s.in_channels;
+  for (int k = 0; k < 16; ++k) {
+    tiles_from<kSumVectors>(s.in_channels, s.out_channels, run, transformed + k * transformed_plane,
+                            weights + k * weights_plane, products + k * products_plane, 0);
+  }
+}
+
+void winograd_output(const ConvShape& s, const float* products, long plane, const float* bias, float* output) {
+  const int tiles_y = s.out_height / 2, tiles_x = s.out_width / 2, pitch = tile_pitch(s);
+  const long run = tile_run(s), tiles = long(tiles_y) * pitch;
+  std::vector<float> scratch(8 * std::size_t(tiles));
+  for (int m = 0; m < s.out_channels; ++m) {
+    const float b = bias[m];
+    const float* p = products + m * run;
+    for (int q = 0; q < 4; ++q) {  // A^T m, the whole plane at once
+      const float* __restrict m0 = p + q * plane;
+      const float* __restrict m1 = m0 + 4 * plane;
+      const float* __restrict m2 = m1 + 4 * plane;
+      const float* __restrict m3 = m2 + 4 * plane;
+      float* __restrict top = scratch.data() + q * tiles;
+      float* __restrict bottom = top + 4 * tiles;
+      for (long i = 0; i < tiles; ++i) top[i] = m0[i] + m1[i] + m2[i], bottom[i] = m1[i] - m2[i] - m3[i];
+    }
+    for (int r = 0; r < 2; ++r) {  // times A, a row of tiles at a time
+      for (int ty = 0; ty < tiles_y; ++ty) {
+        const float* __restrict u0 = scratch.data() + 4 * r * tiles + ty * pitch;
+        const float* __restrict u1 = u0 + tiles;
+        const float* __restrict u2 = u1 + tiles;
+        const float* __restrict u3 = u2 + tiles;
+        float* __restrict y = output + m * s.out_plane + (2 * ty + r) * s.out_row;
+        for (int tx = 0; tx < tiles_x; ++tx) {
+          const float left = u0[tx] + u1[tx] + u2[tx] + b, right = u1[tx] - u2[tx] - u3[tx] + b;
+          y[2 * tx] = !s.relu || left > 0 ? left : 0.f;
+          y[2 * tx + 1] = !s.relu || right > 0 ? right : 0.f;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+const Kernels MPCDE_CONV_NAME(MPCDE_CPU_BUILD) = {conv, winograd_input, winograd_sums, winograd_output};
 
 }  // namespace mpcde::detector::portable

@@ -1,8 +1,9 @@
 // The convolution at the heart of the portable engine, built once per instruction set from one
-// source (conv_kernel.cpp). Every output is the bias plus its products added one at a time in
-// the order input channel, kernel row, kernel column, with no fused multiply-add: the builds
-// differ in vector width only, which changes how many outputs are computed at once, never the
-// arithmetic of one, so their results are bit-identical.
+// source (conv_kernel.cpp). A direct sum's output is the bias plus its products added one at a
+// time in the order input channel, kernel row, kernel column; Winograd's (below) is a fixed
+// sequence of transforms and sums; with no fused multiply-add in either. The builds differ in
+// vector width only, which changes how many outputs are computed at once, never the arithmetic
+// of one, so their results are bit-identical.
 #pragma once
 
 namespace mpcde::detector::portable {
@@ -30,8 +31,44 @@ struct ConvShape {
 using ConvKernel = void (*)(const ConvShape& shape, const float* input, const float* weights,
                             const float* bias, float* output, int row_begin, int row_end);
 
-void conv_baseline(const ConvShape&, const float*, const float*, const float*, float*, int, int);
-void conv_avx2(const ConvShape&, const float*, const float*, const float*, float*, int, int);
-void conv_avx512(const ConvShape&, const float*, const float*, const float*, float*, int, int);
+// Winograd's F(2 x 2, 3 x 3) for a 3 x 3 convolution of stride 1 and an even output (Lavin and
+// Gray, 2016): each 2 x 2 tile of outputs from the 4 x 4 patch of input under it, by 16 sums
+// over input channels of products of transformed values, 16 products per tile and channel pair
+// where the direct sum takes 36.
+//
+// The transformed values and their sums hold a channel's tiles row by row, each row of tiles
+// followed by one tile that is never read (so that the loops along them run the whole plane at
+// once), in a run of a multiple of kTileRun floats, so that every build's vectors fill it.
+constexpr int kTileRun = 16;
+inline int tile_pitch(const ConvShape& shape) { return shape.out_width / 2 + 1; }
+inline long tile_run(const ConvShape& shape) {
+  const long tiles = long(shape.out_height / 2) * tile_pitch(shape);
+  return (tiles + kTileRun - 1) / kTileRun * kTileRun;
+}
+
+// winograd_input: V = B^T d B of every tile's 4 x 4 patch d, B^T d first, with
+// B^T = [1 0 -1 0; 0 1 1 0; 0 -1 1 0; 0 1 0 -1]. input: as `conv` reads it (shape's strides,
+// padded); transformed: 16 planes of [in_channels][tile_run], `plane` floats apart.
+using WinogradInput = void (*)(const ConvShape& shape, const float* input, float* transformed, long plane);
+// winograd_sums: for each of the 16 planes k and each tile t of the run, products[k][m][t] = the
+// sum over input channels c, in their order from zero, of weights[k][m][c] * transformed[k][c][t]
+// (weights: 16 planes of [out_channels][in_channels]).
+using WinogradSums = void (*)(const ConvShape& shape, const float* transformed, long transformed_plane,
+                              const float* weights, float* products, long products_plane);
+// winograd_output: each tile's Y = A^T M A, A^T M first, with A^T = [1 1 1 0; 0 1 -1 -1], plus
+// the bias, then shape.relu. products: 16 planes of [out_channels][tile_run], `plane` floats
+// apart; output as `conv` writes it.
+using WinogradOutput = void (*)(const ConvShape& shape, const float* products, long plane, const float* bias,
+                                float* output);
+
+// One build's kernels; each element of their outputs is the same arithmetic in every build.
+struct Kernels {
+  ConvKernel conv;
+  WinogradInput winograd_input;
+  WinogradSums winograd_sums;
+  WinogradOutput winograd_output;
+};
+
+extern const Kernels kernels_baseline, kernels_avx2, kernels_avx512;
 
 }  // namespace mpcde::detector::portable

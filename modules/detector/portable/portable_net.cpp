@@ -38,6 +38,10 @@ std::string shape_text(const std::vector<int>& shape) {
 // model's take 1.6 M at 320 x 320).
 constexpr long kMaxFloats = 1L << 26;
 
+// Tiles of a Winograd convolution's band (about): their transformed values and sums stay in a
+// core's cache.
+constexpr int kBandTiles = 64;
+
 // Stops counting past kMaxFloats, so that no product of dimensions overflows.
 long element_count(const std::vector<int>& shape) {
   long n = 1;
@@ -62,6 +66,7 @@ struct Frame {
   std::vector<std::vector<float>> data;    // per value: an activation's
   std::vector<std::vector<float>> padded;  // per step: its input copied into its padding, when it has no margin for it
   std::vector<int> run_of_row;             // scratch of convolve(): rows of equal input share a number
+  std::vector<float> transformed, products;  // scratch of a Winograd convolution's band
   int64_t input_tag = -1;
 };
 
@@ -139,11 +144,11 @@ class Attributes {
 
 float sigmoid(float x) { return float(1.0 / (1.0 + std::exp(-double(x)))); }
 
-portable::ConvKernel kernel_of(cpu_build::Build build) {
+const portable::Kernels& kernels_of(cpu_build::Build build) {
   switch (build) {
-    case cpu_build::Build::kBaseline: return portable::conv_baseline;
-    case cpu_build::Build::kAvx2: return portable::conv_avx2;
-    case cpu_build::Build::kAvx512: return portable::conv_avx512;
+    case cpu_build::Build::kBaseline: return portable::kernels_baseline;
+    case cpu_build::Build::kAvx2: return portable::kernels_avx2;
+    case cpu_build::Build::kAvx512: return portable::kernels_avx512;
   }
   throw std::invalid_argument("unknown kernel build");
 }
@@ -164,13 +169,19 @@ struct PortableNet::Impl {
     ConvShape conv;
     int pad_top = 0, pad_left = 0, pad_bottom = 0, pad_right = 0;
     std::vector<float> weights, bias;  // packed per kChannelBlock
+    // A 3 x 3 convolution of stride 1 and an even output by Winograd's F(2 x 2, 3 x 3)
+    // (winograd_convolve), in bands of rows of tiles: its transformed weights, 16 planes of
+    // [out_channels][in_channels].
+    bool winograd = false;
+    int band_rows = 0;
+    std::vector<float> winograd_weights;
     // Resize (nearest, integer factors), Concat
     int scale_y = 1, scale_x = 1;
     int axis = 0;
   };
 
   const uint64_t id = next_id();  // this plan's, never another's
-  portable::ConvKernel kernel;
+  const portable::Kernels& kernels;
   std::vector<Value> values;
   std::vector<Step> steps;
   int input = -1, output = -1;
@@ -183,7 +194,7 @@ struct PortableNet::Impl {
   }
 
   Impl(const onnx::ModelProto& model, int input_size, cpu_build::Build build)
-      : kernel(kernel_of(build)) {
+      : kernels(kernels_of(build)) {
     if (!cpu_build::runs_here(build)) fail("the " + cpu_build::build_name(build) + " kernels do not run on this CPU");
     if (!model.has_graph()) fail("not a readable ONNX model (no graph)");
     for (const auto& opset : model.opset_import()) {
@@ -475,6 +486,8 @@ struct PortableNet::Impl {
     step.pad_left = pads[1];
     step.pad_bottom = pads[2];
     step.pad_right = pads[3];
+    step.winograd = s.kernel_height == 3 && s.kernel_width == 3 && s.stride_y == 1 && s.stride_x == 1 &&
+                    s.out_height % 2 == 0 && s.out_width % 2 == 0;
 
     const int blocks = (out_channels + kChannelBlock - 1) / kChannelBlock;
     const int taps = s.in_channels * s.kernel_height * s.kernel_width;
@@ -491,9 +504,69 @@ struct PortableNet::Impl {
       if (!b.constant || element_count(b.shape) != out_channels) fail(a.where() + ": bias is not a constant [M]");
       std::copy(b.data.begin(), b.data.end(), step.bias.begin());
     }
+    if (step.winograd) plan_winograd(step, w.data);
     Value out;
     out.shape = {1, out_channels, s.out_height, s.out_width};
     return out;
+  }
+
+  // Winograd's F(2 x 2, 3 x 3) (Lavin and Gray, 2016; conv_kernel.hpp): the weights' transform
+  // G g G^T, taken in double.
+  static void plan_winograd(Step& step, const std::vector<float>& w) {
+    const ConvShape& s = step.conv;
+    step.band_rows = std::max(1, kBandTiles / portable::tile_pitch(s));
+    if (16 * band_run(step) * (s.in_channels + s.out_channels) > kMaxFloats) {
+      step.winograd = false;  // the direct sum needs no room
+      return;
+    }
+    const long set = long(s.out_channels) * s.in_channels;  // one of the 16
+    step.winograd_weights.assign(16 * set, 0.f);
+    constexpr double G[4][3] = {{1, 0, 0}, {0.5, 0.5, 0.5}, {0.5, -0.5, 0.5}, {0, 0, 1}};
+    for (int m = 0; m < s.out_channels; ++m) {
+      for (int c = 0; c < s.in_channels; ++c) {
+        const float* g = w.data() + (long(m) * s.in_channels + c) * 9;
+        double Gg[4][3] = {};
+        for (int r = 0; r < 4; ++r) {
+          for (int k = 0; k < 3; ++k) {
+            for (int j = 0; j < 3; ++j) Gg[r][k] += G[r][j] * g[j * 3 + k];
+          }
+        }
+        for (int r = 0; r < 4; ++r) {
+          for (int q = 0; q < 4; ++q) {
+            double u = 0;
+            for (int k = 0; k < 3; ++k) u += Gg[r][k] * G[q][k];
+            step.winograd_weights[(r * 4 + q) * set + long(m) * s.in_channels + c] = float(u);
+          }
+        }
+      }
+    }
+  }
+
+  // The run of tiles of a band of `rows` output rows (every band's but the last: the fullest).
+  static long band_run(const Step& step, int rows = 0) {
+    ConvShape band = step.conv;
+    band.out_height = rows > 0 ? rows : std::min(2 * step.band_rows, step.conv.out_height);
+    return portable::tile_run(band);
+  }
+
+  // s: the convolution with its input's and output's strides; source and out at their first
+  // value. A band of rows of tiles at a time, so that its transformed values and sums stay in the
+  // cache between the three passes.
+  void winograd_convolve(const Step& step, const ConvShape& s, const float* source, float* out, Frame& frame) const {
+    const long most = band_run(step);
+    if (long(frame.transformed.size()) < 16 * most * s.in_channels) frame.transformed.resize(16 * most * s.in_channels);
+    if (long(frame.products.size()) < 16 * most * s.out_channels) frame.products.resize(16 * most * s.out_channels);
+    for (int row = 0; row < s.out_height; row += 2 * step.band_rows) {
+      ConvShape band = s;
+      band.out_height = std::min(2 * step.band_rows, s.out_height - row);
+      band.in_height = band.out_height + 2;
+      const long run = portable::tile_run(band);
+      const long v_plane = run * s.in_channels, m_plane = run * s.out_channels;
+      kernels.winograd_input(band, source + row * s.in_row, frame.transformed.data(), v_plane);
+      kernels.winograd_sums(band, frame.transformed.data(), v_plane, step.winograd_weights.data(),
+                            frame.products.data(), m_plane);
+      kernels.winograd_output(band, frame.products.data(), m_plane, step.bias.data(), out + row * s.out_row);
+    }
   }
 
   // The step, its output to `result` (the output value's numbers); `padded`: its scratch.
@@ -524,7 +597,7 @@ struct PortableNet::Impl {
         for (long i = 0; i < n; ++i) out[i] = a[i] * b[i];
       }
     } else if (step.op == "Conv") {
-      convolve(step, values[step.inputs[0]], in(0), values[step.output], result, padded, frame.run_of_row);
+      convolve(step, values[step.inputs[0]], in(0), values[step.output], result, padded, frame);
     } else if (step.op == "Resize") {
       const std::vector<int>& x = shape_of_input(0);
       const int h = x[2], w = x[3], oh = h * step.scale_y, ow = w * step.scale_x;
@@ -557,7 +630,7 @@ struct PortableNet::Impl {
   // output row whose input rows equal those of the row above (the letterbox's grey bands) is the
   // same sum of the same products: it is copied, not computed.
   void convolve(const Step& step, const Value& x, const std::vector<float>& x_data, const Value& y,
-                std::vector<float>& y_data, std::vector<float>& padded, std::vector<int>& run_of_row) const {
+                std::vector<float>& y_data, std::vector<float>& padded, Frame& frame) const {
     ConvShape s = step.conv;
     const int height = x.shape[2], width = x.shape[3];
     const float* source;
@@ -580,6 +653,9 @@ struct PortableNet::Impl {
     s.out_row = s.out_width + 2 * y.margin;
     s.out_plane = s.out_row * (s.out_height + 2 * y.margin);
     float* out = y_data.data() + y.margin * s.out_row + y.margin;
+    if (step.winograd) return winograd_convolve(step, s, source, out, frame);
+
+    std::vector<int>& run_of_row = frame.run_of_row;
 
     run_of_row.assign(s.in_height, 0);
     for (int r = 1; r < s.in_height; ++r) {
@@ -600,14 +676,14 @@ struct PortableNet::Impl {
     int first_computed = 0;
     for (int row = 0; row < s.out_height; ++row) {
       if (!repeats_row_above(row)) continue;
-      kernel(s, source, step.weights.data(), step.bias.data(), out, first_computed, row);
+      kernels.conv(s, source, step.weights.data(), step.bias.data(), out, first_computed, row);
       for (int m = 0; m < s.out_channels; ++m) {
         float* plane = out + m * s.out_plane;
         std::copy_n(plane + (row - 1) * s.out_row, s.out_width, plane + row * s.out_row);
       }
       first_computed = row + 1;
     }
-    kernel(s, source, step.weights.data(), step.bias.data(), out, first_computed, s.out_height);
+    kernels.conv(s, source, step.weights.data(), step.bias.data(), out, first_computed, s.out_height);
   }
 
   float* input_row(Frame& frame, int channel, int y) const {

@@ -64,8 +64,10 @@ std::vector<Sum> conv_sums(const Conv& c, int size, const std::vector<float>& w,
 // A strided convolution, its Relu and a second convolution, on an input whose top and bottom
 // rows repeat as a letterbox's grey bands do (the engine copies the outputs of repeated input
 // rows rather than computing them): every output equals the float sums to the bit, in every build.
+// The second one's output is 13 wide, odd, so that it too is summed directly (not by Winograd's
+// transform).
 TEST(PortableNet, TwoConvolutionsAreTheirFloatSumsToTheBitAcrossRepeatedRows) {
-  const int size = 24;
+  const int size = 26;
   const Conv first{3, 8, 3, 2, 1}, second{8, 6, 3, 1, 1};
   const auto w1 = random_values(8 * 3 * 9, 11), b1 = random_values(8, 12);
   const auto w2 = random_values(6 * 8 * 9, 13), b2 = random_values(6, 14);
@@ -83,24 +85,26 @@ TEST(PortableNet, TwoConvolutionsAreTheirFloatSumsToTheBitAcrossRepeatedRows) {
   auto x = random_values(3 * size * size, 15);
   for (int ch = 0; ch < 3; ++ch) {
     for (int row = 0; row < size; ++row) {
-      const int band = row < 7 ? 0 : row >= 17 ? size - 1 : -1;  // rows 0-6 and 17-23 repeat one row
+      const int band = row < 7 ? 0 : row >= 19 ? size - 1 : -1;  // rows 0-6 and 19-25 repeat one row
       if (band < 0) continue;
       for (int col = 0; col < size; ++col) x[(ch * size + row) * size + col] = x[(ch * size + band) * size + col];
     }
   }
-  const std::vector<float> expected = conv_sums<float>(second, 12, w2, b2, conv_sums<float>(first, size, w1, b1, x, true));
+  const std::vector<float> expected = conv_sums<float>(second, 13, w2, b2, conv_sums<float>(first, size, w1, b1, x, true));
   for (cpu_build::Build build : cpu_build::builds_here()) {
     PortableNet net(PortableNet::FromBytes{}, bytes_of(model), size, build);
-    ASSERT_EQ(net.output_shape(), (std::vector<int>{1, 6, 12, 12}));
+    ASSERT_EQ(net.output_shape(), (std::vector<int>{1, 6, 13, 13}));
     const std::vector<float>& y = net.forward(x);
     ASSERT_EQ(y.size(), expected.size());
     EXPECT_EQ(std::memcmp(y.data(), expected.data(), y.size() * sizeof(float)), 0) << cpu_build::build_name(build);
   }
 }
 
-// The engine's input is [1, 3, S, S]; the convolution cases take three input channels.
+// The engine's input is [1, 3, S, S]; the convolution cases take three input channels. Those of
+// kernel 3, stride 1 and an even output (sizes 12 and 18) run by Winograd's transform.
 TEST(PortableNet, ConvolutionIsTheDirectSumInDouble) {
   const std::vector<std::pair<Conv, int>> cases = {{{3, 16, 3, 2, 1}, 11}, {{3, 5, 1, 1, 0}, 9}, {{3, 37, 3, 1, 1}, 13},
+                                                   {{3, 37, 3, 1, 1}, 12}, {{3, 9, 3, 1, 0}, 18},
                                                    {{3, 20, 5, 3, 2}, 10}, {{3, 1, 7, 1, 0}, 7}};
   for (const auto& [c, size] : cases) {
     const auto w = random_values(std::size_t(c.out_channels) * c.in_channels * c.kernel * c.kernel, 1);
@@ -169,11 +173,12 @@ TEST(PortableNet, ItsKernelBuildsGiveBitIdenticalOutputs) {
 }
 
 // Widths that leave every tail of the kernel's row loop (a block of 8, of 4, single outputs),
-// through channel counts that leave a partial block, agree to the bit across the builds.
+// through channel counts that leave a partial block, agree to the bit across the builds; so do
+// the even widths' Winograd sums over runs of tiles that leave every tail of theirs.
 TEST(PortableNet, ItsKernelBuildsAgreeOnEveryRowTail) {
   const std::vector<cpu_build::Build> builds = cpu_build::builds_here();
   if (builds.size() < 2) GTEST_SKIP() << "only the baseline build runs on this CPU";
-  for (int size : {7, 8, 11, 12, 13, 15, 17}) {
+  for (int size : {7, 8, 11, 12, 13, 15, 17, 22, 36}) {
     const Conv c{3, 21, 3, 1, 1};
     const auto w = random_values(std::size_t(c.out_channels) * c.in_channels * c.kernel * c.kernel, 5);
     const auto b = random_values(c.out_channels, 6);
