@@ -1,4 +1,4 @@
-// Compiled once per build (mpcde/cpu_build): MPCDE_CPU_BUILD names the function, the build's
+// Compiled once per build (mpcde/cpu_build): MPCDE_CPU_BUILD names its Kernels, the build's
 // flags pick the instruction set and with it the vector width and the outputs of a row computed
 // together (enough independent sums to keep the adders busy). -ffp-contract=off keeps every
 // multiply and add apart in all of them.

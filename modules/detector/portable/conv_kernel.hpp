@@ -37,8 +37,9 @@ using ConvKernel = void (*)(const ConvShape& shape, const float* input, const fl
 // where the direct sum takes 36.
 //
 // The transformed values and their sums hold a channel's tiles row by row, each row of tiles
-// followed by one tile that is never read (so that the loops along them run the whole plane at
-// once), in a run of a multiple of kTileRun floats, so that every build's vectors fill it.
+// followed by one whose outputs are never stored (so that the loops along them run the whole
+// plane at once), in a run of a multiple of kTileRun floats, so that every build's vectors fill
+// it.
 constexpr int kTileRun = 16;
 inline int tile_pitch(const ConvShape& shape) { return shape.out_width / 2 + 1; }
 inline long tile_run(const ConvShape& shape) {

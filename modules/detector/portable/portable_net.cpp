@@ -61,7 +61,8 @@ struct Value {
 };
 
 // What a run of the network writes: every activation (the input's rows among them), and the
-// convolutions' scratch. A plan's frames are one per thread, shared by the nets of that plan.
+// convolutions' scratch but the Winograd kernels' few rows. A plan's frames are one per thread,
+// shared by the nets of that plan.
 struct Frame {
   std::vector<std::vector<float>> data;    // per value: an activation's
   std::vector<std::vector<float>> padded;  // per step: its input copied into its padding, when it has no margin for it
@@ -626,9 +627,10 @@ struct PortableNet::Impl {
     }
   }
 
-  // The convolution, reading its input in place where it has a margin for the padding. An
-  // output row whose input rows equal those of the row above (the letterbox's grey bands) is the
-  // same sum of the same products: it is copied, not computed.
+  // The convolution, reading its input in place where it has a margin for the padding. By
+  // Winograd's transform where the step says so; otherwise by direct sums, and an output row
+  // whose input rows equal those of the row above (the letterbox's grey bands) is the same sum
+  // of the same products: it is copied, not computed.
   void convolve(const Step& step, const Value& x, const std::vector<float>& x_data, const Value& y,
                 std::vector<float>& y_data, std::vector<float>& padded, Frame& frame) const {
     ConvShape s = step.conv;
@@ -782,6 +784,7 @@ const std::vector<float>& PortableNet::forward(const std::vector<float>& input) 
     fail("input of " + std::to_string(input.size()) + " values, not " + shape_text(shape));
   }
   Frame& frame = Impl::frame_of(impl_);
+  frame.input_tag = -1;  // every row written anew
   const int channels = shape[1], height = shape[2], width = shape[3];
   for (int c = 0; c < channels; ++c) {
     for (int y = 0; y < height; ++y) {

@@ -9,6 +9,7 @@
 #include <opencv2/dnn.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -97,6 +98,84 @@ TEST(PortableNet, TwoConvolutionsAreTheirFloatSumsToTheBitAcrossRepeatedRows) {
     const std::vector<float>& y = net.forward(x);
     ASSERT_EQ(y.size(), expected.size());
     EXPECT_EQ(std::memcmp(y.data(), expected.data(), y.size() * sizeof(float)), 0) << cpu_build::build_name(build);
+  }
+}
+
+// Winograd's F(2 x 2, 3 x 3) as Lavin and Gray write it, in float in the order conv_kernel.hpp
+// states: per 2 x 2 tile, V = B^T d B of the padded 4 x 4 patch (B^T d first); U = G g G^T in
+// double, then float; M = the sum from zero over input channels of U V, channel after channel;
+// Y = A^T M A (A^T M first), plus the bias. [out_channels][size][size], for stride 1, padding 1.
+std::vector<float> winograd_sums(const Conv& c, int size, const std::vector<float>& w, const std::vector<float>& b,
+                                 const std::vector<float>& x) {
+  constexpr double G[4][3] = {{1, 0, 0}, {0.5, 0.5, 0.5}, {0.5, -0.5, 0.5}, {0, 0, 1}};
+  auto input = [&](int ch, int row, int col) {
+    const bool inside = row >= 0 && col >= 0 && row < size && col < size;
+    return inside ? x[(ch * size + row) * size + col] : 0.f;
+  };
+  std::vector<float> y(std::size_t(c.out_channels) * size * size);
+  for (int ty = 0; ty < size / 2; ++ty) {
+    for (int tx = 0; tx < size / 2; ++tx) {
+      std::vector<std::array<float, 16>> V(c.in_channels);
+      for (int ch = 0; ch < c.in_channels; ++ch) {
+        float d[4][4], t[4][4];
+        for (int r = 0; r < 4; ++r) {
+          for (int q = 0; q < 4; ++q) d[r][q] = input(ch, 2 * ty - 1 + r, 2 * tx - 1 + q);
+        }
+        for (int q = 0; q < 4; ++q) {
+          t[0][q] = d[0][q] - d[2][q], t[1][q] = d[1][q] + d[2][q], t[2][q] = d[2][q] - d[1][q], t[3][q] = d[1][q] - d[3][q];
+        }
+        for (int r = 0; r < 4; ++r) {
+          V[ch][4 * r] = t[r][0] - t[r][2], V[ch][4 * r + 1] = t[r][1] + t[r][2];
+          V[ch][4 * r + 2] = t[r][2] - t[r][1], V[ch][4 * r + 3] = t[r][1] - t[r][3];
+        }
+      }
+      for (int m = 0; m < c.out_channels; ++m) {
+        float M[4][4] = {};
+        for (int ch = 0; ch < c.in_channels; ++ch) {
+          const float* g = &w[(std::size_t(m) * c.in_channels + ch) * 9];
+          double Gg[4][3] = {};
+          for (int r = 0; r < 4; ++r) {
+            for (int k = 0; k < 3; ++k) {
+              for (int j = 0; j < 3; ++j) Gg[r][k] += G[r][j] * g[j * 3 + k];
+            }
+          }
+          for (int r = 0; r < 4; ++r) {
+            for (int q = 0; q < 4; ++q) {
+              double u = 0;
+              for (int k = 0; k < 3; ++k) u += Gg[r][k] * G[q][k];
+              M[r][q] += float(u) * V[ch][4 * r + q];
+            }
+          }
+        }
+        for (int r = 0; r < 2; ++r) {
+          float u[4];
+          for (int q = 0; q < 4; ++q) u[q] = r == 0 ? M[0][q] + M[1][q] + M[2][q] : M[1][q] - M[2][q] - M[3][q];
+          y[(std::size_t(m) * size + 2 * ty + r) * size + 2 * tx] = u[0] + u[1] + u[2] + b[m];
+          y[(std::size_t(m) * size + 2 * ty + r) * size + 2 * tx + 1] = u[1] - u[2] - u[3] + b[m];
+        }
+      }
+    }
+  }
+  return y;
+}
+
+// A 3 x 3 convolution of stride 1 with an even output is Winograd's transform to the bit, in
+// every build, at widths whose bands of tiles end whole and in part.
+TEST(PortableNet, AThreeByThreeConvolutionOfStrideOneIsWinogradsTransformToTheBit) {
+  const Conv c{3, 21, 3, 1, 1};
+  const auto w = random_values(std::size_t(c.out_channels) * c.in_channels * 9, 21);
+  const auto b = random_values(c.out_channels, 22);
+  for (int size : {8, 12, 22, 36}) {
+    const auto x = random_values(std::size_t(c.in_channels) * size * size, 23);
+    const std::vector<float> expected = winograd_sums(c, size, w, b, x);
+    ASSERT_NE(expected, conv_sums<float>(c, size, w, b, x)) << "the direct sums round otherwise";
+    for (cpu_build::Build build : cpu_build::builds_here()) {
+      PortableNet net(PortableNet::FromBytes{}, bytes_of(test_models::one_conv(c, w, b)), size, build);
+      const std::vector<float>& y = net.forward(x);
+      ASSERT_EQ(y.size(), expected.size());
+      EXPECT_EQ(std::memcmp(y.data(), expected.data(), y.size() * sizeof(float)), 0)
+          << cpu_build::build_name(build) << ", width " << size;
+    }
   }
 }
 

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 namespace mpcde::detector {
 namespace {
@@ -127,7 +128,8 @@ TEST(BoxDetector, LetterboxesOtherImageSizesIntoItsInput) {
 // The portable engine's input keeps the letterbox's grey bands from frame to frame; images
 // placed otherwise in turn (bands above and below, then beside, then above and below again) each
 // give exactly what a detector that saw nothing before gives: every candidate box, down to faint
-// ones all over the image.
+// ones all over the image. The fresh detector runs on a thread of its own: on this one it would
+// share the first's input (nets of one model share a frame per thread).
 TEST(BoxDetector, ImagesLetterboxedOtherwiseInTurnGiveWhatAFreshDetectorGives) {
   BoxDetectorConfig config = committed();
   config.score_threshold = 1e-4;
@@ -142,7 +144,8 @@ TEST(BoxDetector, ImagesLetterboxedOtherwiseInTurnGiveWhatAFreshDetectorGives) {
   int boxes_seen = 0;
   for (const sim::RgbFrame& frame : frames) {
     const auto got = in_turn.detect({frame.rgb.data(), frame.width, frame.height});
-    const auto want = BoxDetector(config).detect({frame.rgb.data(), frame.width, frame.height});
+    std::vector<ImageBox> want;
+    std::thread([&] { want = BoxDetector(config).detect({frame.rgb.data(), frame.width, frame.height}); }).join();
     ASSERT_EQ(got.size(), want.size()) << frame.width << " x " << frame.height;
     for (std::size_t i = 0; i < got.size(); ++i) {
       EXPECT_EQ(got[i].score, want[i].score);

@@ -39,6 +39,7 @@ BENCHMARK(BM_DetectAndLocate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Re
 
 // N detectors of the committed model taking frames in turn on one thread, as the drones' do in a
 // simulator process: the per-frame time against N = 1 is what their memory costs in the caches.
+// (Their images all lie in one place, so the grey bands are written once for all.)
 void BM_DetectorsInTurn(benchmark::State& state) {
   const SceneSpec spec;
   const mpcde::sim::RgbFrame frame = render_rgb(spec, sample_scene(spec, 31337, 0));

@@ -39,8 +39,9 @@ class PortableNet {
   // input_row(C, Y), kept until written again (by any net of the model on the thread).
   float* input_row(int channel, int y);
   const std::vector<float>& forward();
-  // A number kept with the input rows, -1 at first: a caller that writes only part of the input
-  // notes there what the rest holds.
+  // A number kept with the input rows, -1 at first and after forward(input): a caller that
+  // writes only part of the input notes there what the rest holds (and one that writes rows
+  // otherwise sets it back to -1).
   int64_t& input_tag();
   const std::vector<int>& output_shape() const;
 
