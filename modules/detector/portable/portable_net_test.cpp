@@ -102,8 +102,8 @@ TEST(PortableNet, TwoConvolutionsAreTheirFloatSumsToTheBitAcrossRepeatedRows) {
 }
 
 // Winograd's F(2 x 2, 3 x 3) as Lavin and Gray write it, in float in the order conv_kernel.hpp
-// states: per 2 x 2 tile, V = B^T d B of the padded 4 x 4 patch (B^T d first); U = G g G^T in
-// double, then float; M = the sum from zero over input channels of U V, channel after channel;
+// states: per 2 x 2 tile, V = B^T d B of the padded 4 x 4 patch (B^T d first); U = G g G^T,
+// rounded to float; M = the sum from zero over input channels of U V, channel after channel;
 // Y = A^T M A (A^T M first), plus the bias. [out_channels][size][size], for stride 1, padding 1.
 std::vector<float> winograd_sums(const Conv& c, int size, const std::vector<float>& w, const std::vector<float>& b,
                                  const std::vector<float>& x) {
@@ -133,16 +133,15 @@ std::vector<float> winograd_sums(const Conv& c, int size, const std::vector<floa
         float M[4][4] = {};
         for (int ch = 0; ch < c.in_channels; ++ch) {
           const float* g = &w[(std::size_t(m) * c.in_channels + ch) * 9];
-          double Gg[4][3] = {};
-          for (int r = 0; r < 4; ++r) {
-            for (int k = 0; k < 3; ++k) {
-              for (int j = 0; j < 3; ++j) Gg[r][k] += G[r][j] * g[j * 3 + k];
-            }
-          }
           for (int r = 0; r < 4; ++r) {
             for (int q = 0; q < 4; ++q) {
+              // U[r][q] = sum over j, k of G[r][j] g[j][k] G[q][k]: nine floats in quarters and
+              // halves, exact in double unless their magnitudes lie 2^25 apart (not these
+              // weights), so the same in any order.
               double u = 0;
-              for (int k = 0; k < 3; ++k) u += Gg[r][k] * G[q][k];
+              for (int j = 0; j < 3; ++j) {
+                for (int k = 0; k < 3; ++k) u += G[r][j] * G[q][k] * g[j * 3 + k];
+              }
               M[r][q] += float(u) * V[ch][4 * r + q];
             }
           }
