@@ -543,12 +543,16 @@ struct PortableNet::Impl {
     }
   }
 
-  // The run of tiles of a band of `rows` output rows (every band's but the last: the fullest).
-  static long band_run(const Step& step, int rows = 0) {
-    ConvShape band = step.conv;
-    band.out_height = rows > 0 ? rows : std::min(2 * step.band_rows, step.conv.out_height);
-    return portable::tile_run(band);
+  // The band of output rows from `row` on: up to band_rows rows of tiles, and the input under them.
+  static ConvShape band_of(const Step& step, const ConvShape& s, int row) {
+    ConvShape band = s;
+    band.out_height = std::min(2 * step.band_rows, s.out_height - row);
+    band.in_height = band.out_height + 2;
+    return band;
   }
+
+  // The run of tiles of the first band, the fullest.
+  static long band_run(const Step& step) { return portable::tile_run(band_of(step, step.conv, 0)); }
 
   // s: the convolution with its input's and output's strides; source and out at their first
   // value. A band of rows of tiles at a time, so that its transformed values and sums stay in the
@@ -558,9 +562,7 @@ struct PortableNet::Impl {
     if (long(frame.transformed.size()) < 16 * most * s.in_channels) frame.transformed.resize(16 * most * s.in_channels);
     if (long(frame.products.size()) < 16 * most * s.out_channels) frame.products.resize(16 * most * s.out_channels);
     for (int row = 0; row < s.out_height; row += 2 * step.band_rows) {
-      ConvShape band = s;
-      band.out_height = std::min(2 * step.band_rows, s.out_height - row);
-      band.in_height = band.out_height + 2;
+      const ConvShape band = band_of(step, s, row);
       const long run = portable::tile_run(band);
       const long v_plane = run * s.in_channels, m_plane = run * s.out_channels;
       kernels.winograd_input(band, source + row * s.in_row, frame.transformed.data(), v_plane);
