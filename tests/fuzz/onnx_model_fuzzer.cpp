@@ -1,13 +1,14 @@
 // libFuzzer harness of the detector's portable engine: the input's first byte picks the input
 // size (8 to 22 pixels), the rest is an ONNX model's bytes. A model that loads is run once on
 // each kernel build the CPU has. Besides the sanitizers' findings it aborts when a loaded model's
-// output does not fill its shape, or when the builds' outputs differ in any bit (the engine's
-// promise: the same boxes on every CPU). `fuzz_onnx_model --write-seeds DIR` writes its
-// starting corpus: the small models of the engine's tests.
+// output does not fill its shape, or when the builds' outputs differ in any bit but a NaN's
+// payload (the engine's promise: the same boxes on every CPU). `fuzz_onnx_model --write-seeds
+// DIR` writes its starting corpus: the small models of the engine's tests.
 #include "mpcde/detector/portable_net.hpp"
 #include "seed_corpus.hpp"
 #include "mpcde/detector/testing/onnx_models.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -22,6 +23,14 @@ using namespace mpcde::detector;
 [[noreturn]] void fail(const std::string& what) {
   std::fprintf(stderr, "fuzz onnx_model: %s\n", what.c_str());
   std::abort();
+}
+
+// The builds' promise is every number to the bit. A NaN's bits are not one of them: where two
+// NaNs meet, IEEE 754 lets the result carry either's payload, so the order of the operands the
+// compiler picks decides it, and no decision downstream reads a payload.
+bool same_bits_or_both_nan(float a, float b) {
+  if (std::isnan(a) && std::isnan(b)) return true;
+  return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
 void write_seeds(const std::string& dir) {
@@ -64,8 +73,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   }
   for (const auto& out : outputs) {
-    if (std::memcmp(out.data(), outputs[0].data(), out.size() * sizeof(float)) != 0) {
-      fail("kernel builds whose outputs differ");
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      if (!same_bits_or_both_nan(out[k], outputs[0][k])) fail("kernel builds whose outputs differ");
     }
   }
   return 0;
