@@ -263,6 +263,9 @@ struct PortableNet::Impl {
     const auto it = by_name.find(graph.output(0).name());
     if (it == by_name.end()) fail("output '" + graph.output(0).name() + "' is not computed");
     output = it->second;
+    // A detector's output is computed from the image; these are not, and the frame keeps no copy of them.
+    if (values[output].constant) fail("output '" + graph.output(0).name() + "' is a constant, not computed from the input");
+    if (output == input) fail("output '" + graph.output(0).name() + "' is the input itself");
     fuse_relus();
     lay_out_activations();
   }

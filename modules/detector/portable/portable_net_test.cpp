@@ -356,6 +356,16 @@ TEST(PortableNet, RefusesWhatItDoesNotRunSayingWhat) {
   // Activations past the engine's limit.
   EXPECT_NE(load_error(bytes, 4096).find("needs more than"), std::string::npos) << load_error(bytes, 4096);
 
+  // Outputs not computed from the image: a weight, the image itself.
+  onnx::ModelProto weights_out = test_models::one_conv({3, 4, 3, 1, 1}, w, b);
+  weights_out.mutable_graph()->mutable_output(0)->set_name("w");
+  EXPECT_NE(load_error(bytes_of(weights_out)).find("output 'w' is a constant"), std::string::npos)
+      << load_error(bytes_of(weights_out));
+  onnx::ModelProto image_out = test_models::one_conv({3, 4, 3, 1, 1}, w, b);
+  image_out.mutable_graph()->mutable_output(0)->set_name("x");
+  EXPECT_NE(load_error(bytes_of(image_out)).find("output 'x' is the input itself"), std::string::npos)
+      << load_error(bytes_of(image_out));
+
   // A padding so wide that the padded input would take 1.2 GB, for a strided output of 3 x 3.
   const std::string padded = bytes_of(test_models::one_conv({3, 4, 3, 4096, 5000}, w, b));
   EXPECT_NE(load_error(padded).find("its padded input needs more than"), std::string::npos) << load_error(padded);
