@@ -2,14 +2,22 @@
 # the seeded forest generator, depth and RGB cameras by ray casting, and the observed area S_obs.
 find_package(box2d REQUIRED)
 
+# The camera's value noise, one source built per instruction set (mpcde/cpu_build), without
+# floating-point exception flags as the camera (below).
+mpcde_add_cpu_builds(mpcde_sim_noise SOURCES src/noise_kernel.cpp)
+foreach(build IN LISTS MPCDE_CPU_BUILDS)
+  target_compile_options(mpcde_sim_noise_${build} PRIVATE -fno-trapping-math)
+endforeach()
+
 add_library(mpcde_sim_world
+  ${mpcde_sim_noise_OBJECTS}
   src/camera.cpp
   src/forest.cpp
   src/observed_area.cpp
   src/prism_geometry.cpp
   src/world.cpp)
 target_include_directories(mpcde_sim_world PUBLIC include PRIVATE src)
-target_link_libraries(mpcde_sim_world PUBLIC Eigen3::Eigen PRIVATE box2d::box2d mpcde_geometry)
+target_link_libraries(mpcde_sim_world PUBLIC Eigen3::Eigen mpcde_cpu_build PRIVATE box2d::box2d mpcde_geometry)
 # The camera reads no floating-point exception flags; without them GCC vectorises its loops of
 # selects (fast_atan2), which it would not otherwise, and every value stays the same.
 # (-fno-math-errno is not for this library: it lets GCC rewrite observed_area.cpp's cos(atan(x))
@@ -18,6 +26,8 @@ set_source_files_properties(src/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-trapp
 
 mpcde_add_test(sim_world_test
   SOURCES test/world_test.cpp test/forest_test.cpp test/camera_test.cpp test/observed_area_test.cpp
+          test/noise_kernel_test.cpp
   LIBS mpcde_sim_world)
+target_include_directories(sim_world_test PRIVATE src)
 
 mpcde_add_benchmark(sim_world_bench SOURCES bench/world_bench.cpp LIBS mpcde_sim_world)

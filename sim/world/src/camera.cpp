@@ -2,6 +2,7 @@
 
 #include "mpcde/geometry/camera_model.hpp"
 #include "mpcde/sim/portable_random.hpp"
+#include "noise_kernel.hpp"
 #include "prism_geometry.hpp"
 
 #include <algorithm>
@@ -270,45 +271,11 @@ class Gaussian {
 // ---------------------------------------------------------------------------------------------
 // RGB shading.
 
-// Hash of a lattice point to [0, 1); one multiply-xorshift round is plenty for texture.
-double lattice(int64_t x, int64_t y, uint64_t seed) {
-  uint64_t h = seed ^ (uint64_t(x) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(y) * 0xC2B2AE3D27D4EB4Full);
-  h ^= h >> 32, h *= 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
-  return double(h >> 11) * 0x1.0p-53;
-}
-
-// floor() inline: without SSE4.1 std::floor is a library call, and noise needs two per lookup.
+// floor() inline: without SSE4.1 std::floor is a library call.
 int64_t floor_int(double x) {
   const int64_t i = int64_t(x);
   return i - (x < double(i));
 }
-
-// Smooth value noise in [0, 1). With `period` > 0 it wraps x (seamless around a cylinder) and
-// needs 0 <= x < period. It keeps the corners of the last lattice cell it was asked in:
-// neighbouring pixels mostly fall in the same one, and the four hashes were most of its cost.
-class ValueNoise {
- public:
-  double operator()(double x, double y, uint64_t seed, int64_t period = 0) {
-    const int64_t x0 = floor_int(x), y0 = floor_int(y), y1 = y0 + 1;
-    const int64_t x1 = x0 + 1 == period ? 0 : x0 + 1;
-    if (!(known_ && seed == seed_ && x0 == x0_ && x1 == x1_ && y0 == y0_)) {
-      a_ = lattice(x0, y0, seed), b_ = lattice(x1, y0, seed);
-      c_ = lattice(x0, y1, seed), d_ = lattice(x1, y1, seed);
-      known_ = true, seed_ = seed, x0_ = x0, x1_ = x1, y0_ = y0;
-    }
-    const double fx = double(x0), fy = double(y0);
-    auto smooth = [](double s) { return s * s * (3 - 2 * s); };
-    const double sx = smooth(x - fx), sy = smooth(y - fy);
-    const double bottom = a_ + sx * (b_ - a_), top = c_ + sx * (d_ - c_);
-    return bottom + sy * (top - bottom);
-  }
-
- private:
-  bool known_ = false;
-  uint64_t seed_ = 0;
-  int64_t x0_ = 0, x1_ = 0, y0_ = 0;
-  double a_ = 0, b_ = 0, c_ = 0, d_ = 0;
-};
 
 // atan2 to ~1e-5 rad, several times cheaper than std::atan2: texture coordinates only.
 // Selects rather than branches, so that a loop of it vectorises.
@@ -335,12 +302,13 @@ const Eigen::Vector3d kAccents[] = {{0.90, 0.15, 0.10}, {0.95, 0.55, 0.05}, {0.2
 
 class Shader {
  public:
-  Shader(const Appearance& a, const World& world) : a_(a), obstacles_(world.obstacles()), light_(a.light_direction.normalized()) {
+  Shader(const Appearance& a, const World& world, const noise::Kernels& kernels)
+      : a_(a), obstacles_(world.obstacles()), light_(a.light_direction.normalized()), kernels_(kernels) {
     for (std::size_t k = 0; k < obstacles_.size(); ++k) {
       const Prism& prism = obstacles_[k];
       Bark b;
       b.seed = a_.texture_seed + uint64_t(k) * 0x9E3779B97F4A7C15ull;
-      b.tone = 0.8 + 0.4 * lattice(int64_t(k), 0, a_.texture_seed);
+      b.tone = 0.8 + 0.4 * noise::lattice(int64_t(k), 0, a_.texture_seed);
       const double girth = 2 * M_PI * prism.radius;
       b.coarse = std::max<int64_t>(3, int64_t(9 * girth + 0.5));
       b.fine = std::max<int64_t>(3, int64_t(25 * girth + 0.5));
@@ -348,30 +316,107 @@ class Shader {
     }
   }
 
-  // `turn`: turns() of the pixel, read on a trunk's side.
-  Eigen::Vector3d operator()(const RayHit& world, const DroneHit& drone, const Eigen::Vector3d& d,
-                             const std::vector<DroneInView>& drones, double turn) const {
-    if (drone.drone >= 0) {
-      const Eigen::Vector3d& n = drone.normal;
-      Eigen::Vector3d c = lit(drone_albedo(quadrotor()[drone.part].material, drones[drone.drone].body->id), n);
-      // A plastic highlight helps the shape read at a few pixels.
-      const double n_dot_h = n.dot((light_ - d).normalized());
-      if (n_dot_h > 0 && n.dot(light_) > 0) {
-        const double p8 = std::pow(n_dot_h, 8);  // exponent 24
-        c += Eigen::Vector3d::Constant(0.25 * p8 * p8 * p8);
-      }
-      return fog(c, drone.t);
+  // Room for a row's shading, reused from row to row.
+  struct Scratch {
+    std::vector<int> pixel;                     // turns(): the pixels on a trunk's side
+    std::vector<double> dy, dx, gathered, turn;
+    std::vector<double> x, y, noise;            // the row's noise queries and their values
+    std::vector<uint64_t> seed;
+    std::vector<int64_t> period;
+    long asked = 0;
+
+    // Room for `most` queries, none asked.
+    void clear(long most) {
+      for (auto* v : {&x, &y, &noise}) v->resize(std::size_t(most));
+      seed.resize(std::size_t(most)), period.resize(std::size_t(most));
+      asked = 0;
     }
-    if (world.surface == RayHit::Surface::kNone || world.surface == RayHit::Surface::kCeiling) return sky(d);
-    if (world.surface == RayHit::Surface::kFloor) return fog(lit(floor_albedo(world.point), world.normal), world.distance);
-    return fog(lit(bark_albedo(world, turn), world.normal), world.distance);
+    void ask(double qx, double qy, uint64_t qseed, int64_t qperiod = 0) {
+      x[asked] = qx, y[asked] = qy, seed[asked] = qseed, period[asked] = qperiod;
+      ++asked;
+    }
+  };
+
+  // The colours of a row's `count` pixels, from their world and drone hits and rays d: first the
+  // row's turns and noise queries, then the noise of them all at once (noise_kernel.hpp), then
+  // each pixel's colour.
+  void shade_row(const RayHit* world, const DroneHit* drone, const Eigen::Vector3d* d,
+                 const std::vector<DroneInView>& drones, int count, Scratch& scratch, Eigen::Vector3d* colour) const {
+    scratch.turn.resize(std::size_t(count));
+    turns(world, count, scratch, scratch.turn.data());
+    scratch.clear(2 * long(count));  // a pixel asks two at most
+    for (int i = 0; i < count; ++i) ask_noise(texture_of(world[i], drone[i]), world[i], scratch.turn[i], scratch);
+    kernels_.value_noise(scratch.asked, {scratch.x.data(), scratch.y.data(), scratch.seed.data(), scratch.period.data()},
+                         scratch.noise.data());
+    const double* noise = scratch.noise.data();
+    for (int i = 0; i < count; ++i) {
+      const Texture texture = texture_of(world[i], drone[i]);
+      colour[i] = texture == Texture::kNone ? untextured(drone[i], d[i], drones)
+                                            : fog(lit(albedo(texture, world[i], noise), world[i].normal), world[i].distance);
+      noise += queries_of(texture);
+    }
   }
 
-  // Room for turns(), reused from row to row.
-  struct Scratch {
-    std::vector<int> pixel;
-    std::vector<double> dy, dx, gathered;
-  };
+ private:
+  // The textured surfaces, by the noise they read.
+  enum class Texture { kNone, kFloor, kBarkTop, kBarkAround, kBarkAlong };
+
+  Texture texture_of(const RayHit& world, const DroneHit& drone) const {
+    if (drone.drone >= 0) return Texture::kNone;
+    if (world.surface == RayHit::Surface::kFloor) return Texture::kFloor;
+    if (world.surface != RayHit::Surface::kObstacle) return Texture::kNone;
+    if (top_or_bottom(world.normal)) return Texture::kBarkTop;
+    return on_trunk_side(world) ? Texture::kBarkAround : Texture::kBarkAlong;
+  }
+
+  static int queries_of(Texture texture) {
+    return texture == Texture::kNone ? 0 : texture == Texture::kFloor || texture == Texture::kBarkTop ? 1 : 2;
+  }
+
+  // The noise a textured hit reads. Bark: streaks long in height, short around the trunk, at a
+  // coarse and a fine scale. `turn`: the hit's turns(), read on a trunk's side.
+  void ask_noise(Texture texture, const RayHit& hit, double turn, Scratch& scratch) const {
+    const Eigen::Vector3d& p = hit.point;
+    if (texture == Texture::kNone) return;
+    if (texture == Texture::kFloor) return scratch.ask(3 * p.x(), 3 * p.y(), a_.texture_seed);
+    const Bark& bark = bark_[hit.obstacle];
+    if (texture == Texture::kBarkTop) return scratch.ask(9 * p.x(), 9 * p.y(), bark.seed);
+    if (texture == Texture::kBarkAround) {
+      scratch.ask(turn * bark.coarse, 0.7 * p.z(), bark.seed, bark.coarse);
+      return scratch.ask(turn * bark.fine, 2.5 * p.z(), bark.seed + 1, bark.fine);
+    }
+    const Eigen::Vector3d& n = hit.normal;
+    const double along = p.x() * -n.y() + p.y() * n.x();
+    scratch.ask(9 * along, 0.7 * p.z(), bark.seed);
+    scratch.ask(25 * along, 2.5 * p.z(), bark.seed + 1);
+  }
+
+  // A textured hit's albedo from its noise, queries_of(texture) values from `noise` on.
+  Eigen::Vector3d albedo(Texture texture, const RayHit& hit, const double* noise) const {
+    if (texture == Texture::kFloor) {
+      const Eigen::Vector3d& p = hit.point;
+      const int64_t cell = floor_int(p.x() / a_.floor_tile_m) + floor_int(p.y() / a_.floor_tile_m);
+      const double grain = noise[0] - 0.5;
+      return ((cell & 1) ? a_.floor_a : a_.floor_b) * (1 + 1.2 * a_.texture_contrast * grain);
+    }
+    const double grain = texture == Texture::kBarkTop ? noise[0] : 0.65 * noise[0] + 0.35 * noise[1];
+    return a_.obstacle_base * bark_[hit.obstacle].tone * (1 + 3 * a_.texture_contrast * (grain - 0.5));
+  }
+
+  // Drones, the sky and the ceiling (painted as sky).
+  Eigen::Vector3d untextured(const DroneHit& drone, const Eigen::Vector3d& d,
+                             const std::vector<DroneInView>& drones) const {
+    if (drone.drone < 0) return sky(d);
+    const Eigen::Vector3d& n = drone.normal;
+    Eigen::Vector3d c = lit(drone_albedo(quadrotor()[drone.part].material, drones[drone.drone].body->id), n);
+    // A plastic highlight helps the shape read at a few pixels.
+    const double n_dot_h = n.dot((light_ - d).normalized());
+    if (n_dot_h > 0 && n.dot(light_) > 0) {
+      const double p8 = std::pow(n_dot_h, 8);  // exponent 24
+      c += Eigen::Vector3d::Constant(0.25 * p8 * p8 * p8);
+    }
+    return fog(c, drone.t);
+  }
 
   // turn[i]: where pixel i's hit lies around its trunk (turn_of), for each pixel on a trunk's
   // side; the row's such pixels gathered, so that one loop over them vectorises. Other pixels'
@@ -394,7 +439,6 @@ class Shader {
     for (int k = 0; k < n; ++k) turn[scratch.pixel[k]] = out[k];
   }
 
- private:
   Eigen::Vector3d sky(const Eigen::Vector3d& d) const {
     Eigen::Vector3d c = a_.sky_horizon + std::sqrt(std::max(0.0, d.z())) * (a_.sky_top - a_.sky_horizon);
     const double s = std::max(0.0, d.dot(light_));
@@ -403,38 +447,12 @@ class Shader {
     return c + 0.25 * halo * Eigen::Vector3d(1.0, 0.9, 0.7);
   }
 
-  Eigen::Vector3d floor_albedo(const Eigen::Vector3d& p) const {
-    const int64_t cell = floor_int(p.x() / a_.floor_tile_m) + floor_int(p.y() / a_.floor_tile_m);
-    const double grain = floor_noise_(3 * p.x(), 3 * p.y(), a_.texture_seed) - 0.5;
-    return ((cell & 1) ? a_.floor_a : a_.floor_b) * (1 + 1.2 * a_.texture_contrast * grain);
-  }
-
   static bool top_or_bottom(const Eigen::Vector3d& normal) { return std::abs(normal.z()) > 0.5; }
 
-  // A hit on a cylinder's side: where bark_albedo() reads the turn around the trunk.
+  // A hit on a cylinder's side: where the bark reads the turn around the trunk.
   bool on_trunk_side(const RayHit& hit) const {
     return hit.surface == RayHit::Surface::kObstacle && !top_or_bottom(hit.normal) &&
            obstacles_[hit.obstacle].shape == Prism::Shape::kCylinder;
-  }
-
-  // Bark: streaks long in height, short around the trunk, and a tone per obstacle. `turn`: the
-  // hit's turns(), read on a trunk's side.
-  Eigen::Vector3d bark_albedo(const RayHit& hit, double turn) const {
-    const Eigen::Vector3d& p = hit.point;
-    const Eigen::Vector3d& n = hit.normal;
-    const Bark& bark = bark_[hit.obstacle];
-    const uint64_t seed = bark.seed;
-    double grain;
-    if (top_or_bottom(n)) {
-      grain = top_noise_(9 * p.x(), 9 * p.y(), seed);
-    } else if (on_trunk_side(hit)) {
-      grain = 0.65 * coarse_noise_(turn * bark.coarse, 0.7 * p.z(), seed, bark.coarse) +
-              0.35 * fine_noise_(turn * bark.fine, 2.5 * p.z(), seed + 1, bark.fine);
-    } else {
-      const double along = p.x() * -n.y() + p.y() * n.x();
-      grain = 0.65 * coarse_noise_(9 * along, 0.7 * p.z(), seed) + 0.35 * fine_noise_(25 * along, 2.5 * p.z(), seed + 1);
-    }
-    return a_.obstacle_base * bark.tone * (1 + 3 * a_.texture_contrast * (grain - 0.5));
   }
 
   static Eigen::Vector3d drone_albedo(Material m, int id) {
@@ -468,11 +486,18 @@ class Shader {
   const Appearance& a_;
   const std::vector<Prism>& obstacles_;
   Eigen::Vector3d light_;
+  const noise::Kernels& kernels_;
   std::vector<Bark> bark_;  // per obstacle
-  // One per kind of surface, so that each keeps its last lattice cell (a Shader shades one frame,
-  // on one thread).
-  mutable ValueNoise floor_noise_, top_noise_, coarse_noise_, fine_noise_;
 };
+
+const noise::Kernels& noise_kernels_of(cpu_build::Build build) {
+  switch (build) {
+    case cpu_build::Build::kBaseline: return noise::kernels_baseline;
+    case cpu_build::Build::kAvx2: return noise::kernels_avx2;
+    case cpu_build::Build::kAvx512: return noise::kernels_avx512;
+  }
+  return noise::kernels_baseline;
+}
 
 uint8_t to_byte(double c) { return uint8_t(std::clamp(c, 0.0, 1.0) * 255 + 0.5); }
 
@@ -536,7 +561,7 @@ Appearance Appearance::random(uint64_t seed) {
   return a;
 }
 
-CameraRenderer::CameraRenderer(CameraSpec spec) : spec_(spec) {
+CameraRenderer::CameraRenderer(CameraSpec spec, cpu_build::Build build) : spec_(spec), build_(build) {
   const bool ok = spec.hfov_deg > 0 && spec.hfov_deg < 180 && spec.vfov_deg > 0 && spec.vfov_deg < 180 &&
                   spec.width > 0 && spec.height > 0 && spec.min_range_m >= 0 &&
                   spec.max_range_m > spec.min_range_m && std::isfinite(spec.max_range_m) &&
@@ -589,7 +614,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
   const Intrinsics K = intrinsics_of(spec_, width, height);
   const double reach = kFogCutoff * appearance.fog_distance_m;  // beyond, everything is fog colour
   const FrameTracer tracer(world, drones, camera_pose, K, reach);
-  const Shader shade(appearance, world);
+  const Shader shade(appearance, world, noise_kernels_of(build_));
 
   struct Tally {
     int visible = 0, total = 0;
@@ -606,7 +631,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
   const std::vector<double> t_max(static_cast<std::size_t>(width), reach);
   std::vector<RayHit> world_hits(static_cast<std::size_t>(width));
   std::vector<DroneHit> drone_hits(static_cast<std::size_t>(width));
-  std::vector<double> turn(static_cast<std::size_t>(width));
+  std::vector<Eigen::Vector3d> colours(static_cast<std::size_t>(width));
   Shader::Scratch scratch;
   for (int j = 0; j < height; ++j) {
     for (int i = 0; i < width; ++i) {
@@ -614,7 +639,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
       rays[i] = tracer.ray(i, j, axial);
     }
     tracer.trace_row(j, rays.data(), t_max.data(), world_hits.data(), drone_hits.data(), [&](int k) { ++tally[k].total; });
-    shade.turns(world_hits.data(), width, scratch, turn.data());
+    shade.shade_row(world_hits.data(), drone_hits.data(), rays.data(), tracer.drones(), width, scratch, colours.data());
     for (int i = 0; i < width; ++i) {
       const DroneHit& drone = drone_hits[i];
       if (drone.drone >= 0) {
@@ -622,7 +647,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
         ++t.visible;
         t.i0 = std::min(t.i0, i), t.i1 = std::max(t.i1, i), t.j0 = std::min(t.j0, j), t.j1 = std::max(t.j1, j);
       }
-      const Eigen::Vector3d c = shade(world_hits[i], drone, rays[i], tracer.drones(), turn[i]);
+      const Eigen::Vector3d& c = colours[i];
       uint8_t* out = &frame.rgb[(std::size_t(j) * width + i) * 3];
       out[0] = to_byte(c.x()), out[1] = to_byte(c.y()), out[2] = to_byte(c.z());
     }

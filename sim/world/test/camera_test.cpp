@@ -223,5 +223,21 @@ TEST(Camera, AppearanceRandomIsSeeded) {
   EXPECT_NE(one.rgb, two.rgb);
 }
 
+// Every surface the shading textures (floor, trunk sides and tops, a box's flat sides), the sky
+// and drones: each instruction-set build of the shading's noise paints the same bytes.
+TEST(Camera, EveryBuildPaintsTheSameImage) {
+  const World world(kBounds, {make_cylinder({3, 0.5}, 0.3, 0, 1.2), make_cylinder({5, -1.5}, 0.5, 0, 3),
+                              make_box({6, 2}, {1.0, 0.6}, 0.4, 0, 2.5)});
+  const std::vector<DroneBody> drones = {drone_at(1, {2, -0.4, 1.5}), drone_at(2, {4, 1.2, 1.8})};
+  const Eigen::Isometry3d eye = camera_at({0, 0, 1.9}, 0.1);
+  const Appearance appearance = Appearance::random(3);
+  const RgbFrame baseline =
+      CameraRenderer(noiseless(), cpu_build::Build::kBaseline).render_rgb(world, drones, eye, appearance, 320, 240);
+  for (cpu_build::Build build : cpu_build::builds_here()) {
+    const RgbFrame frame = CameraRenderer(noiseless(), build).render_rgb(world, drones, eye, appearance, 320, 240);
+    EXPECT_EQ(frame.rgb, baseline.rgb) << cpu_build::build_name(build);
+  }
+}
+
 }  // namespace
 }  // namespace mpcde::sim

@@ -5,6 +5,7 @@
 // u = fx x/z + cx, v = fy y/z + cy, and pixel column i covers u in [i, i+1) (centre i + 0.5).
 #pragma once
 
+#include "mpcde/cpu_build/cpu_build.hpp"
 #include "mpcde/sim/world.hpp"
 
 #include <Eigen/Geometry>
@@ -86,8 +87,9 @@ struct RgbFrame {
 // Stateless between calls: one renderer may serve every drone, from several threads at once.
 class CameraRenderer {
  public:
-  // Throws std::invalid_argument on a malformed spec.
-  explicit CameraRenderer(CameraSpec spec);
+  // Throws std::invalid_argument on a malformed spec. `build`: the instruction set of the RGB
+  // shading's noise (mpcde/cpu_build; every build gives the same image).
+  explicit CameraRenderer(CameraSpec spec, cpu_build::Build build = cpu_build::chosen_build());
 
   // Per pixel: the nearest of world and drones; its z-depth d gets noise N(0, (k d^2)^2) and the
   // pixel drops out with dropout_probability; 0 unless both the true and the noisy depth lie in
@@ -106,6 +108,7 @@ class CameraRenderer {
 
  private:
   CameraSpec spec_;
+  cpu_build::Build build_;
 };
 
 }  // namespace mpcde::sim
