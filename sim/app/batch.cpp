@@ -399,11 +399,13 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
   std::fprintf(stderr, "batch %s: %zu runs, %zu done before, %zu to run%s on %d cores\n",
                suite.name.c_str(), jobs.size(), done_before, pending.size(), shard.c_str(),
                options.cores);
-  // Each run may use twice its share of the cores: while every slot runs, the threads take turns
-  // on the cores at little cost; at a suite's end, the last runs spread over the cores the
-  // finished ones leave idle (swarm_speed's six runs on 2 cores: 108 -> 105 s).
+  // A run takes one thread while other runs wait for a slot: threads of runs that take turns on
+  // the cores cost CPU time (two six-drone runs side by side on 2 cores: 2.3 % more each on 2
+  // threads than on 1). The last runs may use twice their share of the cores, so that at a
+  // suite's end they spread over the cores the finished ones leave idle (swarm_speed's six runs
+  // on 2 cores: 108 -> 105 s).
   const int cores = std::max(1, int(std::thread::hardware_concurrency()));
-  const int threads_per_run = std::clamp(2 * cores / options.cores, 1, cores);
+  const int tail_threads = std::clamp(2 * cores / options.cores, 1, cores);
   const auto started = std::chrono::steady_clock::now();
   std::map<pid_t, const Job*> running;
   std::size_t next = 0, finished = 0;
@@ -411,6 +413,7 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
   while (next < pending.size() || !running.empty()) {
     while (next < pending.size() && int(running.size()) < options.cores) {
       const Job& job = pending[next++];
+      const int threads = pending.size() - next >= std::size_t(options.cores) ? 1 : tail_threads;
       fs::create_directories(job.dir);
       fs::remove(job.dir / "result.json");  // of other inputs, or none: the folder is this run's now
       std::string scenario = suite.scenario_path;
@@ -420,7 +423,7 @@ int run_batch(const Suite& suite, const BatchOptions& options) {
       }
       std::vector<std::string> argv = {options.mpcde_bin, "run", scenario, "--seed",
                                        std::to_string(job.seed), "--out", job.dir.string(), "--threads",
-                                       std::to_string(threads_per_run)};
+                                       std::to_string(threads)};
       for (const auto& o : job.variant->overrides) {
         argv.push_back("--set");
         argv.push_back(o);
