@@ -23,7 +23,8 @@ set(MPCDE_CPU_BUILD_FLAGS_avx512 -mavx512f CACHE INTERNAL "")
 # mpcde_add_cpu_builds(NAME SOURCES ...): the sources compiled once per build, into
 # object libraries NAME_<build> with MPCDE_CPU_BUILD=<build> defined (for the sources to name
 # their entry points) and that build's flags; NAME_OBJECTS, in the caller's scope, lists the
-# objects of all builds.
+# objects of all builds. The test cpu_build.NAME.shares_no_code checks that each object defines
+# its Kernels table and nothing else another file could call (check_shared_code.sh).
 function(mpcde_add_cpu_builds name)
   cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
   set(objects)
@@ -35,6 +36,8 @@ function(mpcde_add_cpu_builds name)
     list(APPEND objects $<TARGET_OBJECTS:${name}_${build}>)
   endforeach()
   set(${name}_OBJECTS ${objects} PARENT_SCOPE)
+  add_test(NAME cpu_build.${name}.shares_no_code
+           COMMAND ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/check_shared_code.sh ${objects} COMMAND_EXPAND_LISTS)
 endfunction()
 
 add_executable(libm_battery libm_battery_main.cpp)

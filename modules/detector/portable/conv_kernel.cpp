@@ -5,7 +5,6 @@
 #include "conv_kernel.hpp"
 
 #include <cstring>
-#include <vector>
 
 #define MPCDE_CONV_NAME(build) MPCDE_CONV_PASTE(kernels_, build)
 #define MPCDE_CONV_PASTE(a, b) a##b
@@ -134,15 +133,18 @@ void conv(const ConvShape& s, const float* input, const float* weights, const fl
 
 // The loops run along a row or a plane, so that the compiler vectorises them at the build's
 // width.
-void winograd_input(const ConvShape& s, const float* input, float* transformed, long plane) {
+void winograd_input(const ConvShape& s, const float* input, float* transformed, long plane, float* scratch) {
   const int tiles_y = s.out_height / 2, pitch = tile_pitch(s), width = 2 * pitch;  // width: the patches' columns
   const long run = tile_run(s), tiles = long(tiles_y) * pitch;
-  std::vector<float> scratch(4 * (std::size_t(tiles_y) * width + 2));  // B^T d, 2 columns past the last tile
+  // B^T d: four rows of the patches' columns, each with 2 columns past the last tile, which the
+  // unstored tile at the end reads (zeros, not whatever the scratch held: no denormals).
+  const long row_plane = long(tiles_y) * width + 2;
+  for (int r = 1; r <= 4; ++r) scratch[r * row_plane - 2] = scratch[r * row_plane - 1] = 0;
   for (int c = 0; c < s.in_channels; ++c) {
-    float* __restrict t0 = scratch.data();
-    float* __restrict t1 = t0 + (tiles_y * width + 2);
-    float* __restrict t2 = t1 + (tiles_y * width + 2);
-    float* __restrict t3 = t2 + (tiles_y * width + 2);
+    float* __restrict t0 = scratch;
+    float* __restrict t1 = t0 + row_plane;
+    float* __restrict t2 = t1 + row_plane;
+    float* __restrict t3 = t2 + row_plane;
     for (int ty = 0; ty < tiles_y; ++ty) {  // a row of tiles at a time
       const float* __restrict d0 = input + c * s.in_plane + 2 * ty * s.in_row;
       const float* __restrict d1 = d0 + s.in_row;
@@ -221,10 +223,10 @@ void winograd_sums(const ConvShape& s, const float* transformed, long transforme
   }
 }
 
-void winograd_output(const ConvShape& s, const float* products, long plane, const float* bias, float* output) {
+void winograd_output(const ConvShape& s, const float* products, long plane, const float* bias, float* output,
+                     float* scratch) {
   const int tiles_y = s.out_height / 2, tiles_x = s.out_width / 2, pitch = tile_pitch(s);
   const long run = tile_run(s), tiles = long(tiles_y) * pitch;
-  std::vector<float> scratch(8 * std::size_t(tiles));
   for (int m = 0; m < s.out_channels; ++m) {
     const float b = bias[m];
     const float* p = products + m * run;
@@ -233,13 +235,13 @@ void winograd_output(const ConvShape& s, const float* products, long plane, cons
       const float* __restrict m1 = m0 + 4 * plane;
       const float* __restrict m2 = m1 + 4 * plane;
       const float* __restrict m3 = m2 + 4 * plane;
-      float* __restrict top = scratch.data() + q * tiles;
+      float* __restrict top = scratch + q * tiles;
       float* __restrict bottom = top + 4 * tiles;
       for (long i = 0; i < tiles; ++i) top[i] = m0[i] + m1[i] + m2[i], bottom[i] = m1[i] - m2[i] - m3[i];
     }
     for (int r = 0; r < 2; ++r) {  // times A, a row of tiles at a time
       for (int ty = 0; ty < tiles_y; ++ty) {
-        const float* __restrict u0 = scratch.data() + 4 * r * tiles + ty * pitch;
+        const float* __restrict u0 = scratch + 4 * r * tiles + ty * pitch;
         const float* __restrict u1 = u0 + tiles;
         const float* __restrict u2 = u1 + tiles;
         const float* __restrict u3 = u2 + tiles;

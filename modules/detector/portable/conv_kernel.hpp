@@ -40,17 +40,32 @@ using ConvKernel = void (*)(const ConvShape& shape, const float* input, const fl
 // followed by one whose outputs are never stored (so that the loops along them run the whole
 // plane at once), in a run of a multiple of kTileRun floats, so that every build's vectors fill
 // it.
+//
+// The helpers here are static: an inline function of external linkage that a build's file did
+// not inline would be emitted there in its instructions, and the linker would pick one copy for
+// the callers of every build (cpu_build's check_shared_code.sh keeps the builds' objects free of
+// such code).
 constexpr int kTileRun = 16;
-inline int tile_pitch(const ConvShape& shape) { return shape.out_width / 2 + 1; }
-inline long tile_run(const ConvShape& shape) {
+static inline int tile_pitch(const ConvShape& shape) { return shape.out_width / 2 + 1; }
+static inline long tile_run(const ConvShape& shape) {
   const long tiles = long(shape.out_height / 2) * tile_pitch(shape);
   return (tiles + kTileRun - 1) / kTileRun * kTileRun;
+}
+// The floats of the scratch winograd_input and winograd_output take (the caller's: the builds'
+// code allocates nothing).
+static inline long winograd_input_scratch(const ConvShape& shape) {
+  return 4 * (long(shape.out_height / 2) * 2 * tile_pitch(shape) + 2);
+}
+static inline long winograd_output_scratch(const ConvShape& shape) {
+  return 8 * long(shape.out_height / 2) * tile_pitch(shape);
 }
 
 // winograd_input: V = B^T d B of every tile's 4 x 4 patch d, B^T d first, with
 // B^T = [1 0 -1 0; 0 1 1 0; 0 -1 1 0; 0 1 0 -1]. input: as `conv` reads it (shape's strides,
-// padded); transformed: 16 planes of [in_channels][tile_run], `plane` floats apart.
-using WinogradInput = void (*)(const ConvShape& shape, const float* input, float* transformed, long plane);
+// padded); transformed: 16 planes of [in_channels][tile_run], `plane` floats apart; scratch:
+// winograd_input_scratch(shape) floats.
+using WinogradInput = void (*)(const ConvShape& shape, const float* input, float* transformed, long plane,
+                               float* scratch);
 // winograd_sums: for each of the 16 planes k and each tile t of the run, products[k][m][t] = the
 // sum over input channels c, in their order from zero, of weights[k][m][c] * transformed[k][c][t]
 // (weights: 16 planes of [out_channels][in_channels]).
@@ -58,9 +73,9 @@ using WinogradSums = void (*)(const ConvShape& shape, const float* transformed, 
                               const float* weights, float* products, long products_plane);
 // winograd_output: each tile's Y = A^T M A, A^T M first, with A^T = [1 1 1 0; 0 1 -1 -1], plus
 // the bias, then shape.relu. products: 16 planes of [out_channels][tile_run], `plane` floats
-// apart; output as `conv` writes it.
+// apart; output as `conv` writes it; scratch: winograd_output_scratch(shape) floats.
 using WinogradOutput = void (*)(const ConvShape& shape, const float* products, long plane, const float* bias,
-                                float* output);
+                                float* output, float* scratch);
 
 // One build's kernels; each element of their outputs is the same arithmetic in every build.
 struct Kernels {

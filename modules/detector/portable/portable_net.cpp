@@ -61,13 +61,13 @@ struct Value {
 };
 
 // What a run of the network writes: every activation (the input's rows among them), and the
-// convolutions' scratch but the Winograd kernels' few rows. A plan's frames are one per thread,
-// shared by the nets of that plan.
+// convolutions' scratch. A plan's frames are one per thread, shared by the nets of that plan.
 struct Frame {
   std::vector<std::vector<float>> data;    // per value: an activation's
   std::vector<std::vector<float>> padded;  // per step: its input copied into its padding, when it has no margin for it
   std::vector<int> run_of_row;             // scratch of convolve(): rows of equal input share a number
   std::vector<float> transformed, products;  // scratch of a Winograd convolution's band
+  std::vector<float> winograd_scratch;       // of its kernels' transforms
   int64_t input_tag = -1;
 };
 
@@ -564,14 +564,19 @@ struct PortableNet::Impl {
     const long most = band_run(step);
     if (long(frame.transformed.size()) < 16 * most * s.in_channels) frame.transformed.resize(16 * most * s.in_channels);
     if (long(frame.products.size()) < 16 * most * s.out_channels) frame.products.resize(16 * most * s.out_channels);
+    const ConvShape first = band_of(step, s, 0);  // the fullest band
+    const long scratch = std::max(portable::winograd_input_scratch(first), portable::winograd_output_scratch(first));
+    if (long(frame.winograd_scratch.size()) < scratch) frame.winograd_scratch.resize(scratch);
     for (int row = 0; row < s.out_height; row += 2 * step.band_rows) {
       const ConvShape band = band_of(step, s, row);
       const long run = portable::tile_run(band);
       const long v_plane = run * s.in_channels, m_plane = run * s.out_channels;
-      kernels.winograd_input(band, source + row * s.in_row, frame.transformed.data(), v_plane);
+      kernels.winograd_input(band, source + row * s.in_row, frame.transformed.data(), v_plane,
+                             frame.winograd_scratch.data());
       kernels.winograd_sums(band, frame.transformed.data(), v_plane, step.winograd_weights.data(),
                             frame.products.data(), m_plane);
-      kernels.winograd_output(band, frame.products.data(), m_plane, step.bias.data(), out + row * s.out_row);
+      kernels.winograd_output(band, frame.products.data(), m_plane, step.bias.data(), out + row * s.out_row,
+                              frame.winograd_scratch.data());
     }
   }
 

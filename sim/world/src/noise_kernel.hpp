@@ -9,13 +9,15 @@
 namespace mpcde::sim::noise {
 
 // Hash of a lattice point to [0, 1); one multiply-xorshift round is plenty for texture. Its
-// 53 bits, h >> 11, are what lattice() scales.
-inline uint64_t lattice_bits(int64_t x, int64_t y, uint64_t seed) {
+// 53 bits, h >> 11, are what lattice() scales. (Static, as every function here: an inline one of
+// external linkage that a build's file did not inline would be emitted in that build's
+// instructions for every caller; cpu_build's check_shared_code.sh.)
+static inline uint64_t lattice_bits(int64_t x, int64_t y, uint64_t seed) {
   uint64_t h = seed ^ (uint64_t(x) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(y) * 0xC2B2AE3D27D4EB4Full);
   h ^= h >> 32, h *= 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
   return h >> 11;
 }
-inline double lattice(int64_t x, int64_t y, uint64_t seed) { return double(lattice_bits(x, y, seed)) * 0x1.0p-53; }
+static inline double lattice(int64_t x, int64_t y, uint64_t seed) { return double(lattice_bits(x, y, seed)) * 0x1.0p-53; }
 
 // Noise coordinates are clamped to this magnitude, within which the kernels' floor is exact.
 constexpr double kMaxCoordinate = 0x1.0p50;
