@@ -4,6 +4,7 @@
 // done by exact bit arithmetic instead.
 #include "noise_kernel.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #define MPCDE_NOISE_NAME(build) MPCDE_NOISE_PASTE(kernels_, build)
@@ -42,9 +43,6 @@ double exact_double(uint64_t v) {
   return 2 * half + ((v & 1) ? 1.0 : 0.0);
 }
 
-// Within kMaxCoordinate (std::clamp would be a template instantiated here).
-double clamped(double x) { return x < -kMaxCoordinate ? -kMaxCoordinate : x > kMaxCoordinate ? kMaxCoordinate : x; }
-
 double corner(int64_t x, int64_t y, uint64_t seed) { return exact_double(lattice_bits(x, y, seed)) * 0x1.0p-53; }
 
 void value_noise(long count, const Queries& q, double* __restrict out) {
@@ -53,7 +51,9 @@ void value_noise(long count, const Queries& q, double* __restrict out) {
   const uint64_t* __restrict seeds = q.seed;
   const int64_t* __restrict periods = q.period;
   for (long k = 0; k < count; ++k) {
-    const double x = clamped(xs[k]), y = clamped(ys[k]);
+    // std::clamp, which GCC vectorises where it does not the same selects written out.
+    const double x = std::clamp(xs[k], -kMaxCoordinate, kMaxCoordinate);
+    const double y = std::clamp(ys[k], -kMaxCoordinate, kMaxCoordinate);
     double fx, fy;
     int64_t x0, y0;
     floor_of(x, fx, x0);
