@@ -14,11 +14,13 @@ mpcde_add_test(cpu_build_test SOURCES cpu_build_test.cpp LIBS mpcde_cpu_build)
 
 # The builds and their flags. No fused multiply-adds in any: they would round differently from
 # the baseline's separate multiply and add. (Not -mno-fma for AVX-512: clang takes it to switch
-# AVX-512F off too; -ffp-contract=off alone keeps every multiply and add apart.)
+# AVX-512F off too; -ffp-contract=off alone keeps every multiply and add apart.) AVX-512's build
+# takes DQ as well, which every AVX-512 CPU but the Xeon Phi has: its 64-bit multiply is most
+# of what the camera's noise hashing costs (cpu_build.cpp checks for both).
 set(MPCDE_CPU_BUILDS baseline avx2 avx512 CACHE INTERNAL "")
 set(MPCDE_CPU_BUILD_FLAGS_baseline "" CACHE INTERNAL "")
 set(MPCDE_CPU_BUILD_FLAGS_avx2 -mavx2 -mno-fma CACHE INTERNAL "")
-set(MPCDE_CPU_BUILD_FLAGS_avx512 -mavx512f CACHE INTERNAL "")
+set(MPCDE_CPU_BUILD_FLAGS_avx512 -mavx512f -mavx512dq CACHE INTERNAL "")
 
 # mpcde_add_cpu_builds(NAME SOURCES ...): the sources compiled once per build, into
 # object libraries NAME_<build> with MPCDE_CPU_BUILD=<build> defined (for the sources to name

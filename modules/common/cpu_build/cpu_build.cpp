@@ -30,7 +30,7 @@ bool runs_here(Build build) {
   switch (build) {
     case Build::kBaseline: return true;
     case Build::kAvx2: return __builtin_cpu_supports("avx2");
-    case Build::kAvx512: return __builtin_cpu_supports("avx512f");
+    case Build::kAvx512: return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
   }
   return false;
 }

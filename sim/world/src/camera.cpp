@@ -157,7 +157,8 @@ class FrameTracer {
 
   // The nearest world surface and drone part along each ray d[i] of row j, within t_max[i]:
   // the world a tile's pixels at a time, then each drone over the pixels it may cover.
-  // on_drone(k) is told of every ray that meets drone k, hidden or not.
+  // on_drone(k) is told of every ray that meets drone k, hidden or not. drone[] must hold
+  // DroneHit{} where this row's drones may cover (clear_drone_hits puts it back after a row).
   template <class OnDrone>
   void trace_row(int j, const Eigen::Vector3d* d, const double* t_max, RayHit* world, DroneHit* drone,
                  OnDrone&& on_drone) const {
@@ -166,7 +167,6 @@ class FrameTracer {
       world_.raycast_among(tiles_[ty * tiles_x_ + i0 / kTile], origin_, d + i0, t_max + i0,
                            std::min(kTile, K_.width - i0), world + i0);
     }
-    std::fill(drone, drone + K_.width, DroneHit{});
     const auto& parts = quadrotor();
     for (int k = 0; k < int(drones_.size()); ++k) {
       const DroneInView& v = drones_[k];
@@ -196,6 +196,14 @@ class FrameTracer {
         on_drone(k);
         if (t < nearest_t(world[i], drone[i])) drone[i] = {t, k, part, v.to_world * normal};
       }
+    }
+  }
+
+  // DroneHit{} again where trace_row(j) may have written: a whole row's worth of hits is most of
+  // a frame's memory traffic, and drones cover a few of its pixels.
+  void clear_drone_hits(int j, DroneHit* drone) const {
+    for (const DroneInView& v : drones_) {
+      if (j >= v.rect.j0 && j <= v.rect.j1) std::fill(drone + v.rect.i0, drone + v.rect.i1 + 1, DroneHit{});
     }
   }
 
@@ -600,6 +608,7 @@ DepthFrame CameraRenderer::render_depth(const World& world, const std::vector<Dr
       const double measured = z + spec_.depth_noise_per_m2 * z * z * gaussian();
       if (in_range(measured)) frame.depth_m[std::size_t(j) * K.width + i] = float(measured);
     }
+    tracer.clear_drone_hits(j, drone_hits.data());
   }
   return frame;
 }
@@ -651,6 +660,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
       uint8_t* out = &frame.rgb[(std::size_t(j) * width + i) * 3];
       out[0] = to_byte(c.x()), out[1] = to_byte(c.y()), out[2] = to_byte(c.z());
     }
+    tracer.clear_drone_hits(j, drone_hits.data());
   }
   const Eigen::Vector3d origin = camera_pose.translation();
   for (std::size_t k = 0; k < tally.size(); ++k) {
