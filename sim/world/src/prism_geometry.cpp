@@ -165,6 +165,19 @@ bool ray_entry(const PrismGeom& g, const Eigen::Vector3d& o, const Eigen::Vector
                double t_max, double& t, Eigen::Vector3d& normal) {
   // Clip [0, t_max] by the height slab and then by the footprint; the last constraint to raise
   // the entry names the face crossed.
+  const Eigen::Vector2d o2 = o.head<2>(), d2 = d.head<2>();
+  // A line that misses a cylinder's circle misses it whatever the slab says: most rays a camera
+  // tests against a trunk do, and this test takes no division.
+  Eigen::Vector2d rel = Eigen::Vector2d::Zero();
+  double c = 0, qa = 0, qb = 0, disc = 0;
+  if (g.cylinder) {
+    rel = o2 - g.center;
+    c = rel.squaredNorm() - g.radius * g.radius;
+    qa = d2.squaredNorm();
+    qb = rel.dot(d2);
+    disc = qb * qb - qa * c;
+    if (qa >= 1e-24 && disc < 0) return false;
+  }
   double enter = 0, exit = t_max;
   Eigen::Vector3d n = -d;
   if (d.z() == 0) {
@@ -176,17 +189,10 @@ bool ray_entry(const PrismGeom& g, const Eigen::Vector3d& o, const Eigen::Vector
     exit = std::min(exit, std::max(a, b));
     if (enter > exit) return false;
   }
-  const Eigen::Vector2d o2 = o.head<2>(), d2 = d.head<2>();
   if (g.cylinder) {
-    const Eigen::Vector2d rel = o2 - g.center;
-    const double c = rel.squaredNorm() - g.radius * g.radius;
-    const double qa = d2.squaredNorm();
     if (qa < 1e-24) {  // vertical: the footprint is all or nothing
       if (c > 0) return false;
     } else {
-      const double qb = rel.dot(d2);
-      const double disc = qb * qb - qa * c;
-      if (disc < 0) return false;
       const double root = std::sqrt(disc);
       const double near = (-qb - root) / qa;
       if (near > enter) {
