@@ -8,10 +8,28 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 
 namespace mpcde::sim {
+
+// The camera-frame rays of a resolution's pixels, the same every frame: x / z of each column's
+// centre, y / z of each row's, and 1 / |(x, y, 1)|, each ray's optical-axis component (a square
+// root and a division a pixel, which took a fifth of an RGB frame's own time every frame).
+struct PixelRays {
+  explicit PixelRays(const Intrinsics& K) : width(K.width) {
+    for (int i = 0; i < K.width; ++i) column_x.push_back((i + 0.5 - K.cx) / K.fx);
+    for (int j = 0; j < K.height; ++j) row_y.push_back((j + 0.5 - K.cy) / K.fy);
+    for (double y : row_y) {
+      for (double x : column_x) axial.push_back(1 / std::sqrt(x * x + y * y + 1));
+    }
+  }
+  int width;
+  std::vector<double> column_x, row_y, axial;  // axial: row by row
+};
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -106,13 +124,11 @@ double nearest_t(const RayHit& world, const DroneHit& drone) {
 
 class FrameTracer {
  public:
-  // `reach`: the longest ray any pixel will trace.
+  // `reach`: the longest ray any pixel will trace; `rays`: K's.
   FrameTracer(const World& world, const std::vector<DroneBody>& drones, const Eigen::Isometry3d& pose,
-              const Intrinsics& K, double reach)
-      : world_(world), K_(K), origin_(pose.translation()), R_(pose.linear()),
+              const Intrinsics& K, const PixelRays& rays, double reach)
+      : world_(world), K_(K), rays_(rays), origin_(pose.translation()), R_(pose.linear()),
         tiles_x_((K.width + kTile - 1) / kTile), tiles_(tiles_x_ * ((K.height + kTile - 1) / kTile)) {
-    for (int i = 0; i < K.width; ++i) column_x_.push_back((i + 0.5 - K.cx) / K.fx);
-    for (int j = 0; j < K.height; ++j) row_y_.push_back((j + 0.5 - K.cy) / K.fy);
     // Nearest first, so that each tile's list is in the order raycast_among stops early in.
     for (const World::RayCandidate& candidate : world.ray_candidates(world.obstacles_near(origin_.head<2>(), reach), origin_)) {
       const int k = candidate.obstacle;
@@ -150,8 +166,8 @@ class FrameTracer {
 
   // Unit ray through the centre of pixel (i, j), in W; `axial` is its optical-axis component.
   Eigen::Vector3d ray(int i, int j, double& axial) const {
-    const double x = column_x_[i], y = row_y_[j];
-    axial = 1 / std::sqrt(x * x + y * y + 1);
+    const double x = rays_.column_x[i], y = rays_.row_y[j];
+    axial = rays_.axial[std::size_t(j) * rays_.width + i];
     return (x * R_.col(0) + y * R_.col(1) + R_.col(2)) * axial;
   }
 
@@ -243,9 +259,9 @@ class FrameTracer {
 
   const World& world_;
   Intrinsics K_;
+  const PixelRays& rays_;
   Eigen::Vector3d origin_;
   Eigen::Matrix3d R_;
-  std::vector<double> column_x_, row_y_;  // x / z of each column's centre, y / z of each row's
   int tiles_x_;
   std::vector<std::vector<World::RayCandidate>> tiles_;
   std::vector<DroneInView> drones_;
@@ -569,7 +585,20 @@ Appearance Appearance::random(uint64_t seed) {
   return a;
 }
 
-CameraRenderer::CameraRenderer(CameraSpec spec, cpu_build::Build build) : spec_(spec), build_(build) {
+// Each resolution's PixelRays, made once: the renderer's copies share them, and the drones'
+// cameras render on several threads.
+struct CameraRenderer::PixelRayCache {
+  std::mutex mutex;
+  std::map<std::pair<int, int>, PixelRays> by_size;
+};
+
+const PixelRays& CameraRenderer::pixel_rays(const Intrinsics& K) const {
+  const std::lock_guard<std::mutex> lock(pixel_rays_->mutex);
+  return pixel_rays_->by_size.try_emplace({K.width, K.height}, K).first->second;  // map nodes stay put
+}
+
+CameraRenderer::CameraRenderer(CameraSpec spec, cpu_build::Build build)
+    : spec_(spec), build_(build), pixel_rays_(std::make_shared<PixelRayCache>()) {
   const bool ok = spec.hfov_deg > 0 && spec.hfov_deg < 180 && spec.vfov_deg > 0 && spec.vfov_deg < 180 &&
                   spec.width > 0 && spec.height > 0 && spec.min_range_m >= 0 &&
                   spec.max_range_m > spec.min_range_m && std::isfinite(spec.max_range_m) &&
@@ -584,7 +613,7 @@ DepthFrame CameraRenderer::render_depth(const World& world, const std::vector<Dr
   const Intrinsics K = intrinsics_of(spec_);
   // Corner rays are the most oblique: they go farthest for a given z-depth.
   const double corner_axial = 1 / std::hypot(1.0, K.cx / K.fx, K.cy / K.fy);
-  const FrameTracer tracer(world, drones, camera_pose, K, spec_.max_range_m / corner_axial);
+  const FrameTracer tracer(world, drones, camera_pose, K, pixel_rays(K), spec_.max_range_m / corner_axial);
   Gaussian gaussian(rng);
   DepthFrame frame;
   frame.width = K.width;
@@ -622,7 +651,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
   }
   const Intrinsics K = intrinsics_of(spec_, width, height);
   const double reach = kFogCutoff * appearance.fog_distance_m;  // beyond, everything is fog colour
-  const FrameTracer tracer(world, drones, camera_pose, K, reach);
+  const FrameTracer tracer(world, drones, camera_pose, K, pixel_rays(K), reach);
   const Shader shade(appearance, world, noise_kernels_of(build_));
 
   struct Tally {

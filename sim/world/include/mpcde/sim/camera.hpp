@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -85,6 +86,8 @@ struct RgbFrame {
 };
 
 // Stateless between calls: one renderer may serve every drone, from several threads at once.
+struct PixelRays;  // camera.cpp
+
 class CameraRenderer {
  public:
   // Throws std::invalid_argument on a malformed spec. `build`: the instruction set of the RGB
@@ -107,8 +110,12 @@ class CameraRenderer {
   const CameraSpec& spec() const;
 
  private:
+  struct PixelRayCache;  // each resolution's pixels' rays in the camera's frame (camera.cpp)
+  const PixelRays& pixel_rays(const Intrinsics& K) const;
+
   CameraSpec spec_;
   cpu_build::Build build_;
+  std::shared_ptr<PixelRayCache> pixel_rays_;
 };
 
 }  // namespace mpcde::sim
