@@ -446,16 +446,17 @@ class Shader {
   // side; the row's such pixels gathered, so that one loop over them vectorises. Other pixels'
   // turns are left as they were.
   void turns(const RayHit* world, int count, Scratch& scratch, double* turn) const {
-    scratch.pixel.clear(), scratch.dy.clear(), scratch.dx.clear();
+    for (auto* v : {&scratch.dy, &scratch.dx, &scratch.gathered}) v->resize(std::size_t(count));
+    scratch.pixel.resize(std::size_t(count));
+    int n = 0;
     for (int i = 0; i < count; ++i) {
       if (!on_trunk_side(world[i])) continue;
       const Eigen::Vector2d& centre = obstacles_[world[i].obstacle].center;
-      scratch.pixel.push_back(i);
-      scratch.dy.push_back(world[i].point.y() - centre.y());
-      scratch.dx.push_back(world[i].point.x() - centre.x());
+      scratch.pixel[n] = i;
+      scratch.dy[n] = world[i].point.y() - centre.y();
+      scratch.dx[n] = world[i].point.x() - centre.x();
+      ++n;
     }
-    const int n = int(scratch.pixel.size());
-    scratch.gathered.resize(std::size_t(n));
     const double* dy = scratch.dy.data();
     const double* dx = scratch.dx.data();
     double* out = scratch.gathered.data();
