@@ -4,13 +4,13 @@ find_package(box2d REQUIRED)
 
 # The camera's value noise, one source built per instruction set (mpcde/cpu_build), without
 # floating-point exception flags as the camera (below).
-mpcde_add_cpu_builds(mpcde_sim_noise SOURCES src/noise_kernel.cpp)
+mpcde_add_cpu_builds(mpcde_sim_texture SOURCES src/texture_kernel.cpp)
 foreach(build IN LISTS MPCDE_CPU_BUILDS)
-  target_compile_options(mpcde_sim_noise_${build} PRIVATE -fno-trapping-math)
+  target_compile_options(mpcde_sim_texture_${build} PRIVATE -fno-trapping-math)
 endforeach()
 
 add_library(mpcde_sim_world
-  ${mpcde_sim_noise_OBJECTS}
+  ${mpcde_sim_texture_OBJECTS}
   src/camera.cpp
   src/forest.cpp
   src/observed_area.cpp
@@ -26,7 +26,7 @@ set_source_files_properties(src/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-trapp
 
 mpcde_add_test(sim_world_test
   SOURCES test/world_test.cpp test/forest_test.cpp test/camera_test.cpp test/observed_area_test.cpp
-          test/noise_kernel_test.cpp
+          test/texture_kernel_test.cpp
   LIBS mpcde_sim_world)
 target_include_directories(sim_world_test PRIVATE src)
 

@@ -2,7 +2,7 @@
 
 #include "mpcde/geometry/camera_model.hpp"
 #include "mpcde/sim/portable_random.hpp"
-#include "noise_kernel.hpp"
+#include "texture_kernel.hpp"
 #include "prism_geometry.hpp"
 
 #include <algorithm>
@@ -301,38 +301,19 @@ int64_t floor_int(double x) {
   return i - (x < double(i));
 }
 
-// atan2 to ~1e-5 rad, several times cheaper than std::atan2: texture coordinates only.
-// Selects rather than branches, so that a loop of it vectorises.
-double fast_atan2(double y, double x) {
-  const double ax = std::abs(x), ay = std::abs(y);
-  const double z = std::min(ax, ay) / std::max(std::max(ax, ay), 1e-300);
-  const double z2 = z * z;
-  double a = z * (0.99997726 + z2 * (-0.33262347 + z2 * (0.19354346 + z2 * (-0.11643287 + z2 * (0.05265332 + z2 * -0.01172120)))));
-  a = ay > ax ? M_PI / 2 - a : a;
-  a = x < 0 ? M_PI - a : a;
-  return y < 0 ? -a : a;
-}
-
-// The direction (dx, dy) from a trunk's axis as a fraction of a turn, in [0, 1).
-double turn_of(double dy, double dx) {
-  double turn = fast_atan2(dy, dx) / (2 * M_PI);
-  turn = turn < 0 ? turn + 1 : turn;
-  return turn >= 1 ? 0 : turn;  // -1e-17 + 1 rounds to 1
-}
-
 const Eigen::Vector3d kAccents[] = {{0.90, 0.15, 0.10}, {0.95, 0.55, 0.05}, {0.20, 0.80, 0.20},
                                     {0.10, 0.75, 0.85}, {0.20, 0.35, 0.95}, {0.85, 0.20, 0.80},
                                     {0.95, 0.85, 0.10}, {0.90, 0.90, 0.90}};
 
 class Shader {
  public:
-  Shader(const Appearance& a, const World& world, const noise::Kernels& kernels)
+  Shader(const Appearance& a, const World& world, const texture::Kernels& kernels)
       : a_(a), obstacles_(world.obstacles()), light_(a.light_direction.normalized()), kernels_(kernels) {
     for (std::size_t k = 0; k < obstacles_.size(); ++k) {
       const Prism& prism = obstacles_[k];
       Bark b;
       b.seed = a_.texture_seed + uint64_t(k) * 0x9E3779B97F4A7C15ull;
-      b.tone = 0.8 + 0.4 * noise::lattice(int64_t(k), 0, a_.texture_seed);
+      b.tone = 0.8 + 0.4 * texture::lattice(int64_t(k), 0, a_.texture_seed);
       const double girth = 2 * M_PI * prism.radius;
       b.coarse = std::max<int64_t>(3, int64_t(9 * girth + 0.5));
       b.fine = std::max<int64_t>(3, int64_t(25 * girth + 0.5));
@@ -362,7 +343,7 @@ class Shader {
   };
 
   // The colours of a row's `count` pixels, from their world and drone hits and rays d: first the
-  // row's turns and noise queries, then the noise of them all at once (noise_kernel.hpp), then
+  // row's turns and noise queries, then the noise of them all at once (texture_kernel.hpp), then
   // each pixel's colour.
   void shade_row(const RayHit* world, const DroneHit* drone, const Eigen::Vector3d* d,
                  const std::vector<DroneInView>& drones, int count, Scratch& scratch, Eigen::Vector3d* colour) const {
@@ -442,9 +423,9 @@ class Shader {
     return fog(c, drone.t);
   }
 
-  // turn[i]: where pixel i's hit lies around its trunk (turn_of), for each pixel on a trunk's
-  // side; the row's such pixels gathered, so that one loop over them vectorises. Other pixels'
-  // turns are left as they were.
+  // turn[i]: where pixel i's hit lies around its trunk (texture_kernel.hpp), for each pixel on a
+  // trunk's side, the row's such pixels gathered for the kernel. Other pixels' turns are left as
+  // they were.
   void turns(const RayHit* world, int count, Scratch& scratch, double* turn) const {
     for (auto* v : {&scratch.dy, &scratch.dx, &scratch.gathered}) v->resize(std::size_t(count));
     scratch.pixel.resize(std::size_t(count));
@@ -457,11 +438,8 @@ class Shader {
       scratch.dx[n] = world[i].point.x() - centre.x();
       ++n;
     }
-    const double* dy = scratch.dy.data();
-    const double* dx = scratch.dx.data();
-    double* out = scratch.gathered.data();
-    for (int k = 0; k < n; ++k) out[k] = turn_of(dy[k], dx[k]);
-    for (int k = 0; k < n; ++k) turn[scratch.pixel[k]] = out[k];
+    kernels_.turns(n, scratch.dy.data(), scratch.dx.data(), scratch.gathered.data());
+    for (int k = 0; k < n; ++k) turn[scratch.pixel[k]] = scratch.gathered[k];
   }
 
   Eigen::Vector3d sky(const Eigen::Vector3d& d) const {
@@ -511,17 +489,17 @@ class Shader {
   const Appearance& a_;
   const std::vector<Prism>& obstacles_;
   Eigen::Vector3d light_;
-  const noise::Kernels& kernels_;
+  const texture::Kernels& kernels_;
   std::vector<Bark> bark_;  // per obstacle
 };
 
-const noise::Kernels& noise_kernels_of(cpu_build::Build build) {
+const texture::Kernels& texture_kernels_of(cpu_build::Build build) {
   switch (build) {
-    case cpu_build::Build::kBaseline: return noise::kernels_baseline;
-    case cpu_build::Build::kAvx2: return noise::kernels_avx2;
-    case cpu_build::Build::kAvx512: return noise::kernels_avx512;
+    case cpu_build::Build::kBaseline: return texture::kernels_baseline;
+    case cpu_build::Build::kAvx2: return texture::kernels_avx2;
+    case cpu_build::Build::kAvx512: return texture::kernels_avx512;
   }
-  return noise::kernels_baseline;
+  return texture::kernels_baseline;
 }
 
 uint8_t to_byte(double c) { return uint8_t(std::clamp(c, 0.0, 1.0) * 255 + 0.5); }
@@ -653,7 +631,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
   const Intrinsics K = intrinsics_of(spec_, width, height);
   const double reach = kFogCutoff * appearance.fog_distance_m;  // beyond, everything is fog colour
   const FrameTracer tracer(world, drones, camera_pose, K, pixel_rays(K), reach);
-  const Shader shade(appearance, world, noise_kernels_of(build_));
+  const Shader shade(appearance, world, texture_kernels_of(build_));
 
   struct Tally {
     int visible = 0, total = 0;

@@ -1,16 +1,17 @@
-// Compiled once per build (mpcde/cpu_build): MPCDE_CPU_BUILD names its Kernels. The loop has
+// Compiled once per build (mpcde/cpu_build): MPCDE_CPU_BUILD names its Kernels. The loops have
 // no branches, calls or conversions between 64-bit integers and doubles (instructions that
-// AVX-512F and AVX2 lack), so that it vectorises at the build's width; each such conversion is
-// done by exact bit arithmetic instead.
-#include "noise_kernel.hpp"
+// AVX2 lacks), so that they vectorise at the build's width; each such conversion is done by
+// exact bit arithmetic instead.
+#include "texture_kernel.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
-#define MPCDE_NOISE_NAME(build) MPCDE_NOISE_PASTE(kernels_, build)
-#define MPCDE_NOISE_PASTE(a, b) a##b
+#define MPCDE_TEXTURE_NAME(build) MPCDE_TEXTURE_PASTE(kernels_, build)
+#define MPCDE_TEXTURE_PASTE(a, b) a##b
 
-namespace mpcde::sim::noise {
+namespace mpcde::sim::texture {
 namespace {
 
 int64_t bits_of(double x) {
@@ -69,8 +70,27 @@ void value_noise(long count, const Queries& q, double* __restrict out) {
   }
 }
 
+// atan2 by a polynomial in min / max of the arguments' sizes, selects rather than branches.
+double fast_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double z = std::min(ax, ay) / std::max(std::max(ax, ay), 1e-300);
+  const double z2 = z * z;
+  double a = z * (0.99997726 + z2 * (-0.33262347 + z2 * (0.19354346 + z2 * (-0.11643287 + z2 * (0.05265332 + z2 * -0.01172120)))));
+  a = ay > ax ? M_PI / 2 - a : a;
+  a = x < 0 ? M_PI - a : a;
+  return y < 0 ? -a : a;
+}
+
+void turns(long count, const double* __restrict dy, const double* __restrict dx, double* __restrict out) {
+  for (long k = 0; k < count; ++k) {
+    double turn = fast_atan2(dy[k], dx[k]) / (2 * M_PI);
+    turn = turn < 0 ? turn + 1 : turn;
+    out[k] = turn >= 1 ? 0 : turn;  // -1e-17 + 1 rounds to 1
+  }
+}
+
 }  // namespace
 
-const Kernels MPCDE_NOISE_NAME(MPCDE_CPU_BUILD) = {value_noise};
+const Kernels MPCDE_TEXTURE_NAME(MPCDE_CPU_BUILD) = {value_noise, turns};
 
-}  // namespace mpcde::sim::noise
+}  // namespace mpcde::sim::texture

@@ -1,12 +1,12 @@
-// The RGB camera's value noise, evaluated a row's queries at a time by code compiled once per
-// instruction set (mpcde/cpu_build). Every build gives the same bits: the same integer hashing,
-// and per query the same double operations in the same order; the builds differ only in how
-// many queries they take at once.
+// The RGB camera's texture coordinates and value noise, a row's at a time, by code compiled
+// once per instruction set (mpcde/cpu_build). Every build gives the same bits: the same integer
+// hashing, and per value the same double operations in the same order; the builds differ only
+// in how many values they take at once.
 #pragma once
 
 #include <cstdint>
 
-namespace mpcde::sim::noise {
+namespace mpcde::sim::texture {
 
 // Hash of a lattice point to [0, 1); one multiply-xorshift round is plenty for texture. Its
 // 53 bits, h >> 11, are what lattice() scales. (Static, as every function here: an inline one of
@@ -34,8 +34,11 @@ struct Queries {
 
 struct Kernels {
   void (*value_noise)(long count, const Queries& queries, double* out);
+  // out[k]: the direction (dx[k], dy[k]) from a trunk's axis as a fraction of a turn, in [0, 1),
+  // by an atan2 good to about 1e-5 rad (a polynomial: texture coordinates only).
+  void (*turns)(long count, const double* dy, const double* dx, double* out);
 };
 
 extern const Kernels kernels_baseline, kernels_avx2, kernels_avx512;
 
-}  // namespace mpcde::sim::noise
+}  // namespace mpcde::sim::texture

@@ -1,4 +1,4 @@
-#include "noise_kernel.hpp"
+#include "texture_kernel.hpp"
 
 #include "mpcde/cpu_build/cpu_build.hpp"
 
@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-namespace mpcde::sim::noise {
+namespace mpcde::sim::texture {
 namespace {
 
 const Kernels& kernels_of(cpu_build::Build build) {
@@ -63,7 +63,7 @@ Asked asked_queries() {
   return q;
 }
 
-TEST(NoiseKernel, EveryBuildIsTheDefinitionToTheBit) {
+TEST(TextureKernel, EveryBuildIsTheDefinitionToTheBit) {
   const Asked q = asked_queries();
   const long n = long(q.x.size());
   for (cpu_build::Build build : cpu_build::builds_here()) {
@@ -81,7 +81,7 @@ TEST(NoiseKernel, EveryBuildIsTheDefinitionToTheBit) {
 }
 
 // A run of queries of every length up to a few vectors leaves every tail of the builds' loops.
-TEST(NoiseKernel, EveryLengthOfRunGivesTheSameValues) {
+TEST(TextureKernel, EveryLengthOfRunGivesTheSameValues) {
   const Asked q = asked_queries();
   std::vector<double> whole(q.x.size());
   kernels_baseline.value_noise(long(q.x.size()), {q.x.data(), q.y.data(), q.seed.data(), q.period.data()},
@@ -97,5 +97,36 @@ TEST(NoiseKernel, EveryLengthOfRunGivesTheSameValues) {
   }
 }
 
+// Every direction around a trunk, the axes' and the diagonals' among them, and offsets from a
+// millimetre to a hundred metres: within 1e-5 rad of std::atan2 as a fraction of a turn in
+// [0, 1), and the same bits in every build.
+TEST(TextureKernel, TurnsAreAtan2sFractionOfATurnInEveryBuild) {
+  std::vector<double> dy, dx;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), size(-3, 2);
+  for (int k = 0; k < 3000; ++k) {
+    const double a = angle(rng), r = std::pow(10.0, size(rng));
+    dy.push_back(r * std::sin(a)), dx.push_back(r * std::cos(a));
+  }
+  for (double a = -M_PI; a <= M_PI; a += M_PI / 4) dy.push_back(0.3 * std::sin(a)), dx.push_back(0.3 * std::cos(a));
+  for (double x : {1.0, -1.0, 0.0}) dy.push_back(-1e-17), dx.push_back(x);
+  const long n = long(dy.size());
+  std::vector<double> baseline(static_cast<std::size_t>(n));
+  kernels_baseline.turns(n, dy.data(), dx.data(), baseline.data());
+  for (long k = 0; k < n; ++k) {
+    ASSERT_GE(baseline[k], 0) << k;
+    ASSERT_LT(baseline[k], 1) << k;
+    double want = std::atan2(dy[k], dx[k]) / (2 * M_PI);
+    if (want < 0) want += 1;
+    const double apart = std::min(std::abs(baseline[k] - want), 1 - std::abs(baseline[k] - want));  // around the turn
+    ASSERT_LT(apart * 2 * M_PI, 1e-5) << "(" << dx[k] << ", " << dy[k] << ")";
+  }
+  for (cpu_build::Build build : cpu_build::builds_here()) {
+    std::vector<double> out(static_cast<std::size_t>(n));
+    kernels_of(build).turns(n, dy.data(), dx.data(), out.data());
+    ASSERT_EQ(std::memcmp(out.data(), baseline.data(), out.size() * sizeof(double)), 0) << cpu_build::build_name(build);
+  }
+}
+
 }  // namespace
-}  // namespace mpcde::sim::noise
+}  // namespace mpcde::sim::texture
