@@ -321,6 +321,9 @@ class Shader {
     }
   }
 
+  // Channels in [0, 1] to bytes (texture_kernel.hpp).
+  void to_bytes(long count, const double* channels, uint8_t* out) const { kernels_.to_bytes(count, channels, out); }
+
   // Room for a row's shading, reused from row to row.
   struct Scratch {
     std::vector<int> pixel;                     // turns(): the pixels on a trunk's side
@@ -502,7 +505,6 @@ const texture::Kernels& texture_kernels_of(cpu_build::Build build) {
   return texture::kernels_baseline;
 }
 
-uint8_t to_byte(double c) { return uint8_t(std::clamp(c, 0.0, 1.0) * 255 + 0.5); }
 
 // Draws in separate statements: argument evaluation order is unspecified.
 Eigen::Vector3d jitter(std::mt19937_64& rng, const Eigen::Vector3d& base, double brightness, double tint) {
@@ -664,10 +666,9 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
         ++t.visible;
         t.i0 = std::min(t.i0, i), t.i1 = std::max(t.i1, i), t.j0 = std::min(t.j0, j), t.j1 = std::max(t.j1, j);
       }
-      const Eigen::Vector3d& c = colours[i];
-      uint8_t* out = &frame.rgb[(std::size_t(j) * width + i) * 3];
-      out[0] = to_byte(c.x()), out[1] = to_byte(c.y()), out[2] = to_byte(c.z());
     }
+    static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "a row's colours are its channels in turn");
+    shade.to_bytes(3L * width, colours.data()->data(), &frame.rgb[std::size_t(j) * width * 3]);
     tracer.clear_drone_hits(j, drone_hits.data());
   }
   const Eigen::Vector3d origin = camera_pose.translation();

@@ -89,8 +89,12 @@ void turns(long count, const double* __restrict dy, const double* __restrict dx,
   }
 }
 
+void to_bytes(long count, const double* __restrict channels, uint8_t* __restrict out) {
+  for (long k = 0; k < count; ++k) out[k] = uint8_t(std::clamp(channels[k], 0.0, 1.0) * 255 + 0.5);
+}
+
 }  // namespace
 
-const Kernels MPCDE_TEXTURE_NAME(MPCDE_CPU_BUILD) = {value_noise, turns};
+const Kernels MPCDE_TEXTURE_NAME(MPCDE_CPU_BUILD) = {value_noise, turns, to_bytes};
 
 }  // namespace mpcde::sim::texture

@@ -1,4 +1,4 @@
-// The RGB camera's texture coordinates and value noise, a row's at a time, by code compiled
+// The RGB camera's texture coordinates, value noise and bytes, a row's at a time, by code compiled
 // once per instruction set (mpcde/cpu_build). Every build gives the same bits: the same integer
 // hashing, and per value the same double operations in the same order; the builds differ only
 // in how many values they take at once.
@@ -37,6 +37,8 @@ struct Kernels {
   // out[k]: the direction (dx[k], dy[k]) from a trunk's axis as a fraction of a turn, in [0, 1),
   // by an atan2 good to about 1e-5 rad (a polynomial: texture coordinates only).
   void (*turns)(long count, const double* dy, const double* dx, double* out);
+  // out[k]: channels[k], clamped to [0, 1], as a byte (times 255, rounded half up).
+  void (*to_bytes)(long count, const double* channels, uint8_t* out);
 };
 
 extern const Kernels kernels_baseline, kernels_avx2, kernels_avx512;

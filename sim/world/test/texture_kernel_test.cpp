@@ -128,5 +128,27 @@ TEST(TextureKernel, TurnsAreAtan2sFractionOfATurnInEveryBuild) {
   }
 }
 
+// A channel's byte is round(255 c) with c clamped to [0, 1], halves up; the builds agree on
+// every value, the halves and what lies next to them among them.
+TEST(TextureKernel, BytesAreTheChannelsRoundedInEveryBuild) {
+  std::vector<double> channels = {-1, 0, 1, 2, 0.5, 1.0 / 255, 254.5 / 255};
+  for (int b = 0; b < 256; ++b) {
+    for (double c : {(b + 0.5) / 255, std::nextafter((b + 0.5) / 255, 0.0), b / 255.0}) channels.push_back(c);
+  }
+  const long n = long(channels.size());
+  std::vector<uint8_t> baseline(static_cast<std::size_t>(n));
+  kernels_baseline.to_bytes(n, channels.data(), baseline.data());
+  const std::vector<uint8_t> known = {0, 0, 255, 255, 128, 1, 255};
+  EXPECT_EQ(std::vector<uint8_t>(baseline.begin(), baseline.begin() + 7), known);
+  for (long k = 7; k < n; ++k) {
+    ASSERT_NEAR(double(baseline[k]), 255 * channels[k], 0.5 + 1e-9) << channels[k];
+  }
+  for (cpu_build::Build build : cpu_build::builds_here()) {
+    std::vector<uint8_t> out(static_cast<std::size_t>(n));
+    kernels_of(build).to_bytes(n, channels.data(), out.data());
+    EXPECT_EQ(out, baseline) << cpu_build::build_name(build);
+  }
+}
+
 }  // namespace
 }  // namespace mpcde::sim::texture
