@@ -9,6 +9,7 @@ find_package(box2d REQUIRED)
 mpcde_add_cpu_builds(mpcde_sim_texture SOURCES src/texture_kernel.cpp)
 foreach(build IN LISTS MPCDE_CPU_BUILDS)
   target_compile_options(mpcde_sim_texture_${build} PRIVATE -fno-trapping-math)
+  target_link_libraries(mpcde_sim_texture_${build} PRIVATE mpcde_cpu_build)  # its header, for kernels_of
 endforeach()
 
 add_library(mpcde_sim_world

@@ -561,10 +561,10 @@ struct PortableNet::Impl {
   // value. A band of rows of tiles at a time, so that its transformed values and sums stay in the
   // cache between the three passes.
   void winograd_convolve(const Step& step, const ConvShape& s, const float* source, float* out, Frame& frame) const {
-    const long most = band_run(step);
+    const ConvShape first = band_of(step, s, 0);  // the fullest band
+    const long most = portable::tile_run(first);
     if (long(frame.transformed.size()) < 16 * most * s.in_channels) frame.transformed.resize(16 * most * s.in_channels);
     if (long(frame.products.size()) < 16 * most * s.out_channels) frame.products.resize(16 * most * s.out_channels);
-    const ConvShape first = band_of(step, s, 0);  // the fullest band
     const long scratch = std::max(portable::winograd_input_scratch(first), portable::winograd_output_scratch(first));
     if (long(frame.winograd_scratch.size()) < scratch) frame.winograd_scratch.resize(scratch);
     for (int row = 0; row < s.out_height; row += 2 * step.band_rows) {

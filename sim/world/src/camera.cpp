@@ -15,6 +15,15 @@
 
 namespace mpcde::sim {
 
+const texture::Kernels& texture::kernels_of(cpu_build::Build build) {
+  switch (build) {
+    case cpu_build::Build::kBaseline: return kernels_baseline;
+    case cpu_build::Build::kAvx2: return kernels_avx2;
+    case cpu_build::Build::kAvx512: return kernels_avx512;
+  }
+  return kernels_baseline;
+}
+
 // The camera-frame rays of a resolution's pixels, the same every frame: x / z of each column's
 // centre, y / z of each row's, and 1 / |(x, y, 1)|, each ray's optical-axis component (a square
 // root and a division a pixel, which took a fifth of an RGB frame's own time every frame).
@@ -306,6 +315,9 @@ const Eigen::Vector3d kAccents[] = {{0.90, 0.15, 0.10}, {0.95, 0.55, 0.05}, {0.2
                                     {0.95, 0.85, 0.10}, {0.90, 0.90, 0.90}};
 
 class Shader {
+  // The textured surfaces, by the noise they read.
+  enum class Texture { kNone, kFloor, kBarkTop, kBarkAround, kBarkAlong };
+
  public:
   Shader(const Appearance& a, const World& world, const texture::Kernels& kernels)
       : a_(a), obstacles_(world.obstacles()), light_(a.light_direction.normalized()), kernels_(kernels) {
@@ -329,6 +341,7 @@ class Shader {
     std::vector<int> pixel;                     // turns(): the pixels on a trunk's side
     std::vector<double> dy, dx, gathered, turn;
     std::vector<double> x, y, noise;            // the row's noise queries and their values
+    std::vector<Texture> texture;               // per pixel
     std::vector<uint64_t> seed;
     std::vector<int64_t> period;
     long asked = 0;
@@ -350,15 +363,18 @@ class Shader {
   // each pixel's colour.
   void shade_row(const RayHit* world, const DroneHit* drone, const Eigen::Vector3d* d,
                  const std::vector<DroneInView>& drones, int count, Scratch& scratch, Eigen::Vector3d* colour) const {
-    scratch.turn.resize(std::size_t(count));
-    turns(world, count, scratch, scratch.turn.data());
+    turns(world, count, scratch);
     scratch.clear(2 * long(count));  // a pixel asks two at most
-    for (int i = 0; i < count; ++i) ask_noise(texture_of(world[i], drone[i]), world[i], scratch.turn[i], scratch);
+    scratch.texture.resize(std::size_t(count));
+    for (int i = 0; i < count; ++i) {
+      scratch.texture[i] = texture_of(world[i], drone[i]);
+      ask_noise(scratch.texture[i], world[i], scratch.turn[i], scratch);
+    }
     kernels_.value_noise(scratch.asked, {scratch.x.data(), scratch.y.data(), scratch.seed.data(), scratch.period.data()},
                          scratch.noise.data());
     const double* noise = scratch.noise.data();
     for (int i = 0; i < count; ++i) {
-      const Texture texture = texture_of(world[i], drone[i]);
+      const Texture texture = scratch.texture[i];
       colour[i] = texture == Texture::kNone ? untextured(drone[i], d[i], drones)
                                             : fog(lit(albedo(texture, world[i], noise), world[i].normal), world[i].distance);
       noise += queries_of(texture);
@@ -366,9 +382,6 @@ class Shader {
   }
 
  private:
-  // The textured surfaces, by the noise they read.
-  enum class Texture { kNone, kFloor, kBarkTop, kBarkAround, kBarkAlong };
-
   Texture texture_of(const RayHit& world, const DroneHit& drone) const {
     if (drone.drone >= 0) return Texture::kNone;
     if (world.surface == RayHit::Surface::kFloor) return Texture::kFloor;
@@ -426,11 +439,11 @@ class Shader {
     return fog(c, drone.t);
   }
 
-  // turn[i]: where pixel i's hit lies around its trunk (texture_kernel.hpp), for each pixel on a
-  // trunk's side, the row's such pixels gathered for the kernel. Other pixels' turns are left as
-  // they were.
-  void turns(const RayHit* world, int count, Scratch& scratch, double* turn) const {
-    for (auto* v : {&scratch.dy, &scratch.dx, &scratch.gathered}) v->resize(std::size_t(count));
+  // scratch.turn[i]: where pixel i's hit lies around its trunk (texture_kernel.hpp), for each
+  // pixel on a trunk's side, the row's such pixels gathered for the kernel. Other pixels' turns
+  // are left as they were.
+  void turns(const RayHit* world, int count, Scratch& scratch) const {
+    for (auto* v : {&scratch.dy, &scratch.dx, &scratch.gathered, &scratch.turn}) v->resize(std::size_t(count));
     scratch.pixel.resize(std::size_t(count));
     int n = 0;
     for (int i = 0; i < count; ++i) {
@@ -442,7 +455,7 @@ class Shader {
       ++n;
     }
     kernels_.turns(n, scratch.dy.data(), scratch.dx.data(), scratch.gathered.data());
-    for (int k = 0; k < n; ++k) turn[scratch.pixel[k]] = scratch.gathered[k];
+    for (int k = 0; k < n; ++k) scratch.turn[scratch.pixel[k]] = scratch.gathered[k];
   }
 
   Eigen::Vector3d sky(const Eigen::Vector3d& d) const {
@@ -496,14 +509,6 @@ class Shader {
   std::vector<Bark> bark_;  // per obstacle
 };
 
-const texture::Kernels& texture_kernels_of(cpu_build::Build build) {
-  switch (build) {
-    case cpu_build::Build::kBaseline: return texture::kernels_baseline;
-    case cpu_build::Build::kAvx2: return texture::kernels_avx2;
-    case cpu_build::Build::kAvx512: return texture::kernels_avx512;
-  }
-  return texture::kernels_baseline;
-}
 
 
 // Draws in separate statements: argument evaluation order is unspecified.
@@ -633,7 +638,7 @@ RgbFrame CameraRenderer::render_rgb(const World& world, const std::vector<DroneB
   const Intrinsics K = intrinsics_of(spec_, width, height);
   const double reach = kFogCutoff * appearance.fog_distance_m;  // beyond, everything is fog colour
   const FrameTracer tracer(world, drones, camera_pose, K, pixel_rays(K), reach);
-  const Shader shade(appearance, world, texture_kernels_of(build_));
+  const Shader shade(appearance, world, texture::kernels_of(build_));
 
   struct Tally {
     int visible = 0, total = 0;

@@ -4,6 +4,8 @@
 // in how many values they take at once.
 #pragma once
 
+#include "mpcde/cpu_build/cpu_build.hpp"
+
 #include <cstdint>
 
 namespace mpcde::sim::texture {
@@ -42,5 +44,7 @@ struct Kernels {
 };
 
 extern const Kernels kernels_baseline, kernels_avx2, kernels_avx512;
+// The build's table (defined with the camera, which the builds' files are not).
+const Kernels& kernels_of(cpu_build::Build build);
 
 }  // namespace mpcde::sim::texture

@@ -12,15 +12,6 @@
 namespace mpcde::sim::texture {
 namespace {
 
-const Kernels& kernels_of(cpu_build::Build build) {
-  switch (build) {
-    case cpu_build::Build::kBaseline: return kernels_baseline;
-    case cpu_build::Build::kAvx2: return kernels_avx2;
-    case cpu_build::Build::kAvx512: return kernels_avx512;
-  }
-  return kernels_baseline;
-}
-
 // Value noise as its definition reads, one query at a time: the cell by std::floor, the
 // corners' lattice values, the smoothed bilinear blend.
 double reference_noise(double x, double y, uint64_t seed, int64_t period) {
